@@ -25,7 +25,10 @@ def test_documented_spaces_and_scales_match_the_specs(env_id: str, spec: str) ->
     assert f"({env.observation_space.shape[0]},)" in text, "observation size"
     assert f"({env.action_space.shape[0]},)" in text, "action size"
     action = aaria.load_spec(spec)["action"]
-    assert f"{action['revolute_effort']:g}" in text and f"{action['prismatic_effort']:g}" in text
+    if "motion_bandwidth" in action:
+        assert f"{action['motion_bandwidth']:g} rad/s" in text, "motion bandwidth"
+    else:
+        assert f"{action['revolute_effort']:g}" in text and f"{action['prismatic_effort']:g}" in text
     assert f"{gym.spec(env_id).max_episode_steps} control steps" in DOC
 
 
@@ -34,3 +37,10 @@ def test_reach_observation_table_matches_the_layout() -> None:
     text = section("AariaReach-v0")
     for name, (start, end) in layout.items():
         assert f"| {start}–{end - 1} | `{name}` |" in text, name
+
+
+def test_observation_parts_table_lists_every_part() -> None:
+    start = DOC.index("## Choosing observation parts")
+    text = DOC[start : DOC.index("\n## ", start + 3)]
+    for name in ["q", "qd", "qdd", "effort", "mask", "tool", "target", "imu", "imu_mask"]:
+        assert f"| `{name}` |" in text, name

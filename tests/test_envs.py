@@ -16,6 +16,7 @@ OBS = 30 + 6 * 4 * 6 + 6 * 4  # joints, tool, target; 4 IMUs per link slot; thei
 
 
 ALL_IDS = ["Aaria-v0", ENV_ID]
+EPISODE_STEPS = gym.spec(ENV_ID).max_episode_steps or 0
 
 
 @pytest.mark.parametrize("env_id", ALL_IDS)
@@ -23,7 +24,8 @@ def test_registered_with_both_entry_points(env_id: str) -> None:
     spec = gym.spec(env_id)
     assert spec.entry_point == "aaria._env:AariaEnv"
     assert spec.vector_entry_point == "aaria._env:AariaVectorEnv"
-    assert spec.max_episode_steps == 500
+    sim = aaria.load_spec(spec.kwargs["spec"])["simulation"]
+    assert spec.max_episode_steps == round(sim["duration"] / (sim["dt"] * sim["substeps"]))
 
 
 @pytest.mark.parametrize("env_id", ALL_IDS)
@@ -52,7 +54,7 @@ def test_sub_env_i_seeded_s_equals_single_env_seeded_s_plus_i() -> None:
 
 @pytest.mark.parametrize("env_id", ALL_IDS)
 def test_native_next_step_equals_sync_step_for_step(env_id: str) -> None:
-    n, steps = 2, 520  # past the 500-step time limit, so an autoreset happens
+    n, steps = 2, (gym.spec(env_id).max_episode_steps or 0) + 20  # past the time limit: one autoreset
     native = gym.make_vec(env_id, num_envs=n)
     sync = gym.make_vec(env_id, num_envs=n, vectorization_mode="sync")
     dim = native.single_action_space.shape[0]
@@ -75,7 +77,7 @@ def test_same_step_reports_final_obs_and_resets_at_once() -> None:
     venv = AariaVectorEnv(num_envs=2, autoreset_mode=AutoresetMode.SAME_STEP)
     venv.reset(seed=1)
     zeros = np.zeros((2, 6), np.float32)
-    for _ in range(499):
+    for _ in range(EPISODE_STEPS - 1):
         *_, trunc, info = venv.step(zeros)
         assert not trunc.any() and info == {}
     obs, _, _, trunc, info = venv.step(zeros)
@@ -88,7 +90,7 @@ def test_disabled_refuses_to_step_a_done_env_until_reset_mask() -> None:
     venv = AariaVectorEnv(num_envs=2, autoreset_mode="Disabled")
     venv.reset(seed=1)
     zeros = np.zeros((2, 6), np.float32)
-    for _ in range(500):
+    for _ in range(EPISODE_STEPS):
         venv.step(zeros)
     with pytest.raises(aaria.ArgumentError):
         venv.step(zeros)
@@ -105,7 +107,7 @@ def test_shapes_are_fixed_across_1000_random_resets() -> None:
         dofs.add(info["dof"])
         mask = obs[slice(*env.layout["mask"])]
         assert mask.sum() == info["dof"]
-    assert dofs == {1, 2, 3, 4, 5, 6}
+    assert {2, 3, 4, 5, 6} <= dofs <= {1, 2, 3, 4, 5, 6}  # 1 joint only: p = 4^-5 per draw
 
 
 @pytest.mark.parametrize(
@@ -126,15 +128,19 @@ def test_bad_actions_raise_typed_errors_and_change_nothing(action: np.ndarray, e
     np.testing.assert_array_equal(again, ref.step(np.zeros(6, np.float32))[0])
 
 
-def test_imu_channels_read_gravity_at_rest_and_follow_the_mask() -> None:
-    env = AariaEnv()
+@pytest.mark.parametrize(("preset", "rtol"), [("ideal", 1e-6), ("adis16485", 0.1)])
+def test_imu_channels_read_gravity_at_rest_and_follow_the_mask(preset: str, rtol: float) -> None:
+    spec = aaria.load_spec("aaria-reach-v0")
+    spec["imu"]["preset"] = preset
+    env = AariaEnv(spec=spec)
     obs, info = env.reset(seed=3)
     imu = obs[slice(*env.layout["imu"])].reshape(6, 4, 6)
     mask = obs[slice(*env.layout["imu_mask"])].reshape(6, 4)
     assert mask[: info["dof"]].all() and not mask[info["dof"] :].any()
     accel = imu[mask.astype(bool)][:, 3:]
-    # At rest under gravity compensation every accelerometer reads about 1 g (noise is small).
-    np.testing.assert_allclose(np.linalg.norm(accel, axis=1), 9.81, rtol=0.05)
+    # At rest (motion-controlled joints held) every accelerometer reads 1 g: exactly when ideal,
+    # within turn-on bias, scale and misalignment errors of a few tens of mg for the ADIS16485.
+    np.testing.assert_allclose(np.linalg.norm(accel, axis=1), 9.81, rtol=rtol)
     assert not imu[~mask.astype(bool)].any()
 
 

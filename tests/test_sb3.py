@@ -25,13 +25,13 @@ def test_terminal_observation_exactly_when_done() -> None:
     obs = env.reset()
     assert obs.shape == (3, env.observation_space.shape[0])
     zeros = np.zeros((3, env.action_space.shape[0]), np.float32)
-    for t in range(500):
+    for _ in range(gym.spec("AariaReach-v0").max_episode_steps or 0):
         obs, reward, dones, infos = env.step(zeros)
         assert reward.dtype == np.float32 and dones.dtype == np.bool_
         for i, info in enumerate(infos):
             assert ("terminal_observation" in info) == bool(dones[i])
             assert info["TimeLimit.truncated"] == bool(dones[i])
-    assert dones.all(), "the 500-step time limit ends every episode on the same step"
+    assert dones.all(), "the time limit ends every episode on the same step"
     assert not np.array_equal(infos[0]["terminal_observation"], obs[0]), "obs is the next episode's"
 
 

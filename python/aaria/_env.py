@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import json
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium
@@ -20,10 +22,18 @@ from aaria.specs import spec_path
 _SEED_BOUND = 2**63
 
 
-def _spec_text(spec: Any) -> str:
+def _spec_text(spec: Any, observation: Sequence[str] | None = None) -> str:
+    """The spec as JSON text; ``observation`` (part names) replaces its observation parts."""
     if isinstance(spec, str) and not spec.lstrip().startswith("{"):
         spec = spec_path(spec)
-    return json_text(spec)
+    text = json_text(spec)
+    if observation is None:
+        return text
+    if isinstance(observation, str) or not all(isinstance(p, str) for p in observation):
+        raise ArgumentError(f"observation: expected a sequence of part names, got {observation!r}")
+    document = json.loads(text)
+    document["observation"] = {"parts": list(observation)}
+    return json.dumps(document)
 
 
 def _spaces(batch: _core.Batch) -> tuple[spaces.Box, spaces.Box]:
@@ -31,8 +41,10 @@ def _spaces(batch: _core.Batch) -> tuple[spaces.Box, spaces.Box]:
     size = max(end for _, end in layout.values())
     low = np.full(size, -_core.Batch.obs_bound, dtype=np.float32)
     high = np.full(size, _core.Batch.obs_bound, dtype=np.float32)
-    start, end = layout["mask"]
-    low[start:end], high[start:end] = 0.0, 1.0
+    for mask in ("mask", "imu_mask"):
+        if mask in layout:
+            start, end = layout[mask]
+            low[start:end], high[start:end] = 0.0, 1.0
     obs = spaces.Box(low, high, dtype=np.float32)
     act = spaces.Box(np.float32(-1.0), np.float32(1.0), (batch.action_dim,), dtype=np.float32)
     return obs, act
@@ -47,11 +59,11 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
 
     metadata: dict[str, Any] = {"render_modes": [], "render_fps": 10}
 
-    def __init__(self, spec: Any = "aaria-reach-v0", render_mode: str | None = None) -> None:
+    def __init__(self, spec: Any = "aaria-reach-v0", render_mode: str | None = None, observation: Sequence[str] | None = None) -> None:
         if render_mode is not None:
             raise ArgumentError(f"render_mode: {render_mode!r} is not available yet (none is)")
         self.render_mode = render_mode
-        self._spec = _spec_text(spec)
+        self._spec = _spec_text(spec, observation)
         self._batch = _core.Batch(self._spec, 1, 0)
         self.observation_space, self.action_space = _spaces(self._batch)
         self.layout = self._batch.layout()
@@ -88,6 +100,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         max_episode_steps: int | None = None,
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        observation: Sequence[str] | None = None,
     ) -> None:
         if render_mode is not None:
             raise ArgumentError(f"render_mode: {render_mode!r} is not available yet (none is)")
@@ -95,7 +108,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.metadata = {"render_modes": [], "render_fps": 10, "autoreset_mode": self.autoreset_mode}
         self.render_mode = render_mode
         self.num_envs = int(num_envs)
-        self._batch = _core.Batch(_spec_text(spec), self.num_envs, 0)
+        self._batch = _core.Batch(_spec_text(spec, observation), self.num_envs, 0)
         if max_episode_steps is not None and max_episode_steps != self._batch.episode_steps:
             raise ArgumentError(f"max_episode_steps: the spec's episodes are {self._batch.episode_steps} steps")
         self.single_observation_space, self.single_action_space = _spaces(self._batch)

@@ -6,13 +6,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium
 import numpy as np
 from gymnasium.vector import AutoresetMode
-from stable_baselines3.common.vec_env import VecEnv, VecMonitor
+from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from aaria._env import AariaVectorEnv
 
@@ -68,12 +68,48 @@ class AariaSB3VecEnv(VecEnv):
         return [False for _ in self._indices(indices)]
 
 
-def make_vec_env(env_id: str = "AariaReach-v0", n_envs: int = 8, seed: int | None = None, monitor: bool = True) -> VecEnv:
+def make_vec_env(env_id: str = "AariaReach-v0", n_envs: int = 8, seed: int | None = None, monitor: bool = True, **env_kwargs: Any) -> VecEnv:
     """``n_envs`` native environments as an SB3 ``VecEnv`` (with ``VecMonitor`` for episode
-    statistics unless ``monitor=False``)."""
+    statistics unless ``monitor=False``); ``env_kwargs`` (``spec``, ``observation``) override the
+    registered ones."""
     spec = gymnasium.spec(env_id)
-    venv = AariaVectorEnv(num_envs=n_envs, autoreset_mode=AutoresetMode.SAME_STEP, **spec.kwargs)
+    kwargs = {**spec.kwargs, **env_kwargs}
+    venv = AariaVectorEnv(num_envs=n_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
     env: VecEnv = AariaSB3VecEnv(venv)
     if seed is not None:
         env.seed(seed)
     return VecMonitor(env) if monitor else env
+
+
+def random_policy(action_dim: int, seed: int = 0) -> Callable[[np.ndarray], np.ndarray]:
+    """A policy drawing every action uniformly from [-1, 1] (seeded), for baselines."""
+    rng = np.random.default_rng(seed)
+    return lambda obs: rng.uniform(-1.0, 1.0, (obs.shape[0], action_dim)).astype(np.float32)
+
+
+def model_policy(model: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """The deterministic policy of an SB3 model; observations go through its ``VecNormalize``
+    statistics if it was trained under one."""
+    venv = model.get_env()
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        if isinstance(venv, VecNormalize):
+            obs = venv.normalize_obs(obs)
+        return np.asarray(model.predict(obs, deterministic=True)[0], dtype=np.float32)
+
+    return act
+
+
+def episode_returns(policy: Callable[[np.ndarray], np.ndarray], env_id: str = "AariaReach-v0", episodes: int = 64, seed: int = 10_000, **env_kwargs: Any) -> np.ndarray:
+    """Undiscounted return of one episode per robot ``seed, seed + 1, …`` under ``policy``
+    (observations → actions, batched), run natively in parallel. Two policies evaluated with the
+    same ``seed`` meet the same robots, so their returns can be compared robot by robot."""
+    venv = AariaVectorEnv(num_envs=episodes, autoreset_mode=AutoresetMode.SAME_STEP, **{**gymnasium.spec(env_id).kwargs, **env_kwargs})
+    obs, _ = venv.reset(seed=seed)
+    totals = np.zeros(episodes)
+    done = np.zeros(episodes, dtype=bool)
+    while not done.all():
+        obs, reward, terminated, truncated, _ = venv.step(policy(obs))
+        totals += np.where(done, 0.0, reward)
+        done |= terminated | truncated
+    return totals

@@ -5,6 +5,7 @@
 
 use crate::config::{EnvConfig, ImuConfig, TaskConfig};
 use crate::error::SpecError;
+use crate::observation::ObsConfig;
 use crate::sensor_suite::SensorSetup;
 use crate::sim::{ObsLayout, Shared, Sim, StepOutcome, action_dim};
 use crate::sysid::Prior;
@@ -65,11 +66,12 @@ impl Batch {
         let config = EnvConfig::from_spec(spec)?;
         let sensors = ImuConfig::from_spec(spec)?.map(|c| SensorSetup::new(&c)).transpose()?;
         let prior = matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_spec(spec)).transpose()?;
-        let shared = Shared { sensors, prior };
+        let per_link = sensors.as_ref().map(|s| s.per_link);
+        let layout = ObsLayout::new(&config.task, per_link, &ObsConfig::from_spec(spec)?)?;
+        let shared = Shared { sensors, prior, layout: layout.clone() };
         let sims = (0..num_envs as u64)
             .map(|i| Sim::new(spec, &config, &shared, seed.wrapping_add(i)))
             .collect::<Result<Vec<_>, _>>()?;
-        let layout = ObsLayout::new(&config.task, shared.sensors.as_ref().map(|s| s.per_link));
         let mut batch = Self {
             spec: spec.to_string(),
             config,

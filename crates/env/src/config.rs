@@ -57,11 +57,45 @@ pub struct ActionConfig {
     pub prismatic_effort: f64,
     /// Add the gravity torques g(q) to the commanded efforts (as most robot controllers do).
     pub gravity_compensation: bool,
+    /// Bandwidth ω of a motion-controlled joint's critically damped approach to its target, rad/s.
+    pub motion_bandwidth: f64,
+    /// Half range of a motion-controlled revolute joint's targets (within its limits), rad.
+    pub revolute_range: f64,
+    /// Half range of a motion-controlled prismatic joint's targets (within its limits), m.
+    pub prismatic_range: f64,
+    /// How an action entry sets a motion-controlled joint's target.
+    pub motion_targets: MotionTargets,
+    /// Target change at action 1 of a revolute joint under relative targets, rad.
+    pub revolute_step: f64,
+    /// Target change at action 1 of a prismatic joint under relative targets, m.
+    pub prismatic_step: f64,
+}
+
+/// How an action entry sets a motion-controlled joint's position target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MotionTargets {
+    /// -1 and 1 are the ends of the joint's target range.
+    #[default]
+    Absolute,
+    /// The target is the joint's position plus the action times the step (within the range);
+    /// action 0 holds the joint where it is.
+    Relative,
 }
 
 impl Default for ActionConfig {
     fn default() -> Self {
-        Self { revolute_effort: 20.0, prismatic_effort: 100.0, gravity_compensation: true }
+        Self {
+            revolute_effort: 20.0,
+            prismatic_effort: 100.0,
+            gravity_compensation: true,
+            motion_bandwidth: 10.0,
+            revolute_range: std::f64::consts::PI,
+            prismatic_range: 0.5,
+            motion_targets: MotionTargets::Absolute,
+            revolute_step: 0.2,
+            prismatic_step: 0.05,
+        }
     }
 }
 
@@ -143,6 +177,17 @@ impl EnvConfig {
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(SpecError::invalid(name, "must be finite and >= 0"));
+            }
+        }
+        for (name, v) in [
+            ("action.motion_bandwidth", self.action.motion_bandwidth),
+            ("action.revolute_range", self.action.revolute_range),
+            ("action.prismatic_range", self.action.prismatic_range),
+            ("action.revolute_step", self.action.revolute_step),
+            ("action.prismatic_step", self.action.prismatic_step),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(SpecError::invalid(name, "must be finite and > 0"));
             }
         }
         let effort_cost = self.task.effort_cost();

@@ -11,6 +11,8 @@
 pub mod batch;
 pub mod config;
 mod error;
+pub mod motion;
+pub mod observation;
 mod robot;
 pub mod sensor_suite;
 pub mod sensors;

@@ -1,17 +1,20 @@
 //! One environment: a robot drawn from the spec, its state, the task, and the observation.
 //!
-//! Observation layout (float32, padded to [`MAX_DOF`] joints whatever the robot has), see
-//! [`ObsLayout::new`]: `q`, `qd`, `effort` (actuator effort over its action scale), `mask`
-//! (1 for a joint the robot has), `tool` and `target` positions in the world frame (m).
+//! The observation is float32, padded to [`MAX_DOF`] joints whatever the robot has, laid out by
+//! [`ObsLayout`] (see [`crate::observation`]). Actions of torque-controlled joints are efforts over
+//! the action scale; actions of motion-controlled joints are position targets (see
+//! [`crate::motion`]).
 
-use crate::config::{EnvConfig, TaskConfig};
+use crate::config::{EnvConfig, MotionTargets, TaskConfig};
 use crate::error::SpecError;
+use crate::motion::JointTargets;
+pub use crate::observation::ObsLayout;
 use crate::robot::RobotDescription;
 use crate::sensor_suite::{SensorSetup, SensorSuite};
 use crate::spec::{Stream, sample_robot};
 use crate::sysid::{N_ESTIMATES, Prior, truth};
 use aaria_dynamics::glam::DVec3;
-use aaria_dynamics::{Data, DynamicsError, JointKind, Model, NoDrive, State, StepOptions, rnea, step};
+use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, StepOptions, rnea, step};
 use rand::RngExt;
 
 /// Most joints an environment's robot has; observations and actions are padded to it.
@@ -20,42 +23,6 @@ pub const MAX_DOF: usize = 6;
 /// Every observation entry is clipped to ±this (rad, m, rad/s, m/s, effort ratio), so the
 /// observation space can have finite bounds.
 pub const OBS_BOUND: f32 = 100.0;
-
-/// Named slices of the flat observation vector.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ObsLayout {
-    /// `(name, start, end)` per part, in order.
-    pub parts: Vec<(&'static str, usize, usize)>,
-    /// Total length.
-    pub size: usize,
-}
-
-impl ObsLayout {
-    /// The layout of `task`, with `imu_per_link` sensors on each of the [`MAX_DOF`] link slots
-    /// (`imu`: gyro xyz rad/s then accel xyz m/s² per slot; `imu_mask`: 1 where a sensor is).
-    pub fn new(task: &TaskConfig, imu_per_link: Option<usize>) -> Self {
-        let mut sizes = vec![("q", MAX_DOF), ("qd", MAX_DOF), ("effort", MAX_DOF), ("mask", MAX_DOF), ("tool", 3)];
-        if matches!(task, TaskConfig::Reach { .. }) {
-            sizes.push(("target", 3));
-        }
-        if let Some(per_link) = imu_per_link {
-            sizes.push(("imu", 6 * MAX_DOF * per_link));
-            sizes.push(("imu_mask", MAX_DOF * per_link));
-        }
-        let mut parts = Vec::new();
-        let mut start = 0;
-        for (name, len) in sizes {
-            parts.push((name, start, start + len));
-            start += len;
-        }
-        Self { parts, size: start }
-    }
-
-    /// Start of part `name`.
-    pub fn start(&self, name: &str) -> Option<usize> {
-        self.parts.iter().find(|p| p.0 == name).map(|p| p.1)
-    }
-}
 
 /// Length of the action vector of `task`: [`MAX_DOF`] efforts, then the estimates of `sysid`.
 pub fn action_dim(task: &TaskConfig) -> usize {
@@ -66,12 +33,14 @@ pub fn action_dim(task: &TaskConfig) -> usize {
 }
 
 /// What every environment of a batch shares.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Shared {
     /// The IMU setup, when the spec has IMUs.
     pub sensors: Option<SensorSetup>,
     /// The parameter prior, for the identification task.
     pub prior: Option<Prior>,
+    /// The observation layout.
+    pub layout: ObsLayout,
 }
 
 /// What one step reports.
@@ -100,6 +69,8 @@ pub struct Sim {
     /// The state before the last step, restored if the step diverges (preallocated).
     backup: State,
     effort: [f64; MAX_DOF],
+    /// Prescribed motion of the motion-controlled joints over the current control step.
+    targets: JointTargets,
     target: DVec3,
     steps: usize,
     sensors: Option<SensorSuite>,
@@ -129,6 +100,11 @@ impl Sim {
         let suite = sensors.map(|s| SensorSuite::new(s, &robot, seed, rate_hz)).transpose()?;
         let data = Data::new(&model);
         let state = State::zeros(&model);
+        let mut motion = [false; MAX_DOF];
+        for (k, m) in motion.iter_mut().enumerate().take(model.nv()) {
+            *m = model.joint_of_dof(k).actuation == Actuation::Motion;
+        }
+        let targets = JointTargets::new(motion, config.action.motion_bandwidth);
         let mut sim = Self {
             config: *config,
             robot_json: robot.to_json(),
@@ -138,17 +114,18 @@ impl Sim {
             backup: state.clone(),
             state,
             effort: [0.0; MAX_DOF],
+            targets,
             target: DVec3::ZERO,
             steps: 0,
             sensors: suite,
-            layout: ObsLayout::new(&config.task, sensors.map(|s| s.per_link)),
+            layout: shared.layout.clone(),
             prior: shared.prior.clone(),
             truth: ([0.0; N_ESTIMATES], [false; N_ESTIMATES]),
             estimate_error: 0.0,
         };
         sim.truth = truth(&sim.robot, &sim.model);
         sim.draw_episode(seed)
-            .and_then(|()| sim.read_sensors_at_rest())
+            .and_then(|()| sim.evaluate_at_rest())
             .map_err(|e| SpecError::invalid("robot", e.to_string()))?;
         Ok(sim)
     }
@@ -170,20 +147,27 @@ impl Sim {
         aaria_dynamics::forward_kinematics(&self.model, &mut self.data, &q_target)?;
         self.target = self.data.world_m_tool.trans;
         self.effort = [0.0; MAX_DOF];
+        self.targets.hold(0.0, &self.state.q);
         self.steps = 0;
         Ok(())
     }
 
-    /// First sensor sample, at the initial state under the efforts of a zero action.
-    fn read_sensors_at_rest(&mut self) -> Result<(), DynamicsError> {
-        if self.sensors.is_none() {
-            return Ok(());
-        }
+    /// Accelerations and the first sensor sample at the initial state, under the efforts of a
+    /// zero action with motion-controlled joints held.
+    fn evaluate_at_rest(&mut self) -> Result<(), DynamicsError> {
         let effort = self.efforts(&[0.0; MAX_DOF]).0;
         let n = self.model.nv();
         aaria_dynamics::set_effort(&self.model, &mut self.data, &effort[..n])?;
-        aaria_dynamics::evaluate_state(&self.model, &mut self.data, &mut self.state, &NoDrive)?;
+        aaria_dynamics::evaluate_state(&self.model, &mut self.data, &mut self.state, &self.targets)?;
+        self.record_effort();
         self.read_sensors()
+    }
+
+    /// Keeps the actuator efforts of the last evaluation (`data.tau`) over their action scales.
+    fn record_effort(&mut self) {
+        for k in 0..self.model.nv() {
+            self.effort[k] = self.data.tau[k] / self.effort_scale(k).max(f64::MIN_POSITIVE);
+        }
     }
 
     fn read_sensors(&mut self) -> Result<(), DynamicsError> {
@@ -208,9 +192,37 @@ impl Sim {
         for k in 0..n {
             let a = f64::from(action[k]).clamp(-1.0, 1.0);
             action_sq += a * a;
-            effort[k] += a * self.effort_scale(k);
+            if !self.targets.motion[k] {
+                effort[k] += a * self.effort_scale(k);
+            }
         }
         (effort, action_sq / n as f64)
+    }
+
+    /// Starts the prescribed motion of the motion-controlled joints towards the position targets
+    /// of `action`, within the joint's range (its limits within ±the action config's range):
+    /// absolute targets put -1 and 1 at the ends of the range, relative ones move the target
+    /// from the joint's position by the action times the step.
+    fn start_targets(&mut self, action: &[f32]) {
+        if !self.targets.any() {
+            return;
+        }
+        let mut target = [0.0; MAX_DOF];
+        for (k, t) in target.iter_mut().enumerate().take(self.model.nv()) {
+            let joint = self.model.joint_of_dof(k);
+            let c = &self.config.action;
+            let (range, step) = match joint.kind {
+                JointKind::Prismatic => (c.prismatic_range, c.prismatic_step),
+                _ => (c.revolute_range, c.revolute_step),
+            };
+            let (lo, hi) = (joint.limits[0].max(-range), joint.limits[1].min(range));
+            let a = f64::from(action[k]).clamp(-1.0, 1.0);
+            *t = match c.motion_targets {
+                MotionTargets::Absolute => lo + 0.5 * (a + 1.0) * (hi - lo),
+                MotionTargets::Relative => (self.state.q[k] + a * step).clamp(lo, hi),
+            };
+        }
+        self.targets.start(self.state.t, &self.state.q, &self.state.qd, &target);
     }
 
     /// The concrete robot of this episode.
@@ -245,20 +257,19 @@ impl Sim {
     pub fn step(&mut self, action: &[f32]) -> StepOutcome {
         let n = self.model.nv();
         let (effort, mean_action_sq) = self.efforts(action);
+        self.start_targets(action);
         let sim = &self.config.simulation;
         let opts = StepOptions { dt: sim.dt, substeps: sim.substeps, integrator: sim.integrator };
         self.backup.t = self.state.t;
         self.backup.q.copy_from_slice(&self.state.q);
         self.backup.qd.copy_from_slice(&self.state.qd);
-        let result = step(&self.model, &mut self.data, &mut self.state, &effort[..n], &NoDrive, &opts);
+        let result = step(&self.model, &mut self.data, &mut self.state, &effort[..n], &self.targets, &opts);
         self.steps += 1;
         let diverged = result.is_err() || self.read_sensors().is_err();
         if diverged {
             std::mem::swap(&mut self.state, &mut self.backup);
         } else {
-            for k in 0..n {
-                self.effort[k] = self.data.tau[k] / self.effort_scale(k).max(f64::MIN_POSITIVE);
-            }
+            self.record_effort();
         }
         let reward = self.task_reward(action) - self.config.task.effort_cost() * mean_action_sq;
         let truncated = diverged || self.steps >= self.config.episode_steps();
@@ -291,27 +302,30 @@ impl Sim {
         self.data.world_m_tool.trans
     }
 
-    /// Writes the observation (see [`ObsLayout::reach`]) into `out`.
+    /// Writes the observation (see [`ObsLayout`]) into `out`.
     pub fn observe(&mut self, out: &mut [f32]) {
         out.fill(0.0);
         let n = self.model.nv();
-        for k in 0..n {
-            out[k] = self.state.q[k] as f32;
-            out[MAX_DOF + k] = self.state.qd[k] as f32;
-            out[2 * MAX_DOF + k] = self.effort[k] as f32;
-            out[3 * MAX_DOF + k] = 1.0;
-        }
         let tool = self.tool_position();
-        let put = |out: &mut [f32], start: Option<usize>, values: &[f32]| {
-            if let Some(s) = start {
-                out[s..s + values.len()].copy_from_slice(values);
+        for &(name, start, end) in &self.layout.parts {
+            let dst = &mut out[start..end];
+            let joints = |dst: &mut [f32], values: &[f64]| {
+                for (d, v) in dst.iter_mut().zip(&values[..n]) {
+                    *d = *v as f32;
+                }
+            };
+            match name {
+                "q" => joints(dst, &self.state.q),
+                "qd" => joints(dst, &self.state.qd),
+                "qdd" => joints(dst, &self.data.qdd),
+                "effort" => joints(dst, &self.effort),
+                "mask" => dst[..n].fill(1.0),
+                "tool" => dst.copy_from_slice(&tool.to_array().map(|v| v as f32)),
+                "target" => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
+                "imu" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
+                "imu_mask" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
+                _ => {}
             }
-        };
-        put(out, self.layout.start("tool"), &tool.to_array().map(|v| v as f32));
-        put(out, self.layout.start("target"), &self.target.to_array().map(|v| v as f32));
-        if let Some(suite) = &self.sensors {
-            put(out, self.layout.start("imu"), &suite.readings);
-            put(out, self.layout.start("imu_mask"), &suite.mask);
         }
         for v in out.iter_mut() {
             *v = v.clamp(-OBS_BOUND, OBS_BOUND);

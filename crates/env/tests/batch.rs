@@ -56,7 +56,7 @@ fn bad_actions_are_refused_and_nothing_moves() {
 fn episodes_truncate_at_the_time_limit_and_reset_draws_a_new_robot() {
     let mut batch = Batch::new(SPEC, 1, 3).unwrap();
     let steps = batch.config().episode_steps();
-    assert_eq!(steps, 500);
+    assert_eq!(steps, 200);
     for t in 0..steps {
         batch.step(&actions(1, t), None).unwrap();
         assert_eq!(batch.outcomes[0].truncated, t + 1 == steps, "step {t}");
