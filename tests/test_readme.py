@@ -11,6 +11,9 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 def test_readme_python_blocks_run() -> None:
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.S)
     assert len(blocks) >= 2
+    # Training runs as written but short: one PPO rollout instead of 300k steps.
+    code = "\n".join(blocks).replace(".learn(300_000)", ".learn(2_048)")
+    assert ".learn(2_048)" in code
     namespace: dict[str, object] = {}
-    exec(compile("\n".join(blocks), str(README), "exec"), namespace)  # noqa: S102
-    assert "gyro" in namespace and "qdd" in namespace
+    exec(compile(code, str(README), "exec"), namespace)  # noqa: S102
+    assert "gyro" in namespace and "qdd" in namespace and "returns" in namespace

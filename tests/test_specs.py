@@ -73,3 +73,12 @@ def test_energy_is_conserved_by_an_undamped_simulation() -> None:
         total = kinetic + potential
         assert kinetic.shape == (201,)
         assert np.ptp(total) < 1e-7 * max(1.0, np.ptp(kinetic)), (seed, np.ptp(total))
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "benches").glob("*.json")), ids=lambda p: p.name)
+def test_benchmark_specs_match_schema_and_build(path: Path) -> None:
+    spec = json.loads(path.read_text())
+    jsonschema.validate(spec, SCHEMA)
+    venv = aaria.AariaVectorEnv(num_envs=2, spec=spec)
+    obs, _ = venv.reset(seed=0)
+    assert obs.shape == venv.observation_space.shape

@@ -8,6 +8,7 @@ and fast, streamed to learning code.
 from __future__ import annotations
 
 from aaria._core import Imu, Robot, __version__
+from aaria._env import AariaEnv, AariaVectorEnv
 from aaria.errors import (
     AariaError,
     ArgumentError,
@@ -40,7 +41,9 @@ from aaria._json import json_text as _json_text  # noqa: E402
 _register()
 
 __all__ = [
+    "AariaEnv",
     "AariaError",
+    "AariaVectorEnv",
     "ArgumentError",
     "Imu",
     "NonFiniteError",

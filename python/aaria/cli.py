@@ -29,41 +29,47 @@ def _dh_table(robot: aaria.Robot) -> str:
 
 
 def demo(args: argparse.Namespace) -> int:
-    """Builds a random robot from a spec and prints its DH table and motion."""
-    spec = aaria.load_spec(args.spec)
-    sim = spec.get("simulation", {})
-    robot = aaria.Robot.sample(spec["robot"], seed=args.seed)
-    dt, substeps = float(sim.get("dt", 1e-3)), int(sim.get("substeps", 10))
-    duration = args.duration if args.duration is not None else float(sim.get("duration", 5.0))
-    steps = max(1, round(duration / (dt * substeps)))
-    n = robot.dof
-    rng = np.random.default_rng(args.seed)
-    # A gentle excitation: each joint gets a sine of its own frequency.
-    t = np.arange(steps)[:, None] * dt * substeps
-    tau = 2.0 * np.sin(2 * np.pi * rng.uniform(0.2, 1.0, n) * t + rng.uniform(0, 2 * np.pi, n))
-    print(f"Aaria {aaria.__version__}: robot {args.seed} of {args.spec} ({n} joints)")
+    """Runs one episode of a spec's environment on a batch of random robots (the native vector
+    env) and prints the first robot, its observation layout, its motion, scores and speed."""
+    venv = aaria.AariaVectorEnv(num_envs=args.envs, spec=args.spec)
+    obs, _ = venv.reset(seed=args.seed)
+    labels = venv._batch.labels(0)
+    robot = aaria.Robot.from_json(labels["robot"])
+    layout = venv._batch.layout()
+    steps = venv._batch.episode_steps
+    control_dt = float(venv._batch.control_dt)
+    print(f"Aaria {aaria.__version__}: {args.envs} robots from {args.spec}, seeds {args.seed}..{args.seed + args.envs - 1}")
+    print(f"robot {args.seed} ({robot.dof} joints):")
     print(_dh_table(robot))
+    print("observation: " + ", ".join(f"{name} {start}:{end}" for name, (start, end) in layout.items()))
+    dim = venv.single_action_space.shape[0]
+    t = np.arange(steps)[:, None, None] * control_dt
+    phase = np.random.default_rng(args.seed).uniform(0, 2 * np.pi, (1, args.envs, dim))
+    actions = (0.5 * np.sin(2 * np.pi * 0.5 * t + phase)).astype(np.float32)  # a gentle excitation
+    returns = np.zeros(args.envs)
+    q_slice, tool_slice = slice(*layout["q"]), slice(*layout["tool"])
+    print(f"\n{'t [s]':>6}  {'tool x y z [m]':>22}  q [rad or m] of robot {args.seed}")
     start = time.perf_counter()
-    run = robot.simulate(np.zeros(n), np.zeros(n), tau, steps, dt=dt, substeps=substeps, integrator=sim.get("integrator", "rk4"))
+    for k in range(steps):
+        if k % max(1, steps // 10) == 0:
+            x = " ".join(f"{v:+.3f}" for v in obs[0, tool_slice])
+            q = " ".join(f"{v:+.3f}" for v in obs[0, q_slice][: robot.dof])
+            print(f"{k * control_dt:6.2f}  {x:>22}  {q}")
+        obs, reward, _, _, _ = venv.step(actions[k])
+        returns += reward
     elapsed = time.perf_counter() - start
-    tool = robot.tool_pose(run["q"])[:, :3, 3]
-    print(f"\n{'t [s]':>6}  {'tool x y z [m]':>22}  q [rad or m]")
-    every = max(1, steps // 10)
-    for k in range(0, steps + 1, every):
-        q = " ".join(f"{v:+.3f}" for v in run["q"][k])
-        x = " ".join(f"{v:+.3f}" for v in tool[k])
-        print(f"{run['t'][k]:6.2f}  {x:>22}  {q}")
-    print(f"\nsimulated {duration:.2f} s ({steps * substeps} RK4 steps of {dt * 1e3:g} ms) in {elapsed * 1e3:.1f} ms, {duration / elapsed:.0f}x real time")
+    print(f"\nmean return {returns.mean():.2f} (min {returns.min():.2f}, max {returns.max():.2f}) over {args.envs} robots")
+    print(f"{steps * args.envs} env steps in {elapsed:.2f} s: {steps * args.envs / elapsed:,.0f} env steps/s, {steps * control_dt * args.envs / elapsed:,.0f}x real time")
     return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="aaria", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("demo", help="build a random robot from a spec and print its motion")
+    p = sub.add_parser("demo", help="run one episode of a spec's environment on a batch of random robots")
     p.add_argument("spec", nargs="?", default="aaria-v0", help="shipped spec name or path (default aaria-v0)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--duration", type=float, default=None, help="seconds to simulate")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first robot")
+    p.add_argument("--envs", type=int, default=64, help="robots stepped in parallel (default 64)")
     p.set_defaults(func=demo)
     args = parser.parse_args(argv)
     try:

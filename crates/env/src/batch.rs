@@ -46,6 +46,10 @@ pub enum BatchError {
     Spec(#[from] SpecError),
 }
 
+/// Batches smaller than this (or any batch on a one-thread pool) step on the calling thread: no
+/// pool wake-up.
+const SEQUENTIAL_BELOW: usize = 8;
+
 /// `N` environments of one spec.
 #[derive(Debug)]
 pub struct Batch {
@@ -150,17 +154,30 @@ impl Batch {
             return Err(BatchError::Index { index: a.len(), num_envs: n });
         }
         let d = self.layout.size;
+        let step_one = |i: usize, sim: &mut Sim, obs: &mut [f32], outcome: &mut StepOutcome, action: &[f32]| {
+            if active.is_none_or(|a| a[i]) {
+                *outcome = sim.step(action);
+                sim.observe(obs);
+            }
+        };
+        if n < SEQUENTIAL_BELOW || rayon::current_num_threads() == 1 {
+            let rows = self.sims.iter_mut().zip(self.obs.chunks_mut(d)).zip(self.outcomes.iter_mut());
+            for (i, ((sim, obs), outcome)) in rows.enumerate() {
+                step_one(i, sim, obs, outcome, &actions[i * dim..(i + 1) * dim]);
+            }
+            return Ok(());
+        }
+        // A few contiguous chunks per thread: waking a pool thread costs about as much as
+        // stepping a few environments, so tiny tasks would cost more than they save.
+        let min_len = n.div_ceil(4 * rayon::current_num_threads()).max(SEQUENTIAL_BELOW / 2);
         self.sims
             .par_iter_mut()
             .zip(self.obs.par_chunks_mut(d))
             .zip(self.outcomes.par_iter_mut())
             .zip(actions.par_chunks(dim))
             .enumerate()
-            .filter(|(i, _)| active.is_none_or(|a| a[*i]))
-            .for_each(|(_, (((sim, obs), outcome), action))| {
-                *outcome = sim.step(action);
-                sim.observe(obs);
-            });
+            .with_min_len(min_len)
+            .for_each(|(i, (((sim, obs), outcome), action))| step_one(i, sim, obs, outcome, action));
         Ok(())
     }
 }
