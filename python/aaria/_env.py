@@ -117,6 +117,12 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
         self._done = np.zeros(self.num_envs, dtype=bool)
 
+    def __enter__(self) -> AariaVectorEnv:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     def _reset_one(self, i: int, seed: int | None) -> None:
         if seed is not None:
             self._rngs[i] = seeding.np_random(seed)[0]
@@ -138,6 +144,8 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             mask = np.ones(self.num_envs, dtype=bool)
         elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)):
             raise ArgumentError(f"options['reset_mask']: expected a bool array of shape ({self.num_envs},)")
+        elif not mask.any():
+            raise ArgumentError("options['reset_mask']: resets nothing (all False)")
         for i in np.flatnonzero(mask):
             self._reset_one(int(i), seeds[i])
         return self._batch.observations(), {}
