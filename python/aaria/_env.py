@@ -112,6 +112,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if max_episode_steps is not None and max_episode_steps != self._batch.episode_steps:
             raise ArgumentError(f"max_episode_steps: the spec's episodes are {self._batch.episode_steps} steps")
         self.single_observation_space, self.single_action_space = _spaces(self._batch)
+        self.layout = self._batch.layout()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]

@@ -35,7 +35,7 @@ def demo(args: argparse.Namespace) -> int:
     obs, _ = venv.reset(seed=args.seed)
     labels = venv._batch.labels(0)
     robot = aaria.Robot.from_json(labels["robot"])
-    layout = venv._batch.layout()
+    layout = venv.layout
     steps = venv._batch.episode_steps
     control_dt = float(venv._batch.control_dt)
     print(f"Aaria {aaria.__version__}: {args.envs} robots from {args.spec}, seeds {args.seed}..{args.seed + args.envs - 1}")

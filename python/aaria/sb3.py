@@ -68,13 +68,18 @@ class AariaSB3VecEnv(VecEnv):
         return [False for _ in self._indices(indices)]
 
 
+def _same_step_venv(env_id: str, num_envs: int, env_kwargs: dict[str, Any]) -> AariaVectorEnv:
+    """The native vector env of a registered id in SAME_STEP mode; ``env_kwargs`` override the
+    registered kwargs."""
+    kwargs = {**gymnasium.spec(env_id).kwargs, **env_kwargs}
+    return AariaVectorEnv(num_envs=num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+
+
 def make_vec_env(env_id: str = "AariaReach-v0", n_envs: int = 8, seed: int | None = None, monitor: bool = True, **env_kwargs: Any) -> VecEnv:
     """``n_envs`` native environments as an SB3 ``VecEnv`` (with ``VecMonitor`` for episode
     statistics unless ``monitor=False``); ``env_kwargs`` (``spec``, ``observation``) override the
     registered ones."""
-    spec = gymnasium.spec(env_id)
-    kwargs = {**spec.kwargs, **env_kwargs}
-    venv = AariaVectorEnv(num_envs=n_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+    venv = _same_step_venv(env_id, n_envs, env_kwargs)
     env: VecEnv = AariaSB3VecEnv(venv)
     if seed is not None:
         env.seed(seed)
@@ -104,7 +109,7 @@ def episode_returns(policy: Callable[[np.ndarray], np.ndarray], env_id: str = "A
     """Undiscounted return of one episode per robot ``seed, seed + 1, …`` under ``policy``
     (observations → actions, batched), run natively in parallel. Two policies evaluated with the
     same ``seed`` meet the same robots, so their returns can be compared robot by robot."""
-    venv = AariaVectorEnv(num_envs=episodes, autoreset_mode=AutoresetMode.SAME_STEP, **{**gymnasium.spec(env_id).kwargs, **env_kwargs})
+    venv = _same_step_venv(env_id, episodes, env_kwargs)
     obs, _ = venv.reset(seed=seed)
     totals = np.zeros(episodes)
     done = np.zeros(episodes, dtype=bool)

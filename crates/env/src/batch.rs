@@ -72,7 +72,7 @@ impl Batch {
         let prior = matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_spec(spec)).transpose()?;
         let per_link = sensors.as_ref().map(|s| s.per_link);
         let layout = ObsLayout::new(&config.task, per_link, &ObsConfig::from_spec(spec)?)?;
-        let shared = Shared { sensors, prior, layout: layout.clone() };
+        let shared = Shared { sensors, prior };
         let sims = (0..num_envs as u64)
             .map(|i| Sim::new(spec, &config, &shared, seed.wrapping_add(i)))
             .collect::<Result<Vec<_>, _>>()?;
@@ -113,7 +113,7 @@ impl Batch {
 
     fn observe(&mut self, i: usize) {
         let d = self.layout.size;
-        self.sims[i].observe(&mut self.obs[i * d..(i + 1) * d]);
+        self.sims[i].observe(&self.layout, &mut self.obs[i * d..(i + 1) * d]);
     }
 
     /// Resets environment `i` with `seed`: a new robot, initial state and target.
@@ -153,11 +153,11 @@ impl Batch {
         {
             return Err(BatchError::Index { index: a.len(), num_envs: n });
         }
-        let d = self.layout.size;
+        let (layout, d) = (&self.layout, self.layout.size);
         let step_one = |i: usize, sim: &mut Sim, obs: &mut [f32], outcome: &mut StepOutcome, action: &[f32]| {
             if active.is_none_or(|a| a[i]) {
                 *outcome = sim.step(action);
-                sim.observe(obs);
+                sim.observe(layout, obs);
             }
         };
         if n < SEQUENTIAL_BELOW || rayon::current_num_threads() == 1 {

@@ -39,8 +39,6 @@ pub struct Shared {
     pub sensors: Option<SensorSetup>,
     /// The parameter prior, for the identification task.
     pub prior: Option<Prior>,
-    /// The observation layout.
-    pub layout: ObsLayout,
 }
 
 /// What one step reports.
@@ -71,10 +69,11 @@ pub struct Sim {
     effort: [f64; MAX_DOF],
     /// Prescribed motion of the motion-controlled joints over the current control step.
     targets: JointTargets,
+    /// Tool position at the current state, world frame, m.
+    tool: DVec3,
     target: DVec3,
     steps: usize,
     sensors: Option<SensorSuite>,
-    layout: ObsLayout,
     prior: Option<Prior>,
     truth: ([f64; N_ESTIMATES], [bool; N_ESTIMATES]),
     /// Normalised estimate error of the last step (identification task).
@@ -115,10 +114,10 @@ impl Sim {
             state,
             effort: [0.0; MAX_DOF],
             targets,
+            tool: DVec3::ZERO,
             target: DVec3::ZERO,
             steps: 0,
             sensors: suite,
-            layout: shared.layout.clone(),
             prior: shared.prior.clone(),
             truth: ([0.0; N_ESTIMATES], [false; N_ESTIMATES]),
             estimate_error: 0.0,
@@ -160,7 +159,8 @@ impl Sim {
         aaria_dynamics::set_effort(&self.model, &mut self.data, &effort[..n])?;
         aaria_dynamics::evaluate_state(&self.model, &mut self.data, &mut self.state, &self.targets)?;
         self.record_effort();
-        self.read_sensors()
+        self.read_sensors()?;
+        self.update_tool()
     }
 
     /// Keeps the actuator efforts of the last evaluation (`data.tau`) over their action scales.
@@ -271,6 +271,7 @@ impl Sim {
         } else {
             self.record_effort();
         }
+        let _ = self.update_tool();
         let reward = self.task_reward(action) - self.config.task.effort_cost() * mean_action_sq;
         let truncated = diverged || self.steps >= self.config.episode_steps();
         StepOutcome { reward, terminated: false, truncated, diverged }
@@ -283,7 +284,7 @@ impl Sim {
                 self.estimate_error = prior.normalised_error(&estimate, &self.truth.0, &self.truth.1);
                 -self.estimate_error
             }
-            _ => -self.tool_position().distance(self.target),
+            _ => -self.tool.distance(self.target),
         }
     }
 
@@ -297,17 +298,19 @@ impl Sim {
         &self.truth
     }
 
-    fn tool_position(&mut self) -> DVec3 {
-        let _ = aaria_dynamics::forward_kinematics(&self.model, &mut self.data, &self.state.q);
-        self.data.world_m_tool.trans
+    /// Forward kinematics at the current state, once per step: the tool position the reward and
+    /// the observation read.
+    fn update_tool(&mut self) -> Result<(), DynamicsError> {
+        aaria_dynamics::forward_kinematics(&self.model, &mut self.data, &self.state.q)?;
+        self.tool = self.data.world_m_tool.trans;
+        Ok(())
     }
 
-    /// Writes the observation (see [`ObsLayout`]) into `out`.
-    pub fn observe(&mut self, out: &mut [f32]) {
+    /// Writes the observation, laid out by `layout` (the batch's), into `out`.
+    pub fn observe(&self, layout: &ObsLayout, out: &mut [f32]) {
         out.fill(0.0);
         let n = self.model.nv();
-        let tool = self.tool_position();
-        for &(name, start, end) in &self.layout.parts {
+        for &(name, start, end) in &layout.parts {
             let dst = &mut out[start..end];
             let joints = |dst: &mut [f32], values: &[f64]| {
                 for (d, v) in dst.iter_mut().zip(&values[..n]) {
@@ -320,7 +323,7 @@ impl Sim {
                 "qdd" => joints(dst, &self.data.qdd),
                 "effort" => joints(dst, &self.effort),
                 "mask" => dst[..n].fill(1.0),
-                "tool" => dst.copy_from_slice(&tool.to_array().map(|v| v as f32)),
+                "tool" => dst.copy_from_slice(&self.tool.to_array().map(|v| v as f32)),
                 "target" => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
                 "imu" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
                 "imu_mask" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
