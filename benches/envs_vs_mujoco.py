@@ -8,6 +8,8 @@ Measures, with the same random actions drawn up front:
   of semi-implicit Euler at 2 ms per control step) as the native vector env, N = 1 … 4096 on 1
   and 2 threads (one subprocess per thread count, RAYON_NUM_THREADS), and its memory per env;
 - gymnasium.make_vec("Reacher-v5", 64, vectorization_mode="sync") and gymnasium.make("Reacher-v5");
+- gymnasium.make_vec("Aaria-v0", 64, vectorization_mode="sync") on the same benchmark variant,
+  which the native vector env must beat (async is left out: 64 worker processes on 2 cores);
 - gymnasium.make("Aaria-v0") (the shipped spec, one env);
 - mujoco.rollout on a 6-hinge arm with 12 IMU sites (gyro + accelerometer: 72 sensor values),
   semi-implicit Euler at 2 ms, 64 rollouts on 2 threads.
@@ -81,8 +83,9 @@ def scaling(threads: int, seconds: float) -> dict[str, Any]:
     return result
 
 
-def gym_vector_rate(env_id: str, num_envs: int, seconds: float) -> float:
-    venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync")
+def gym_vector_rate(env_id: str, num_envs: int, seconds: float, **env_kwargs: Any) -> float:
+    """Env-steps per second of Gymnasium's SyncVectorEnv over `num_envs` single envs."""
+    venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync", **env_kwargs)
     venv.reset(seed=0)
     actions = [venv.action_space.sample() for _ in range(16)]
     steps, start = 0, time.perf_counter()
@@ -156,6 +159,7 @@ def main() -> None:
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     rows = {threads: scaling(threads, seconds) for threads in (1, 2)}
     reacher_vec = gym_vector_rate("Reacher-v5", 64, 2 * seconds)
+    aaria_sync = gym_vector_rate("Aaria-v0", 64, 2 * seconds, spec=bench_spec())
     reacher_one = gym_single_rate("Reacher-v5", 2 * seconds)
     aaria_one = gym_single_rate("Aaria-v0", 2 * seconds)
     mujoco_rate = mujoco_rollout_rate(64, 500 if args.quick else 2000, threads=2)
@@ -169,6 +173,7 @@ def main() -> None:
     best_physics = max(rows[2]["rates"].values()) * SUBSTEPS
     print(f"\nReacher-v5 make_vec sync N=64   {reacher_vec:>12,.0f} env-steps/s")
     print(f"Aaria-v0 variant native N=64     {aaria64:>12,.0f} env-steps/s   ratio {aaria64 / reacher_vec:6.1f}x (target >= 30x)")
+    print(f"Aaria-v0 variant make_vec sync   {aaria_sync:>12,.0f} env-steps/s   native/sync {aaria64 / aaria_sync:6.1f}x (must be >= 1)")
     print(f"mujoco.rollout 6-hinge, 2 thr    {mujoco_rate:>12,.0f} physics steps/s")
     print(f"Aaria best N, 2 threads          {best_physics:>12,.0f} physics steps/s ratio {best_physics / mujoco_rate:6.1f}x (target >= 10x)")
     print(f"Reacher-v5 gym.make              {reacher_one:>12,.0f} steps/s")

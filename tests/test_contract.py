@@ -1,8 +1,12 @@
-"""The rest of the conformance checklist of the Gymnasium contract reference (items 5, 8-12,
-14, 15, 18, 20, 21): determinism, types, fresh memory, truncation step, closing, vector
+"""The rest of the conformance checklist of the Gymnasium contract reference (items 2, 5, 8-15,
+18, 20, 21): determinism, types, fresh memory, truncation step, closing, vector
 attributes, NEXT_STEP and DISABLED semantics, and Gymnasium's vector wrappers."""
 
 from __future__ import annotations
+
+import subprocess
+import sys
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -113,3 +117,25 @@ def test_gymnasium_vector_wrappers_run_in_every_mode(mode: AutoresetMode) -> Non
         if "episode" in infos:
             episode_lengths.extend(infos["episode"]["l"][infos["_episode"]].tolist())
     assert episode_lengths == [STEPS, STEPS]
+
+
+def test_module_prefix_id_works_in_a_fresh_interpreter() -> None:
+    """Item 2: gym.make("aaria:Aaria-v0") imports aaria itself; nothing registered beforehand."""
+    code = (
+        "import gymnasium as gym\n"
+        "assert 'Aaria-v0' not in gym.registry\n"
+        "env = gym.make('aaria:Aaria-v0')\n"
+        "venv = gym.make_vec('aaria:AariaReach-v0', num_envs=2)\n"
+        "print(env.reset(seed=0)[0].shape[0], type(venv).__name__)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    size, kind = out.stdout.split()
+    assert int(size) == gym.make("Aaria-v0").observation_space.shape[0]
+    assert kind == "AariaVectorEnv"
+
+
+@pytest.mark.parametrize("extra", [{"wrappers": [gym.wrappers.ClipAction]}, {"vector_kwargs": {"copy": False}}])
+def test_vector_entry_point_refuses_wrappers_and_vector_kwargs(extra: dict[str, Any]) -> None:
+    """Item 13: Gymnasium refuses these for the vector entry point; nothing of ours relies on them."""
+    with pytest.raises(gym.error.Error):
+        gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", **extra)

@@ -1,13 +1,14 @@
-"""The SB3 adapter over the native batch (conformance checklist items 4, 22, 24)."""
+"""The SB3 adapter over the native batch (conformance checklist items 4, 22, 23, 24)."""
 
 from __future__ import annotations
 
 import warnings
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from stable_baselines3 import PPO
+from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.env_checker import check_env
 
 import aaria.sb3
@@ -46,3 +47,30 @@ def test_ppo_runs_on_the_native_batch_with_no_subprocesses() -> None:
 def test_a_gymnasium_vector_env_is_refused_by_sb3() -> None:
     with pytest.raises(ValueError):
         PPO("MlpPolicy", gym.make_vec("AariaReach-v0", num_envs=2))
+
+
+def test_sac_stores_the_terminal_observation_as_next_obs_at_done_rows() -> None:
+    """Checklist item 23: off-policy learning bootstraps from the terminal observation, not from
+    the next episode's first one."""
+    env = aaria.sb3.make_vec_env("AariaReach-v0", n_envs=2, seed=3, monitor=False)
+    terminal: list[np.ndarray] = []
+    step_wait = env.step_wait
+
+    def recording_step_wait() -> Any:
+        result = step_wait()
+        for done, info in zip(result[2], result[3]):
+            if done:
+                terminal.append(info["terminal_observation"].copy())
+        return result
+
+    env.step_wait = recording_step_wait  # type: ignore[method-assign]
+    model = SAC("MlpPolicy", env, learning_starts=100, batch_size=64, buffer_size=1_000, seed=0, device="cpu")
+    model.learn(total_timesteps=500)
+    buffer = model.replay_buffer
+    rows = np.argwhere(buffer.dones[: buffer.pos] > 0)
+    assert len(rows) == len(terminal) == 2, "500 steps on two envs: one 200-step episode ends on each"
+    stored = [buffer.next_observations[pos, i] for pos, i in rows]
+    for got, want in zip(stored, terminal):
+        np.testing.assert_array_equal(got, want)
+    first_obs_of_next = buffer.observations[rows[0][0] + 1, rows[0][1]]
+    assert not np.array_equal(stored[0], first_obs_of_next)
