@@ -12,6 +12,7 @@ from aaria._env import AariaEnv, AariaVectorEnv
 from aaria.errors import (
     AariaError,
     ArgumentError,
+    DatasetError,
     NonFiniteError,
     ShapeError,
     SimulationDiverged,
@@ -40,11 +41,14 @@ from aaria._json import json_text as _json_text  # noqa: E402
 
 _register()
 
+from aaria import datasets  # noqa: E402
+
 __all__ = [
     "AariaEnv",
     "AariaError",
     "AariaVectorEnv",
     "ArgumentError",
+    "DatasetError",
     "Imu",
     "NonFiniteError",
     "Robot",
@@ -53,6 +57,7 @@ __all__ = [
     "SingularError",
     "SpecError",
     "__version__",
+    "datasets",
     "load_spec",
     "spec_names",
     "spec_path",

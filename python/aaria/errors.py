@@ -46,3 +46,7 @@ __all__ = [
     "SingularError",
     "SpecError",
 ]
+
+
+class DatasetError(AariaError, OSError):
+    """A dataset directory cannot be written or read (not there, incomplete, not writable)."""

@@ -100,6 +100,21 @@ pub fn step(
     drive: &dyn Drive,
     opts: &StepOptions,
 ) -> Result<(), DynamicsError> {
+    advance(model, data, state, effort, drive, opts)?;
+    evaluate_state(model, data, state, drive)
+}
+
+/// [`step`] without the evaluation at the final state: `data.qdd` and `data.tau` are left as the
+/// integrator's last stage had them. For callers that evaluate the state themselves (under new
+/// efforts) or not at all; saves one dynamics sweep per call.
+pub fn advance(
+    model: &Model,
+    data: &mut Data,
+    state: &mut State,
+    effort: &[f64],
+    drive: &dyn Drive,
+    opts: &StepOptions,
+) -> Result<(), DynamicsError> {
     check_data(model, data)?;
     let n = model.nv();
     check_len("effort", effort, n)?;
@@ -125,7 +140,7 @@ pub fn step(
             return Err(DynamicsError::Diverged { t: state.t });
         }
     }
-    evaluate_state(model, data, state, drive)
+    Ok(())
 }
 
 /// Sets the actuator efforts (saturated at the limits) that [`evaluate_state`] uses.

@@ -56,12 +56,20 @@ pub fn forward_accelerations(
     check_len("qd", qd, n)?;
     check_len("qdd", qdd, n)?;
     placements(model, data, q);
-    let base = data.base;
+    motion_pass(model, data, qd, qdd, data.base.acceleration);
+    Ok(())
+}
+
+/// Velocity and acceleration pass without checks (`parent_m_body` must be current): fills `v` and
+/// `a` of every body from the base velocity `data.base.velocity` and the base acceleration `a0`
+/// (in base coordinates; RNEA folds gravity into it).
+pub(crate) fn motion_pass(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f64], a0: Motion) {
+    let v0 = data.base.velocity;
     for (i, j) in model.joints.iter().enumerate() {
         let x = data.parent_m_body[i];
         let (vp, ap) = match j.parent {
             Some(p) => (data.v[p], data.a[p]),
-            None => (base.velocity, base.acceleration),
+            None => (v0, a0),
         };
         let s = j.axis();
         let sqd = s * dof_value(model, i, qd);
@@ -69,7 +77,6 @@ pub fn forward_accelerations(
         data.v[i] = v;
         data.a[i] = x.inv_act_motion(ap) + s * dof_value(model, i, qdd) + v.cross_motion(sqd);
     }
-    Ok(())
 }
 
 /// Base acceleration that stands for gravity plus the base's own acceleration, in base coordinates.

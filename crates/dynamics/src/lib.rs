@@ -6,6 +6,8 @@
 //! - [`Model`] is immutable; [`Data`] is the preallocated work space (one per thread).
 //! - Algorithms: [`forward_kinematics`], [`forward_accelerations`], [`rnea`], [`aba`], [`crba`],
 //!   [`hybrid_dynamics`], energies, and the time stepper [`step`].
+//! - Identification: the [`regressor`] `Y(q, qd, qdd)` with `Y · π = rnea(q, qd, qdd)`, linear in
+//!   the standard inertial parameters π of [`inertial_parameters`] ([`PARAMS_PER_BODY`] per body).
 //! - Frames and spatial conventions are documented once, in [`spatial`].
 //!
 //! ```
@@ -35,6 +37,7 @@ mod kinematics;
 mod mdh;
 mod model;
 mod passive;
+mod regressor;
 mod rnea;
 pub mod spatial;
 
@@ -45,11 +48,12 @@ pub use data::{BaseMotion, Data};
 pub use energy::{kinetic_energy, potential_energy};
 pub use error::DynamicsError;
 pub use inertia::{BodyInertia, InertiaError, SymMat6};
-pub use integrate::{Drive, Integrator, NoDrive, State, StepOptions, evaluate_state, set_effort, step};
+pub use integrate::{Drive, Integrator, NoDrive, State, StepOptions, advance, evaluate_state, set_effort, step};
 pub use kinematics::{forward_accelerations, forward_kinematics};
 pub use mdh::{LinkGeometry, MdhRow, geometric_link};
 pub use model::{Actuation, Joint, JointKind, MAX_BODIES, Model, ModelError, Tool};
 pub use passive::passive_forces;
+pub use regressor::{PARAMS_PER_BODY, inertial_parameters, regressor};
 pub use rnea::rnea;
 pub use spatial::{Force, Motion, Transform};
 

@@ -2,7 +2,7 @@
 
 use crate::data::Data;
 use crate::error::{DynamicsError, check_len};
-use crate::kinematics::{base_acceleration_with_gravity, check_data, dof_value, placements};
+use crate::kinematics::{base_acceleration_with_gravity, check_data, motion_pass, placements};
 use crate::model::{JointKind, Model};
 
 /// Rigid-body inverse dynamics: the joint efforts `tau = M(q)·qdd + C(q, qd)·qd + g(q)` (N·m or N,
@@ -30,20 +30,9 @@ pub fn rnea<'a>(
 /// Forward pass: velocities, accelerations (with gravity) and body forces.
 fn rnea_forward(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f64]) {
     let a0 = base_acceleration_with_gravity(model, data);
-    let v0 = data.base.velocity;
-    for (i, j) in model.joints.iter().enumerate() {
-        let x = data.parent_m_body[i];
-        let (vp, ap) = match j.parent {
-            Some(p) => (data.v[p], data.a[p]),
-            None => (v0, a0),
-        };
-        let s = j.axis();
-        let sqd = s * dof_value(model, i, qd);
-        let v = x.inv_act_motion(vp) + sqd;
-        let a = x.inv_act_motion(ap) + s * dof_value(model, i, qdd) + v.cross_motion(sqd);
-        let inertia = &model.inertias[i];
-        data.v[i] = v;
-        data.a[i] = a;
+    motion_pass(model, data, qd, qdd, a0);
+    for (i, inertia) in model.inertias.iter().enumerate() {
+        let (v, a) = (data.v[i], data.a[i]);
         data.f[i] = inertia.mul_motion(a) + v.cross_force(inertia.mul_motion(v));
     }
 }

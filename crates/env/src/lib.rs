@@ -10,6 +10,7 @@
 
 pub mod batch;
 pub mod config;
+pub mod dataset;
 mod error;
 pub mod motion;
 pub mod observation;

@@ -35,6 +35,12 @@ impl SensorSetup {
         };
         Ok(Self { model: Arc::new(model), placement, misalignment: spec.mount_misalignment_sigma, per_link })
     }
+
+    /// One sensor of the preset reading at `rate_hz`, its noise from stream `sensor` of `seed`.
+    pub fn imu(&self, rate_hz: f64, seed: u64, sensor: u32) -> Result<Imu, SpecError> {
+        let options = ImuOptions { rate_hz, decimation: 1, seed, sensor, components: Components::ALL };
+        Imu::new(&self.model, &options).map_err(|e| SpecError::invalid("imu", e.to_string()))
+    }
 }
 
 /// The sensors of one episode.
@@ -69,18 +75,8 @@ impl SensorSuite {
             slots.push(m.body * setup.per_link + per_body[m.body]);
             per_body[m.body] += 1;
         }
-        let imus = (0..mounts.len())
-            .map(|k| {
-                let options = ImuOptions {
-                    rate_hz,
-                    decimation: 1,
-                    seed: noise_seed,
-                    sensor: k as u32,
-                    components: Components::ALL,
-                };
-                Imu::new(&setup.model, &options).map_err(|e| SpecError::invalid("imu", e.to_string()))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let imus =
+            (0..mounts.len()).map(|k| setup.imu(rate_hz, noise_seed, k as u32)).collect::<Result<Vec<_>, _>>()?;
         let mut mask = vec![0.0; slots_total];
         for &s in &slots {
             mask[s] = 1.0;

@@ -70,7 +70,7 @@ fn child(path: &str, key: &str) -> String {
     if path.is_empty() { key.to_string() } else { format!("{path}.{key}") }
 }
 
-fn sample_value(v: &Value, path: &str, rng: &mut Pcg64) -> Result<Value, SpecError> {
+pub(crate) fn sample_value(v: &Value, path: &str, rng: &mut Pcg64) -> Result<Value, SpecError> {
     match v {
         Value::Object(map) if is_distribution(map) => sample_distribution(map, path, rng),
         Value::Object(map) => {

@@ -2,6 +2,7 @@
 //! arrays in and out, the GIL released for batches, core errors mapped to `aaria.errors`.
 
 mod arrays;
+mod dataset;
 mod env;
 mod errors;
 mod imu;
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<imu::PyImu>()?;
     m.add_class::<env::PyBatch>()?;
+    m.add_class::<dataset::PyDatasetGenerator>()?;
     Ok(())
 }

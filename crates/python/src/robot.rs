@@ -150,6 +150,11 @@ fn id_kernel(model: &Model, data: &mut Data, args: &[&[f64]], out: &mut [f64]) -
     Ok(())
 }
 
+fn regressor_kernel(model: &Model, data: &mut Data, args: &[&[f64]], out: &mut [f64]) -> Result<(), DynamicsError> {
+    out.copy_from_slice(aaria_dynamics::regressor(model, data, args[0], args[1], args[2])?);
+    Ok(())
+}
+
 fn hybrid_kernel(model: &Model, data: &mut Data, args: &[&[f64]], out: &mut [f64]) -> Result<(), DynamicsError> {
     let (q, qd, u) = (args[0], args[1], args[2]);
     let n = model.nv();
@@ -270,6 +275,32 @@ impl PyRobot {
         let n = self.model.nv();
         let [q, qd, qdd] = inputs(py, n, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
         self.run(py, &[&q, &qd, &qdd], &[n], id_kernel)
+    }
+
+    /// The joint-torque regressor `Y(q, qd, qdd)`, shape `(..., dof, 10·n_bodies)`:
+    /// `Y @ inertial_parameters() == inverse_dynamics(q, qd, qdd)` without damping and friction
+    /// (rigid-body efforts, gravity included). Torque is linear in the parameters, which is what
+    /// least-squares identification uses.
+    fn regressor<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.model.nv();
+        let [q, qd, qdd] = inputs(py, n, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
+        let width = aaria_dynamics::PARAMS_PER_BODY * self.model.n_bodies();
+        self.run(py, &[&q, &qd, &qdd], &[n, width], regressor_kernel)
+    }
+
+    /// The standard inertial parameters, 10 per body `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Ixz, Iyy,
+    /// Iyz, Izz]` (kg, kg·m, kg·m²; COM and inertia about the body frame's origin in its axes;
+    /// the payload is part of the tool's body).
+    fn inertial_parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let params = aaria_dynamics::inertial_parameters(&self.model);
+        let len = params.len();
+        output(py, params, None, &[len])
     }
 
     /// Hybrid dynamics: `u` holds the actuator effort of torque-controlled joints and the

@@ -1,0 +1,124 @@
+//! `aaria._core.DatasetGenerator`: the native dataset generator behind `aaria.datasets`.
+
+use crate::errors::{raise, spec_error};
+use aaria_env::dataset::Generator;
+use aaria_env::dataset::config::SensingConfig;
+use aaria_env::dataset::layout::LabelKind;
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+type Shard<'py> = (Bound<'py, PyArray3<f32>>, Bound<'py, PyArray2<i64>>, Bound<'py, PyArray2<f64>>, Vec<String>);
+
+/// The episodes of one spec (JSON text): exact records, labels, and measurements.
+#[pyclass(name = "DatasetGenerator", module = "aaria._core", frozen)]
+pub(crate) struct PyDatasetGenerator {
+    generator: Generator,
+}
+
+#[pymethods]
+impl PyDatasetGenerator {
+    #[new]
+    fn new(py: Python<'_>, spec: &str) -> PyResult<Self> {
+        let generator = py.detach(|| Generator::new(spec)).map_err(|e| spec_error(py, &e))?;
+        Ok(Self { generator })
+    }
+
+    /// Output samples per episode.
+    #[getter]
+    fn samples(&self) -> usize {
+        self.generator.samples
+    }
+
+    /// Output rate, Hz.
+    #[getter]
+    fn rate_hz(&self) -> f64 {
+        self.generator.rate_hz()
+    }
+
+    /// True when measuring changes the exact record.
+    #[getter]
+    fn has_noise(&self) -> bool {
+        self.generator.has_noise()
+    }
+
+    /// `(name, unit)` of every channel, in order.
+    #[getter]
+    fn channels(&self) -> Vec<(String, String)> {
+        self.generator.channels.channels.iter().map(|c| (c.name.clone(), c.unit.to_string())).collect()
+    }
+
+    /// Copy names.
+    #[getter]
+    fn copies(&self) -> Vec<String> {
+        self.generator.channels.copies.clone()
+    }
+
+    /// `(name, shape, "int" | "float", unit, offset)` of every label.
+    #[getter]
+    fn labels(&self) -> Vec<(String, Vec<usize>, String, String, usize)> {
+        let kind = |k: LabelKind| if k == LabelKind::Int { "int" } else { "float" }.to_string();
+        let labels = &self.generator.labels.labels;
+        labels
+            .iter()
+            .map(|l| (l.name.to_string(), l.shape.clone(), kind(l.kind), l.unit.to_string(), l.offset))
+            .collect()
+    }
+
+    /// Episodes `first .. first + count` of a dataset seeded `seed`: `(clean, ints, floats,
+    /// robots)` with `clean` of shape `(count, samples, channels)`; on `threads` threads (default:
+    /// the global pool, all cores). The values do not depend on the thread count.
+    #[pyo3(signature = (seed, first, count, threads=None))]
+    fn generate<'py>(
+        &self,
+        py: Python<'py>,
+        seed: u64,
+        first: u64,
+        count: usize,
+        threads: Option<usize>,
+    ) -> PyResult<Shard<'py>> {
+        let g = &self.generator;
+        let pool = threads
+            .map(|n| rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build())
+            .transpose()
+            .map_err(|e| raise(py, "ArgumentError", format!("threads: {e}")))?;
+        let run = || match &pool {
+            None => g.generate(seed, first, count),
+            Some(pool) => pool.install(|| g.generate(seed, first, count)),
+        };
+        let records = py.detach(run).map_err(|e| spec_error(py, &e))?;
+        let width = g.channels.channels.len();
+        let clean = Array3::from_shape_vec((count, g.samples, width), records.clean).expect("record size");
+        let ints = Array2::from_shape_vec((count, g.labels.ints), records.ints).expect("label size");
+        let floats = Array2::from_shape_vec((count, g.labels.floats), records.floats).expect("label size");
+        Ok((clean.into_pyarray(py), ints.into_pyarray(py), floats.into_pyarray(py), records.robots))
+    }
+
+    /// Measurements of exact records `(n, samples, channels)` with the int labels `(n, ints)` of
+    /// the same episodes, by the spec's sensing model or `sensing` (JSON text of a `sensing`
+    /// section); noise seeds are read from the labels.
+    #[pyo3(signature = (clean, ints, sensing=None))]
+    fn measure<'py>(
+        &self,
+        py: Python<'py>,
+        clean: PyReadonlyArray3<'py, f32>,
+        ints: PyReadonlyArray2<'py, i64>,
+        sensing: Option<&str>,
+    ) -> PyResult<Bound<'py, PyArray3<f32>>> {
+        let sensing: Option<SensingConfig> = sensing
+            .map(|s| {
+                let de = &mut serde_json::Deserializer::from_str(s);
+                let config: SensingConfig = serde_path_to_error::deserialize(de)
+                    .map_err(|e| spec_error(py, &aaria_env::SpecError::from(e).within("sensing")))?;
+                config.validate().map_err(|e| spec_error(py, &e))?;
+                Ok::<_, PyErr>(config)
+            })
+            .transpose()?;
+        let shape = clean.shape().to_vec();
+        let (clean, ints) = (clean.as_slice()?, ints.as_slice()?);
+        let mut out = vec![0.0_f32; clean.len()];
+        let g = &self.generator;
+        py.detach(|| g.measure(sensing.as_ref(), clean, ints, &mut out)).map_err(|e| spec_error(py, &e))?;
+        Ok(Array3::from_shape_vec((shape[0], shape[1], shape[2]), out).expect("same shape").into_pyarray(py))
+    }
+}
