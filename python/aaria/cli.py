@@ -63,6 +63,30 @@ def demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def generate(args: argparse.Namespace) -> int:
+    """Generates (or resumes) a dataset directory and prints what it holds."""
+    start = time.perf_counter()
+    out = aaria.datasets.generate(
+        args.spec,
+        args.episodes,
+        args.out,
+        seed=args.seed,
+        shard_episodes=args.shard_episodes,
+        backend=args.backend,
+        threads=args.threads,
+        overwrite=args.overwrite,
+        progress=not args.quiet,
+    )
+    elapsed = time.perf_counter() - start
+    ds = aaria.datasets.load(out)
+    size = sum(p.stat().st_size for p in out.iterdir() if p.is_file())
+    print(f"{out}: {len(ds)} episodes x {ds.data.shape[1]} samples x {ds.data.shape[2]} channels at {ds.manifest['rate_hz']:g} Hz, {size / 1e6:.1f} MB, {elapsed:.1f} s")
+    print("channels: " + ", ".join(ds.channels[:8]) + (", ..." if len(ds.channels) > 8 else ""))
+    print("labels: " + ", ".join(ds.labels))
+    print(f"load it: aaria.datasets.load({str(out)!r}).data")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="aaria", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -71,6 +95,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0, help="seed of the first robot")
     p.add_argument("--envs", type=int, default=64, help="robots stepped in parallel (default 64)")
     p.set_defaults(func=demo)
+    p = sub.add_parser("generate", help="generate a dataset of random robots under the spec's excitations")
+    p.add_argument("spec", nargs="?", default="aaria-v0", help="shipped spec name or path (default aaria-v0)")
+    p.add_argument("--episodes", type=int, default=1000, help="episodes (default 1000)")
+    p.add_argument("--out", default="aaria-dataset", help="output directory (default ./aaria-dataset)")
+    p.add_argument("--seed", type=int, default=0, help="seed of episode 0 (episode i uses seed + i)")
+    p.add_argument("--shard-episodes", type=int, default=aaria.datasets.DEFAULT_SHARD_EPISODES, help="episodes per shard file")
+    p.add_argument("--backend", choices=sorted(aaria.datasets.BACKENDS), default="local", help="local cores or a Ray cluster")
+    p.add_argument("--threads", type=int, default=None, help="threads (default: all cores)")
+    p.add_argument("--overwrite", action="store_true", help="replace a different dataset in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=generate)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
