@@ -1,10 +1,14 @@
-"""The README's main job, `aaria demo`, runs the environment and reports; bad specs exit with a
+"""The README's main job, `aaria generate`, writes a dataset; `aaria demo` runs the environment
+and reports; bad specs exit with a
 clear message and code 2."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
+import aaria
 from aaria.cli import main
 
 
@@ -19,3 +23,21 @@ def test_demo_runs_an_episode_of_the_default_environment(capsys: pytest.CaptureF
 def test_demo_of_a_missing_spec_fails_cleanly(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["demo", "no-such-spec"]) == 2
     assert "no shipped spec of that name" in capsys.readouterr().err
+
+
+def test_generate_writes_a_dataset_of_the_default_spec(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The README's main job, small: `aaria generate --episodes N --out DIR`."""
+    out = tmp_path / "ds"
+    assert main(["generate", "--episodes", "3", "--out", str(out), "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    assert "3 episodes x 500 samples x 96 channels" in printed
+    ds = aaria.datasets.load(out)
+    assert ds.manifest["spec"]["name"] == "Aaria-v0" and ds.channels[0] == "random.tau0"
+    assert main(["generate", "--episodes", "4", "--out", str(out), "--quiet"]) == 2
+    assert "another dataset" in capsys.readouterr().err
+
+
+def test_generate_refuses_unknown_backends(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main(["generate", "--backend", "dask"])
+    assert "invalid choice" in capsys.readouterr().err

@@ -5,10 +5,13 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import pytest
+
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-def test_readme_python_blocks_run() -> None:
+def test_readme_python_blocks_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)  # the dataset example writes data/swing
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.S)
     assert len(blocks) >= 2
     # Training runs as written but short: one PPO rollout instead of 300k steps.
@@ -17,3 +20,4 @@ def test_readme_python_blocks_run() -> None:
     namespace: dict[str, object] = {}
     exec(compile(code, str(README), "exec"), namespace)  # noqa: S102
     assert "gyro" in namespace and "qdd" in namespace and "returns" in namespace
+    assert (tmp_path / "data" / "swing" / "data.npy").is_file() and "loader" in namespace

@@ -1,0 +1,201 @@
+"""The thesis experiment's pieces: inputs from a dataset, a compact 1-D CNN (PyTorch, CPU), the
+least-squares baseline on the dynamics regressor, and the error tables.
+
+The beam is a rod of length L along x of the joint frame with a square section of side w, so
+its first moment about the axis is h = m·L/2 and its inertia about the axis is
+I = m·L²/3 + m·w²/12; least squares identifies (I, h) and these give back L and m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import torch
+from torch import nn
+
+import aaria
+
+QUANTITIES = ("tau", "q", "qd", "qdd")
+TARGETS = ("length", "mass")
+SECTION = 0.04  # m, the spec's beam width and height
+
+
+def savitzky_golay(window: int, order: int, dt: float) -> npt.NDArray[np.float64]:
+    """``(3, window)`` convolution kernels of the value, first and second derivative of the
+    least-squares polynomial of `order` over `window` samples (odd) spaced `dt` s."""
+    half = window // 2
+    t = np.arange(-half, half + 1) * dt
+    fit = np.linalg.pinv(np.vander(t, order + 1, increasing=True))  # coefficients c_k of t^k
+    return np.stack([fit[0], fit[1], 2 * fit[2]])
+
+
+def smoothed(x: npt.NDArray[Any], dt: float, window: int = 15, order: int = 3) -> npt.NDArray[np.float64]:
+    """``(3, ...)``: value, velocity and acceleration of signals `x` (time on the last axis) by a
+    Savitzky–Golay filter, the classical way to differentiate a measured angle (edges
+    reflected)."""
+    kernels = savitzky_golay(window, order, dt)
+    half = window // 2
+    padded = np.pad(np.asarray(x, np.float64), [(0, 0)] * (x.ndim - 1) + [(half, half)], mode="reflect", reflect_type="odd")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, window, axis=-1)
+    return np.stack([windows @ k for k in kernels])
+
+
+def joint_signals(ds: aaria.datasets.Dataset, data: npt.NDArray[np.float32] | None, window: int | None) -> npt.NDArray[np.float64]:
+    """``(episodes, copies, 4, T)``: tau, q, qd, qdd of joint 0 per copy; with `window`, q, qd
+    and qdd come from the measured angle through a Savitzky–Golay filter of that many samples."""
+    source = ds.data if data is None else data
+    copies = ds.manifest["copies"]
+    columns = [ds.channel(f"{c}.{q}0") for c in copies for q in QUANTITIES]
+    x = np.asarray(source[:, :, columns], np.float64).reshape(len(source), -1, len(copies), 4).transpose(0, 2, 3, 1)
+    if window:
+        x[:, :, 1:] = smoothed(x[:, :, 1], 1.0 / float(ds.manifest["rate_hz"]), window).transpose(1, 2, 0, 3)
+    return x
+
+
+def inputs(
+    ds: aaria.datasets.Dataset, data: npt.NDArray[np.float32] | None = None, stride: int = 4, window: int | None = None
+) -> npt.NDArray[np.float32]:
+    """``(episodes, channels, T / stride)``: every copy's torque, angle, velocity, acceleration
+    (smoothed and differentiated from the angle with `window`)."""
+    x = joint_signals(ds, data, window)
+    return np.ascontiguousarray(x.reshape(len(x), -1, x.shape[-1])[:, :, ::stride], dtype=np.float32)
+
+
+def targets(ds: aaria.datasets.Dataset) -> npt.NDArray[np.float64]:
+    """``(episodes, 2)``: length (m) and mass (kg) of the beam."""
+    return np.stack([ds.labels[t][:, 0] for t in TARGETS], axis=1)
+
+
+class SwingCNN(nn.Module):  # type: ignore[misc]
+    """Conv1d stack with global average pooling: channels × T in, (log L, log m) out."""
+
+    def __init__(self, channels: int, width: int = 64, outputs: int = len(TARGETS)) -> None:
+        super().__init__()
+        self.net = nn.Sequential(
+            nn.Conv1d(channels, width, 7, stride=2, padding=3),
+            nn.GELU(),
+            nn.Conv1d(width, width, 5, stride=2, padding=2),
+            nn.GELU(),
+            nn.Conv1d(width, width, 5, stride=2, padding=2),
+            nn.GELU(),
+            nn.Conv1d(width, width, 5, stride=2, padding=2),
+            nn.GELU(),
+            nn.AdaptiveAvgPool1d(1),
+            nn.Flatten(),
+            nn.Linear(width, width),
+            nn.GELU(),
+            nn.Linear(width, outputs),
+        )
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.net(x)  # type: ignore[no-any-return]
+
+
+@dataclass
+class Trained:
+    """A trained CNN with the normalisation it was trained with."""
+
+    model: SwingCNN
+    x_scale: npt.NDArray[np.float32]
+    y_mean: npt.NDArray[np.float64]
+    y_std: npt.NDArray[np.float64]
+    log_targets: bool = True
+
+    def predict(self, x: npt.NDArray[np.float32]) -> npt.NDArray[np.float64]:
+        self.model.eval()
+        with torch.no_grad():
+            out = torch.cat([self.model(torch.from_numpy(x[i : i + 1024] / self.x_scale)) for i in range(0, len(x), 1024)])
+        y = out.numpy().astype(np.float64) * self.y_std + self.y_mean
+        return np.exp(y) if self.log_targets else y
+
+
+def train_cnn(
+    x: npt.NDArray[np.float32],
+    y: npt.NDArray[np.float64],
+    epochs: int,
+    seed: int = 0,
+    fresh_inputs: Any = None,
+    batch: int = 128,
+    log_targets: bool = True,
+) -> Trained:
+    """Trains on log targets (or plain ones), standardised, with AdamW and a one-cycle schedule.
+    `fresh_inputs`, if given, is called with the epoch number and returns new inputs for the same
+    episodes (fresh sensor noise every epoch)."""
+    torch.manual_seed(seed)
+    scale = np.maximum(np.abs(x).std(axis=(0, 2), keepdims=True)[0], 1e-6).astype(np.float32)
+    logs = np.log(y) if log_targets else np.asarray(y, np.float64)
+    y_mean, y_std = logs.mean(0), np.maximum(logs.std(0), 1e-12)
+    model = SwingCNN(x.shape[1], outputs=y.shape[1])
+    steps = epochs * int(np.ceil(len(x) / batch))
+    opt = torch.optim.AdamW(model.parameters(), lr=2e-3, weight_decay=1e-4)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=3e-3, total_steps=steps)
+    yt = torch.from_numpy(((logs - y_mean) / y_std).astype(np.float32))
+    rng = np.random.default_rng(seed)
+    for epoch in range(epochs):
+        xe = x if fresh_inputs is None or epoch == 0 else fresh_inputs(epoch)
+        xt = torch.from_numpy(xe / scale)
+        model.train()
+        for idx in np.array_split(rng.permutation(len(x)), int(np.ceil(len(x) / batch))):
+            i = torch.from_numpy(idx)
+            loss = nn.functional.smooth_l1_loss(model(xt[i]), yt[i], beta=0.1)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            sched.step()
+    return Trained(model, scale, y_mean, y_std, log_targets)
+
+
+def least_squares(
+    ds: aaria.datasets.Dataset,
+    data: npt.NDArray[np.float32] | None = None,
+    episodes: slice = slice(None),
+    window: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """Per episode, least squares of every copy's torque on the regressor columns a swinging
+    beam excites (Izz, m·cx, m·cy about the joint) plus viscous damping; returns (L, m) of the
+    chosen episodes. The regressor needs only the joint's axis placement, not the beam."""
+    source = ds.data if data is None else data
+    robots = ds.robots()
+    chosen = range(len(ds))[episodes]
+    signals = joint_signals(ds, source[episodes], window)
+    out = np.zeros((len(chosen), 2))
+    cols = {"hx": 1, "hy": 2, "izz": 9}
+    for row, i in enumerate(chosen):
+        robot = aaria.Robot.from_json(robots[i])
+        rows, rhs = [], []
+        for tau, q, qd, qdd in signals[row][:, :, :, None]:
+            y = robot.regressor(q, qd, qdd)[:, 0, :]
+            rows.append(np.column_stack([y[:, cols["izz"]], y[:, cols["hx"]], y[:, cols["hy"]], qd[:, 0]]))
+            rhs.append(tau[:, 0])
+        theta, *_ = np.linalg.lstsq(np.concatenate(rows), np.concatenate(rhs), rcond=None)
+        out[row] = beam_from_moments(theta[0], float(np.hypot(theta[1], theta[2])))
+    return out
+
+
+def beam_from_moments(izz: float, h: float) -> tuple[float, float]:
+    """(L, m) of the rod with inertia `izz` about the axis and first moment `h` (see module doc)."""
+    if not (h > 0 and izz > 0):
+        return (float("nan"), float("nan"))
+    r = izz / h  # = 2L/3 + w²/(6L)
+    disc = max(r * r - 4 * (2 / 3) * SECTION**2 / 6, 0.0)
+    length = (r + np.sqrt(disc)) / (4 / 3)
+    return (float(length), float(2 * h / length))
+
+
+def relative_errors(pred: npt.NDArray[np.float64], truth: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """|pred − truth| / truth per episode and target, in %; a failed estimate counts as 100 %."""
+    err = np.abs(pred - truth) / truth * 100
+    return np.where(np.isfinite(err), err, 100.0)
+
+
+def quartile_table(err: npt.NDArray[np.float64], inertia: npt.NDArray[np.float64]) -> list[tuple[str, float, float]]:
+    """Mean error of length and mass overall and by quartile of the beam's inertia about the axis
+    (Q1 the lightest)."""
+    edges = np.quantile(inertia, [0, 0.25, 0.5, 0.75, 1])
+    which = np.clip(np.searchsorted(edges, inertia, side="right") - 1, 0, 3)
+    rows = [("all", float(err[:, 0].mean()), float(err[:, 1].mean()))]
+    rows += [(f"Q{k + 1}", float(err[which == k, 0].mean()), float(err[which == k, 1].mean())) for k in range(4)]
+    return rows
