@@ -92,3 +92,28 @@ def test_batch_equals_rows() -> None:
     np.testing.assert_allclose(robot.inverse_dynamics(q, qd, qdd), tau, rtol=1e-9, atol=1e-9)
     assert robot.mass_matrix(q).shape == (batch, 6, 6)
     assert robot.forward_kinematics(q).shape == (batch, 6, 4, 4)
+
+
+# Pinocchio's dynamic parameters per joint: m, mc, then Ixx, Ixy, Iyy, Ixz, Iyz, Izz (about the
+# joint frame's origin); Aaria's order is m, mc, Ixx, Ixy, Ixz, Iyy, Iyz, Izz.
+PIN_ORDER = [0, 1, 2, 3, 4, 5, 7, 6, 8, 9]
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_regressor_matches_pinocchio_column_by_column(seed: int) -> None:
+    rng = np.random.default_rng(1000 + seed)
+    desc = random_robot(rng)
+    robot = aaria.Robot.from_json(desc)
+    model = pinocchio_model(desc)
+    data = model.createData()
+    n = robot.dof
+    q, qd, qdd = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-5, 5, n)
+    ours = robot.regressor(q, qd, qdd)
+    theirs = np.atleast_2d(pin.computeJointTorqueRegressor(model, data, q, qd, qdd))
+    assert ours.shape == theirs.shape == (n, 10 * n)
+    perm = np.concatenate([10 * b + np.array(PIN_ORDER) for b in range(n)])
+    assert close(ours[:, perm], theirs)
+    params = robot.inertial_parameters()
+    pin_params = np.concatenate([model.inertias[b + 1].toDynamicParameters() for b in range(n)])
+    assert close(params[perm], pin_params)
+    assert close(ours @ params, pin.rnea(model, data, q, qd, qdd))

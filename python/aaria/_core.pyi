@@ -6,7 +6,7 @@ from typing import Any, Literal, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Batch", "Imu", "Robot", "__version__"]
+__all__ = ["Batch", "DatasetGenerator", "Imu", "Robot", "__version__"]
 __version__: str
 
 _Array = npt.ArrayLike
@@ -77,6 +77,10 @@ class Robot:
     def ideal_imu(self, q: _Array, qd: _Array, qdd: _Array, mounts: dict[str, Any]) -> tuple[_F64, _F64]:
         """Ideal ``(rate, specific_force)`` at the mounts: ``(M, 3)`` or ``(batch, M, 3)``, sensor frames."""
 
+    def regressor(self, q: _Array, qd: _Array, qdd: _Array) -> _F64:
+        """Joint-torque regressor ``(..., dof, 10·n_bodies)``: ``Y @ inertial_parameters()`` is the rigid-body torque."""
+    def inertial_parameters(self) -> _F64:
+        """``[m, m·c, Ixx, Ixy, Ixz, Iyy, Iyz, Izz]`` per body (about the body frame's origin)."""
     def hybrid_dynamics(self, q: _Array, qd: _Array, u: _Array) -> tuple[_F64, _F64]:
         """``(qdd, tau)``: ``u`` is the effort of torque joints and the acceleration of motion joints."""
 
@@ -142,3 +146,27 @@ class Batch:
     def observations(self) -> npt.NDArray[np.float32]: ...
     def outcomes(self) -> tuple[_F64, npt.NDArray[np.bool_], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]: ...
     def labels(self, i: int) -> dict[str, Any]: ...
+
+@final
+class DatasetGenerator:
+    """The episodes of one spec (JSON text): exact records, labels and measurements."""
+
+    def __new__(cls, spec: str) -> DatasetGenerator: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def rate_hz(self) -> float: ...
+    @property
+    def has_noise(self) -> bool: ...
+    @property
+    def channels(self) -> list[tuple[str, str]]: ...
+    @property
+    def copies(self) -> list[str]: ...
+    @property
+    def labels(self) -> list[tuple[str, list[int], str, str, int]]: ...
+    def generate(
+        self, seed: int, first: int, count: int, threads: int | None = None
+    ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.int64], _F64, list[str]]: ...
+    def measure(
+        self, clean: npt.NDArray[np.float32], ints: npt.NDArray[np.int64], sensing: str | None = None
+    ) -> npt.NDArray[np.float32]: ...
