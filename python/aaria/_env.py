@@ -16,6 +16,7 @@ from gymnasium.vector.utils import batch_space
 
 from aaria import _core
 from aaria._json import json_text
+from aaria._render import RENDER_MODES, RenderSettings
 from aaria.errors import ArgumentError, ShapeError
 from aaria.specs import spec_path
 
@@ -50,6 +51,11 @@ def _spaces(batch: _core.Batch) -> tuple[spaces.Box, spaces.Box]:
     return obs, act
 
 
+def _fps(batch: _core.Batch) -> int:
+    """Control steps per second: real-time playback of the frames."""
+    return max(1, round(1.0 / float(batch.control_dt)))
+
+
 def _env_seed(rng: np.random.Generator) -> int:
     return int(rng.integers(0, _SEED_BOUND))
 
@@ -57,16 +63,40 @@ def _env_seed(rng: np.random.Generator) -> int:
 class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     """A randomly built robot per episode (see docs/envs.md for the spaces and reward)."""
 
-    metadata: dict[str, Any] = {"render_modes": [], "render_fps": 10}
+    metadata: dict[str, Any] = {"render_modes": RENDER_MODES, "render_fps": 100}
 
-    def __init__(self, spec: Any = "aaria-reach-v0", render_mode: str | None = None, observation: Sequence[str] | None = None) -> None:
-        if render_mode is not None:
-            raise ArgumentError(f"render_mode: {render_mode!r} is not available yet (none is)")
+    def __init__(
+        self,
+        spec: Any = "aaria-reach-v0",
+        render_mode: str | None = None,
+        observation: Sequence[str] | None = None,
+        render_width: int = 480,
+        render_height: int = 480,
+        camera: dict[str, Any] | None = None,
+        render_frames: bool = False,
+        render_imus: bool = False,
+    ) -> None:
+        self._render = RenderSettings(render_mode, render_width, render_height, camera, render_frames, render_imus)
         self.render_mode = render_mode
         self._spec = _spec_text(spec, observation)
         self._batch = _core.Batch(self._spec, 1, 0)
         self.observation_space, self.action_space = _spaces(self._batch)
         self.layout = self._batch.layout()
+        self.metadata = {**self.metadata, "render_fps": _fps(self._batch)}
+
+    def render(self) -> np.ndarray | None:
+        """``rgb_array``: the robot now as a ``(height, width, 3)`` uint8 array; ``human``: shows it."""
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' to gym.make")
+            return None
+        frame = self._render.frame(self._batch, 0)
+        if self.render_mode == "human":
+            self._render.show(frame, self.metadata["render_fps"])
+            return None
+        return frame
+
+    def close(self) -> None:
+        self._render.close()
 
     def _info(self) -> dict[str, Any]:
         return self._batch.labels(0)
@@ -75,6 +105,9 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         env_seed = seed if seed is not None else _env_seed(self.np_random)
         self._batch.reset(0, env_seed)
+        self._render.new_episode(0)
+        if self.render_mode == "human":
+            self.render()
         return self._batch.observations()[0], self._info()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -85,6 +118,8 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         reward, terminated, truncated, diverged = self._batch.outcomes()
         info = self._info()
         info["diverged"] = bool(diverged[0])
+        if self.render_mode == "human":
+            self.render()
         return self._batch.observations()[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 
 
@@ -102,13 +137,14 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         observation: Sequence[str] | None = None,
     ) -> None:
-        if render_mode is not None:
-            raise ArgumentError(f"render_mode: {render_mode!r} is not available yet (none is)")
+        if render_mode not in (None, "rgb_array"):
+            raise ArgumentError(f"render_mode: the vector env renders 'rgb_array' (a tuple of frames) or nothing, got {render_mode!r}")
+        self._render = RenderSettings(render_mode)
         self.autoreset_mode = AutoresetMode(autoreset_mode)
-        self.metadata = {"render_modes": [], "render_fps": 10, "autoreset_mode": self.autoreset_mode}
         self.render_mode = render_mode
         self.num_envs = int(num_envs)
         self._batch = _core.Batch(_spec_text(spec, observation), self.num_envs, 0)
+        self.metadata = {"render_modes": ["rgb_array"], "render_fps": _fps(self._batch), "autoreset_mode": self.autoreset_mode}
         if max_episode_steps is not None and max_episode_steps != self._batch.episode_steps:
             raise ArgumentError(f"max_episode_steps: the spec's episodes are {self._batch.episode_steps} steps")
         self.single_observation_space, self.single_action_space = _spaces(self._batch)
@@ -118,6 +154,12 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
         self._done = np.zeros(self.num_envs, dtype=bool)
 
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """With ``render_mode="rgb_array"``: one frame per sub-env."""
+        if self.render_mode is None:
+            return None
+        return tuple(self._render.frame(self._batch, i) for i in range(self.num_envs))
+
     def __enter__(self) -> AariaVectorEnv:
         return self
 
@@ -125,6 +167,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.close()
 
     def _reset_one(self, i: int, seed: int | None) -> None:
+        self._render.new_episode(i)
         if seed is not None:
             self._rngs[i] = seeding.np_random(seed)[0]
             self._batch.reset(i, seed)

@@ -50,3 +50,7 @@ __all__ = [
 
 class DatasetError(AariaError, OSError):
     """A dataset directory cannot be written or read (not there, incomplete, not writable)."""
+
+
+class NoDisplayError(AariaError, RuntimeError):
+    """A window was asked for where none can open (no display, or pygame missing)."""

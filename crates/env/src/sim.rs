@@ -235,6 +235,17 @@ impl Sim {
         &self.robot_json
     }
 
+    /// The dynamics model of this episode's robot.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Work space holding the body poses at the current state (forward kinematics is run on
+    /// every step and reset).
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
     /// Degrees of freedom of this episode's robot.
     pub fn dof(&self) -> usize {
         self.model.nv()

@@ -156,4 +156,70 @@ impl PyBatch {
         }
         Ok(dict)
     }
+
+    /// A picture of environment `i` at its current state: `(height, width, 3)` uint8 sRGB, seen
+    /// through `camera` (JSON text of a camera; default: framing the robot), with the MDH
+    /// `frames` and the `imus` if asked. The reach target is drawn as a purple ball.
+    #[pyo3(signature = (i, width=480, height=480, camera=None, frames=false, imus=false))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+        width: u32,
+        height: u32,
+        camera: Option<&str>,
+        frames: bool,
+        imus: bool,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        let n = self.with(|b| b.num_envs());
+        if i >= n {
+            return Err(raise(py, "ArgumentError", format!("env index {i} out of range (num_envs = {n})")));
+        }
+        let camera: Option<aaria_render::Camera> = camera
+            .map(|text| {
+                let de = &mut serde_json::Deserializer::from_str(text);
+                serde_path_to_error::deserialize(de).map_err(|e| raise(py, "ArgumentError", format!("camera: {e}")))
+            })
+            .transpose()?;
+        let image = py.detach(|| {
+            self.with(|b| {
+                let shapes = scene_of(b, i, aaria_render::Extras { frames, imus });
+                let camera = camera.unwrap_or_else(|| framing(&shapes));
+                aaria_render::draw(&shapes, &camera, width, height)
+            })
+        });
+        let image = image.map_err(|e| raise(py, "ArgumentError", e.to_string()))?;
+        let array = numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), image.rgb)
+            .expect("image size");
+        Ok(array.into_pyarray(py))
+    }
+
+    /// The camera that frames environment `i`'s robot at its current pose, as JSON text.
+    fn default_camera(&self, py: Python<'_>, i: usize) -> PyResult<String> {
+        let n = self.with(|b| b.num_envs());
+        if i >= n {
+            return Err(raise(py, "ArgumentError", format!("env index {i} out of range (num_envs = {n})")));
+        }
+        let camera = self.with(|b| framing(&scene_of(b, i, aaria_render::Extras::default())));
+        Ok(format!(
+            r#"{{"eye": {:?}, "target": {:?}, "up": {:?}, "fov_deg": {}}}"#,
+            camera.eye, camera.target, camera.up, camera.fov_deg
+        ))
+    }
+}
+
+/// The shapes of environment `i` (the reach target as a purple ball).
+fn scene_of(b: &Batch, i: usize, extras: aaria_render::Extras) -> Vec<aaria_render::Shape> {
+    let sim = b.sim(i);
+    let mounts = sim.sensors().map_or(&[][..], |s| s.mounts());
+    let mut shapes = aaria_render::scene::robot_shapes(sim.robot(), sim.model(), sim.data(), mounts, extras);
+    if matches!(b.config().task, aaria_env::config::TaskConfig::Reach { .. }) {
+        shapes.push(aaria_render::Shape::Ball { centre: sim.target(), radius: 0.035, colour: [150, 60, 200] });
+    }
+    shapes
+}
+
+fn framing(shapes: &[aaria_render::Shape]) -> aaria_render::Camera {
+    let (centre, radius) = aaria_render::scene::bounds(shapes);
+    aaria_render::Camera::framing(centre, radius)
 }
