@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import aaria
@@ -41,3 +42,22 @@ def test_generate_refuses_unknown_backends(capsys: pytest.CaptureFixture[str]) -
     with pytest.raises(SystemExit):
         main(["generate", "--backend", "dask"])
     assert "invalid choice" in capsys.readouterr().err
+
+
+def test_view_prints_dh_tables_and_writes_pictures(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import imageio.v3 as iio
+
+    assert main(["view", "--seed", "4", "--count", "2", "--out", str(tmp_path), "--imus"]) == 0
+    printed = capsys.readouterr().out
+    assert "seed 4:" in printed and "seed 5:" in printed and "alpha" in printed
+    picture = iio.imread(tmp_path / "robot-5.png")
+    assert picture.shape == (480, 480, 3)
+    assert (np.abs(picture.astype(int) - [220, 30, 30]).max(axis=-1) < 40).any(), "the tool is drawn red"
+
+
+def test_plot_writes_an_episode_figure(tmp_path: Path) -> None:
+    import imageio.v3 as iio
+
+    out = tmp_path / "episode.png"
+    assert main(["plot", "thesis-swing", "--seed", "1", "--out", str(out)]) == 0
+    assert iio.imread(out).ndim == 3

@@ -4,6 +4,7 @@ display is a clear error."""
 
 from __future__ import annotations
 
+import gc
 import json
 from pathlib import Path
 
@@ -40,6 +41,7 @@ def test_same_seed_same_image_and_different_robots_differ(env_id: str) -> None:
     env.reset(seed=6)
     assert not np.array_equal(env.render(), first)
     assert env.metadata["render_fps"] == 100 and "rgb_array" in env.metadata["render_modes"]
+    assert aaria.AariaEnv.metadata["render_modes"] == ["rgb_array", "human"]
 
 
 @pytest.mark.parametrize("seed", range(8))
@@ -91,6 +93,9 @@ def test_human_mode_without_a_display_says_to_use_rgb_array(monkeypatch: pytest.
         gym.make("AariaReach-v0", render_mode="human")
 
 
+# moviepy and imageio-ffmpeg drive ffmpeg through pipes they leave for the garbage collector.
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+@pytest.mark.filterwarnings("ignore::ResourceWarning")
 def test_record_video_writes_a_readable_file(tmp_path: Path) -> None:
     pytest.importorskip("moviepy")
     import imageio.v3 as iio
@@ -104,6 +109,8 @@ def test_record_video_writes_a_readable_file(tmp_path: Path) -> None:
     assert len(videos) == 1
     frames = iio.imread(videos[0], plugin="pyav") if _has_pyav() else iio.imread(videos[0])
     assert frames.shape[0] >= 30 and frames.shape[1:] == (160, 160, 3)
+    del frames
+    gc.collect()
 
 
 def _has_pyav() -> bool:

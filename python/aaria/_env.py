@@ -16,7 +16,7 @@ from gymnasium.vector.utils import batch_space
 
 from aaria import _core
 from aaria._json import json_text
-from aaria._render import RENDER_MODES, RenderSettings
+from aaria._render import RENDER_MODES, RenderSettings, available_render_modes
 from aaria.errors import ArgumentError, ShapeError
 from aaria.specs import spec_path
 
@@ -82,7 +82,9 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._batch = _core.Batch(self._spec, 1, 0)
         self.observation_space, self.action_space = _spaces(self._batch)
         self.layout = self._batch.layout()
-        self.metadata = {**self.metadata, "render_fps": _fps(self._batch)}
+        # The class lists every mode (so gym.make passes "human" on, and a headless machine gets a
+        # clear NoDisplayError); an instance lists the modes that work here.
+        self.metadata = {**self.metadata, "render_modes": available_render_modes(), "render_fps": _fps(self._batch)}
 
     def render(self) -> np.ndarray | None:
         """``rgb_array``: the robot now as a ``(height, width, 3)`` uint8 array; ``human``: shows it."""

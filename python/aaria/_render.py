@@ -78,6 +78,15 @@ class RenderSettings:
             self._window = None
 
 
+def available_render_modes() -> list[str]:
+    """The render modes that work here: ``human`` only where a window can open."""
+    try:
+        require_display()
+    except NoDisplayError:
+        return ["rgb_array"]
+    return list(RENDER_MODES)
+
+
 def require_display() -> None:
     """Raises :class:`NoDisplayError` when a window cannot be opened here."""
     try:

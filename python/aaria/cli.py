@@ -87,6 +87,42 @@ def generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def view(args: argparse.Namespace) -> int:
+    """Prints the DH tables of robots drawn from a spec and saves their pictures (or shows them
+    one after another in a window with --window)."""
+    from pathlib import Path
+
+    from aaria import pictures
+
+    out = Path(args.out)
+    for seed in range(args.seed, args.seed + args.count):
+        robot = aaria.Robot.sample(aaria.spec_path(args.spec) if not Path(args.spec).is_file() else args.spec, seed=seed)
+        print(f"seed {seed}: {robot.dof} joints")
+        print(_dh_table(robot))
+        frame = pictures.robot_frame(args.spec, seed, frames=args.frames, imus=args.imus)
+        if args.window:
+            from aaria._render import RenderSettings
+
+            settings = RenderSettings("human")
+            settings.show(frame, 1.0 / max(args.pause, 1e-3))
+        else:
+            import imageio.v3 as iio
+
+            out.mkdir(parents=True, exist_ok=True)
+            iio.imwrite(out / f"robot-{seed}.png", frame)
+            print(f"  -> {out / f'robot-{seed}.png'}")
+    return 0
+
+
+def plot(args: argparse.Namespace) -> int:
+    """Plots one episode's joint and IMU signals."""
+    from aaria import pictures
+
+    path = pictures.plot_episode(args.spec, args.seed, args.out, imus=args.imus)
+    print(f"{path}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="aaria", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -106,6 +142,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--overwrite", action="store_true", help="replace a different dataset in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=generate)
+    p = sub.add_parser("view", help="print and draw robots drawn from a spec, with their DH tables")
+    p.add_argument("spec", nargs="?", default="aaria-v0", help="shipped spec name or path (default aaria-v0)")
+    p.add_argument("--seed", type=int, default=0, help="first seed")
+    p.add_argument("--count", type=int, default=4, help="robots (default 4)")
+    p.add_argument("--out", default="aaria-robots", help="directory of the PNGs (default ./aaria-robots)")
+    p.add_argument("--frames", action="store_true", help="draw the MDH frames")
+    p.add_argument("--imus", action="store_true", help="draw the IMUs")
+    p.add_argument("--window", action="store_true", help="show them in a window (pygame and a display) instead")
+    p.add_argument("--pause", type=float, default=2.0, help="seconds per robot in the window")
+    p.set_defaults(func=view)
+    p = sub.add_parser("plot", help="plot one episode's joint and IMU signals (matplotlib)")
+    p.add_argument("spec", nargs="?", default="aaria-v0", help="shipped spec name or path (default aaria-v0)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="aaria-episode.png", help="PNG to write")
+    p.add_argument("--imus", type=int, default=2, help="IMUs to plot (default 2)")
+    p.set_defaults(func=plot)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
