@@ -123,6 +123,27 @@ def plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def teleop(args: argparse.Namespace) -> int:
+    """Drives a robot with keyboard or gamepad in a window and records the inputs."""
+    from aaria import _render, teleop as tele
+
+    _render.require_display()
+    path = tele.run_interactive(args.spec, args.seed, args.record, rate=args.rate)
+    print(f"recorded {path}; replay it with: aaria replay {path}")
+    return 0
+
+
+def replay(args: argparse.Namespace) -> int:
+    """Replays a teleop recording and reports (or saves) the run."""
+    from aaria import teleop as tele
+
+    run = tele.replay(args.file, episode_out=args.episode)
+    print(f"{args.file}: {len(run['actions'])} steps replayed, return {run['rewards'].sum():.2f}")
+    if args.episode:
+        print(f"episode written to {args.episode}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="aaria", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -158,6 +179,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--out", default="aaria-episode.png", help="PNG to write")
     p.add_argument("--imus", type=int, default=2, help="IMUs to plot (default 2)")
     p.set_defaults(func=plot)
+    p = sub.add_parser("teleop", help="drive a motion-controlled robot with keyboard or gamepad, recording the inputs")
+    p.add_argument("spec", nargs="?", default="aaria-reach-v0", help="spec with motion-controlled joints (default aaria-reach-v0)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--record", default="aaria-teleop.jsonl", help="recording to write")
+    p.add_argument("--rate", type=float, default=1.0, help="target speed at full input, action units per second")
+    p.set_defaults(func=teleop)
+    p = sub.add_parser("replay", help="replay a teleop recording bit for bit")
+    p.add_argument("file", help="a recording from aaria teleop")
+    p.add_argument("--episode", default=None, help="also save the run (observations, actions, rewards, robot) as this .npz")
+    p.set_defaults(func=replay)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))

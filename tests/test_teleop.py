@@ -1,0 +1,63 @@
+"""Teleoperation (issue 6): inputs integrate into joint targets within range, a recorded session
+replays to identical observations, the input mappings, and the command without a display."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import aaria
+from aaria import teleop
+from aaria.cli import main
+
+
+def test_a_recorded_session_replays_to_identical_observations(tmp_path: Path) -> None:
+    session = teleop.Teleop("aaria-reach-v0", seed=4, rate=2.0)
+    rng = np.random.default_rng(0)
+    observations = [session.observation]
+    for _ in range(120):
+        obs, _, _ = session.step(rng.uniform(-1.5, 1.5, 6))
+        observations.append(obs)
+    assert np.abs(session.target).max() <= 1.0
+    path = session.save(tmp_path / "run.jsonl")
+    run = teleop.replay(path, episode_out=tmp_path / "episode.npz")
+    np.testing.assert_array_equal(run["observations"], np.array(observations))
+    stored = np.load(tmp_path / "episode.npz")
+    np.testing.assert_array_equal(stored["observations"], run["observations"])
+    assert aaria.Robot.from_json(str(stored["robot"])).dof == session.dof
+
+
+def test_targets_integrate_the_input_rate_and_stay_in_range() -> None:
+    session = teleop.Teleop("aaria-reach-v0", seed=1, rate=1.0)
+    up = np.array([1.0, 0, 0, 0, 0, 0])
+    for _ in range(50):
+        session.step(up)
+    np.testing.assert_allclose(session.target[0], 50 * session.dt, rtol=1e-5)
+    for _ in range(150):
+        session.step(up)
+    assert session.target[0] == 1.0
+    with pytest.raises(aaria.ArgumentError):
+        session.step([np.nan] * 6)
+
+
+def test_keyboard_and_gamepad_mappings() -> None:
+    pressed = {"q": True, "s": True}
+    np.testing.assert_array_equal(teleop.keyboard_rates(lambda k: pressed.get(k, False), 6), [1, -1, 0, 0, 0, 0])
+    rates = teleop.gamepad_rates([0.1, -1.0, 0.575], [True, False, False, True], 6)
+    np.testing.assert_allclose(rates, [0.0, -1.0, 0.5, 1.0, -1.0, 0.0])
+
+
+def test_replay_command_and_teleop_without_a_display(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    session = teleop.Teleop(seed=2)
+    for _ in range(10):
+        session.step(np.ones(6))
+    path = session.save(tmp_path / "r.jsonl")
+    assert main(["replay", str(path)]) == 0
+    assert "10 steps replayed" in capsys.readouterr().out
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.delenv("SDL_VIDEODRIVER", raising=False)
+    assert main(["teleop"]) == 2
+    assert "rgb_array" in capsys.readouterr().err
