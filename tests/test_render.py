@@ -129,3 +129,21 @@ def test_vector_env_renders_every_sub_env() -> None:
     single = gym.make("AariaReach-v0", render_mode="rgb_array")
     single.reset(seed=2)
     np.testing.assert_array_equal(frames[2], single.render())
+
+
+def test_tool_camera_observation() -> None:
+    from aaria.wrappers import ToolCamera
+
+    env = ToolCamera(gym.make("AariaReach-v0"), width=48, height=32)
+    obs, _ = env.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    assert obs["camera"].shape == (32, 48, 3) and obs["camera"].dtype == np.uint8
+    first = obs["camera"].copy()
+    for _ in range(30):
+        obs, *_ = env.step(np.full(6, 0.8, np.float32))
+    assert not np.array_equal(obs["camera"], first), "the view moves with the tool"
+    again, _ = env.reset(seed=3)
+    np.testing.assert_array_equal(again["camera"], first)
+    assert env.observation_space.contains(env.step(env.action_space.sample())[0])
+    with pytest.raises(aaria.ArgumentError):
+        ToolCamera(gym.make("AariaReach-v0"), width=0)

@@ -194,6 +194,17 @@ impl PyBatch {
         Ok(array.into_pyarray(py))
     }
 
+    /// The camera at environment `i`'s tool (looking along the tool's z axis), as JSON text.
+    #[pyo3(signature = (i, fov_deg=70.0))]
+    fn tool_camera(&self, py: Python<'_>, i: usize, fov_deg: f64) -> PyResult<String> {
+        let n = self.with(|b| b.num_envs());
+        if i >= n {
+            return Err(raise(py, "ArgumentError", format!("env index {i} out of range (num_envs = {n})")));
+        }
+        let camera = self.with(|b| aaria_render::Camera::at_tool(&b.sim(i).data().world_m_tool, fov_deg));
+        Ok(camera_json(&camera))
+    }
+
     /// The camera that frames environment `i`'s robot at its current pose, as JSON text.
     fn default_camera(&self, py: Python<'_>, i: usize) -> PyResult<String> {
         let n = self.with(|b| b.num_envs());
@@ -201,10 +212,7 @@ impl PyBatch {
             return Err(raise(py, "ArgumentError", format!("env index {i} out of range (num_envs = {n})")));
         }
         let camera = self.with(|b| framing(&scene_of(b, i, aaria_render::Extras::default())));
-        Ok(format!(
-            r#"{{"eye": {:?}, "target": {:?}, "up": {:?}, "fov_deg": {}}}"#,
-            camera.eye, camera.target, camera.up, camera.fov_deg
-        ))
+        Ok(camera_json(&camera))
     }
 }
 
@@ -217,6 +225,10 @@ fn scene_of(b: &Batch, i: usize, extras: aaria_render::Extras) -> Vec<aaria_rend
         shapes.push(aaria_render::Shape::Ball { centre: sim.target(), radius: 0.035, colour: [150, 60, 200] });
     }
     shapes
+}
+
+fn camera_json(c: &aaria_render::Camera) -> String {
+    format!(r#"{{"eye": {:?}, "target": {:?}, "up": {:?}, "fov_deg": {:?}}}"#, c.eye, c.target, c.up, c.fov_deg)
 }
 
 fn framing(shapes: &[aaria_render::Shape]) -> aaria_render::Camera {

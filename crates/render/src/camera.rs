@@ -33,6 +33,13 @@ impl Camera {
         Self { eye: eye.to_array(), target: centre.to_array(), up: [0.0, 0.0, 1.0], fov_deg }
     }
 
+    /// A camera at the tool looking along the tool frame's z axis (its approach direction), the
+    /// tool's x axis up in the picture: what a camera on the gripper sees. `fov_deg` wide.
+    pub fn at_tool(tool: &aaria_dynamics::Transform, fov_deg: f64) -> Self {
+        let (eye, z, x) = (tool.trans, tool.rot.z_axis, tool.rot.x_axis);
+        Self { eye: eye.to_array(), target: (eye + z).to_array(), up: x.to_array(), fov_deg }
+    }
+
     /// Checks the camera; an error message names the field.
     pub fn validate(&self) -> Result<(), String> {
         let all = self.eye.iter().chain(&self.target).chain(&self.up);
