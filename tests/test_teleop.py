@@ -61,3 +61,21 @@ def test_replay_command_and_teleop_without_a_display(tmp_path: Path, monkeypatch
     monkeypatch.delenv("SDL_VIDEODRIVER", raising=False)
     assert main(["teleop"]) == 2
     assert "rgb_array" in capsys.readouterr().err
+
+
+def test_human_mode_and_interactive_teleop_on_a_dummy_display(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """With SDL's dummy video driver the window code runs headless: human rendering shows frames,
+    and the interactive loop drives an episode to its end and records it (no keys pressed)."""
+    pytest.importorskip("pygame")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    monkeypatch.setenv("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    env = aaria.AariaEnv("aaria-reach-v0", render_mode="human", render_width=64, render_height=64)
+    assert "human" in env.metadata["render_modes"]
+    env.metadata["render_fps"] = 10_000  # no waiting in the test
+    env.reset(seed=0)
+    assert env.render() is None
+    env.step(np.zeros(6, np.float32))
+    env.close()
+    path = teleop.run_interactive("aaria-reach-v0", seed=1, record=tmp_path / "rec.jsonl", rate=10_000.0)
+    run = teleop.replay(path)
+    assert len(run["actions"]) == 200 and np.all(run["actions"] == 0)
