@@ -200,3 +200,18 @@ def test_bad_arguments_and_unwritable_outputs(tmp_path: Path) -> None:
     with pytest.raises(aaria.DatasetError, match="no dataset"):
         datasets.load(tmp_path / "nothing")
     assert json.loads((tmp_path / "y" / "manifest.json").read_text())["episodes"] == 3
+
+
+def test_lane_path_agrees_with_the_scalar_path_and_not_with_its_neighbours(tmp_path: Path) -> None:
+    """Thesis beams run four at a time in SIMD lanes; huge (never reached) joint limits send the
+    same beams down the scalar path. The records agree, and the lane records do not depend on
+    which episodes shared the lanes (shard sizes 1, 3, 4)."""
+    lanes = short_swing()
+    scalar = short_swing()
+    scalar["robot"]["joints"][0]["limits"] = [-1e9, 1e9]
+    a = datasets.load(datasets.generate(lanes, 9, tmp_path / "lanes", shard_episodes=4, progress=False))
+    b = datasets.load(datasets.generate(scalar, 9, tmp_path / "scalar", shard_episodes=4, progress=False))
+    np.testing.assert_allclose(a.data, b.data, rtol=1e-5, atol=1e-5)
+    for size in (1, 3):
+        c = datasets.load(datasets.generate(lanes, 9, tmp_path / f"lanes{size}", shard_episodes=size, progress=False))
+        np.testing.assert_array_equal(c.data, a.data)

@@ -42,7 +42,7 @@ mod rnea;
 pub mod spatial;
 
 pub use aba::{aba, hybrid_dynamics};
-pub use batch::{BatchData, LANES, aba_batch};
+pub use batch::{BatchData, LANES, aba_batch, aba_lanes};
 pub use crba::{cholesky_in_place, cholesky_solve, crba};
 pub use data::{BaseMotion, Data};
 pub use energy::{kinetic_energy, potential_energy};

@@ -127,3 +127,67 @@ proptest! {
         prop_assert!(max_abs_diff(&lanes, &qdd) < 1e-10 * (1.0 + qdd.iter().map(|x| x.abs()).fold(0.0, f64::max)));
     }
 }
+
+/// Four different robots of one structure in the lanes: each lane equals the scalar ABA of its
+/// own robot, and a lane's result does not depend on what the other lanes hold.
+#[test]
+fn lanes_hold_four_different_robots_of_one_structure() {
+    use aaria_dynamics::{BatchData, LANES, Model, aba_lanes};
+    for n in 1..=6 {
+        for seed in 0..20u64 {
+            let reference = common::chain(n, seed);
+            let kinds: Vec<_> = reference.joints().iter().map(|j| j.kind).collect();
+            let models: Vec<Model> = (0..LANES as u64)
+                .map(|l| common::chain_with(n, 1000 * seed + l + 1, |i, j| j.kind = kinds[i]))
+                .collect();
+            let mut batch = BatchData::new(&reference);
+            batch.set_lanes(&reference, [&models[0], &models[1], &models[2], &models[3]]).unwrap();
+            let states: Vec<_> = (0..LANES as u64).map(|l| state(n, seed * 7 + l)).collect();
+            let lane = |part: usize, k: usize| -> [f64; LANES] {
+                std::array::from_fn(|l| [&states[l].0, &states[l].1, &states[l].2][part][k])
+            };
+            let q: Vec<[f64; LANES]> = (0..n).map(|k| lane(0, k)).collect();
+            let qd: Vec<[f64; LANES]> = (0..n).map(|k| lane(1, k)).collect();
+            let tau: Vec<[f64; LANES]> = (0..n).map(|k| lane(2, k)).collect();
+            let mut qdd = vec![[0.0; LANES]; n];
+            aba_lanes(&reference, &mut batch, &q, &qd, &tau, &mut qdd).unwrap();
+            for (l, model) in models.iter().enumerate() {
+                let mut data = Data::new(model);
+                let (a, b, c) = &states[l];
+                let reference_qdd = aba(model, &mut data, a, b, c).unwrap().to_vec();
+                let got: Vec<f64> = qdd.iter().map(|x| x[l]).collect();
+                let scale = 1.0 + reference_qdd.iter().map(|x| x.abs()).fold(0.0, f64::max);
+                assert!(max_abs_diff(&got, &reference_qdd) < 1e-10 * scale, "n {n} seed {seed} lane {l}");
+            }
+            // Lane 0 alone (the others zero) gives the same bits.
+            let zero_others =
+                |v: &[[f64; LANES]]| -> Vec<[f64; LANES]> { v.iter().map(|x| [x[0], 0.0, 0.0, 0.0]).collect() };
+            let mut alone = vec![[0.0; LANES]; n];
+            aba_lanes(&reference, &mut batch, &zero_others(&q), &zero_others(&qd), &zero_others(&tau), &mut alone)
+                .unwrap();
+            assert!(alone.iter().zip(&qdd).all(|(a, b)| a[0].to_bits() == b[0].to_bits()));
+        }
+    }
+}
+
+/// Armature adds to the joint's inertia: for one joint, qdd·(D + a) = qdd₀·D with D = M(q).
+#[test]
+fn lane_armature_adds_to_the_diagonal_and_structure_is_checked() {
+    use aaria_dynamics::{BatchData, aba_lanes, crba};
+    let model = common::chain_with(1, 3, |_, j| j.kind = aaria_dynamics::JointKind::Revolute);
+    let mut batch = BatchData::new(&model);
+    batch.set_lanes(&model, [&model; 4]).unwrap();
+    let (q, qd, tau) = ([[0.3, -0.2, 1.0, 2.0]], [[0.5, 0.0, -1.0, 0.1]], [[1.0, 2.0, -3.0, 0.0]]);
+    let mut free = [[0.0; 4]];
+    aba_lanes(&model, &mut batch, &q, &qd, &tau, &mut free).unwrap();
+    batch.set_armature(&model, &[[0.0, 0.1, 0.5, 2.0]]).unwrap();
+    let mut damped = [[0.0; 4]];
+    aba_lanes(&model, &mut batch, &q, &qd, &tau, &mut damped).unwrap();
+    let mut data = Data::new(&model);
+    for (l, a) in [0.0, 0.1, 0.5, 2.0].into_iter().enumerate() {
+        let d = crba(&model, &mut data, &[q[0][l]]).unwrap()[0];
+        assert!((damped[0][l] * (d + a) - free[0][l] * d).abs() < 1e-10 * (1.0 + free[0][l].abs() * d));
+    }
+    let other = common::chain_with(2, 3, |_, _| {});
+    assert!(batch.set_lanes(&model, [&model, &model, &other, &model]).is_err());
+}

@@ -95,6 +95,11 @@ impl V3 {
         Self { x: L::splat(v.x), y: L::splat(v.y), z: L::splat(v.z) }
     }
 
+    /// Lane `l` holds `v[l]`.
+    pub(crate) fn from_lanes(v: [DVec3; 4]) -> Self {
+        Self { x: L(v.map(|p| p.x)), y: L(v.map(|p| p.y)), z: L(v.map(|p| p.z)) }
+    }
+
     #[inline(always)]
     pub(crate) fn dot(self, o: Self) -> L {
         self.x.mul_add(o.x, self.y.mul_add(o.y, self.z * o.z))
@@ -151,6 +156,17 @@ impl M3 {
     #[inline(always)]
     pub(crate) fn splat(m: DMat3) -> Self {
         Self { c: [V3::splat(m.x_axis), V3::splat(m.y_axis), V3::splat(m.z_axis)] }
+    }
+
+    /// Lane `l` holds `m[l]`.
+    pub(crate) fn from_lanes(m: [DMat3; 4]) -> Self {
+        Self {
+            c: [
+                V3::from_lanes(m.map(|a| a.x_axis)),
+                V3::from_lanes(m.map(|a| a.y_axis)),
+                V3::from_lanes(m.map(|a| a.z_axis)),
+            ],
+        }
     }
 
     #[inline(always)]

@@ -30,6 +30,16 @@ pub struct BatchData {
     lanes_in: [Vec<L>; 3],
     qdd: Vec<L>,
     nv: usize,
+    /// Per body, per lane: the joint placement in the parent (rotation, translation).
+    rot0: Vec<M3>,
+    trans0: Vec<V3>,
+    /// Per body, per lane: mass, centre of mass and inertia about it, in the body frame.
+    mass: Vec<L>,
+    com: Vec<V3>,
+    inertia: Vec<M3>,
+    /// Per body, per lane: extra inertia on the joint's diagonal (implicit damping).
+    armature: Vec<L>,
+    gravity: V3,
 }
 
 impl BatchData {
@@ -52,8 +62,81 @@ impl BatchData {
             lanes_in: [vec![L::ZERO; nv], vec![L::ZERO; nv], vec![L::ZERO; nv]],
             qdd: vec![L::ZERO; nv],
             nv,
+            rot0: model.joints.iter().map(|j| M3::splat(j.placement.rot)).collect(),
+            trans0: model.joints.iter().map(|j| V3::splat(j.placement.trans)).collect(),
+            mass: model.inertias.iter().map(|b| L::splat(b.mass)).collect(),
+            com: model.inertias.iter().map(|b| V3::splat(b.com)).collect(),
+            inertia: model.inertias.iter().map(|b| M3::splat(b.inertia)).collect(),
+            armature: vec![L::ZERO; nb],
+            gravity: V3::splat(model.gravity),
         }
     }
+
+    /// Loads four robots into the lanes: every one must have the structure of the model this
+    /// work space was made for (joint kinds, parents); their placements, inertias and gravity
+    /// may differ. Then [`aba_lanes`] computes all four at once.
+    pub fn set_lanes(&mut self, structure: &Model, models: [&Model; LANES]) -> Result<(), DynamicsError> {
+        let same = |m: &Model| {
+            m.n_bodies() == structure.n_bodies()
+                && m.nv() == structure.nv()
+                && m.joints.iter().zip(&structure.joints).all(|(a, b)| a.kind == b.kind && a.parent == b.parent)
+        };
+        if self.nv != structure.nv() || self.v.len() != structure.n_bodies() || !models.iter().all(|m| same(m)) {
+            return Err(DynamicsError::WrongData);
+        }
+        let lanes = |f: &dyn Fn(&Model) -> glam::DVec3| -> V3 { V3::from_lanes(models.map(f)) };
+        for i in 0..structure.n_bodies() {
+            self.rot0[i] = M3::from_lanes(models.map(|m| m.joints[i].placement.rot));
+            self.trans0[i] = lanes(&|m| m.joints[i].placement.trans);
+            self.mass[i] = L(models.map(|m| m.inertias[i].mass));
+            self.com[i] = lanes(&|m| m.inertias[i].com);
+            self.inertia[i] = M3::from_lanes(models.map(|m| m.inertias[i].inertia));
+        }
+        self.gravity = lanes(&|m| m.gravity);
+        self.armature.fill(L::ZERO);
+        Ok(())
+    }
+
+    /// Extra inertia on the diagonal of each degree of freedom, per lane (`armature[k][lane]`,
+    /// kg·m² or kg): `h·damping` makes viscous damping implicit over a step `h`.
+    pub fn set_armature(&mut self, structure: &Model, armature: &[[f64; LANES]]) -> Result<(), DynamicsError> {
+        check_len("armature", armature.as_flattened(), LANES * structure.nv())?;
+        for i in 0..structure.n_bodies() {
+            self.armature[i] = structure.dof_of(i).map_or(L::ZERO, |k| L(armature[k]));
+        }
+        Ok(())
+    }
+}
+
+/// Forward dynamics of the four robots loaded by [`BatchData::set_lanes`]: per degree of freedom
+/// `k`, `q[k]`, `qd[k]`, `tau[k]` (net efforts) and the result `qdd[k]` hold one value per lane.
+/// Lanes do not interact: a lane's result is the same whatever the other lanes hold.
+pub fn aba_lanes(
+    structure: &Model,
+    data: &mut BatchData,
+    q: &[[f64; LANES]],
+    qd: &[[f64; LANES]],
+    tau: &[[f64; LANES]],
+    qdd: &mut [[f64; LANES]],
+) -> Result<(), DynamicsError> {
+    let n = structure.nv();
+    if data.nv != n || data.v.len() != structure.n_bodies() {
+        return Err(DynamicsError::WrongData);
+    }
+    for (what, s) in [("q", q), ("qd", qd), ("tau", tau)] {
+        check_len(what, s.as_flattened(), LANES * n)?;
+    }
+    check_len("qdd", qdd.as_flattened(), LANES * n)?;
+    for (dst, src) in data.lanes_in.iter_mut().zip([q, qd, tau]) {
+        for (d, s) in dst.iter_mut().zip(src) {
+            *d = L(*s);
+        }
+    }
+    sweep(structure, data)?;
+    for (out, x) in qdd.iter_mut().zip(&data.qdd) {
+        *out = x.to_array();
+    }
+    Ok(())
 }
 
 /// Rigid-body forward dynamics of `rows` states of one robot on a fixed base: `q`, `qd`, `tau`
@@ -124,17 +207,16 @@ fn dof_lane(model: &Model, i: usize, x: &[L]) -> L {
 }
 
 #[inline(always)]
-fn joint_transform(model: &Model, i: usize, q: L) -> (M3, V3) {
-    let j = &model.joints[i];
-    let p = &j.placement;
-    match j.kind {
+fn joint_transform(model: &Model, d: &BatchData, i: usize, q: L) -> (M3, V3) {
+    let (rot, trans) = (d.rot0[i], d.trans0[i]);
+    match model.joints[i].kind {
         JointKind::Revolute => {
             let (s, c) = q.sin_cos();
-            let (px, py) = (V3::splat(p.rot.x_axis), V3::splat(p.rot.y_axis));
-            (M3 { c: [px * c + py * s, py * c - px * s, V3::splat(p.rot.z_axis)] }, V3::splat(p.trans))
+            let [px, py, pz] = rot.c;
+            (M3 { c: [px * c + py * s, py * c - px * s, pz] }, trans)
         }
-        JointKind::Prismatic => (M3::splat(p.rot), V3::splat(p.trans) + V3::splat(p.rot.z_axis) * q),
-        JointKind::Fixed => (M3::splat(p.rot), V3::splat(p.trans)),
+        JointKind::Prismatic => (rot, trans + rot.c[2] * q),
+        JointKind::Fixed => (rot, trans),
     }
 }
 
@@ -142,7 +224,7 @@ fn joint_transform(model: &Model, i: usize, q: L) -> (M3, V3) {
 fn forward_pass_1(model: &Model, d: &mut BatchData) {
     let [q, qd, _] = &d.lanes_in;
     for (i, j) in model.joints.iter().enumerate() {
-        let (rot, trans) = joint_transform(model, i, dof_lane(model, i, q));
+        let (rot, trans) = joint_transform(model, d, i, dof_lane(model, i, q));
         let (orot, otrans) = match j.parent {
             Some(p) => (d.rot[p].mul_mat(&rot), d.rot[p].mul_vec(trans) + d.trans[p]),
             None => (rot, trans),
@@ -153,10 +235,9 @@ fn forward_pass_1(model: &Model, d: &mut BatchData) {
             JointKind::Prismatic => S6 { ang: V3::ZERO, lin: z },
             JointKind::Fixed => S6::ZERO,
         };
-        let body = &model.inertias[i];
-        let m = L::splat(body.mass);
-        let com = orot.mul_vec(V3::splat(body.com)) + otrans;
-        let inertia = orot.mul_mat(&M3::splat(body.inertia)).mul_mat(&orot.transpose());
+        let m = d.mass[i];
+        let com = orot.mul_vec(d.com[i]) + otrans;
+        let inertia = orot.mul_mat(&d.inertia[i]).mul_mat(&orot.transpose());
         let mc = com * m;
         let ia = Sym6 {
             aa: inertia + M3::diagonal(mc.dot(com)) - M3::outer(mc, com),
@@ -186,7 +267,7 @@ fn backward_pass(model: &Model, d: &mut BatchData) -> Result<(), DynamicsError> 
         let ia = &tail[0];
         if let Some(k) = model.dof_of(i) {
             let uc = ia.mul(s);
-            let dd = s.dot(uc);
+            let dd = s.dot(uc) + d.armature[i];
             if !dd.0.iter().all(|x| *x > 0.0 && *x < f64::INFINITY) {
                 let bad = dd.0.into_iter().find(|x| !(*x > 0.0 && *x < f64::INFINITY)).unwrap_or(f64::NAN);
                 return Err(DynamicsError::Singular { dof: k, value: bad });
@@ -217,7 +298,7 @@ fn backward_pass(model: &Model, d: &mut BatchData) -> Result<(), DynamicsError> 
 /// Accelerations, and the joint accelerations into `qdd`.
 #[inline(always)]
 fn forward_pass_2(model: &Model, d: &mut BatchData) {
-    let a0 = S6 { ang: V3::ZERO, lin: -V3::splat(model.gravity) };
+    let a0 = S6 { ang: V3::ZERO, lin: -d.gravity };
     for (i, j) in model.joints.iter().enumerate() {
         let a_in = j.parent.map_or(a0, |p| d.a[p]) + d.c[i];
         d.a[i] = match model.dof_of(i) {

@@ -107,6 +107,16 @@ impl Episode {
         Ok(Self { robot, model, profiles, sensors, noise_seed })
     }
 
+    /// The episode's dynamics model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The realised excitation of joint `k` in copy `c`.
+    pub fn profile(&self, c: usize, k: usize) -> &Profile {
+        &self.profiles[c][k]
+    }
+
     /// Simulates every copy into `out` (`samples × channels`, row-major); returns whether any
     /// copy diverged (its later samples are then zero).
     pub fn record(&self, ctx: &EpisodeContext<'_>, out: &mut [f32]) -> bool {

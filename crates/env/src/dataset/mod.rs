@@ -9,6 +9,7 @@ pub mod config;
 pub mod episode;
 pub mod excitation;
 mod labels;
+mod lanes;
 pub mod layout;
 pub mod sensing;
 
@@ -111,30 +112,39 @@ impl Generator {
     }
 
     /// Records episodes `first .. first + count` of a dataset seeded `seed`, in parallel on the
-    /// current rayon pool; the bytes do not depend on the pool's size.
+    /// current rayon pool; the bytes do not depend on the pool's size or on `first`/`count`
+    /// (episodes that qualify run four at a time in SIMD lanes, which do not interact).
     pub fn generate(&self, seed: u64, first: u64, count: usize) -> Result<Records, SpecError> {
         let ctx = self.context();
         let (len, ni, nf) = (self.record_len(), self.labels.ints, self.labels.floats);
+        let seeds: Vec<u64> = (0..count).map(|i| seed.wrapping_add(first).wrapping_add(i as u64)).collect();
+        let episodes = seeds.par_iter().map(|&s| Episode::new(&ctx, s)).collect::<Result<Vec<_>, _>>()?;
+        let mut clean = vec![0.0; count * len];
+        let mut records: Vec<Option<&mut [f32]>> = clean.chunks_mut(len.max(1)).map(Some).collect();
+        let tasks: Vec<(Vec<usize>, Vec<&mut [f32]>)> = groups(&ctx, &episodes)
+            .into_iter()
+            .map(|g| {
+                let outs = g.iter().map(|&i| records[i].take().expect("each episode in one group")).collect();
+                (g, outs)
+            })
+            .collect();
+        let diverged: Vec<(usize, bool)> = tasks
+            .into_par_iter()
+            .flat_map_iter(|(group, mut outs)| {
+                record(&ctx, &episodes, &group, &mut outs).into_iter().zip(group).map(|(d, i)| (i, d))
+            })
+            .collect();
         let mut out = Records {
-            clean: vec![0.0; count * len],
+            clean,
             ints: vec![0; count * ni],
             floats: vec![0.0; count * nf],
             robots: vec![String::new(); count],
         };
-        out.clean
-            .par_chunks_mut(len.max(1))
-            .zip(out.ints.par_chunks_mut(ni))
-            .zip(out.floats.par_chunks_mut(nf))
-            .zip(out.robots.par_iter_mut())
-            .enumerate()
-            .try_for_each(|(i, (((record, ints), floats), robot))| {
-                let episode_seed = seed.wrapping_add(first).wrapping_add(i as u64);
-                let episode = Episode::new(&ctx, episode_seed)?;
-                let diverged = episode.record(&ctx, record);
-                episode.write_labels(&self.labels, episode_seed, diverged, ints, floats);
-                *robot = episode.robot.to_json();
-                Ok::<(), SpecError>(())
-            })?;
+        for (i, d) in diverged {
+            let (ints, floats) = (&mut out.ints[i * ni..(i + 1) * ni], &mut out.floats[i * nf..(i + 1) * nf]);
+            episodes[i].write_labels(&self.labels, seeds[i], d, ints, floats);
+            out.robots[i] = episodes[i].robot.to_json();
+        }
         Ok(out)
     }
 
@@ -168,4 +178,35 @@ impl Generator {
             },
         )
     }
+}
+
+/// Episodes that share lanes: those that qualify, by structure, four at a time (in order);
+/// every other episode alone.
+fn groups(ctx: &EpisodeContext<'_>, episodes: &[Episode]) -> Vec<Vec<usize>> {
+    let mut by_structure: std::collections::BTreeMap<Vec<u8>, Vec<usize>> = std::collections::BTreeMap::new();
+    let mut groups = Vec::new();
+    for (i, e) in episodes.iter().enumerate() {
+        if lanes::qualifies(ctx, e) {
+            let key = lanes::structure_key(e.model()).iter().map(|k| *k as u8).collect();
+            by_structure.entry(key).or_default().push(i);
+        } else {
+            groups.push(vec![i]);
+        }
+    }
+    for members in by_structure.into_values() {
+        groups.extend(members.chunks(aaria_dynamics::LANES).map(<[usize]>::to_vec));
+    }
+    groups
+}
+
+/// Records one group into its outputs; returns per member whether it diverged.
+fn record(ctx: &EpisodeContext<'_>, episodes: &[Episode], group: &[usize], outs: &mut [&mut [f32]]) -> Vec<bool> {
+    let members: Vec<&Episode> = group.iter().map(|&i| &episodes[i]).collect();
+    if members.len() > 1 || lanes::qualifies(ctx, members[0]) {
+        if let Ok(diverged) = lanes::record_group(ctx, &members, outs) {
+            return diverged;
+        }
+        outs.iter_mut().for_each(|o| o.fill(0.0));
+    }
+    members.iter().zip(outs.iter_mut()).map(|(e, o)| e.record(ctx, o)).collect()
 }
