@@ -22,6 +22,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Callable, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -133,13 +134,15 @@ def _prepare(out: Path, plan: dict[str, Any], overwrite: bool) -> None:
         raise DatasetError(f"{out}: cannot write the dataset there ({exc.strerror or exc})") from exc
 
 
-def _run_local(spec: str, seed: int, todo: list[tuple[int, int, int]], out: Path, threads: int | None) -> Iterator[int]:
+Shard = tuple[int, int, dict[str, Any]]
+
+
+def _run_local(spec: str, seed: int, todo: list[tuple[int, int, int]], threads: int | None) -> Iterator[Shard]:
     for index, first, count in todo:
-        _write_shard(_shard_path(out, index), compute_shard(spec, seed, first, count, threads))
-        yield count
+        yield index, first, compute_shard(spec, seed, first, count, threads)
 
 
-def _run_ray(spec: str, seed: int, todo: list[tuple[int, int, int]], out: Path, threads: int | None) -> Iterator[int]:
+def _run_ray(spec: str, seed: int, todo: list[tuple[int, int, int]], threads: int | None) -> Iterator[Shard]:
     try:
         import ray
     except ImportError as exc:
@@ -147,42 +150,74 @@ def _run_ray(spec: str, seed: int, todo: list[tuple[int, int, int]], out: Path, 
     if not ray.is_initialized():
         ray.init()
     remote = ray.remote(compute_shard)
-    pending = {remote.remote(spec, seed, first, count, threads): (index, count) for index, first, count in todo}
+    pending = {remote.remote(spec, seed, first, count, threads): (index, first) for index, first, count in todo}
     while pending:
         done, _ = ray.wait(list(pending), num_returns=1)
-        index, count = pending.pop(done[0])
-        _write_shard(_shard_path(out, index), ray.get(done[0]))
-        yield count
+        index, first = pending.pop(done[0])
+        yield index, first, ray.get(done[0])
 
 
 BACKENDS = {"local": _run_local, "ray": _run_ray}
 
 
-def _finalise(out: Path, plan: dict[str, Any]) -> None:
-    """Joins the shards into data.npy, clean.npy, labels.npz and robots.jsonl, then marks the
-    manifest complete and removes the shards."""
-    episodes, samples, width = plan["episodes"], plan["samples"], len(plan["channels"])
-    shards = _shards(episodes, plan["shard_episodes"])
-    arrays = ["data", "clean"] if plan["has_noise"] else ["data"]
-    int_parts, float_parts, robots = [], [], []
-    for name in arrays:
-        fd, tmp = tempfile.mkstemp(dir=out, prefix=f".{name}.npy.", suffix=".tmp")
-        os.close(fd)
-        try:
-            target = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.float32, shape=(episodes, samples, width))
-            for index, (first, count) in enumerate(shards):
-                with np.load(_shard_path(out, index)) as shard:
-                    target[first : first + count] = shard[name]
-                    if name == "data":
-                        int_parts.append(shard["ints"])
-                        float_parts.append(shard["floats"])
-                        robots.extend(str(r) for r in shard["robots"])
-            target.flush()
-            del target
-            os.replace(tmp, out / f"{name}.npy")
-        except BaseException:
+class _Joiner:
+    """The dataset's big arrays, filled shard by shard as shards arrive (in temporary files that
+    are renamed into place only when complete), so joining costs no second pass."""
+
+    def __init__(self, out: Path, plan: dict[str, Any]) -> None:
+        self.out, self.plan = out, plan
+        self.names = ["data", "clean"] if plan["has_noise"] else ["data"]
+        shape = (plan["episodes"], plan["samples"], len(plan["channels"]))
+        self.tmp: dict[str, str] = {}
+        self.arrays: dict[str, Any] = {}
+        for name in self.names:
+            fd, tmp = tempfile.mkstemp(dir=out, prefix=f".{name}.npy.", suffix=".tmp")
+            os.close(fd)
+            self.tmp[name] = tmp
+            self.arrays[name] = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.float32, shape=shape)
+        self.joined: set[int] = set()
+
+    def add(self, index: int, first: int, shard: dict[str, Any]) -> None:
+        for name in self.names:
+            self.arrays[name][first : first + len(shard[name])] = shard[name]
+        self.joined.add(index)
+
+    def finish(self) -> None:
+        """Fills in the shards of earlier runs, then renames the arrays into place."""
+        for index, (first, _) in enumerate(_shards(self.plan["episodes"], self.plan["shard_episodes"])):
+            if index not in self.joined:
+                with np.load(_shard_path(self.out, index)) as shard:
+                    self.add(index, first, {name: shard[name] for name in self.names})
+        for name in self.names:
+            self.arrays[name].flush()
+        self.arrays.clear()
+        for name, tmp in self.tmp.items():
+            os.replace(tmp, self.out / f"{name}.npy")
+        self.tmp.clear()
+
+    def discard(self) -> None:
+        self.arrays.clear()
+        for tmp in self.tmp.values():
             Path(tmp).unlink(missing_ok=True)
-            raise
+
+
+def _store(out: Path, joiner: _Joiner, item: Shard) -> int:
+    index, first, shard = item
+    _write_shard(_shard_path(out, index), shard)
+    joiner.add(index, first, shard)
+    return len(shard["data"])
+
+
+def _finalise(out: Path, plan: dict[str, Any], joiner: _Joiner) -> None:
+    """Completes data.npy (and clean.npy), writes labels.npz and robots.jsonl from the shards,
+    marks the manifest complete and removes the shards."""
+    joiner.finish()
+    int_parts, float_parts, robots = [], [], []
+    for index in range(len(_shards(plan["episodes"], plan["shard_episodes"]))):
+        with np.load(_shard_path(out, index)) as shard:
+            int_parts.append(shard["ints"])
+            float_parts.append(shard["floats"])
+            robots.extend(str(r) for r in shard["robots"])
     ints, floats = np.concatenate(int_parts), np.concatenate(float_parts)
     labels = _split_labels(plan["labels"], ints, floats)
     _atomic_write(out / "labels.npz", lambda f: np.savez(f, **labels))
@@ -252,10 +287,22 @@ def generate(
     done = plan["episodes"] - sum(count for *_, count in todo)
     from tqdm import tqdm
 
-    with tqdm(total=plan["episodes"], initial=done, unit="episode", disable=not progress, desc=out.name) as bar:
-        for count in BACKENDS[backend](text, plan["seed"], todo, out, threads):
-            bar.update(count)
-    _finalise(out, plan)
+    for stale in out.glob(".*.tmp"):  # from a run killed outright
+        stale.unlink()
+    joiner = _Joiner(out, plan)
+    try:
+        # Shard i is written (and joined) on a second thread while shard i + 1 is computed.
+        with ThreadPoolExecutor(max_workers=1) as writer, tqdm(total=plan["episodes"], initial=done, unit="episode", disable=not progress, desc=out.name) as bar:
+            pending: Future[int] | None = None
+            for item in BACKENDS[backend](text, plan["seed"], todo, threads):
+                if pending is not None:
+                    bar.update(pending.result())
+                pending = writer.submit(_store, out, joiner, item)
+            if pending is not None:
+                bar.update(pending.result())
+        _finalise(out, plan, joiner)
+    finally:
+        joiner.discard()
     return out
 
 
