@@ -57,7 +57,7 @@ impl L {
     /// (errors below 2e-16 absolute for |x| ≤ 1e5; larger angles take `f64::sin_cos`).
     #[inline(always)]
     pub(crate) fn sin_cos(self) -> (L, L) {
-        if self.0.iter().any(|x| !(x.abs() <= 1e5)) {
+        if self.0.iter().any(|x| x.is_nan() || x.abs() > 1e5) {
             let sc = self.0.map(f64::sin_cos);
             return (L(sc.map(|p| p.0)), L(sc.map(|p| p.1)));
         }
@@ -72,7 +72,7 @@ impl L {
             1.589_690_995_211_55e-10,
         ];
         const C: [f64; 6] = [
-            4.166_666_666_666_660_2e-2,
+            4.166_666_666_666_66e-2,
             -1.388_888_888_887_411e-3,
             2.480_158_728_947_673e-5,
             -2.755_731_435_139_066_3e-7,
