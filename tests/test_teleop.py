@@ -22,11 +22,13 @@ def test_a_recorded_session_replays_to_identical_observations(tmp_path: Path) ->
         observations.append(obs)
     assert np.abs(session.target).max() <= 1.0
     path = session.save(tmp_path / "run.jsonl")
-    run = teleop.replay(path, episode_out=tmp_path / "episode.npz")
+    run = teleop.replay(path, episode_out=tmp_path / "episode")
     np.testing.assert_array_equal(run["observations"], np.array(observations))
-    stored = np.load(tmp_path / "episode.npz")
-    np.testing.assert_array_equal(stored["observations"], run["observations"])
-    assert aaria.Robot.from_json(str(stored["robot"])).dof == session.dof
+    stored = aaria.datasets.load(tmp_path / "episode")
+    assert stored.data.shape == (1, 120, run["observations"].shape[1] + 6 + 1)
+    np.testing.assert_array_equal(stored.data[0, :, : run["observations"].shape[1]], run["observations"][1:])
+    np.testing.assert_array_equal(stored.data[0, :, stored.channel("action0")], run["actions"][:, 0])
+    assert aaria.Robot.from_json(stored.robots()[0]).dof == session.dof
 
 
 def test_targets_integrate_the_input_rate_and_stay_in_range() -> None:

@@ -187,7 +187,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.set_defaults(func=teleop)
     p = sub.add_parser("replay", help="replay a teleop recording bit for bit")
     p.add_argument("file", help="a recording from aaria teleop")
-    p.add_argument("--episode", default=None, help="also save the run (observations, actions, rewards, robot) as this .npz")
+    p.add_argument("--episode", default=None, help="also write the run as a one-episode dataset directory (aaria.datasets.load)")
     p.set_defaults(func=replay)
     args = parser.parse_args(argv)
     try:

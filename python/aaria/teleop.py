@@ -72,7 +72,9 @@ class Teleop:
 
 def replay(path: str | Path, episode_out: str | Path | None = None) -> dict[str, np.ndarray]:
     """Runs a recording again: returns ``observations`` (steps + 1, obs), ``actions`` and
-    ``rewards``; with `episode_out`, also saves them and the robot JSON as an ``.npz``."""
+    ``rewards``; with `episode_out`, also writes the run as a one-episode dataset directory
+    (``aaria.datasets.load(episode_out)``: channels are the observation parts, then the actions
+    and the reward, one sample per step after the reset)."""
     lines = Path(path).read_text().splitlines()
     if not lines:
         raise ArgumentError(f"{path}: empty recording")
@@ -92,8 +94,40 @@ def replay(path: str | Path, episode_out: str | Path | None = None) -> dict[str,
         "rewards": np.array(rewards, np.float64),
     }
     if episode_out is not None:
-        np.savez(episode_out, robot=np.array(session.info["robot"]), **run)
+        _write_episode(Path(episode_out), session, header, run)
     return run
+
+
+def _write_episode(out: Path, session: Teleop, header: dict[str, Any], run: dict[str, np.ndarray]) -> None:
+    """The replayed run as a dataset directory of one episode (see aaria.datasets)."""
+    from aaria.datasets import _atomic_write
+
+    obs, actions, rewards = run["observations"][1:], run["actions"], run["rewards"]
+    names = [f"{part}{k}" for part, (start, end) in session.env.layout.items() for k in range(end - start)]
+    names += [f"action{k}" for k in range(actions.shape[1])] + ["reward"]
+    data = np.concatenate([obs, actions, rewards[:, None].astype(np.float32)], axis=1)[None].astype(np.float32)
+    labels = {"seed": np.array([header["seed"]], np.int64), "dof": np.array([session.dof], np.int64)}
+    manifest = {
+        "format": 1,
+        "spec": header["spec"],
+        "seed": header["seed"],
+        "episodes": 1,
+        "shard_episodes": 1,
+        "samples": int(data.shape[1]),
+        "rate_hz": 1.0 / session.dt,
+        "copies": ["teleop"],
+        "channels": [{"name": n, "unit": ""} for n in names],
+        "labels": [{"name": k, "shape": [], "dtype": "int64", "unit": "", "offset": i} for i, k in enumerate(labels)],
+        "has_noise": False,
+        "status": "complete",
+        "source": "aaria replay",
+        "versions": {"aaria": aaria.__version__},
+    }
+    out.mkdir(parents=True, exist_ok=True)
+    _atomic_write(out / "data.npy", lambda f: np.save(f, data))
+    _atomic_write(out / "labels.npz", lambda f: np.savez(f, **labels))
+    _atomic_write(out / "robots.jsonl", lambda f: f.write(session.info["robot"] + "\n"), mode="w")
+    _atomic_write(out / "manifest.json", lambda f: f.write(json.dumps(manifest, indent=1)), mode="w")
 
 
 def keyboard_rates(pressed: Any, joints: int) -> np.ndarray:
