@@ -6,6 +6,7 @@ mod dataset;
 mod env;
 mod errors;
 mod imu;
+mod kernels;
 mod robot;
 mod sensors;
 
