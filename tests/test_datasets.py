@@ -215,3 +215,8 @@ def test_lane_path_agrees_with_the_scalar_path_and_not_with_its_neighbours(tmp_p
     for size in (1, 3):
         c = datasets.load(datasets.generate(lanes, 9, tmp_path / f"lanes{size}", shard_episodes=size, progress=False))
         np.testing.assert_array_equal(c.data, a.data)
+
+
+def test_measure_accepts_one_episode_index(tmp_path: Path) -> None:
+    ds = datasets.load(datasets.generate(short_swing(**NOISY), 3, tmp_path / "d", progress=False))
+    np.testing.assert_array_equal(ds.measure(1), ds.data[1:2])

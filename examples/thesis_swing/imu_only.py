@@ -43,6 +43,31 @@ def imu_inputs(ds: aaria.datasets.Dataset, stride: int = 4) -> np.ndarray:
     return out
 
 
+def gyro_inputs(ds: aaria.datasets.Dataset, stride: int = 4) -> np.ndarray:
+    """``(episodes, 4·copies, T / stride)``: torque and the beam's angle, velocity and
+    acceleration *derived from the gyros* as an engineer would: each gyro's reading is the joint
+    rate along one fixed direction of the sensor frame (found here as the principal direction of
+    the readings, signed so that rate follows torque), the sensors of a beam averaged; the angle
+    is its integral from rest (every episode starts at q = 0), the acceleration its
+    Savitzky–Golay derivative. No joint encoder is used."""
+    dt = 1.0 / float(ds.manifest["rate_hz"])
+    out = []
+    for copy in ds.manifest["copies"]:
+        tau = np.asarray(ds.data[:, :, ds.channel(f"{copy}.tau0")], np.float64)
+        slots = sorted({n.split(".")[1] for n in ds.channels if n.startswith(f"{copy}.imu")})
+        rates = []
+        for slot in slots:
+            gyro = np.asarray(ds.data[:, :, [ds.channel(f"{copy}.{slot}.gyro_{a}") for a in "xyz"]], np.float64)
+            _, _, vt = np.linalg.svd(gyro[:200].reshape(-1, 3), full_matrices=False)
+            rate = gyro @ vt[0]
+            rates.append(rate * np.sign(np.sum(rate[:200] * tau[:200])))
+        qd = np.mean(rates, axis=0)
+        q = np.concatenate([np.zeros((len(qd), 1)), np.cumsum(0.5 * (qd[:, 1:] + qd[:, :-1]) * dt, axis=1)], axis=1)
+        qdd = ex.smoothed(qd, dt, 7)[1]
+        out.append(np.stack([tau, q, qd, qdd], axis=1))
+    return np.ascontiguousarray(np.concatenate(out, axis=1)[:, :, ::stride], dtype=np.float32)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--train", type=int, default=10_000)
@@ -50,22 +75,27 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=40)
     parser.add_argument("--out", default="data", help="parent directory of the datasets")
     parser.add_argument("--docs", action="store_true", help="write docs/thesis-swing-imu-results.md")
+    parser.add_argument("--placements", nargs="+", choices=list(MOUNTS), default=list(MOUNTS))
     args = parser.parse_args()
     n = args.train + args.test
     lines = ["| IMU mounts | length, all | mass, all | length Q1 (lightest) | mass Q1 | length Q4 | mass Q4 | time |", "|---|---|---|---|---|---|---|---|"]
-    for placement in MOUNTS:
+    for placement in args.placements:
         start = time.perf_counter()
         out = Path(args.out) / f"thesis-swing-imu-{placement}"
         ds = aaria.datasets.load(aaria.datasets.generate(imu_spec(placement), n, out, seed=0))
-        x, y = imu_inputs(ds), ex.targets(ds)
-        trained = ex.train_cnn(x[: args.train], y[: args.train], args.epochs)
-        err = ex.relative_errors(trained.predict(x[args.train :]), y[args.train :])
-        q = {name: (le, me) for name, le, me in ex.quartile_table(err, ds.labels["axis_inertia"][args.train :, 0])}
-        lines.append(
-            f"| {placement} {MOUNTS[placement]} | {q['all'][0]:.3g} % | {q['all'][1]:.3g} % | {q['Q1'][0]:.3g} % | "
-            f"{q['Q1'][1]:.3g} % | {q['Q4'][0]:.3g} % | {q['Q4'][1]:.3g} % | {time.perf_counter() - start:.0f} s |"
-        )
-        print(lines[-1], flush=True)
+        y = ex.targets(ds)
+        variants = [("raw channels", imu_inputs)] + ([("gyro-derived q, qd, qdd", gyro_inputs)] if placement == "distances" else [])
+        for name, make in variants:
+            x = make(ds)
+            trained = ex.train_cnn(x[: args.train], y[: args.train], args.epochs)
+            err = ex.relative_errors(trained.predict(x[args.train :]), y[args.train :])
+            q = {n: (le, me) for n, le, me in ex.quartile_table(err, ds.labels["axis_inertia"][args.train :, 0])}
+            lines.append(
+                f"| {placement} {MOUNTS[placement]}, {name} | {q['all'][0]:.3g} % | {q['all'][1]:.3g} % | {q['Q1'][0]:.3g} % | "
+                f"{q['Q1'][1]:.3g} % | {q['Q4'][0]:.3g} % | {q['Q4'][1]:.3g} % | {time.perf_counter() - start:.0f} s |"
+            )
+            print(lines[-1], flush=True)
+            start = time.perf_counter()
     print("\n".join(lines))
     if args.docs:
         header = f"<!-- written by examples/thesis_swing/imu_only.py --train {args.train} --test {args.test} --epochs {args.epochs} --docs -->\n"

@@ -49,7 +49,9 @@ class RenderSettings:
         if self.camera is not None:
             camera = json.dumps(self.camera)
         else:
-            camera = self._cameras.setdefault(i, batch.default_camera(i))
+            if i not in self._cameras:
+                self._cameras[i] = batch.default_camera(i)
+            camera = self._cameras[i]
         return batch.render(i, int(self.width), int(self.height), camera, self.frames, self.imus)
 
     def new_episode(self, i: int) -> None:

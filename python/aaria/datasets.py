@@ -86,6 +86,7 @@ def _plan(spec: dict[str, Any], gen: DatasetGenerator, episodes: int, seed: int,
         "channels": [{"name": n, "unit": u} for n, u in gen.channels],
         "labels": _layout(gen),
         "has_noise": gen.has_noise,
+        "aaria": importlib.metadata.version("aaria"),
     }
 
 
@@ -151,10 +152,14 @@ def _run_ray(spec: str, seed: int, todo: list[tuple[int, int, int]], threads: in
         ray.init()
     remote = ray.remote(compute_shard)
     pending = {remote.remote(spec, seed, first, count, threads): (index, first) for index, first, count in todo}
-    while pending:
-        done, _ = ray.wait(list(pending), num_returns=1)
-        index, first = pending.pop(done[0])
-        yield index, first, ray.get(done[0])
+    try:
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            index, first = pending.pop(done[0])
+            yield index, first, ray.get(done[0])
+    finally:
+        for ref in pending:  # after a failure or an interrupt: stop the rest of the work
+            ray.cancel(ref)
 
 
 BACKENDS = {"local": _run_local, "ray": _run_ray}
@@ -287,7 +292,7 @@ def generate(
     done = plan["episodes"] - sum(count for *_, count in todo)
     from tqdm import tqdm
 
-    for stale in out.glob(".*.tmp"):  # from a run killed outright
+    for stale in out.rglob(".*.tmp"):  # from a run killed outright
         stale.unlink()
     joiner = _Joiner(out, plan)
     try:
@@ -357,6 +362,8 @@ class Dataset:
         the spec's sensing this equals ``data``; pass `sensing` (a ``sensing`` section) to change
         the sensors, `noise_seeds` (one per selected episode) for fresh noise."""
         index = slice(None) if episodes is None else episodes
+        if isinstance(index, (int, np.integer)):
+            index = [int(index)]
         clean = np.ascontiguousarray(self.clean[index], dtype=np.float32)
         picked = {k: np.asarray(v[index]) for k, v in self.labels.items()}
         if noise_seeds is not None:

@@ -54,13 +54,10 @@ impl L {
 
     /// Sine and cosine of every lane: reduction by π/2 (Cody–Waite, two parts) and fdlibm's
     /// kernel polynomials on [−π/4, π/4], written on plain lane arithmetic so that it vectorises
-    /// (errors below 2e-16 absolute for |x| ≤ 1e5; larger angles take `f64::sin_cos`).
+    /// (errors below 4e-16 absolute for |x| ≤ 1e5; a lane with a larger or non-finite angle
+    /// takes `f64::sin_cos`, without changing the other lanes' results).
     #[inline(always)]
     pub(crate) fn sin_cos(self) -> (L, L) {
-        if self.0.iter().any(|x| x.is_nan() || x.abs() > 1e5) {
-            let sc = self.0.map(f64::sin_cos);
-            return (L(sc.map(|p| p.0)), L(sc.map(|p| p.1)));
-        }
         const PIO2_HI: f64 = 1.570_796_326_734_125_6;
         const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
         const S: [f64; 6] = [
@@ -96,6 +93,7 @@ impl L {
         for l in 0..4 {
             let quadrant = (j.0[l] as i64).rem_euclid(4);
             let (s, c) = match quadrant {
+                _ if self.0[l].is_nan() || self.0[l].abs() > 1e5 => self.0[l].sin_cos(),
                 0 => (sin_r.0[l], cos_r.0[l]),
                 1 => (cos_r.0[l], -sin_r.0[l]),
                 2 => (-sin_r.0[l], -cos_r.0[l]),
@@ -384,8 +382,10 @@ mod tests {
             }
         }
         assert!(worst < 4e-16, "worst error {worst:e}");
-        let (s, c) = L([1e6, f64::NAN, 0.0, -0.0]).sin_cos();
+        let (s, c) = L([1e6, f64::NAN, 0.7, -0.0]).sin_cos();
         assert_eq!((s.0[0], c.0[0]), 1e6_f64.sin_cos());
-        assert!(s.0[1].is_nan() && s.0[2] == 0.0 && c.0[3] == 1.0);
+        assert!(s.0[1].is_nan() && c.0[3] == 1.0);
+        let (alone, _) = L([0.7, 0.0, 0.0, 0.0]).sin_cos();
+        assert_eq!(s.0[2].to_bits(), alone.0[0].to_bits(), "a lane does not depend on the others");
     }
 }

@@ -202,11 +202,27 @@ fn groups(ctx: &EpisodeContext<'_>, episodes: &[Episode]) -> Vec<Vec<usize>> {
 /// Records one group into its outputs; returns per member whether it diverged.
 fn record(ctx: &EpisodeContext<'_>, episodes: &[Episode], group: &[usize], outs: &mut [&mut [f32]]) -> Vec<bool> {
     let members: Vec<&Episode> = group.iter().map(|&i| &episodes[i]).collect();
-    if members.len() > 1 || lanes::qualifies(ctx, members[0]) {
-        if let Ok(diverged) = lanes::record_group(ctx, &members, outs) {
-            return diverged;
-        }
-        outs.iter_mut().for_each(|o| o.fill(0.0));
+    if !lanes::qualifies(ctx, members[0]) {
+        return vec![members[0].record(ctx, outs[0])];
     }
-    members.iter().zip(outs.iter_mut()).map(|(e, o)| e.record(ctx, o)).collect()
+    if let Ok(diverged) = lanes::record_group(ctx, &members, outs) {
+        return diverged;
+    }
+    // A sweep that fails in one lane fails all four: each member alone in the lanes then, so
+    // the others keep the bytes they have in any group (the scalar engine only for the one
+    // that fails again).
+    members
+        .iter()
+        .zip(outs.iter_mut())
+        .map(|(e, o)| {
+            o.fill(0.0);
+            match lanes::record_group(ctx, &[*e], std::slice::from_mut(o)) {
+                Ok(d) => d[0],
+                Err(_) => {
+                    o.fill(0.0);
+                    e.record(ctx, o)
+                }
+            }
+        })
+        .collect()
 }
