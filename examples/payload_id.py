@@ -37,12 +37,7 @@ def payload_spec() -> dict[str, Any]:
 
 
 def inputs(ds: aaria.datasets.Dataset, stride: int = 2) -> np.ndarray:
-    names = [n for n in ds.channels if ".tau" in n or ".imu" in n]
-    columns = np.array([ds.channel(n) for n in names])
-    out = np.empty((len(ds), len(columns), ds.data.shape[1] // stride), np.float32)
-    for start in range(0, len(ds), 1000):
-        out[start : start + 1000] = np.asarray(ds.data[start : start + 1000, ::stride])[:, :, columns].transpose(0, 2, 1)
-    return out
+    return ex.channel_inputs(ds, [n for n in ds.channels if ".tau" in n or ".imu" in n], stride)
 
 
 def main() -> None:

@@ -64,6 +64,16 @@ def inputs(
     return np.ascontiguousarray(x.reshape(len(x), -1, x.shape[-1])[:, :, ::stride], dtype=np.float32)
 
 
+def channel_inputs(ds: aaria.datasets.Dataset, names: list[str], stride: int) -> npt.NDArray[np.float32]:
+    """``(episodes, len(names), ⌈T / stride⌉)`` float32: the named channels of every episode,
+    every `stride`-th sample, read from the memory map a thousand episodes at a time."""
+    columns = np.array([ds.channel(n) for n in names])
+    out = np.empty((len(ds), len(columns), len(range(0, ds.data.shape[1], stride))), np.float32)
+    for start in range(0, len(ds), 1000):
+        out[start : start + 1000] = np.asarray(ds.data[start : start + 1000, ::stride])[:, :, columns].transpose(0, 2, 1)
+    return out
+
+
 def targets(ds: aaria.datasets.Dataset) -> npt.NDArray[np.float64]:
     """``(episodes, 2)``: length (m) and mass (kg) of the beam."""
     return np.stack([ds.labels[t][:, 0] for t in TARGETS], axis=1)
@@ -199,3 +209,11 @@ def quartile_table(err: npt.NDArray[np.float64], inertia: npt.NDArray[np.float64
     rows = [("all", float(err[:, 0].mean()), float(err[:, 1].mean()))]
     rows += [(f"Q{k + 1}", float(err[which == k, 0].mean()), float(err[which == k, 1].mean())) for k in range(4)]
     return rows
+
+
+def table_row(cells: list[str], table: list[tuple[str, float, float]], seconds: float) -> str:
+    """A results-table row: the leading `cells`, length and mass error overall, on the lightest
+    and on the heaviest quarter (from :func:`quartile_table`), and the time taken."""
+    q = {name: (length, mass) for name, length, mass in table}
+    errors = [f"{q[k][i]:.3g} %" for k in ("all", "Q1", "Q4") for i in (0, 1)]
+    return "| " + " | ".join([*cells, *errors, f"{seconds:.0f} s"]) + " |"

@@ -34,13 +34,7 @@ def imu_spec(placement: str) -> dict[str, Any]:
 
 def imu_inputs(ds: aaria.datasets.Dataset, stride: int = 4) -> np.ndarray:
     """``(episodes, channels, T / stride)``: each copy's commanded torque and its IMU channels."""
-    names = [n for n in ds.channels if n.endswith(".tau0") or ".imu" in n]
-    columns = np.array([ds.channel(n) for n in names])
-    out = np.empty((len(ds), len(columns), ds.data.shape[1] // stride), np.float32)
-    for start in range(0, len(ds), 1000):
-        block = np.asarray(ds.data[start : start + 1000, ::stride])[:, :, columns]
-        out[start : start + 1000] = block.transpose(0, 2, 1)
-    return out
+    return ex.channel_inputs(ds, [n for n in ds.channels if n.endswith(".tau0") or ".imu" in n], stride)
 
 
 def gyro_inputs(ds: aaria.datasets.Dataset, stride: int = 4) -> np.ndarray:
@@ -89,11 +83,8 @@ def main() -> None:
             x = make(ds)
             trained = ex.train_cnn(x[: args.train], y[: args.train], args.epochs)
             err = ex.relative_errors(trained.predict(x[args.train :]), y[args.train :])
-            q = {n: (le, me) for n, le, me in ex.quartile_table(err, ds.labels["axis_inertia"][args.train :, 0])}
-            lines.append(
-                f"| {placement} {MOUNTS[placement]}, {name} | {q['all'][0]:.3g} % | {q['all'][1]:.3g} % | {q['Q1'][0]:.3g} % | "
-                f"{q['Q1'][1]:.3g} % | {q['Q4'][0]:.3g} % | {q['Q4'][1]:.3g} % | {time.perf_counter() - start:.0f} s |"
-            )
+            table = ex.quartile_table(err, ds.labels["axis_inertia"][args.train :, 0])
+            lines.append(ex.table_row([f"{placement} {MOUNTS[placement]}, {name}"], table, time.perf_counter() - start))
             print(lines[-1], flush=True)
             start = time.perf_counter()
     print("\n".join(lines))

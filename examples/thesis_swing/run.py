@@ -94,11 +94,7 @@ def main() -> None:
     header = "| method | sensing | length, all | mass, all | length Q1 (lightest) | mass Q1 | length Q4 | mass Q4 | time |"
     lines = [header, "|---|---|---|---|---|---|---|---|---|"]
     for method, sensing, table, seconds in rows:
-        q = {name: (lerr, merr) for name, lerr, merr in table}
-        lines.append(
-            f"| {method} | {sensing} | {q['all'][0]:.3g} % | {q['all'][1]:.3g} % | {q['Q1'][0]:.3g} % | {q['Q1'][1]:.3g} % | "
-            f"{q['Q4'][0]:.3g} % | {q['Q4'][1]:.3g} % | {seconds:.0f} s |"
-        )
+        lines.append(ex.table_row([method, sensing], table, seconds))
     print("\n".join(lines))
     if args.docs:
         (ROOT / "docs" / "thesis-swing-results.md").write_text(

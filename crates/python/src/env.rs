@@ -29,6 +29,15 @@ impl PyBatch {
     fn with<T>(&self, f: impl FnOnce(&mut Batch) -> T) -> T {
         f(&mut self.batch.lock().expect("batch lock"))
     }
+
+    /// An `ArgumentError` unless `i` names an environment of the batch.
+    fn check_index(&self, py: Python<'_>, i: usize) -> PyResult<()> {
+        let n = self.with(|b| b.num_envs());
+        if i >= n {
+            return Err(raise(py, "ArgumentError", format!("env index {i} out of range (num_envs = {n})")));
+        }
+        Ok(())
+    }
 }
 
 #[pymethods]
@@ -128,10 +137,7 @@ impl PyBatch {
 
     /// Labels of environment `i`: its robot (JSON text), degrees of freedom and target (m).
     fn labels<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyDict>> {
-        let n = self.with(|b| b.num_envs());
-        if i >= n {
-            return Err(raise(py, "ArgumentError", format!("env index {i} out of range (num_envs = {n})")));
-        }
+        self.check_index(py, i)?;
         let (robot, dof, target, truth, error, prior, sensors) = self.with(|b| {
             let s = b.sim(i);
             let prior = b.prior().map(|p| (p.lo.to_vec(), p.hi.to_vec()));
@@ -171,10 +177,7 @@ impl PyBatch {
         frames: bool,
         imus: bool,
     ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
-        let n = self.with(|b| b.num_envs());
-        if i >= n {
-            return Err(raise(py, "ArgumentError", format!("env index {i} out of range (num_envs = {n})")));
-        }
+        self.check_index(py, i)?;
         let camera: Option<aaria_render::Camera> = camera
             .map(|text| {
                 let de = &mut serde_json::Deserializer::from_str(text);
@@ -197,20 +200,14 @@ impl PyBatch {
     /// The camera at environment `i`'s tool (looking along the tool's z axis), as JSON text.
     #[pyo3(signature = (i, fov_deg=70.0))]
     fn tool_camera(&self, py: Python<'_>, i: usize, fov_deg: f64) -> PyResult<String> {
-        let n = self.with(|b| b.num_envs());
-        if i >= n {
-            return Err(raise(py, "ArgumentError", format!("env index {i} out of range (num_envs = {n})")));
-        }
+        self.check_index(py, i)?;
         let camera = self.with(|b| aaria_render::Camera::at_tool(&b.sim(i).data().world_m_tool, fov_deg));
         Ok(camera_json(&camera))
     }
 
     /// The camera that frames environment `i`'s robot at its current pose, as JSON text.
     fn default_camera(&self, py: Python<'_>, i: usize) -> PyResult<String> {
-        let n = self.with(|b| b.num_envs());
-        if i >= n {
-            return Err(raise(py, "ArgumentError", format!("env index {i} out of range (num_envs = {n})")));
-        }
+        self.check_index(py, i)?;
         let camera = self.with(|b| framing(&scene_of(b, i, aaria_render::Extras::default())));
         Ok(camera_json(&camera))
     }
