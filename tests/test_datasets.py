@@ -220,3 +220,16 @@ def test_lane_path_agrees_with_the_scalar_path_and_not_with_its_neighbours(tmp_p
 def test_measure_accepts_one_episode_index(tmp_path: Path) -> None:
     ds = datasets.load(datasets.generate(short_swing(**NOISY), 3, tmp_path / "d", progress=False))
     np.testing.assert_array_equal(ds.measure(1), ds.data[1:2])
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o027])
+def test_dataset_files_get_the_users_normal_permissions(tmp_path: Path, umask: int) -> None:
+    old = os.umask(umask)
+    try:
+        out = datasets.generate(short_swing(), 3, tmp_path / "ds", seed=0, shard_episodes=2, progress=False)
+    finally:
+        os.umask(old)
+    files = [p for p in out.rglob("*") if p.is_file()]
+    assert {p.name for p in files} >= {"data.npy", "labels.npz", "manifest.json"}
+    for p in files:
+        assert p.stat().st_mode & 0o777 == 0o666 & ~umask, p

@@ -33,3 +33,17 @@ def test_ray_backend_output_equals_a_local_run(tmp_path: Path, local_ray: None) 
         return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(path.iterdir()) if p.is_file()}
 
     assert digest(remote) == digest(local)
+
+
+def test_a_ray_task_receives_a_robot(local_ray: None) -> None:
+    """Robots pickle, so they travel to Ray workers and compute the same there."""
+    import numpy as np
+
+    robot = aaria.Robot.sample(aaria.spec_path("aaria-v0"), seed=4)
+    q = np.full(robot.dof, 0.1)
+
+    @ray.remote
+    def mass_matrix(r: aaria.Robot, q: np.ndarray) -> np.ndarray:
+        return r.mass_matrix(q)
+
+    assert np.array_equal(ray.get(mass_matrix.remote(robot, q)), robot.mass_matrix(q))

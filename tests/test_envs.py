@@ -22,7 +22,8 @@ EPISODE_STEPS = gym.spec(ENV_ID).max_episode_steps or 0
 @pytest.mark.parametrize("env_id", ALL_IDS)
 def test_registered_with_both_entry_points(env_id: str) -> None:
     spec = gym.spec(env_id)
-    assert spec.entry_point == "aaria._env:AariaEnv"
+    cls = {"Aaria-v0": "AariaSysidEnv", ENV_ID: "AariaReachEnv"}[env_id]
+    assert spec.entry_point == f"aaria._env:{cls}" and issubclass(getattr(aaria, cls), AariaEnv)
     assert spec.vector_entry_point == "aaria._env:AariaVectorEnv"
     sim = aaria.load_spec(spec.kwargs["spec"])["simulation"]
     assert spec.max_episode_steps == round(sim["duration"] / (sim["dt"] * sim["substeps"]))
@@ -79,7 +80,7 @@ def test_same_step_reports_final_obs_and_resets_at_once() -> None:
     zeros = np.zeros((2, 6), np.float32)
     for _ in range(EPISODE_STEPS - 1):
         *_, trunc, info = venv.step(zeros)
-        assert not trunc.any() and info == {}
+        assert not trunc.any() and "final_obs" not in info and set(info) == {"reward_dist", "_reward_dist", "reward_ctrl", "_reward_ctrl"}
     obs, _, _, trunc, info = venv.step(zeros)
     assert trunc.all() and info["_final_obs"].all()
     assert info["final_obs"][0].shape == (OBS,)

@@ -8,11 +8,12 @@ and fast, streamed to learning code.
 from __future__ import annotations
 
 from aaria._core import Imu, Robot, __version__
-from aaria._env import AariaEnv, AariaVectorEnv
+from aaria._env import AariaEnv, AariaReachEnv, AariaSysidEnv, AariaVectorEnv
 from aaria.errors import (
     AariaError,
     ArgumentError,
     DatasetError,
+    MissingDependencyError,
     NoDisplayError,
     NonFiniteError,
     ShapeError,
@@ -20,17 +21,17 @@ from aaria.errors import (
     SingularError,
     SpecError,
 )
-from aaria.specs import load_spec, spec_names, spec_path
+from aaria.specs import check_spec, load_spec, spec_names, spec_path
 
 
 def _register() -> None:
     """Registers the environment ids with Gymnasium (on ``import aaria``)."""
     import gymnasium
 
-    for env_id, spec in [("Aaria-v0", "aaria-v0"), ("AariaReach-v0", "aaria-reach-v0")]:
+    for env_id, spec, cls in [("Aaria-v0", "aaria-v0", "AariaSysidEnv"), ("AariaReach-v0", "aaria-reach-v0", "AariaReachEnv")]:
         gymnasium.register(
             id=env_id,
-            entry_point="aaria._env:AariaEnv",
+            entry_point=f"aaria._env:{cls}",
             vector_entry_point="aaria._env:AariaVectorEnv",
             max_episode_steps=_core.Batch.spec_episode_steps(_json_text(spec_path(spec))),
             kwargs={"spec": spec},
@@ -47,9 +48,12 @@ from aaria import datasets  # noqa: E402
 __all__ = [
     "AariaEnv",
     "AariaError",
+    "AariaReachEnv",
+    "AariaSysidEnv",
     "AariaVectorEnv",
     "ArgumentError",
     "DatasetError",
+    "MissingDependencyError",
     "Imu",
     "NoDisplayError",
     "NonFiniteError",
@@ -59,6 +63,7 @@ __all__ = [
     "SingularError",
     "SpecError",
     "__version__",
+    "check_spec",
     "datasets",
     "load_spec",
     "spec_names",

@@ -1,5 +1,8 @@
+"""``python -m aaria``: the ``aaria`` command."""
+
 import sys
 
 from aaria.cli import main
 
-sys.exit(main())
+if __name__ == "__main__":
+    sys.exit(main())

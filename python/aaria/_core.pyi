@@ -6,12 +6,15 @@ from typing import Any, Literal, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Batch", "DatasetGenerator", "Imu", "Robot", "__version__"]
+__all__ = ["Batch", "DatasetGenerator", "Imu", "Robot", "__version__", "check_spec"]
 __version__: str
 
 _Array = npt.ArrayLike
 _F64 = npt.NDArray[np.float64]
 _Source = str | PathLike[str] | dict[str, Any]
+
+def check_spec(spec: str) -> None:
+    """Checks a whole spec (JSON text) as every consumer reads it; raises SpecError."""
 
 @final
 class Robot:
@@ -27,6 +30,7 @@ class Robot:
 
     @staticmethod
     def _from_json_text(text: str) -> Robot: ...
+    def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def to_json(self) -> str:
         """The robot as JSON text; ``Robot.from_json(r.to_json())`` is the same robot."""
 
@@ -122,6 +126,12 @@ class Imu:
     def measure(self, rate: _Array, specific_force: _Array) -> tuple[_F64, _F64]:
         """``(gyro, accel)`` readings ``(T // decimation, 3)`` from ideal ``(T, 3)`` inputs."""
 
+    def __reduce__(self) -> tuple[Any, tuple[str, str, int, int, list[float], list[float]]]: ...
+    @staticmethod
+    def _restore(
+        spec: str, options: str, readings: int, window: int, sum_rate: list[float], sum_force: list[float]
+    ) -> Imu: ...
+
 @final
 class Batch:
     """``num_envs`` environments of one spec (JSON text), environment ``i`` seeded ``seed + i``."""
@@ -141,8 +151,22 @@ class Batch:
     @property
     def control_dt(self) -> float: ...
     def layout(self) -> dict[str, tuple[int, int]]: ...
-    def reset(self, i: int, seed: int) -> None: ...
+    @staticmethod
+    def _restore(
+        spec: str,
+        seeds: list[int],
+        robots: list[str | None],
+        initials: list[tuple[list[float], list[float]] | None],
+        actions: list[npt.NDArray[np.float32]],
+    ) -> Batch: ...
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]: ...
+    def reset(
+        self, i: int, seed: int, robot: str | None = None, q: list[float] | None = None, qd: list[float] | None = None
+    ) -> None: ...
     def step(self, actions: npt.NDArray[np.float32], active: list[bool] | None = None) -> None: ...
+    @property
+    def reward_term_names(self) -> list[str]: ...
+    def reward_terms(self) -> tuple[_F64, _F64]: ...
     def observations(self) -> npt.NDArray[np.float32]: ...
     def outcomes(self) -> tuple[_F64, npt.NDArray[np.bool_], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]: ...
     def labels(self, i: int) -> dict[str, Any]: ...

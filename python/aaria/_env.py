@@ -14,7 +14,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from aaria import _core
+from aaria import _core, _docs
 from aaria._json import json_text
 from aaria._render import RENDER_MODES, RenderSettings, available_render_modes
 from aaria.errors import ArgumentError, ShapeError
@@ -60,8 +60,75 @@ def _env_seed(rng: np.random.Generator) -> int:
     return int(rng.integers(0, _SEED_BOUND))
 
 
+_RESET_OPTIONS = ("robot", "parameters", "q", "qd", "reset_mask")
+
+
+def _spec_name(spec: Any) -> str:
+    """A short name of a spec for ``repr``: the shipped name, a path, or the spec's ``name``."""
+    if isinstance(spec, dict):
+        return str(spec.get("name", "<dict>"))
+    if isinstance(spec, str) and spec.lstrip().startswith("{"):
+        return str(json.loads(spec).get("name", "<json>"))
+    return str(spec)
+
+
+def _set_field(robot: dict[str, Any], path: str, value: Any) -> None:
+    """Sets the field at `path` (``joints[1].a``, ``payload.mass``: a path in the concrete robot
+    JSON, as ``info["robot"]`` shows it) of `robot` to `value`; every part of the path but the
+    last must exist."""
+    node: Any = robot
+    parts = path.replace("[", ".[").split(".")
+    for k, part in enumerate(parts):
+        last = k == len(parts) - 1
+        key: Any = int(part[1:-1]) if part.startswith("[") and part.endswith("]") else part
+        if isinstance(key, int):
+            if not isinstance(node, list) or not -len(node) <= key < len(node):
+                raise ArgumentError(f"options['parameters']: {path!r}: the spec's robot has no {part} there")
+        elif not isinstance(node, dict) or not key or (not last and key not in node):
+            raise ArgumentError(f"options['parameters']: {path!r}: the spec's robot has no field {part!r} there")
+        if last:
+            node[key] = value
+        else:
+            node = node[key]
+
+
+def _start_options(spec: str, options: dict[str, Any] | None, seed: int | None) -> dict[str, Any]:
+    """The keyword arguments of ``Batch.reset`` that `options` asks for: ``robot`` (a robot spec
+    as JSON text) from ``options["robot"]``, or the robot `seed` draws from `spec` with the fields
+    of ``options["parameters"]`` set (every other value stays as drawn), and the initial state
+    ``q``, ``qd`` (a missing one is zeros)."""
+    options = options or {}
+    if not isinstance(options, dict):
+        raise ArgumentError(f"options: expected a dict, got {type(options).__name__}")
+    unknown = sorted(set(options) - set(_RESET_OPTIONS))
+    if unknown:
+        raise ArgumentError(f"options: unknown keys {unknown}, expected some of {list(_RESET_OPTIONS)}")
+    out: dict[str, Any] = {}
+    if "robot" in options and "parameters" in options:
+        raise ArgumentError("options: give 'robot' or 'parameters', not both")
+    if "robot" in options:
+        robot = options["robot"]
+        out["robot"] = robot.to_json() if isinstance(robot, _core.Robot) else json_text(robot)
+    if "parameters" in options:
+        parameters = options["parameters"]
+        if not isinstance(parameters, dict):
+            raise ArgumentError("options['parameters']: expected a dict of field path -> value")
+        if seed is None:
+            raise ArgumentError("options['parameters']: needs the episode's seed (the robot it draws is changed)")
+        robot = json.loads(_core.Robot.sample(spec, seed=seed).to_json())
+        for path, value in parameters.items():
+            _set_field(robot, str(path), value)
+        out["robot"] = json.dumps(robot)
+    if "q" in options or "qd" in options:
+        given = [np.asarray(options[k], dtype=np.float64).ravel() for k in ("q", "qd") if k in options]
+        size = given[0].size
+        out["q"] = [float(v) for v in np.asarray(options.get("q", np.zeros(size)), dtype=np.float64).ravel()]
+        out["qd"] = [float(v) for v in np.asarray(options.get("qd", np.zeros(size)), dtype=np.float64).ravel()]
+    return out
+
+
 class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
-    """A randomly built robot per episode (see docs/envs.md for the spaces and reward)."""
+    __doc__ = _docs.AARIA_ENV
 
     metadata: dict[str, Any] = {"render_modes": RENDER_MODES, "render_fps": 100}
 
@@ -78,6 +145,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     ) -> None:
         self._render = RenderSettings(render_mode, render_width, render_height, camera, render_frames, render_imus)
         self.render_mode = render_mode
+        self._spec_name = _spec_name(spec)
         self._spec = _spec_text(spec, observation)
         self._batch = _core.Batch(self._spec, 1, 0)
         self.observation_space, self.action_space = _spaces(self._batch)
@@ -100,13 +168,22 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     def close(self) -> None:
         self._render.close()
 
+    def __repr__(self) -> str:
+        dof = self._batch.labels(0)["dof"]
+        return f"{type(self).__name__}(spec={self._spec_name!r}, dof={dof}, obs={self.observation_space.shape}, action={self.action_space.shape})"
+
     def _info(self) -> dict[str, Any]:
         return self._batch.labels(0)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Starts an episode: a new robot drawn with `seed` (or the next seed of the env's
+        generator), or the exact robot, parameters and initial state `options` give (see the
+        class docstring); returns the first observation and the labels."""
+        if "reset_mask" in (options or {}):
+            raise ArgumentError("options['reset_mask'] is for the vector env")
         super().reset(seed=seed)
         env_seed = seed if seed is not None else _env_seed(self.np_random)
-        self._batch.reset(0, env_seed)
+        self._batch.reset(0, env_seed, **_start_options(self._spec, options, env_seed))
         self._render.new_episode(0)
         if self.render_mode == "human":
             self.render()
@@ -120,15 +197,15 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         reward, terminated, truncated, diverged = self._batch.outcomes()
         info = self._info()
         info["diverged"] = bool(diverged[0])
+        for name, term in zip(self._batch.reward_term_names, self._batch.reward_terms()):
+            info[name] = float(term[0])
         if self.render_mode == "human":
             self.render()
         return self._batch.observations()[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 
 
 class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
-    """``num_envs`` environments stepped in parallel natively. Sub-env ``i`` reset with seed
-    ``s + i`` equals ``AariaEnv`` reset with that seed; ``autoreset_mode`` is NEXT_STEP (default),
-    SAME_STEP or DISABLED."""
+    __doc__ = _docs.AARIA_VECTOR_ENV
 
     def __init__(
         self,
@@ -145,7 +222,9 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.autoreset_mode = AutoresetMode(autoreset_mode)
         self.render_mode = render_mode
         self.num_envs = int(num_envs)
-        self._batch = _core.Batch(_spec_text(spec, observation), self.num_envs, 0)
+        self._spec_name = _spec_name(spec)
+        self._spec = _spec_text(spec, observation)
+        self._batch = _core.Batch(self._spec, self.num_envs, 0)
         self.metadata = {"render_modes": ["rgb_array"], "render_fps": _fps(self._batch), "autoreset_mode": self.autoreset_mode}
         if max_episode_steps is not None and max_episode_steps != self._batch.episode_steps:
             raise ArgumentError(f"max_episode_steps: the spec's episodes are {self._batch.episode_steps} steps")
@@ -162,20 +241,33 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             return None
         return tuple(self._render.frame(self._batch, i) for i in range(self.num_envs))
 
+    def __repr__(self) -> str:
+        mode = self.autoreset_mode.name
+        return f"{type(self).__name__}(num_envs={self.num_envs}, spec={self._spec_name!r}, autoreset_mode={mode}, obs={self.single_observation_space.shape}, action={self.single_action_space.shape})"
+
     def __enter__(self) -> AariaVectorEnv:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _reset_one(self, i: int, seed: int | None) -> None:
+    def _reset_one(self, i: int, seed: int | None, options: dict[str, Any] | None = None) -> None:
         self._render.new_episode(i)
         if seed is not None:
             self._rngs[i] = seeding.np_random(seed)[0]
-            self._batch.reset(i, seed)
         else:
-            self._batch.reset(i, _env_seed(self._rngs[i]))
+            seed = _env_seed(self._rngs[i])
+        self._batch.reset(i, seed, **_start_options(self._spec, options, seed))
         self._done[i] = False
+
+    def _reward_infos(self, stepped: np.ndarray) -> dict[str, Any]:
+        """The reward terms of the last step as Gymnasium's vector envs report infos: an array
+        per name and a ``_name`` mask of the sub-envs that stepped."""
+        infos: dict[str, Any] = {}
+        for name, term in zip(self._batch.reward_term_names, self._batch.reward_terms()):
+            infos[name] = np.where(stepped, term, 0.0)
+            infos[f"_{name}"] = stepped.copy()
+        return infos
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         if seed is None or isinstance(seed, int):
@@ -192,8 +284,9 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise ArgumentError(f"options['reset_mask']: expected a bool array of shape ({self.num_envs},)")
         elif not mask.any():
             raise ArgumentError("options['reset_mask']: resets nothing (all False)")
+        _start_options(self._spec, options, 0)  # bad options fail before any env is reset
         for i in np.flatnonzero(mask):
-            self._reset_one(int(i), seeds[i])
+            self._reset_one(int(i), seeds[i], options)
         return self._batch.observations(), {}
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
@@ -208,13 +301,14 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         obs = self._batch.observations()
         reward, terminated, truncated, _ = self._batch.outcomes()
         done = terminated | truncated
-        infos: dict[str, Any] = {}
+        infos = self._reward_infos(np.ones(self.num_envs, dtype=bool))
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             final_obs = np.array([None] * self.num_envs, dtype=object)
             for i in np.flatnonzero(done):
                 final_obs[i] = obs[i].copy()
                 self._reset_one(int(i), None)
-            infos = {"final_obs": final_obs, "_final_obs": done.copy(), "final_info": {}, "_final_info": done.copy()}
+            final_info = {k: np.where(done, v, 0.0) if not k.startswith("_") else done.copy() for k, v in infos.items()}
+            infos.update({"final_obs": final_obs, "_final_obs": done.copy(), "final_info": final_info, "_final_info": done.copy()})
             obs = self._batch.observations()
         else:
             self._done = done
@@ -229,4 +323,18 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         reward, terminated, truncated, _ = self._batch.outcomes()
         reward[ended], terminated[ended], truncated[ended] = 0.0, False, False
         self._done = terminated | truncated
-        return obs, reward, terminated, truncated, {}
+        return obs, reward, terminated, truncated, self._reward_infos(~ended)
+
+
+class AariaSysidEnv(AariaEnv):
+    __doc__ = _docs.AARIA_V0
+
+    def __init__(self, spec: Any = "aaria-v0", **kwargs: Any) -> None:
+        super().__init__(spec, **kwargs)
+
+
+class AariaReachEnv(AariaEnv):
+    __doc__ = _docs.AARIA_REACH_V0
+
+    def __init__(self, spec: Any = "aaria-reach-v0", **kwargs: Any) -> None:
+        super().__init__(spec, **kwargs)

@@ -43,6 +43,10 @@ class RenderSettings:
         if self.mode == "human":
             require_display()
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled without the window: a copy opens its own when it first shows a frame."""
+        return {**self.__dict__, "_window": None}
+
     def frame(self, batch: _core.Batch, i: int) -> np.ndarray:
         """Environment `i` of `batch` as a ``(height, width, 3)`` uint8 picture. Without a camera
         the view frames the robot as it is at the first picture of the episode, and stays."""
@@ -94,7 +98,7 @@ def require_display() -> None:
     try:
         import pygame  # noqa: F401
     except ImportError as exc:
-        raise NoDisplayError('render_mode="human" needs pygame (pip install pygame); render_mode="rgb_array" needs nothing') from exc
+        raise NoDisplayError('render_mode="human" needs pygame (pip install "aaria[render]"); render_mode="rgb_array" needs nothing') from exc
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         if os.environ.get("SDL_VIDEODRIVER") not in ("dummy", "offscreen"):
             raise NoDisplayError('render_mode="human" needs a display and there is none (no DISPLAY); use render_mode="rgb_array" for frames as arrays')

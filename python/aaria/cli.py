@@ -106,8 +106,9 @@ def view(args: argparse.Namespace) -> int:
             settings = RenderSettings("human")
             settings.show(frame, 1.0 / max(args.pause, 1e-3))
         else:
-            import imageio.v3 as iio
+            from aaria._optional import require
 
+            iio = require("imageio.v3", "aaria view (writing PNGs)")
             out.mkdir(parents=True, exist_ok=True)
             iio.imwrite(out / f"robot-{seed}.png", frame)
             print(f"  -> {out / f'robot-{seed}.png'}")
@@ -144,7 +145,8 @@ def replay(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The ``aaria`` command line: one subcommand per job."""
     parser = argparse.ArgumentParser(prog="aaria", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("demo", help="run one episode of a spec's environment on a batch of random robots")
@@ -189,7 +191,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("file", help="a recording from aaria teleop")
     p.add_argument("--episode", default=None, help="also write the run as a one-episode dataset directory (aaria.datasets.load)")
     p.set_defaults(func=replay)
-    args = parser.parse_args(argv)
+    from aaria.minari import add_export_arguments
+
+    add_export_arguments(sub.add_parser("export", help="write env rollouts or a dataset directory as an offline-RL dataset (--minari)"))
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
     except aaria.AariaError as exc:

@@ -32,6 +32,7 @@ import numpy.typing as npt
 
 from aaria._core import DatasetGenerator
 from aaria._json import json_text
+from aaria._optional import require
 from aaria.errors import ArgumentError, DatasetError
 from aaria.specs import spec_path
 
@@ -48,9 +49,24 @@ def spec_text(spec: str | Path | dict[str, Any]) -> str:
     return json_text(spec_path(spec))
 
 
+def _file_mode() -> int:
+    """The mode a new file gets by the user's umask (0o644 under the usual 022): temporary files
+    are made 0o600, which would leave a dataset unreadable to the user's group and others."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def _temp_file(directory: Path, prefix: str) -> tuple[int, str]:
+    """A new hidden temporary file in `directory` with the user's normal permissions."""
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=prefix, suffix=".tmp")
+    os.fchmod(fd, _file_mode())
+    return fd, tmp
+
+
 def _atomic_write(path: Path, write: Callable[[Any], None], mode: str = "wb") -> None:
     """Writes through a temporary file in the same directory, flushed and renamed over `path`."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = _temp_file(path.parent, f".{path.name}.")
     try:
         with os.fdopen(fd, mode) as f:
             write(f)
@@ -144,10 +160,7 @@ def _run_local(spec: str, seed: int, todo: list[tuple[int, int, int]], threads: 
 
 
 def _run_ray(spec: str, seed: int, todo: list[tuple[int, int, int]], threads: int | None) -> Iterator[Shard]:
-    try:
-        import ray
-    except ImportError as exc:
-        raise ArgumentError("backend 'ray' needs ray: pip install 'aaria[ray]'") from exc
+    ray = require("ray", "backend 'ray'")
     if not ray.is_initialized():
         ray.init()
     remote = ray.remote(compute_shard)
@@ -176,7 +189,7 @@ class _Joiner:
         self.tmp: dict[str, str] = {}
         self.arrays: dict[str, Any] = {}
         for name in self.names:
-            fd, tmp = tempfile.mkstemp(dir=out, prefix=f".{name}.npy.", suffix=".tmp")
+            fd, tmp = _temp_file(out, f".{name}.npy.")
             os.close(fd)
             self.tmp[name] = tmp
             self.arrays[name] = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.float32, shape=shape)
@@ -379,6 +392,7 @@ class Dataset:
         """A ``torch.utils.data.Dataset`` of ``(x, y)``: `x` float32 ``(len(channels), T)`` read
         from the memory map, `y` float32 of the `targets` labels (flattened), e.g.
         ``["length", "mass"]``."""
+        require("torch", "Dataset.torch()")
         from aaria._torch import TorchDataset
 
         return TorchDataset(self, channels or self.channels, targets or [])

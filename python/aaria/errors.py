@@ -40,6 +40,9 @@ class SimulationDiverged(AariaError, RuntimeError):
 __all__ = [
     "AariaError",
     "ArgumentError",
+    "DatasetError",
+    "MissingDependencyError",
+    "NoDisplayError",
     "NonFiniteError",
     "ShapeError",
     "SimulationDiverged",
@@ -50,6 +53,11 @@ __all__ = [
 
 class DatasetError(AariaError, OSError):
     """A dataset directory cannot be written or read (not there, incomplete, not writable)."""
+
+
+class MissingDependencyError(AariaError, ImportError):
+    """A feature needs an optional package that is not installed; the message names the extra
+    to install (``pip install "aaria[plot]"``)."""
 
 
 class NoDisplayError(AariaError, RuntimeError):

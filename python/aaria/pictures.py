@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from aaria import _core
+from aaria._optional import require
 from aaria._env import _spec_text
 from aaria.datasets import spec_text
 
@@ -22,10 +23,7 @@ def robot_frame(spec: Any, seed: int, width: int = 480, height: int = 480, frame
 
 def gallery(spec: Any, seeds: list[int], out: str | Path, columns: int = 3, size: int = 320) -> Path:
     """A grid of the robots of `seeds`, each with its seed and joint count, saved as a PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
 
     rows = -(-len(seeds) // columns)
     fig, axes = plt.subplots(rows, columns, figsize=(3 * columns, 3 * rows), squeeze=False)
@@ -43,10 +41,7 @@ def gallery(spec: Any, seeds: list[int], out: str | Path, columns: int = 3, size
 def plot_episode(spec: Any, seed: int, out: str | Path, imus: int = 2) -> Path:
     """Joint torques, angles and velocities, and the first `imus` IMUs' gyro and accelerometer
     signals of one dataset episode (the spec's first excitation copy), saved as a PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
 
     gen = _core.DatasetGenerator(spec_text(spec))
     clean, ints, _, _ = gen.generate(seed, 0, 1)
@@ -76,8 +71,15 @@ def plot_episode(spec: Any, seed: int, out: str | Path, imus: int = 2) -> Path:
     return _save(fig, out)
 
 
+def _pyplot() -> Any:
+    """matplotlib's pyplot on the Agg backend (no display needed)."""
+    matplotlib = require("matplotlib", "plotting (aaria plot, aaria.pictures)")
+    matplotlib.use("Agg")
+    return require("matplotlib.pyplot", "plotting (aaria plot, aaria.pictures)")
+
+
 def _save(fig: Any, out: str | Path) -> Path:
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
 
     path = Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)

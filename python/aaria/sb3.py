@@ -12,7 +12,11 @@ from typing import Any
 import gymnasium
 import numpy as np
 from gymnasium.vector import AutoresetMode
-from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
+
+from aaria._optional import require
+
+require("stable_baselines3", "aaria.sb3")
+from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize  # noqa: E402
 
 from aaria._env import AariaVectorEnv
 

@@ -43,3 +43,18 @@ def load_spec(name_or_path: str | Path) -> dict[str, Any]:
         err.path = "."
         raise err
     return data
+
+
+def check_spec(spec: str | Path | dict[str, Any]) -> None:
+    """Checks a whole spec (a shipped name, a path, JSON text or a dict) as every part of Aaria
+    reads it: its sections (an unknown top-level key is an error, with the name meant), the
+    simulation, action, task, IMU, observation, excitation and sensing settings, and a robot
+    drawn with seed 0. Raises :class:`SpecError` whose ``path`` names the offending field."""
+    from aaria import _core
+    from aaria._json import json_text
+
+    if isinstance(spec, dict) or (isinstance(spec, str) and spec.lstrip().startswith("{")):
+        text = json_text(spec)
+    else:
+        text = json_text(spec_path(spec))
+    _core.check_spec(text)

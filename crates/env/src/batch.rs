@@ -7,7 +7,7 @@ use crate::config::{EnvConfig, ImuConfig, TaskConfig};
 use crate::error::SpecError;
 use crate::observation::ObsConfig;
 use crate::sensor_suite::SensorSetup;
-use crate::sim::{ObsLayout, Shared, Sim, StepOutcome, action_dim};
+use crate::sim::{InitialState, ObsLayout, Shared, Sim, StepOutcome, action_dim};
 use crate::sysid::Prior;
 use rayon::prelude::*;
 
@@ -50,6 +50,21 @@ pub enum BatchError {
 /// pool wake-up.
 const SEQUENTIAL_BELOW: usize = 8;
 
+/// What an environment did since its last reset: its episode's seed and every action row it
+/// stepped with. Stepping is deterministic, so this rebuilds the environment bit for bit
+/// ([`Batch::restore`]); it is at most one episode of actions.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct History {
+    /// Seed of the current episode.
+    pub seed: u64,
+    /// The robot spec the episode's robot was drawn from (JSON text), when not the batch's.
+    pub robot: Option<String>,
+    /// The episode's given initial state, when not the drawn one.
+    pub initial: Option<InitialState>,
+    /// The action rows stepped since the reset, one after the other (`action_dim` each).
+    pub actions: Vec<f32>,
+}
+
 /// `N` environments of one spec.
 #[derive(Debug)]
 pub struct Batch {
@@ -57,6 +72,7 @@ pub struct Batch {
     config: EnvConfig,
     shared: Shared,
     sims: Vec<Sim>,
+    histories: Vec<History>,
     layout: ObsLayout,
     /// Observations, row-major `N × layout.size`.
     pub obs: Vec<f32>,
@@ -67,20 +83,67 @@ pub struct Batch {
 impl Batch {
     /// Builds `num_envs` environments of `spec` (JSON text), environment `i` seeded `seed + i`.
     pub fn new(spec: &str, num_envs: usize, seed: u64) -> Result<Self, BatchError> {
+        Self::with_seeds(spec, (0..num_envs as u64).map(|i| seed.wrapping_add(i)).collect())
+    }
+
+    /// Rebuilds a batch from the histories of its environments (see [`Batch::histories`]): each
+    /// environment is reset with its seed and stepped with its actions, which gives the same
+    /// state, observation and last outcome, bit for bit.
+    pub fn restore(spec: &str, histories: Vec<History>) -> Result<Self, BatchError> {
+        let mut batch = Self::with_seeds(spec, histories.iter().map(|h| h.seed).collect())?;
+        let (n, dim) = (histories.len(), batch.action_dim());
+        for (i, history) in histories.into_iter().enumerate() {
+            if history.robot.is_some() || history.initial.is_some() {
+                batch.reset_with(i, history.seed, history.robot.as_deref(), history.initial.as_ref())?;
+            }
+            let rows = history.actions.len() / dim;
+            if history.actions.len() != rows * dim {
+                let expected = (rows + 1) * dim;
+                return Err(BatchError::ActionShape { dim, expected, got: history.actions.len(), num_envs: n });
+            }
+            if let Some(index) = history.actions.iter().position(|a| !a.is_finite()) {
+                return Err(BatchError::NonFinite { index });
+            }
+            for row in history.actions.chunks_exact(dim) {
+                batch.outcomes[i] = batch.sims[i].step(row);
+            }
+            batch.histories[i] = history;
+            batch.observe(i);
+        }
+        Ok(batch)
+    }
+
+    /// Per environment, its seed and actions since its last reset.
+    pub fn histories(&self) -> &[History] {
+        &self.histories
+    }
+
+    /// The spec (JSON text) the batch was built from.
+    pub fn spec(&self) -> &str {
+        &self.spec
+    }
+
+    fn with_seeds(spec: &str, seeds: Vec<u64>) -> Result<Self, BatchError> {
+        let num_envs = seeds.len();
         let config = EnvConfig::from_spec(spec)?;
+        crate::spec::check_choices(spec)?;
         let sensors = ImuConfig::from_spec(spec)?.map(|c| SensorSetup::new(&c)).transpose()?;
         let prior = matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_spec(spec)).transpose()?;
         let per_link = sensors.as_ref().map(|s| s.per_link);
         let layout = ObsLayout::new(&config.task, per_link, &ObsConfig::from_spec(spec)?)?;
         let shared = Shared { sensors, prior };
-        let sims = (0..num_envs as u64)
-            .map(|i| Sim::new(spec, &config, &shared, seed.wrapping_add(i)))
-            .collect::<Result<Vec<_>, _>>()?;
+        let sims = seeds.iter().map(|&seed| Sim::new(spec, &config, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
+        let capacity = config.episode_steps() * action_dim(&config.task);
+        let histories = seeds
+            .iter()
+            .map(|&seed| History { seed, actions: Vec::with_capacity(capacity), ..History::default() })
+            .collect();
         let mut batch = Self {
             spec: spec.to_string(),
             config,
             shared,
             sims,
+            histories,
             obs: vec![0.0; num_envs * layout.size],
             layout,
             outcomes: vec![StepOutcome::default(); num_envs],
@@ -118,10 +181,28 @@ impl Batch {
 
     /// Resets environment `i` with `seed`: a new robot, initial state and target.
     pub fn reset(&mut self, i: usize, seed: u64) -> Result<(), BatchError> {
+        self.reset_with(i, seed, None, None)
+    }
+
+    /// Resets environment `i` with `seed`, its robot drawn from `robot` (a robot spec, JSON text:
+    /// a concrete robot, or one with distributions) instead of the batch's spec when given, and
+    /// starting at `initial` instead of the drawn initial state when given. On error nothing
+    /// changes.
+    pub fn reset_with(
+        &mut self,
+        i: usize,
+        seed: u64,
+        robot: Option<&str>,
+        initial: Option<&InitialState>,
+    ) -> Result<(), BatchError> {
         if i >= self.sims.len() {
             return Err(BatchError::Index { index: i, num_envs: self.sims.len() });
         }
-        self.sims[i] = Sim::new(&self.spec, &self.config, &self.shared, seed)?;
+        let robot_spec = robot.unwrap_or(&self.spec);
+        self.sims[i] = Sim::with_start(robot_spec, &self.config, &self.shared, seed, initial)?;
+        let history = &mut self.histories[i];
+        (history.seed, history.robot, history.initial) = (seed, robot.map(str::to_string), initial.cloned());
+        history.actions.clear();
         self.outcomes[i] = StepOutcome::default();
         self.observe(i);
         Ok(())
@@ -154,16 +235,18 @@ impl Batch {
             return Err(BatchError::Index { index: a.len(), num_envs: n });
         }
         let (layout, d) = (&self.layout, self.layout.size);
-        let step_one = |i: usize, sim: &mut Sim, obs: &mut [f32], outcome: &mut StepOutcome, action: &[f32]| {
+        let step_one = |i: usize, (sim, history): (&mut Sim, &mut History), obs: &mut [f32], outcome: &mut StepOutcome, action: &[f32]| {
             if active.is_none_or(|a| a[i]) {
                 *outcome = sim.step(action);
                 sim.observe(layout, obs);
+                history.actions.extend_from_slice(action);
             }
         };
         if n < SEQUENTIAL_BELOW || rayon::current_num_threads() == 1 {
-            let rows = self.sims.iter_mut().zip(self.obs.chunks_mut(d)).zip(self.outcomes.iter_mut());
-            for (i, ((sim, obs), outcome)) in rows.enumerate() {
-                step_one(i, sim, obs, outcome, &actions[i * dim..(i + 1) * dim]);
+            let envs = self.sims.iter_mut().zip(self.histories.iter_mut());
+            let rows = envs.zip(self.obs.chunks_mut(d)).zip(self.outcomes.iter_mut());
+            for (i, ((env, obs), outcome)) in rows.enumerate() {
+                step_one(i, env, obs, outcome, &actions[i * dim..(i + 1) * dim]);
             }
             return Ok(());
         }
@@ -172,12 +255,15 @@ impl Batch {
         let min_len = n.div_ceil(4 * rayon::current_num_threads()).max(SEQUENTIAL_BELOW / 2);
         self.sims
             .par_iter_mut()
+            .zip(self.histories.par_iter_mut())
             .zip(self.obs.par_chunks_mut(d))
             .zip(self.outcomes.par_iter_mut())
             .zip(actions.par_chunks(dim))
             .enumerate()
             .with_min_len(min_len)
-            .for_each(|(i, (((sim, obs), outcome), action))| step_one(i, sim, obs, outcome, action));
+            .for_each(|(i, ((((sim, history), obs), outcome), action))| {
+                step_one(i, (sim, history), obs, outcome, action)
+            });
         Ok(())
     }
 }

@@ -40,9 +40,7 @@ mod integrator_name {
         match String::deserialize(d)?.as_str() {
             "rk4" => Ok(Integrator::Rk4),
             "euler" => Ok(Integrator::SemiImplicitEuler),
-            other => {
-                Err(serde::de::Error::custom(format!("unknown integrator {other:?}, expected \"rk4\" or \"euler\"")))
-            }
+            other => Err(serde::de::Error::custom(crate::error::unknown_message("integrator", other, &["rk4", "euler"]))),
         }
     }
 }
@@ -132,6 +130,17 @@ fn default_effort_cost() -> f64 {
     0.01
 }
 
+impl TaskConfig {
+    /// Names of the reward's terms, as Gymnasium's MuJoCo environments report them in `info`:
+    /// the task's term, then the control cost.
+    pub fn reward_term_names(&self) -> [&'static str; 2] {
+        match self {
+            TaskConfig::Reach { .. } => ["reward_dist", "reward_ctrl"],
+            TaskConfig::Sysid { .. } => ["reward_estimate", "reward_ctrl"],
+        }
+    }
+}
+
 impl Default for TaskConfig {
     fn default() -> Self {
         TaskConfig::Reach { effort_cost: default_effort_cost() }
@@ -150,10 +159,26 @@ pub struct EnvConfig {
     pub task: TaskConfig,
 }
 
+/// The top-level sections a spec file may have; any other key is an error.
+pub const SPEC_SECTIONS: [&str; 10] =
+    ["name", "description", "robot", "simulation", "action", "task", "imu", "observation", "excitation", "sensing"];
+
+/// Checks that every top-level key of a spec file (JSON text of an object) is one of
+/// [`SPEC_SECTIONS`]: a misspelt section would otherwise silently fall back to its defaults.
+pub fn check_sections(spec: &str) -> Result<(), SpecError> {
+    let de = &mut serde_json::Deserializer::from_str(spec);
+    let sections: std::collections::BTreeMap<String, serde::de::IgnoredAny> = serde_path_to_error::deserialize(de)?;
+    match sections.keys().find(|k| !SPEC_SECTIONS.contains(&k.as_str())) {
+        Some(key) => Err(SpecError::unknown_field("", key, &SPEC_SECTIONS)),
+        None => Ok(()),
+    }
+}
+
 impl EnvConfig {
-    /// Reads the environment settings of a spec file (other top-level fields are ignored here);
-    /// errors name the field.
+    /// Reads the environment settings of a spec file, after checking its sections (see
+    /// [`check_sections`]); errors name the field.
     pub fn from_spec(spec: &str) -> Result<Self, SpecError> {
+        check_sections(spec)?;
         let de = &mut serde_json::Deserializer::from_str(spec);
         let config: Self = serde_path_to_error::deserialize(de)?;
         config.validate()?;
@@ -258,9 +283,7 @@ impl ImuConfig {
             }
             ("distances", Some(v)) => Ok(Placement::Distances(v.clone())),
             ("distances", None) => Err(SpecError::invalid("imu.values", "distances need values (m)")),
-            (other, _) => {
-                Err(SpecError::invalid("imu.placement", format!("unknown {other:?}, expected fractions or distances")))
-            }
+            (other, _) => Err(SpecError::unknown_name("imu.placement", "placement", other, &["fractions", "distances"])),
         }
     }
 }

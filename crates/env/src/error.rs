@@ -28,6 +28,18 @@ impl SpecError {
         Self::Invalid { path: path.into(), message: message.into() }
     }
 
+    /// `key` under `parent` (`""` for the document) is not one of `expected`: the error names the
+    /// expected names and suggests the closest.
+    pub(crate) fn unknown_field(parent: &str, key: &str, expected: &[&str]) -> Self {
+        let path = if parent.is_empty() { key.to_string() } else { format!("{parent}.{key}") };
+        Self::Parse { path, message: unknown_message("field", key, expected) }
+    }
+
+    /// The value `value` at `path` is not one of `expected` names.
+    pub(crate) fn unknown_name(path: impl Into<String>, what: &str, value: &str, expected: &[&str]) -> Self {
+        Self::Invalid { path: path.into(), message: unknown_message(what, value, expected) }
+    }
+
     /// The same error with `prefix.` in front of its path.
     pub fn within(self, prefix: &str) -> Self {
         let join = |p: String| if p == "." { prefix.to_string() } else { format!("{prefix}.{p}") };
@@ -51,7 +63,70 @@ impl From<serde_path_to_error::Error<serde_json::Error>> for SpecError {
         let inner = e.into_inner();
         // serde_json appends " at line L column C"; the path says where already.
         let message = inner.to_string();
-        let message = message.split(" at line ").next().unwrap_or(&message).to_string();
+        let message = with_suggestion(message.split(" at line ").next().unwrap_or(&message));
         Self::Parse { path, message }
+    }
+}
+
+/// "unknown WHAT `value`, expected one of `a`, `b`; did you mean `a`?" (the suggestion only when
+/// one name is close).
+pub(crate) fn unknown_message(what: &str, value: &str, expected: &[&str]) -> String {
+    let names: Vec<String> = expected.iter().map(|n| format!("`{n}`")).collect();
+    let mut message = format!("unknown {what} `{value}`, expected one of {}", names.join(", "));
+    if let Some(close) = closest(value, expected.iter().copied()) {
+        message.push_str(&format!("; did you mean `{close}`?"));
+    }
+    message
+}
+
+/// `message` with "; did you mean `name`?" appended when it is serde's unknown-field or
+/// unknown-variant error (names in backticks) and one of the expected names is close to the
+/// unknown one.
+pub fn with_suggestion(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("unknown field ").or_else(|| message.strip_prefix("unknown variant ")) else {
+        return message.to_string();
+    };
+    // "`given`, expected one of `a`, `b`": the odd pieces between backticks are the names.
+    let mut names = rest.split('`').skip(1).step_by(2);
+    match names.next().and_then(|given| closest(given, names)) {
+        Some(close) => format!("{message}; did you mean `{close}`?"),
+        None => message.to_string(),
+    }
+}
+
+/// The candidate most like `given` (Jaro–Winkler similarity at least 0.8), if any.
+pub fn closest<'a>(given: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    candidates
+        .into_iter()
+        .map(|c| (strsim::jaro_winkler(&given.to_lowercase(), &c.to_lowercase()), c))
+        .filter(|(score, _)| *score >= 0.8)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, c)| c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn serde_unknown_fields_get_the_closest_name() {
+        let m = "unknown field `substep`, expected one of `dt`, `substeps`, `integrator`, `duration`";
+        assert_eq!(with_suggestion(m), format!("{m}; did you mean `substeps`?"));
+        let m = "unknown variant `revolut`, expected `revolute` or `prismatic`";
+        assert!(with_suggestion(m).ends_with("did you mean `revolute`?"));
+    }
+
+    #[test]
+    fn nothing_is_suggested_when_no_name_is_close() {
+        let m = "unknown field `zzz`, expected one of `dt`, `substeps`";
+        assert_eq!(with_suggestion(m), m);
+        assert_eq!(with_suggestion("invalid type: string, expected f64"), "invalid type: string, expected f64");
+    }
+
+    #[test]
+    fn unknown_field_names_the_path_and_the_meant_key() {
+        let e = SpecError::unknown_field("", "simulaton", &["robot", "simulation", "task"]);
+        assert_eq!(e.path(), "simulaton");
+        assert!(e.to_string().contains("did you mean `simulation`?"), "{e}");
     }
 }

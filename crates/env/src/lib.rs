@@ -11,7 +11,7 @@
 pub mod batch;
 pub mod config;
 pub mod dataset;
-mod error;
+pub mod error;
 pub mod motion;
 pub mod observation;
 mod robot;
@@ -22,5 +22,17 @@ pub mod spec;
 pub mod sysid;
 
 pub use error::SpecError;
-pub use robot::{JointDescription, LinkDescription, PayloadDescription, RobotDescription, ToolDescription};
+pub use robot::{Control, JointDescription, JointType, LinkDescription, PayloadDescription, RobotDescription, ToolDescription};
 pub use spec::{Stream, sample_robot};
+
+/// Checks a whole spec file (JSON text) as every consumer reads it: its sections, the
+/// environment settings, IMUs, observation parts, and the dataset generator's excitation and
+/// sensing with one episode's draws (seed 0). The first problem is returned, with the path of
+/// the offending field.
+pub fn check_spec(spec: &str) -> Result<(), SpecError> {
+    let env = config::EnvConfig::from_spec(spec)?;
+    let imu = config::ImuConfig::from_spec(spec)?;
+    let per_link = imu.as_ref().map(sensor_suite::SensorSetup::new).transpose()?.map(|s| s.per_link);
+    observation::ObsLayout::new(&env.task, per_link, &observation::ObsConfig::from_spec(spec)?)?;
+    dataset::Generator::new(spec).map(|_| ())
+}

@@ -100,7 +100,7 @@ fn chosen_parts(names: &[String], available: impl Fn(&str) -> bool) -> Result<Ve
     for (i, name) in names.iter().enumerate() {
         let path = format!("observation.parts[{i}]");
         let Some(&known) = PART_NAMES.iter().find(|&&n| n == name) else {
-            return Err(SpecError::invalid(path, format!("unknown part {name:?}, expected one of {PART_NAMES:?}")));
+            return Err(SpecError::unknown_name(path, "part", name, &PART_NAMES));
         };
         if !available(known) {
             let why = if known == "target" { "only the reach task has a target" } else { "the spec has no imu" };

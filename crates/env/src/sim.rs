@@ -44,14 +44,29 @@ pub struct Shared {
 /// What one step reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepOutcome {
-    /// Reward of the step.
+    /// Reward of the step: `reward_task + reward_ctrl`.
     pub reward: f64,
+    /// The task's term: minus the tool's distance to the target (m, reach) or minus the
+    /// normalised estimate error (identification).
+    pub reward_task: f64,
+    /// The control cost term: minus `effort_cost` times the mean squared action.
+    pub reward_ctrl: f64,
     /// The task reached a terminal state.
     pub terminated: bool,
     /// The episode was cut: time limit or divergence.
     pub truncated: bool,
     /// The simulation diverged; the state is the last finite one.
     pub diverged: bool,
+}
+
+/// A given initial state of an episode: joint positions (rad or m) and velocities (rad/s or
+/// m/s), one per joint of the robot.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InitialState {
+    /// Joint positions.
+    pub q: Vec<f64>,
+    /// Joint velocities.
+    pub qd: Vec<f64>,
 }
 
 /// One environment.
@@ -83,8 +98,21 @@ pub struct Sim {
 impl Sim {
     /// Draws the robot, initial state, target (and sensors, with `sensors`) of `seed` from the spec.
     pub fn new(spec: &str, config: &EnvConfig, shared: &Shared, seed: u64) -> Result<Self, SpecError> {
+        Self::with_start(spec, config, shared, seed, None)
+    }
+
+    /// As [`Sim::new`], the robot drawn from `robot_spec` (a whole spec or a robot spec, JSON
+    /// text; a concrete robot draws itself), starting at `initial = (q, qd)` instead of the drawn
+    /// initial state when given (each of the robot's length, finite).
+    pub fn with_start(
+        robot_spec: &str,
+        config: &EnvConfig,
+        shared: &Shared,
+        seed: u64,
+        initial: Option<&InitialState>,
+    ) -> Result<Self, SpecError> {
         let sensors = shared.sensors.as_ref();
-        let robot = sample_robot(spec, seed)?;
+        let robot = sample_robot(robot_spec, seed)?;
         let model = robot.to_model()?;
         if model.nv() > MAX_DOF {
             return Err(SpecError::invalid(
@@ -123,10 +151,29 @@ impl Sim {
             estimate_error: 0.0,
         };
         sim.truth = truth(&sim.robot, &sim.model);
-        sim.draw_episode(seed)
-            .and_then(|()| sim.evaluate_at_rest())
-            .map_err(|e| SpecError::invalid("robot", e.to_string()))?;
+        sim.draw_episode(seed).map_err(|e| SpecError::invalid("robot", e.to_string()))?;
+        if let Some(start) = initial {
+            sim.set_initial_state(start)?;
+        }
+        sim.evaluate_at_rest().map_err(|e| SpecError::invalid("robot", e.to_string()))?;
         Ok(sim)
+    }
+
+    fn set_initial_state(&mut self, start: &InitialState) -> Result<(), SpecError> {
+        let n = self.model.nv();
+        for (name, values, out) in [("q", &start.q, &mut self.state.q), ("qd", &start.qd, &mut self.state.qd)] {
+            if values.len() != n {
+                return Err(SpecError::invalid(name, format!("expected {n} values (the robot's joints), got {}", values.len())));
+            }
+            if values.iter().any(|v| !v.is_finite()) {
+                return Err(SpecError::invalid(name, "must be finite"));
+            }
+            out.copy_from_slice(values);
+        }
+        let mut target = [0.0; MAX_DOF];
+        target[..n].copy_from_slice(&self.state.q);
+        self.targets.start(0.0, &self.state.q, &self.state.qd, &target);
+        Ok(())
     }
 
     /// Initial state near q = 0 and a target the tool can reach (the tool at random joint values).
@@ -283,9 +330,10 @@ impl Sim {
             self.record_effort();
         }
         let _ = self.update_tool();
-        let reward = self.task_reward(action) - self.config.task.effort_cost() * mean_action_sq;
+        let reward_task = self.task_reward(action);
+        let reward_ctrl = -self.config.task.effort_cost() * mean_action_sq;
         let truncated = diverged || self.steps >= self.config.episode_steps();
-        StepOutcome { reward, terminated: false, truncated, diverged }
+        StepOutcome { reward: reward_task + reward_ctrl, reward_task, reward_ctrl, terminated: false, truncated, diverged }
     }
 
     fn task_reward(&mut self, action: &[f32]) -> f64 {

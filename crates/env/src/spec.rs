@@ -54,16 +54,76 @@ pub fn sample_robot(spec: &str, seed: u64) -> Result<RobotDescription, SpecError
     let value: Value =
         serde_json::from_str(spec).map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
     let (value, prefix) = match value.get("robot") {
-        Some(robot) => (robot.clone(), "robot"),
+        Some(robot) => {
+            crate::config::check_sections(spec)?;
+            (robot.clone(), "robot")
+        }
         None => (value, ""),
     };
     let mut rng = Stream::Structure.rng(seed);
     let mut sampled = sample_value(&value, prefix, &mut rng)?;
-    drop_empty_joints(&mut sampled);
     let under = |e: SpecError| if prefix.is_empty() { e } else { e.within(prefix) };
+    drop_empty_joints(&mut sampled).map_err(under)?;
     let robot = RobotDescription::from_json(&sampled.to_string()).map_err(under)?;
     robot.to_model().map_err(under)?;
     Ok(robot)
+}
+
+/// Checks every alternative of every `choice` in a spec (a whole spec or a robot spec, JSON
+/// text): each alternative is drawn once (seed 0) with the choices that hold it fixed to it, so a
+/// mistake in an alternative that a draw rarely picks is found before the first episode, not in
+/// the middle of a dataset. Errors say which alternative was drawn.
+pub fn check_choices(spec: &str) -> Result<(), SpecError> {
+    let value: Value =
+        serde_json::from_str(spec).map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
+    let mut alternatives = Vec::new();
+    collect_choices(&value, String::new(), &[], &mut alternatives);
+    for fixed in alternatives {
+        let mut variant = value.clone();
+        for (pointer, i) in &fixed {
+            if let Some(node) = variant.pointer_mut(pointer) {
+                *node = node["choice"][*i].clone();
+            }
+        }
+        sample_robot(&variant.to_string(), 0).map_err(|e| {
+            let (pointer, i) = fixed.last().expect("one choice at least");
+            let message = format!("{} (with the choice at {pointer} drawn as its alternative {i})", message_of(&e));
+            SpecError::Invalid { path: e.path().to_string(), message }
+        })?;
+    }
+    Ok(())
+}
+
+fn message_of(e: &SpecError) -> &str {
+    match e {
+        SpecError::Parse { message, .. } | SpecError::Invalid { message, .. } => message,
+    }
+}
+
+/// Appends to `out`, for every alternative of every `choice` under `v` (at JSON pointer `at` of
+/// the document once the choices of `fixed` are resolved), the list of choices to fix to reach it.
+fn collect_choices(v: &Value, at: String, fixed: &[(String, usize)], out: &mut Vec<Vec<(String, usize)>>) {
+    match v {
+        Value::Object(map) if is_distribution(map) => {
+            for (i, alternative) in map.get("choice").and_then(Value::as_array).into_iter().flatten().enumerate() {
+                let mut path = fixed.to_vec();
+                path.push((at.clone(), i));
+                collect_choices(alternative, at.clone(), &path, out);
+                out.push(path);
+            }
+        }
+        Value::Object(map) => {
+            for (k, x) in map {
+                collect_choices(x, format!("{at}/{}", k.replace('~', "~0").replace('/', "~1")), fixed, out);
+            }
+        }
+        Value::Array(items) => {
+            for (i, x) in items.iter().enumerate() {
+                collect_choices(x, format!("{at}/{i}"), fixed, out);
+            }
+        }
+        _ => {}
+    }
 }
 
 fn child(path: &str, key: &str) -> String {
@@ -109,7 +169,7 @@ fn pair(map: &Map<String, Value>, key: &str, path: &str) -> Result<(f64, f64), S
 fn sample_distribution(map: &Map<String, Value>, path: &str, rng: &mut Pcg64) -> Result<Value, SpecError> {
     let allowed = ["uniform", "resolution", "int", "choice"];
     if let Some(k) = map.keys().find(|k| !allowed.contains(&k.as_str())) {
-        return Err(SpecError::invalid(child(path, k), "unknown key in a distribution"));
+        return Err(SpecError::unknown_field(path, k, &allowed));
     }
     if map.len() > 1 && !(map.len() == 2 && map.contains_key("uniform") && map.contains_key("resolution")) {
         return Err(SpecError::invalid(
@@ -148,10 +208,18 @@ fn sample_distribution(map: &Map<String, Value>, path: &str, rng: &mut Pcg64) ->
     sample_value(&options[i], &format!("{}[{i}]", child(path, "choice")), rng)
 }
 
-fn drop_empty_joints(v: &mut Value) {
-    if let Some(joints) = v.get_mut("joints").and_then(Value::as_array_mut) {
-        joints.retain(|j| j.get("type").and_then(Value::as_str) != Some("none"));
+/// Removes the joints of type `none` (an empty row shortens the chain); such a row has no other
+/// field.
+fn drop_empty_joints(v: &mut Value) -> Result<(), SpecError> {
+    let Some(joints) = v.get_mut("joints").and_then(Value::as_array_mut) else { return Ok(()) };
+    let empty = |j: &Value| j.get("type").and_then(Value::as_str) == Some("none");
+    for (i, joint) in joints.iter().enumerate().filter(|(_, j)| empty(j)) {
+        if let Some(key) = joint.as_object().and_then(|o| o.keys().find(|k| k.as_str() != "type")) {
+            return Err(SpecError::unknown_field(&format!("joints[{i}]"), key, &["type"]));
+        }
     }
+    joints.retain(|j| !empty(j));
+    Ok(())
 }
 
 #[cfg(test)]

@@ -115,6 +115,19 @@ pub struct Reading {
     pub accel: DVec3,
 }
 
+/// How far a sensor is into its run: what [`Imu::resume`] needs to continue it exactly.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Progress {
+    /// Readings made since t = 0.
+    pub readings: u64,
+    /// Physics samples in the partial decimation window (below `decimation`).
+    pub window: usize,
+    /// Sum of the window's ideal rates, rad/s.
+    pub sum_rate: DVec3,
+    /// Sum of the window's ideal specific forces, m/s².
+    pub sum_force: DVec3,
+}
+
 /// Drawn per-run constants of a sensor (regenerable from the seed; for labels and inspection).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SensorConstants {
@@ -204,6 +217,28 @@ impl Imu {
     /// The drawn per-run constants (turn-on biases, scale factors, cross-axis matrices).
     pub fn constants(&self) -> SensorConstants {
         SensorConstants { gyro: self.gyro.constants, accel: self.accel.constants }
+    }
+
+    /// How far the sensor is into its run (see [`Imu::resume`]).
+    pub fn progress(&self) -> Progress {
+        Progress { readings: self.k, window: self.count, sum_rate: self.sum_rate, sum_force: self.sum_force }
+    }
+
+    /// Puts the sensor where `progress` says, from t = 0 with the same draws: the noise processes
+    /// are stepped through `progress.readings` readings (their state does not depend on the
+    /// inputs), and the partial decimation window is set. A sensor that made the same readings
+    /// then continues bit for bit like this one. Costs one noise step per reading.
+    pub fn resume(&mut self, progress: &Progress) -> Result<(), ImuError> {
+        if progress.window >= self.options.decimation {
+            let reason = format!("must be below the decimation {}", self.options.decimation);
+            return Err(ImuError::invalid("progress.window", reason));
+        }
+        self.reset();
+        for _ in 0..progress.readings {
+            self.sample(DVec3::ZERO, DVec3::ZERO);
+        }
+        (self.count, self.sum_rate, self.sum_force) = (progress.window, progress.sum_rate, progress.sum_force);
+        Ok(())
     }
 
     /// Back to t = 0 with the same draws: the next readings repeat the first ones bit for bit.

@@ -16,7 +16,7 @@ mod stream;
 pub use allan::{allan_deviation, allan_deviation_curve, octave_cluster_sizes};
 pub use channel::ChannelConstants;
 pub use error::ImuError;
-pub use imu::{Components, Imu, ImuOptions, Reading, SensorConstants};
+pub use imu::{Components, Imu, ImuOptions, Progress, Reading, SensorConstants};
 pub use kinematics::{BodyMotion, IdealReading, ideal_reading};
 pub use model::{
     ChannelModel, FLOOR_END_S, MIN_GM_COUNT, MIN_T0_S, NoiseModel, bias_time_constants, gauss_markov_allan_variance,

@@ -2,12 +2,13 @@
 
 use crate::arrays::output;
 use crate::errors::{raise, spec_error};
-use aaria_env::batch::{Batch, BatchError};
+use aaria_env::batch::{Batch, BatchError, History};
+use aaria_env::sim::InitialState;
 use aaria_env::sim::{MAX_DOF, OBS_BOUND};
 use numpy::ndarray::Array1;
-use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
+use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 use std::sync::Mutex;
 
 fn batch_error(py: Python<'_>, e: &BatchError) -> PyErr {
@@ -46,6 +47,46 @@ impl PyBatch {
     fn new(py: Python<'_>, spec: &str, num_envs: usize, seed: u64) -> PyResult<Self> {
         let batch = py.detach(|| Batch::new(spec, num_envs, seed)).map_err(|e| batch_error(py, &e))?;
         Ok(Self { batch: Mutex::new(batch) })
+    }
+
+    /// Rebuilds a batch from each environment's episode seed, robot spec (JSON text, None for
+    /// the batch's), given initial state `(q, qd)` (None for the drawn one) and the actions
+    /// `(steps · action_dim,)` float32 it stepped with since (what pickling stores).
+    #[staticmethod]
+    fn _restore(
+        py: Python<'_>,
+        spec: &str,
+        seeds: Vec<u64>,
+        robots: Vec<Option<String>>,
+        initials: Vec<Option<(Vec<f64>, Vec<f64>)>>,
+        actions: Vec<PyReadonlyArray1<'_, f32>>,
+    ) -> PyResult<Self> {
+        let n = seeds.len();
+        if robots.len() != n || initials.len() != n || actions.len() != n {
+            let message = format!("_restore: {n} seeds, {} robots, {} initial states, {} action logs", robots.len(), initials.len(), actions.len());
+            return Err(raise(py, "ArgumentError", message));
+        }
+        let mut histories = Vec::with_capacity(n);
+        for (((seed, robot), initial), a) in seeds.into_iter().zip(robots).zip(initials).zip(&actions) {
+            let initial = initial.map(|(q, qd)| InitialState { q, qd });
+            histories.push(History { seed, robot, initial, actions: a.as_slice()?.to_vec() });
+        }
+        let batch = py.detach(|| Batch::restore(spec, histories)).map_err(|e| batch_error(py, &e))?;
+        Ok(Self { batch: Mutex::new(batch) })
+    }
+
+    /// Pickling (and `copy.deepcopy`): the spec, and per environment what it was reset with and
+    /// the actions since; unpickling replays them, which restores the state bit for bit.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let (spec, histories) = slf.get().with(|b| (b.spec().to_string(), b.histories().to_vec()));
+        let seeds: Vec<u64> = histories.iter().map(|h| h.seed).collect();
+        let robots: Vec<Option<String>> = histories.iter().map(|h| h.robot.clone()).collect();
+        let initials: Vec<Option<(Vec<f64>, Vec<f64>)>> =
+            histories.iter().map(|h| h.initial.as_ref().map(|s| (s.q.clone(), s.qd.clone()))).collect();
+        let actions: Vec<Bound<'py, PyArray1<f32>>> = histories.into_iter().map(|h| h.actions.into_pyarray(py)).collect();
+        let args = PyTuple::new(py, [spec.into_pyobject(py)?.into_any(), seeds.into_pyobject(py)?, robots.into_pyobject(py)?, initials.into_pyobject(py)?, actions.into_pyobject(py)?])?;
+        Ok((slf.get_type().getattr("_restore")?, args))
     }
 
     /// Control steps per episode of a spec (JSON text), without building any environment.
@@ -99,9 +140,26 @@ impl PyBatch {
         Ok(dict)
     }
 
-    /// Resets environment `i` with `seed` (a new robot, state and target).
-    fn reset(&self, py: Python<'_>, i: usize, seed: u64) -> PyResult<()> {
-        self.with(|b| py.detach(|| b.reset(i, seed))).map_err(|e| batch_error(py, &e))
+    /// Resets environment `i` with `seed` (a new robot, state and target); the robot is drawn
+    /// from `robot` (a robot spec as JSON text: concrete, or with distributions) instead of the
+    /// batch's spec when given, and the episode starts at `q`, `qd` when given (both or neither).
+    #[pyo3(signature = (i, seed, robot=None, q=None, qd=None))]
+    fn reset(
+        &self,
+        py: Python<'_>,
+        i: usize,
+        seed: u64,
+        robot: Option<String>,
+        q: Option<Vec<f64>>,
+        qd: Option<Vec<f64>>,
+    ) -> PyResult<()> {
+        let initial = match (q, qd) {
+            (None, None) => None,
+            (Some(q), Some(qd)) => Some(InitialState { q, qd }),
+            _ => return Err(raise(py, "ArgumentError", "q and qd: give both or neither".into())),
+        };
+        self.with(|b| py.detach(|| b.reset_with(i, seed, robot.as_deref(), initial.as_ref())))
+            .map_err(|e| batch_error(py, &e))
     }
 
     /// Steps the environments whose `active` entry is true (all if None) with `actions`
@@ -133,6 +191,20 @@ impl PyBatch {
         };
         let reward = output(py, outcomes.iter().map(|o| o.reward).collect(), None, &[outcomes.len()]);
         (reward, flags(|o| o.terminated), flags(|o| o.truncated), flags(|o| o.diverged))
+    }
+
+    /// Names of the reward's two terms (`reward_dist` or `reward_estimate`, then `reward_ctrl`).
+    #[getter]
+    fn reward_term_names(&self) -> [&'static str; 2] {
+        self.with(|b| b.config().task.reward_term_names())
+    }
+
+    /// The last step's reward terms `(task, ctrl)`, each `(num_envs,)` float64; their sum is the
+    /// reward.
+    fn reward_terms<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>) {
+        let (task, ctrl): (Vec<f64>, Vec<f64>) = self.with(|b| b.outcomes.iter().map(|o| (o.reward_task, o.reward_ctrl)).unzip());
+        let n = task.len();
+        (output(py, task, None, &[n]), output(py, ctrl, None, &[n]))
     }
 
     /// Labels of environment `i`: its robot (JSON text), degrees of freedom and target (m).

@@ -3,7 +3,8 @@
 use crate::arrays::output;
 use crate::errors::raise;
 use crate::robot::json_text;
-use aaria_imu::{Components, Imu, ImuError, ImuOptions, ImuSpec, PRESET_NAMES};
+use aaria_imu::{Components, Imu, ImuError, ImuOptions, ImuSpec, PRESET_NAMES, Progress};
+use aaria_imu::glam::DVec3;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use std::sync::Mutex;
@@ -22,7 +23,9 @@ pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(py: Python<'_>, text: &
     let de = &mut serde_json::Deserializer::from_str(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = format!("{what}.{}", e.path());
-        let err = raise(py, "SpecError", format!("{path}: {}", e.into_inner()));
+        let message = aaria_env::error::with_suggestion(&e.into_inner().to_string());
+        let message = message.split(" at line ").next().unwrap_or(&message).to_string();
+        let err = raise(py, "SpecError", format!("{path}: {message}"));
         let _ = err.value(py).setattr("path", path);
         err
     })
@@ -108,6 +111,45 @@ impl PyImu {
     #[getter]
     fn rate_hz(&self) -> f64 {
         self.imu.lock().expect("imu lock").options().rate_hz
+    }
+
+    /// Pickling (and `copy.deepcopy`): the spec, the options and where the sensor is in its run;
+    /// the copy continues bit for bit like the original.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String, u64, usize, [f64; 3], [f64; 3]))> {
+        let this = slf.get();
+        let imu = this.imu.lock().expect("imu lock");
+        let p = imu.progress();
+        let spec = serde_json::to_string(&this.spec).expect("a spec always serialises");
+        let options = serde_json::to_string(imu.options()).expect("options always serialise");
+        let state = (spec, options, p.readings, p.window, p.sum_rate.to_array(), p.sum_force.to_array());
+        Ok((slf.get_type().getattr("_restore")?, state))
+    }
+
+    /// The sensor of `spec` and `options` (JSON text) put where `readings`, `window` and the window
+    /// sums say (see `__reduce__`).
+    #[staticmethod]
+    fn _restore(
+        py: Python<'_>,
+        spec: &str,
+        options: &str,
+        readings: u64,
+        window: usize,
+        sum_rate: [f64; 3],
+        sum_force: [f64; 3],
+    ) -> PyResult<Self> {
+        let spec: ImuSpec = parse_json(py, spec, "spec")?;
+        let options: ImuOptions = parse_json(py, options, "options")?;
+        let mut imu = Imu::from_spec(&spec, &options).map_err(|e| imu_error(py, &e))?;
+        let progress = Progress { readings, window, sum_rate: DVec3::from(sum_rate), sum_force: DVec3::from(sum_force) };
+        py.detach(|| imu.resume(&progress)).map_err(|e| imu_error(py, &e))?;
+        Ok(Self { spec, imu: Mutex::new(imu) })
+    }
+
+    fn __repr__(&self) -> String {
+        let imu = self.imu.lock().expect("imu lock");
+        let o = imu.options();
+        format!("Imu(rate_hz={}, seed={}, sensor={}, decimation={}, readings={})", o.rate_hz, o.seed, o.sensor, o.decimation, imu.output_count())
     }
 
     /// Back to t = 0 with the same draws: the next readings repeat the first ones.

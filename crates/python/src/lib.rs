@@ -12,6 +12,13 @@ mod sensors;
 
 use pyo3::prelude::*;
 
+/// Checks a whole spec file (JSON text) as every consumer reads it; raises `SpecError` naming
+/// the first offending field.
+#[pyfunction]
+fn check_spec(py: Python<'_>, spec: &str) -> PyResult<()> {
+    py.detach(|| aaria_env::check_spec(spec)).map_err(|e| errors::spec_error(py, &e))
+}
+
 /// The native module.
 #[pymodule(gil_used = false)]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -20,5 +27,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<imu::PyImu>()?;
     m.add_class::<env::PyBatch>()?;
     m.add_class::<dataset::PyDatasetGenerator>()?;
+    m.add_function(wrap_pyfunction!(check_spec, m)?)?;
     Ok(())
 }

@@ -347,8 +347,26 @@ impl PyRobot {
         Ok((both.get_item((py.Ellipsis(), 0, &all, &all))?, both.get_item((py.Ellipsis(), 1, &all, &all))?))
     }
 
+    /// `Robot(dof=3, joints='RRP', mass=4.20 kg, payload=0.50 kg)`: R revolute, P prismatic
+    /// (lower case for motion-controlled joints).
     fn __repr__(&self) -> String {
-        format!("Robot(dof={}, n_bodies={})", self.model.nv(), self.model.n_bodies())
+        let d = &self.description;
+        let joints: String = d
+            .joints
+            .iter()
+            .map(|j| {
+                let c = if j.kind == aaria_env::JointType::Prismatic { 'P' } else { 'R' };
+                if j.control == aaria_env::Control::Motion { c.to_ascii_lowercase() } else { c }
+            })
+            .collect();
+        let mass: f64 = self.model.joints().iter().map(|j| j.body.mass).sum();
+        let payload = d.payload.map_or(0.0, |p| p.mass);
+        format!("Robot(dof={}, joints={joints:?}, mass={mass:.2} kg, payload={payload:.2} kg)", self.model.nv())
+    }
+
+    /// Pickling (and `copy.deepcopy`): the robot is its JSON description, read back exactly.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        Ok((slf.get_type().getattr("_from_json_text")?, (slf.get().description.to_json(),)))
     }
 }
 

@@ -129,7 +129,7 @@ impl DatasetConfig {
 fn parse_copies(v: &Value) -> Result<Vec<CopyConfig>, SpecError> {
     let object = v.as_object().ok_or_else(|| SpecError::invalid("excitation", "must be an object with copies"))?;
     if let Some(k) = object.keys().find(|k| k.as_str() != "copies") {
-        return Err(SpecError::invalid(format!("excitation.{k}"), "unknown field, expected copies"));
+        return Err(SpecError::unknown_field("excitation", k, &["copies"]));
     }
     let list = object
         .get("copies")
@@ -146,7 +146,7 @@ fn parse_copies(v: &Value) -> Result<Vec<CopyConfig>, SpecError> {
             return Err(SpecError::invalid(format!("{path}.name"), "must be unique, letters, digits, _ or -"));
         }
         if let Some(k) = c.as_object().and_then(|o| o.keys().find(|k| !["name", "joints"].contains(&k.as_str()))) {
-            return Err(SpecError::invalid(format!("{path}.{k}"), "unknown field, expected name or joints"));
+            return Err(SpecError::unknown_field(&path, k, &["name", "joints"]));
         }
         let joints = c.get("joints").cloned().ok_or_else(|| SpecError::invalid(format!("{path}.joints"), "missing"))?;
         copies.push(CopyConfig { name, joints });

@@ -66,6 +66,7 @@ impl Generator {
     /// sensing sections; draws one episode to check that the draws are valid.
     pub fn new(spec: &str) -> Result<Self, SpecError> {
         let env = EnvConfig::from_spec(spec)?;
+        crate::spec::check_choices(spec)?;
         let dataset = DatasetConfig::from_spec(spec)?;
         let sensors = ImuConfig::from_spec(spec)?.map(|c| SensorSetup::new(&c)).transpose()?;
         let joints = joint_rows(spec)?;
