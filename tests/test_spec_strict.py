@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import json
+import random
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -138,12 +139,19 @@ def mutations(spec: dict[str, Any]) -> Iterator[tuple[str, dict[str, Any]]]:
             yield f"{path}.{key}->{typo(key)}", mutated
 
 
+MUTATIONS_PER_SPEC = 120
+
+
 @pytest.mark.parametrize("name", SHIPPED)
 def test_schema_and_parser_agree_on_mutated_specs(name: str) -> None:
+    """On a fixed random sample of the mutations (all of them take ~30 s per spec)."""
     spec = aaria.load_spec(name)
+    every = list(mutations(spec))
+    rng = random.Random(name)
+    chosen = every if len(every) <= MUTATIONS_PER_SPEC else rng.sample(every, MUTATIONS_PER_SPEC)
     disagreements = []
     count = 0
-    for label, mutated in mutations(spec):
+    for label, mutated in chosen:
         count += 1
         schema, parser = schema_accepts(mutated), parser_accepts(mutated)
         if schema != parser:

@@ -235,7 +235,11 @@ impl Batch {
             return Err(BatchError::Index { index: a.len(), num_envs: n });
         }
         let (layout, d) = (&self.layout, self.layout.size);
-        let step_one = |i: usize, (sim, history): (&mut Sim, &mut History), obs: &mut [f32], outcome: &mut StepOutcome, action: &[f32]| {
+        let step_one = |i: usize,
+                        (sim, history): (&mut Sim, &mut History),
+                        obs: &mut [f32],
+                        outcome: &mut StepOutcome,
+                        action: &[f32]| {
             if active.is_none_or(|a| a[i]) {
                 *outcome = sim.step(action);
                 sim.observe(layout, obs);

@@ -40,7 +40,9 @@ mod integrator_name {
         match String::deserialize(d)?.as_str() {
             "rk4" => Ok(Integrator::Rk4),
             "euler" => Ok(Integrator::SemiImplicitEuler),
-            other => Err(serde::de::Error::custom(crate::error::unknown_message("integrator", other, &["rk4", "euler"]))),
+            other => {
+                Err(serde::de::Error::custom(crate::error::unknown_message("integrator", other, &["rk4", "euler"])))
+            }
         }
     }
 }
@@ -283,7 +285,9 @@ impl ImuConfig {
             }
             ("distances", Some(v)) => Ok(Placement::Distances(v.clone())),
             ("distances", None) => Err(SpecError::invalid("imu.values", "distances need values (m)")),
-            (other, _) => Err(SpecError::unknown_name("imu.placement", "placement", other, &["fractions", "distances"])),
+            (other, _) => {
+                Err(SpecError::unknown_name("imu.placement", "placement", other, &["fractions", "distances"]))
+            }
         }
     }
 }

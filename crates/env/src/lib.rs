@@ -22,7 +22,9 @@ pub mod spec;
 pub mod sysid;
 
 pub use error::SpecError;
-pub use robot::{Control, JointDescription, JointType, LinkDescription, PayloadDescription, RobotDescription, ToolDescription};
+pub use robot::{
+    Control, JointDescription, JointType, LinkDescription, PayloadDescription, RobotDescription, ToolDescription,
+};
 pub use spec::{Stream, sample_robot};
 
 /// Checks a whole spec file (JSON text) as every consumer reads it: its sections, the

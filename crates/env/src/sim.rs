@@ -163,7 +163,10 @@ impl Sim {
         let n = self.model.nv();
         for (name, values, out) in [("q", &start.q, &mut self.state.q), ("qd", &start.qd, &mut self.state.qd)] {
             if values.len() != n {
-                return Err(SpecError::invalid(name, format!("expected {n} values (the robot's joints), got {}", values.len())));
+                return Err(SpecError::invalid(
+                    name,
+                    format!("expected {n} values (the robot's joints), got {}", values.len()),
+                ));
             }
             if values.iter().any(|v| !v.is_finite()) {
                 return Err(SpecError::invalid(name, "must be finite"));
@@ -333,7 +336,14 @@ impl Sim {
         let reward_task = self.task_reward(action);
         let reward_ctrl = -self.config.task.effort_cost() * mean_action_sq;
         let truncated = diverged || self.steps >= self.config.episode_steps();
-        StepOutcome { reward: reward_task + reward_ctrl, reward_task, reward_ctrl, terminated: false, truncated, diverged }
+        StepOutcome {
+            reward: reward_task + reward_ctrl,
+            reward_task,
+            reward_ctrl,
+            terminated: false,
+            truncated,
+            diverged,
+        }
     }
 
     fn task_reward(&mut self, action: &[f32]) -> f64 {

@@ -208,15 +208,18 @@ fn sample_distribution(map: &Map<String, Value>, path: &str, rng: &mut Pcg64) ->
     sample_value(&options[i], &format!("{}[{i}]", child(path, "choice")), rng)
 }
 
-/// Removes the joints of type `none` (an empty row shortens the chain); such a row has no other
-/// field.
+/// Removes the joints of type `none` (an empty row shortens the chain). The other fields of such
+/// a row are ignored, but must still be fields of a joint, so a typo is found whatever is drawn.
 fn drop_empty_joints(v: &mut Value) -> Result<(), SpecError> {
     let Some(joints) = v.get_mut("joints").and_then(Value::as_array_mut) else { return Ok(()) };
     let empty = |j: &Value| j.get("type").and_then(Value::as_str) == Some("none");
     for (i, joint) in joints.iter().enumerate().filter(|(_, j)| empty(j)) {
-        if let Some(key) = joint.as_object().and_then(|o| o.keys().find(|k| k.as_str() != "type")) {
-            return Err(SpecError::unknown_field(&format!("joints[{i}]"), key, &["type"]));
-        }
+        let mut as_joint = joint.clone();
+        as_joint["type"] = Value::from("revolute");
+        let text = as_joint.to_string();
+        let de = &mut serde_json::Deserializer::from_str(&text);
+        serde_path_to_error::deserialize::<_, crate::JointDescription>(de)
+            .map_err(|e| SpecError::from(e).within(&format!("joints[{i}]")))?;
     }
     joints.retain(|j| !empty(j));
     Ok(())
@@ -245,6 +248,20 @@ mod tests {
         let lengths: std::collections::BTreeSet<usize> =
             (0..50).map(|s| sample_robot(SPEC, s).unwrap().joints.len()).collect();
         assert_eq!(lengths.into_iter().collect::<Vec<_>>(), vec![1, 2], "the empty type must shorten the chain");
+    }
+
+    #[test]
+    fn every_choice_alternative_is_checked_not_only_the_drawn_one() {
+        check_choices(SPEC).unwrap();
+        let bad = r#"{"joints": [{"choice": [
+            {"type": "revolute", "mass": 1.0, "inertia": [[0.01,0,0],[0,0.01,0],[0,0,0.01]]},
+            {"type": "revolute", "mass": 1.0, "inertia": [[0.01,0,0],[0,0.01,0],[0,0,0.01]], "dampnig": 1.0}]}]}"#;
+        let err = check_choices(bad).unwrap_err();
+        assert_eq!(err.path(), "joints[0].dampnig");
+        assert!(err.to_string().contains("did you mean `damping`"), "{err}");
+        assert!(err.to_string().contains("alternative 1"), "{err}");
+        let empty = r#"{"joints": [{"type": "none", "dampnig": 1.0}, {"type": "revolute", "mass": 1.0}]}"#;
+        assert_eq!(sample_robot(empty, 0).unwrap_err().path(), "joints[0].dampnig");
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The batch of environments: determinism whatever the batch size and thread count, bad actions
 //! refused before anything moves, episodes truncated at the time limit.
 
-use aaria_env::batch::{Batch, BatchError};
+use aaria_env::batch::{Batch, BatchError, History};
+use aaria_env::sim::InitialState;
 use aaria_env::sim::MAX_DOF;
 
 const SPEC: &str = include_str!("../../../python/aaria/envs/aaria-reach-v0.json");
@@ -117,4 +118,40 @@ fn a_diverging_simulation_truncates_with_a_flag_and_never_emits_nan() {
         }
     }
     assert!(diverged_at.is_some(), "the coarse step must diverge before the time limit");
+}
+
+#[test]
+fn a_batch_restored_from_its_histories_continues_bit_for_bit() {
+    let mut batch = Batch::new(SPEC, 3, 11).unwrap();
+    for t in 0..15 {
+        batch.step(&actions(3, t), None).unwrap();
+    }
+    let robot = aaria_env::sample_robot(SPEC, 999).unwrap();
+    let n = robot.joints.len();
+    let initial = InitialState { q: vec![0.2; n], qd: vec![-0.5; n] };
+    batch.reset_with(1, 42, Some(&robot.to_json()), Some(&initial)).unwrap();
+    for t in 15..22 {
+        batch.step(&actions(3, t), Some(&[true, true, false])).unwrap();
+    }
+    let histories: Vec<History> = batch.histories().to_vec();
+    assert_eq!(histories[1].seed, 42);
+    assert_eq!(histories[1].initial.as_ref(), Some(&initial));
+    assert_eq!(histories[2].actions.len(), 15 * MAX_DOF, "an inactive env records nothing");
+    let mut restored = Batch::restore(SPEC, histories).unwrap();
+    assert_eq!(restored.obs, batch.obs);
+    assert_eq!(restored.outcomes, batch.outcomes);
+    assert_eq!(restored.sim(1).robot_json(), robot.to_json());
+    for t in 22..40 {
+        batch.step(&actions(3, t), None).unwrap();
+        restored.step(&actions(3, t), None).unwrap();
+        assert_eq!(restored.obs, batch.obs, "step {t}");
+    }
+}
+
+#[test]
+fn a_bad_history_is_refused() {
+    let bad = vec![History { seed: 0, actions: vec![0.0; MAX_DOF + 1], ..History::default() }];
+    assert!(matches!(Batch::restore(SPEC, bad), Err(BatchError::ActionShape { .. })));
+    let nan = vec![History { seed: 0, actions: vec![f32::NAN; MAX_DOF], ..History::default() }];
+    assert!(matches!(Batch::restore(SPEC, nan), Err(BatchError::NonFinite { .. })));
 }

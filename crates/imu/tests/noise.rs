@@ -51,6 +51,28 @@ fn same_seed_same_bits() {
     }
 }
 
+#[test]
+fn a_resumed_sensor_continues_bit_for_bit() {
+    let spec = ImuSpec::adis16485();
+    let model = NoiseModel::new(&spec).unwrap();
+    let options = ImuOptions { rate_hz: 200.0, decimation: 3, seed: 5, sensor: 2, components: Components::ALL };
+    let mut original = Imu::new(&model, &options).unwrap();
+    for i in 0..20_000 {
+        let (r, f) = ideal(i);
+        original.push(r, f);
+    }
+    let mut resumed = Imu::new(&model, &options).unwrap();
+    resumed.resume(&original.progress()).unwrap();
+    assert!(original.progress().window > 0, "the test must cover a partial window");
+    for i in 20_000..30_000 {
+        let (r, f) = ideal(i);
+        assert_eq!(original.push(r, f), resumed.push(r, f), "sample {i}");
+    }
+    let mut bad = original.progress();
+    bad.window = 3;
+    assert!(resumed.resume(&bad).is_err(), "a window as long as the decimation is refused");
+}
+
 /// Dropping one term changes the output by exactly that term's contribution: the output with
 /// everything minus the output without the term equals the term alone (from a zero-noise
 /// baseline), to rounding.

@@ -63,7 +63,12 @@ impl PyBatch {
     ) -> PyResult<Self> {
         let n = seeds.len();
         if robots.len() != n || initials.len() != n || actions.len() != n {
-            let message = format!("_restore: {n} seeds, {} robots, {} initial states, {} action logs", robots.len(), initials.len(), actions.len());
+            let message = format!(
+                "_restore: {n} seeds, {} robots, {} initial states, {} action logs",
+                robots.len(),
+                initials.len(),
+                actions.len()
+            );
             return Err(raise(py, "ArgumentError", message));
         }
         let mut histories = Vec::with_capacity(n);
@@ -84,8 +89,18 @@ impl PyBatch {
         let robots: Vec<Option<String>> = histories.iter().map(|h| h.robot.clone()).collect();
         let initials: Vec<Option<(Vec<f64>, Vec<f64>)>> =
             histories.iter().map(|h| h.initial.as_ref().map(|s| (s.q.clone(), s.qd.clone()))).collect();
-        let actions: Vec<Bound<'py, PyArray1<f32>>> = histories.into_iter().map(|h| h.actions.into_pyarray(py)).collect();
-        let args = PyTuple::new(py, [spec.into_pyobject(py)?.into_any(), seeds.into_pyobject(py)?, robots.into_pyobject(py)?, initials.into_pyobject(py)?, actions.into_pyobject(py)?])?;
+        let actions: Vec<Bound<'py, PyArray1<f32>>> =
+            histories.into_iter().map(|h| h.actions.into_pyarray(py)).collect();
+        let args = PyTuple::new(
+            py,
+            [
+                spec.into_pyobject(py)?.into_any(),
+                seeds.into_pyobject(py)?,
+                robots.into_pyobject(py)?,
+                initials.into_pyobject(py)?,
+                actions.into_pyobject(py)?,
+            ],
+        )?;
         Ok((slf.get_type().getattr("_restore")?, args))
     }
 
@@ -202,7 +217,8 @@ impl PyBatch {
     /// The last step's reward terms `(task, ctrl)`, each `(num_envs,)` float64; their sum is the
     /// reward.
     fn reward_terms<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>) {
-        let (task, ctrl): (Vec<f64>, Vec<f64>) = self.with(|b| b.outcomes.iter().map(|o| (o.reward_task, o.reward_ctrl)).unzip());
+        let (task, ctrl): (Vec<f64>, Vec<f64>) =
+            self.with(|b| b.outcomes.iter().map(|o| (o.reward_task, o.reward_ctrl)).unzip());
         let n = task.len();
         (output(py, task, None, &[n]), output(py, ctrl, None, &[n]))
     }

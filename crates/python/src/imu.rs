@@ -3,8 +3,8 @@
 use crate::arrays::output;
 use crate::errors::raise;
 use crate::robot::json_text;
-use aaria_imu::{Components, Imu, ImuError, ImuOptions, ImuSpec, PRESET_NAMES, Progress};
 use aaria_imu::glam::DVec3;
+use aaria_imu::{Components, Imu, ImuError, ImuOptions, ImuSpec, PRESET_NAMES, Progress};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use std::sync::Mutex;
@@ -116,7 +116,9 @@ impl PyImu {
     /// Pickling (and `copy.deepcopy`): the spec, the options and where the sensor is in its run;
     /// the copy continues bit for bit like the original.
     #[allow(clippy::type_complexity)]
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String, u64, usize, [f64; 3], [f64; 3]))> {
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, String, u64, usize, [f64; 3], [f64; 3]))> {
         let this = slf.get();
         let imu = this.imu.lock().expect("imu lock");
         let p = imu.progress();
@@ -141,7 +143,8 @@ impl PyImu {
         let spec: ImuSpec = parse_json(py, spec, "spec")?;
         let options: ImuOptions = parse_json(py, options, "options")?;
         let mut imu = Imu::from_spec(&spec, &options).map_err(|e| imu_error(py, &e))?;
-        let progress = Progress { readings, window, sum_rate: DVec3::from(sum_rate), sum_force: DVec3::from(sum_force) };
+        let progress =
+            Progress { readings, window, sum_rate: DVec3::from(sum_rate), sum_force: DVec3::from(sum_force) };
         py.detach(|| imu.resume(&progress)).map_err(|e| imu_error(py, &e))?;
         Ok(Self { spec, imu: Mutex::new(imu) })
     }
@@ -149,7 +152,14 @@ impl PyImu {
     fn __repr__(&self) -> String {
         let imu = self.imu.lock().expect("imu lock");
         let o = imu.options();
-        format!("Imu(rate_hz={}, seed={}, sensor={}, decimation={}, readings={})", o.rate_hz, o.seed, o.sensor, o.decimation, imu.output_count())
+        format!(
+            "Imu(rate_hz={}, seed={}, sensor={}, decimation={}, readings={})",
+            o.rate_hz,
+            o.seed,
+            o.sensor,
+            o.decimation,
+            imu.output_count()
+        )
     }
 
     /// Back to t = 0 with the same draws: the next readings repeat the first ones.
