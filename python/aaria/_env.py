@@ -38,14 +38,8 @@ def _spec_text(spec: Any, observation: Sequence[str] | None = None) -> str:
 
 
 def _spaces(batch: _core.Batch) -> tuple[spaces.Box, spaces.Box]:
-    layout = batch.layout()
-    size = max(end for _, end in layout.values())
-    low = np.full(size, -_core.Batch.obs_bound, dtype=np.float32)
-    high = np.full(size, _core.Batch.obs_bound, dtype=np.float32)
-    for mask in ("mask", "imu_mask"):
-        if mask in layout:
-            start, end = layout[mask]
-            low[start:end], high[start:end] = 0.0, 1.0
+    """The observation and action spaces, from the native layout's bounds."""
+    low, high = batch.observation_bounds()
     obs = spaces.Box(low, high, dtype=np.float32)
     act = spaces.Box(np.float32(-1.0), np.float32(1.0), (batch.action_dim,), dtype=np.float32)
     return obs, act

@@ -60,6 +60,20 @@ pub struct ObsLayout {
 }
 
 impl ObsLayout {
+    /// Bounds of every entry, `(low, high)`, each `size` long: masks are 0 or 1, every other
+    /// entry is clipped to ±[`crate::sim::OBS_BOUND`]. The observation space is built from these.
+    pub fn bounds(&self) -> (Vec<f32>, Vec<f32>) {
+        let bound = crate::sim::OBS_BOUND;
+        let (mut low, mut high) = (vec![-bound; self.size], vec![bound; self.size]);
+        for &(name, start, end) in &self.parts {
+            if matches!(name, "mask" | "imu_mask") {
+                low[start..end].fill(0.0);
+                high[start..end].fill(1.0);
+            }
+        }
+        (low, high)
+    }
+
     /// The layout of `task` with `imu_per_link` sensors on each of the [`MAX_DOF`] link slots
     /// (`None`: no IMUs) and the parts `config` asks for.
     pub fn new(task: &TaskConfig, imu_per_link: Option<usize>, config: &ObsConfig) -> Result<Self, SpecError> {

@@ -146,6 +146,12 @@ impl PyBatch {
         self.with(|b| b.config().control_dt())
     }
 
+    /// `(low, high)` float32 bounds of the observation vector (masks 0..1, the rest ±obs_bound).
+    fn observation_bounds<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>) {
+        let (low, high) = self.with(|b| b.layout().bounds());
+        (low.into_pyarray(py), high.into_pyarray(py))
+    }
+
     /// `{name: (start, end)}` of the observation vector.
     fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
