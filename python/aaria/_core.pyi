@@ -65,7 +65,7 @@ class Robot:
         steps: int,
         dt: float = 1e-3,
         substeps: int = 1,
-        integrator: Literal["rk4", "euler"] = "rk4",
+        integrator: Literal["rk4", "euler", "exponential"] = "rk4",
     ) -> dict[str, _F64]:
         """Simulates ``steps`` control steps; returns ``t (steps+1,)`` and ``q, qd, qdd, tau (steps+1, n)``."""
 

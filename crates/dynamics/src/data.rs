@@ -93,6 +93,7 @@ pub(crate) struct Scratch {
     pub(crate) column: Vec<f64>,
     pub(crate) k_q: [Vec<f64>; 4],
     pub(crate) k_qd: [Vec<f64>; 4],
+    pub(crate) exp: crate::exponential::ExpWork,
 }
 
 impl Data {
@@ -133,6 +134,7 @@ impl Data {
                 column: z(),
                 k_q: [z(), z(), z(), z()],
                 k_qd: [z(), z(), z(), z()],
+                exp: crate::exponential::ExpWork::new(nv),
             },
         }
     }

@@ -1,4 +1,4 @@
-//! Time stepping: semi-implicit Euler and RK4 with substeps, hybrid actuation, a moving base,
+//! Time stepping: semi-implicit Euler, RK4 and the exponential integrator with substeps, hybrid actuation, a moving base,
 //! implicit viscous damping, impulse-based Coulomb friction and inelastic position limits.
 //!
 //! One physics step of length `h` is split (operator splitting):
@@ -16,6 +16,7 @@
 use crate::aba::{Armature, Sweep, sweep_unchecked};
 use crate::data::{BaseMotion, Data};
 use crate::error::{DynamicsError, check_len};
+use crate::exponential::exponential_update;
 use crate::kinematics::check_data;
 use crate::model::{Actuation, JointKind, Model};
 
@@ -27,6 +28,33 @@ pub enum Integrator {
     /// Classical fourth-order Runge–Kutta.
     #[default]
     Rk4,
+    /// Exponential (ETD2RK): viscous damping integrated exactly, everything else to second
+    /// order; accurate under damping as stiff as `h·b/I ≫ 1` (see [`crate::exponential`]).
+    Exponential,
+}
+
+impl Integrator {
+    /// The names the integrators go by in specs and arguments.
+    pub const NAMES: [&'static str; 3] = ["exponential", "rk4", "euler"];
+
+    /// The integrator of a name in [`Integrator::NAMES`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "exponential" => Some(Self::Exponential),
+            "rk4" => Some(Self::Rk4),
+            "euler" => Some(Self::SemiImplicitEuler),
+            _ => None,
+        }
+    }
+
+    /// The name of the integrator (in [`Integrator::NAMES`]).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Exponential => "exponential",
+            Self::Rk4 => "rk4",
+            Self::SemiImplicitEuler => "euler",
+        }
+    }
 }
 
 /// What the world prescribes during a step, as functions of time `t` (s).
@@ -40,6 +68,14 @@ pub trait Drive {
     /// at time `t` into `q`, `qd`, `qdd` (indexed by degree of freedom). Other entries must be left
     /// alone.
     fn prescribed(&self, _t: f64, _q: &mut [f64], _qd: &mut [f64], _qdd: &mut [f64]) {}
+
+    /// Efforts that vary within a step (a known input such as a torque profile): replaces the
+    /// held efforts in `effort` (N·m or N, by degree of freedom, before saturation) with their
+    /// values at time `t` and returns true; the default keeps the held efforts (returns false).
+    /// The integrators then see the input at each stage time instead of a zero-order hold.
+    fn effort(&self, _t: f64, _effort: &mut [f64]) -> bool {
+        false
+    }
 }
 
 /// A fixed base and no prescribed joints.
@@ -125,15 +161,23 @@ pub fn advance(
     }
     saturate(model, effort, &mut data.scratch.effort);
     apply_prescribed(drive, state.t, state, &mut data.scratch.u);
+    if opts.integrator == Integrator::Exponential {
+        // The damping operator, frozen over this call's substeps.
+        let mut work = std::mem::take(&mut data.scratch.exp);
+        let r = work.modes.update(model, data, &state.q);
+        data.scratch.exp = work;
+        r?;
+    }
     for _ in 0..opts.substeps {
         let h = opts.dt;
         match opts.integrator {
             Integrator::SemiImplicitEuler => euler_step(model, data, state, drive, h)?,
             Integrator::Rk4 => rk4_step(model, data, state, drive, h)?,
+            Integrator::Exponential => exponential_step(model, data, state, drive, h)?,
         }
         // A constant friction force over the step moves q by h·Δqd (Euler's position update
         // uses the new velocity) or ½·h·Δqd (exact integration, as RK4).
-        let weight = if opts.integrator == Integrator::Rk4 { 0.5 } else { 1.0 };
+        let weight = if opts.integrator == Integrator::SemiImplicitEuler { 1.0 } else { 0.5 };
         apply_friction(model, data, state, h, weight)?;
         enforce_limits(model, data, state)?;
         if !(state.q.iter().all(|x| x.is_finite()) && state.qd.iter().all(|x| x.is_finite())) {
@@ -177,9 +221,17 @@ fn stage_accel(
 ) -> Result<(), DynamicsError> {
     data.base = drive.base(t);
     let mut u = std::mem::take(&mut data.scratch.u);
+    u.copy_from_slice(&data.scratch.effort);
+    if drive.effort(t, &mut u) {
+        for (i, j) in model.joints.iter().enumerate() {
+            if let Some(k) = model.dof_of(i) {
+                u[k] = u[k].clamp(-j.effort_limit, j.effort_limit);
+            }
+        }
+    }
     for (i, j) in model.joints.iter().enumerate() {
         if let Some(k) = model.dof_of(i) {
-            u[k] = data.scratch.effort[k] - j.damping * qd[k];
+            u[k] -= j.damping * qd[k];
         }
     }
     drive.prescribed(t, q, qd, &mut u);
@@ -207,6 +259,28 @@ fn euler_step(
         }
     }
     data.scratch.rhs = qdd;
+    r?;
+    state.t += h;
+    let mut u = std::mem::take(&mut data.scratch.u);
+    apply_prescribed(drive, state.t, state, &mut u);
+    data.scratch.u = u;
+    Ok(())
+}
+
+fn exponential_step(
+    model: &Model,
+    data: &mut Data,
+    state: &mut State,
+    drive: &dyn Drive,
+    h: f64,
+) -> Result<(), DynamicsError> {
+    let mut work = std::mem::take(&mut data.scratch.exp);
+    let t = state.t;
+    let r = exponential_update(&mut work, h, &mut state.q, &mut state.qd, |q, qd, at_end, out| {
+        let t = if at_end { t + h } else { t };
+        stage_accel(model, data, t, q, qd, drive, Armature::None, out)
+    });
+    data.scratch.exp = work;
     r?;
     state.t += h;
     let mut u = std::mem::take(&mut data.scratch.u);

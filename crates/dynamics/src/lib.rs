@@ -31,6 +31,7 @@ mod crba;
 mod data;
 mod energy;
 mod error;
+pub mod exponential;
 mod inertia;
 mod integrate;
 mod kinematics;

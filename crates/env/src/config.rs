@@ -28,7 +28,7 @@ pub struct SimulationConfig {
 
 impl Default for SimulationConfig {
     fn default() -> Self {
-        Self { dt: 1e-3, substeps: 10, integrator: Integrator::Rk4, duration: 5.0 }
+        Self { dt: 1e-3, substeps: 10, integrator: Integrator::Exponential, duration: 5.0 }
     }
 }
 
@@ -37,13 +37,10 @@ mod integrator_name {
     use serde::{Deserialize, Deserializer};
 
     pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Integrator, D::Error> {
-        match String::deserialize(d)?.as_str() {
-            "rk4" => Ok(Integrator::Rk4),
-            "euler" => Ok(Integrator::SemiImplicitEuler),
-            other => {
-                Err(serde::de::Error::custom(crate::error::unknown_message("integrator", other, &["rk4", "euler"])))
-            }
-        }
+        let name = String::deserialize(d)?;
+        Integrator::from_name(&name).ok_or_else(|| {
+            serde::de::Error::custom(crate::error::unknown_message("integrator", &name, &Integrator::NAMES))
+        })
     }
 }
 

@@ -267,16 +267,10 @@ impl PyRobot {
         if q0.batch.is_some() || qd0.batch.is_some() || tau.batch.is_some_and(|b| b != steps) {
             return Err(raise(py, "ShapeError", format!("q0, qd0 need shape ({n},) and tau ({n},) or ({steps}, {n})")));
         }
-        let integrator = match integrator {
-            "rk4" => Integrator::Rk4,
-            "euler" | "semi_implicit_euler" => Integrator::SemiImplicitEuler,
-            other => {
-                return Err(raise(
-                    py,
-                    "ArgumentError",
-                    format!("integrator: unknown {other:?}, expected 'rk4' or 'euler'"),
-                ));
-            }
+        let name = if integrator == "semi_implicit_euler" { "euler" } else { integrator };
+        let Some(integrator) = Integrator::from_name(name) else {
+            let message = format!("integrator: unknown {integrator:?}, expected one of {:?}", Integrator::NAMES);
+            return Err(raise(py, "ArgumentError", message));
         };
         let opts = StepOptions { dt, substeps, integrator };
         let per_step = tau.batch.is_some();

@@ -22,9 +22,22 @@ struct ProfileDrive<'a> {
     profiles: &'a [Profile],
     motion: [bool; MAX_DOF],
     start: [f64; MAX_DOF],
+    /// The torque profiles are the efforts at every instant (no gravity compensation, which a
+    /// controller updates at its own rate and holds).
+    continuous_effort: bool,
 }
 
 impl Drive for ProfileDrive<'_> {
+    fn effort(&self, t: f64, effort: &mut [f64]) -> bool {
+        if !self.continuous_effort {
+            return false;
+        }
+        for (k, e) in effort.iter_mut().enumerate().filter(|(k, _)| !self.motion[*k]) {
+            *e = self.profiles[k].value(t);
+        }
+        true
+    }
+
     fn prescribed(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
         for k in (0..q.len()).filter(|&k| self.motion[k]) {
             let [x, v, a] = self.profiles[k].motion(t);
@@ -158,7 +171,8 @@ impl Episode {
         for (k, m) in motion.iter_mut().enumerate().take(n) {
             *m = self.model.joint_of_dof(k).actuation == Actuation::Motion;
         }
-        let drive = ProfileDrive { profiles: &self.profiles[c], motion, start: [0.0; MAX_DOF] };
+        let continuous_effort = !ctx.env.action.gravity_compensation;
+        let drive = ProfileDrive { profiles: &self.profiles[c], motion, start: [0.0; MAX_DOF], continuous_effort };
         let sim = &ctx.env.simulation;
         let opts = StepOptions { dt: sim.dt, substeps: 1, integrator: sim.integrator };
         let mut state = State::zeros(&self.model);

@@ -1,13 +1,27 @@
 //! Four episodes at once: robots of one structure stepped together in the SIMD lanes of
-//! [`aaria_dynamics::aba_lanes`], with semi-implicit Euler and implicit damping as the scalar
-//! stepper has them. Used for every episode that qualifies ([`qualifies`]); lanes do not
+//! [`aaria_dynamics::aba_lanes`], with semi-implicit Euler and implicit damping, or (one-joint
+//! robots) the exponential integrator, as the scalar stepper has them. Used for every episode that qualifies ([`qualifies`]); lanes do not
 //! interact, so an episode's record does not depend on which episodes share its lanes.
 
 use super::episode::{Episode, EpisodeContext};
-use aaria_dynamics::{Actuation, BatchData, DynamicsError, Integrator, JointKind, LANES, Model, aba_lanes};
+use aaria_dynamics::exponential::phi_functions;
+use aaria_dynamics::{Actuation, BatchData, Data, DynamicsError, Integrator, JointKind, LANES, Model, aba_lanes, crba};
 
-/// True when `episode` can run in lanes: semi-implicit Euler, no IMUs, no gravity compensation,
-/// every joint torque-controlled and movable, no friction, no position limits.
+/// `b/M` of a one-joint robot (its mass matrix is constant), 1/s; zero for other robots.
+fn damping_rate(model: &Model) -> f64 {
+    if model.nv() != 1 {
+        return 0.0;
+    }
+    let mut data = Data::new(model);
+    match crba(model, &mut data, &[0.0]) {
+        Ok(m) if m[0] > 0.0 => model.joint_of_dof(0).damping / m[0],
+        _ => 0.0,
+    }
+}
+
+/// True when `episode` can run in lanes: semi-implicit Euler (or the exponential integrator on a
+/// one-joint robot, whose mass matrix is constant), no IMUs, no gravity compensation, every joint
+/// torque-controlled and movable, no friction, no position limits.
 pub(super) fn qualifies(ctx: &EpisodeContext<'_>, episode: &Episode) -> bool {
     let free = |m: &Model| {
         m.joints().iter().all(|j| {
@@ -18,10 +32,12 @@ pub(super) fn qualifies(ctx: &EpisodeContext<'_>, episode: &Episode) -> bool {
                 && j.limits[1] == f64::INFINITY
         })
     };
-    ctx.env.simulation.integrator == Integrator::SemiImplicitEuler
-        && ctx.sensors.is_none()
-        && !ctx.env.action.gravity_compensation
-        && free(episode.model())
+    let integrator = match ctx.env.simulation.integrator {
+        Integrator::SemiImplicitEuler => true,
+        Integrator::Exponential => episode.model().nv() == 1,
+        Integrator::Rk4 => false,
+    };
+    integrator && ctx.sensors.is_none() && !ctx.env.action.gravity_compensation && free(episode.model())
 }
 
 /// Joint kinds of a model: episodes with equal keys can share lanes.
@@ -62,6 +78,12 @@ struct Lanes {
     net: Vec<[f64; LANES]>,
     damping: Vec<[f64; LANES]>,
     limit: Vec<[f64; LANES]>,
+    /// Damping rate `b/M` of each lane's joint, 1/s (one-joint robots, exponential integrator).
+    rate: [f64; LANES],
+    /// The predicted state and its accelerations, and `G` at the start (exponential integrator).
+    q_pred: Vec<[f64; LANES]>,
+    qd_pred: Vec<[f64; LANES]>,
+    qdd_pred: Vec<[f64; LANES]>,
 }
 
 impl Lanes {
@@ -77,9 +99,13 @@ impl Lanes {
             qd: zeros.clone(),
             qdd: zeros.clone(),
             effort: zeros.clone(),
-            net: zeros,
+            net: zeros.clone(),
             damping: per_dof(&|m, k| m.joint_of_dof(k).damping),
             limit: per_dof(&|m, k| m.joint_of_dof(k).effort_limit),
+            rate: std::array::from_fn(|l| damping_rate(models[l])),
+            q_pred: zeros.clone(),
+            qd_pred: zeros.clone(),
+            qdd_pred: zeros,
         }
     }
 
@@ -107,6 +133,7 @@ impl Lanes {
         let sim = &ctx.env.simulation;
         let h = sim.dt;
         let armature: Vec<[f64; LANES]> = self.damping.iter().map(|b| b.map(|x| h * x)).collect();
+        let phi: [[f64; 4]; LANES] = self.rate.map(|r| phi_functions(-h * r));
         let zero = vec![[0.0; LANES]; self.n];
         let width = ctx.channels.channels.len();
         let mut ended = vec![false; group.len()];
@@ -125,22 +152,70 @@ impl Lanes {
                     }
                 }
             }
-            data.set_armature(structure, &armature)?;
+            let exponential = sim.integrator == Integrator::Exponential;
+            if !exponential {
+                data.set_armature(structure, &armature)?;
+            }
             for s in 0..sim.substeps {
                 if s > 0 {
                     self.efforts(group, lane_of, c, t0 + s as f64 * h);
                 }
-                aba_lanes(structure, data, &self.q, &self.qd, &self.net, &mut self.qdd)?;
-                for k in 0..self.n {
-                    for l in 0..LANES {
-                        self.qd[k][l] += h * self.qdd[k][l];
-                        self.q[k][l] += h * self.qd[k][l];
-                    }
+                if exponential {
+                    let t = t0 + s as f64 * h;
+                    let end: [f64; LANES] = std::array::from_fn(|l| {
+                        group[lane_of[l]].profile(c, 0).value(t + h).clamp(-self.limit[0][l], self.limit[0][l])
+                    });
+                    self.exponential_step(structure, data, &phi, &end, h)?;
+                } else {
+                    self.euler_step(structure, data, h)?;
                 }
                 self.stop_diverged(lane_of, &mut ended);
             }
         }
         Ok(ended)
+    }
+
+    /// One semi-implicit Euler step, damping implicit through the armature `h·b`.
+    fn euler_step(&mut self, structure: &Model, data: &mut BatchData, h: f64) -> Result<(), DynamicsError> {
+        aba_lanes(structure, data, &self.q, &self.qd, &self.net, &mut self.qdd)?;
+        for k in 0..self.n {
+            for l in 0..LANES {
+                self.qd[k][l] += h * self.qdd[k][l];
+                self.q[k][l] += h * self.qd[k][l];
+            }
+        }
+        Ok(())
+    }
+
+    /// One exponential (ETD2RK) step of one-joint robots, as [`aaria_dynamics::exponential`]
+    /// has it: `qdd = −λ·qd + G`, the damping rate λ = b/M exact, `G` linear over the step.
+    /// `phi` holds `(e^{−hλ}, φ1, φ2, φ3)` per lane, `effort_end` the efforts at the end of the
+    /// step (the profiles are continuous inputs); the armature must be zero.
+    fn exponential_step(
+        &mut self,
+        structure: &Model,
+        data: &mut BatchData,
+        phi: &[[f64; 4]; LANES],
+        effort_end: &[f64; LANES],
+        h: f64,
+    ) -> Result<(), DynamicsError> {
+        aba_lanes(structure, data, &self.q, &self.qd, &self.net, &mut self.qdd)?;
+        for l in 0..LANES {
+            let [e, p1, p2, _] = phi[l];
+            let g = self.qdd[0][l] + self.rate[l] * self.qd[0][l];
+            self.qdd[0][l] = g; // G at the start, kept for the corrector
+            self.qd_pred[0][l] = e * self.qd[0][l] + h * p1 * g;
+            self.q_pred[0][l] = self.q[0][l] + h * p1 * self.qd[0][l] + h * h * p2 * g;
+            self.net[0][l] = effort_end[l] - self.damping[0][l] * self.qd_pred[0][l];
+        }
+        aba_lanes(structure, data, &self.q_pred, &self.qd_pred, &self.net, &mut self.qdd_pred)?;
+        for l in 0..LANES {
+            let [_, _, p2, p3] = phi[l];
+            let d = self.qdd_pred[0][l] + self.rate[l] * self.qd_pred[0][l] - self.qdd[0][l];
+            self.qd[0][l] = self.qd_pred[0][l] + h * p2 * d;
+            self.q[0][l] = self.q_pred[0][l] + h * h * p3 * d;
+        }
+        Ok(())
     }
 
     /// Marks lanes whose state is no longer finite as ended and puts them back at rest (so a
