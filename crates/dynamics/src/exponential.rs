@@ -24,8 +24,10 @@ use crate::error::DynamicsError;
 use crate::model::{Actuation, JointKind, Model};
 use nalgebra::{SMatrix, SymmetricEigen};
 
-/// Most degrees of freedom of the modal decomposition (padded with decoupled undamped modes).
-const N: usize = crate::model::MAX_BODIES;
+/// Most degrees of freedom the exponential integrator handles (the decomposition is padded to it
+/// with decoupled undamped modes, so it lives on the stack).
+pub const MAX_DOF: usize = 8;
+const N: usize = MAX_DOF;
 type Mat = SMatrix<f64, N, N>;
 
 /// The frozen damping operator in modal coordinates: `x = T·y`, `y = T⁻¹·x`, `A = −T·Λ·T⁻¹`.
@@ -56,12 +58,13 @@ impl Default for Modes {
 
 /// `(e^z, φ1(z), φ2(z), φ3(z))` for `z <= 0`, accurate to rounding (series near 0).
 pub fn phi_functions(z: f64) -> [f64; 4] {
-    if z.abs() < 0.1 {
-        // φ_k(z) = Σ_j z^j/(j+k)!, to j = 9 (truncation below 1e-17 for |z| < 0.1).
+    if z.abs() < 1.0 {
+        // φ_k(z) = Σ_j z^j/(j+k)!, to j = 19 (truncation below 1e-18 for |z| < 1; the closed
+        // forms below lose digits to cancellation there).
         let mut out = [0.0; 4];
         for (k, o) in out.iter_mut().enumerate() {
             let (mut term, mut sum) = (1.0 / factorial(k), 0.0);
-            for j in 0..10 {
+            for j in 0..20 {
                 sum += term;
                 term *= z / (j + k + 1) as f64;
             }
@@ -89,6 +92,9 @@ impl Modes {
     /// Decomposes `A = −M_ff⁻¹·B` at `q` (CRBA into `data.mass_matrix`).
     pub(crate) fn update(&mut self, model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsError> {
         let n = model.nv();
+        if n > N {
+            return Err(DynamicsError::BadOption("the exponential integrator handles at most 8 degrees of freedom"));
+        }
         let damped = |k: usize| is_free(model, k) && model.joint_of_dof(k).damping > 0.0;
         self.undamped = !(0..n).any(damped);
         self.h = 0.0;
@@ -230,18 +236,31 @@ pub(crate) fn exponential_update(
 mod tests {
     use super::phi_functions;
 
-    #[test]
-    fn phi_functions_match_their_closed_forms_on_both_sides_of_the_switch() {
-        for &z in &[-1e-8, -0.01, -0.0999, -0.1001, -0.5, -3.0, -40.0] {
-            let [e, p1, p2, p3] = phi_functions(z);
-            let e_ref: f64 = z.exp();
-            let p1_ref = (e_ref - 1.0) / z;
-            let p2_ref = (e_ref - 1.0 - z) / (z * z);
-            let p3_ref = (e_ref - 1.0 - z - z * z / 2.0) / (z * z * z);
-            let tol = if z.abs() < 1e-3 { 1e-6 } else { 1e-12 };
-            assert!((e - e_ref).abs() < 1e-15, "{z}");
-            assert!((p1 - p1_ref).abs() < tol && (p2 - p2_ref).abs() < tol && (p3 - p3_ref).abs() < tol, "{z}");
+    /// φ_k(z) by 40 terms of its series (exact to rounding for |z| <= 3).
+    fn series(z: f64, k: usize) -> f64 {
+        let mut term = 1.0 / (1..=k).map(|i| i as f64).product::<f64>();
+        let mut sum = 0.0;
+        for j in 0..40 {
+            sum += term;
+            term *= z / (j + k + 1) as f64;
         }
+        sum
+    }
+
+    #[test]
+    fn phi_functions_match_their_definitions_on_both_sides_of_the_switch() {
+        for &z in &[-1e-8, -0.01, -0.5, -0.9999, -1.0001, -3.0] {
+            let got = phi_functions(z);
+            for (k, g) in got.iter().enumerate() {
+                let want = series(z, k);
+                assert!((g - want).abs() <= 4e-15 * want.abs(), "φ{k}({z}) = {g}, series {want}");
+            }
+        }
+        let z: f64 = -40.0;
+        let [e, p1, p2, p3] = phi_functions(z);
+        assert_eq!(e, z.exp());
+        assert!((p1 - (e - 1.0) / z).abs() < 1e-16 && (p2 - (e - 1.0 - z) / (z * z)).abs() < 1e-16);
+        assert!((p3 - (e - 1.0 - z - z * z / 2.0) / (z * z * z)).abs() < 1e-16);
         assert_eq!(phi_functions(0.0), [1.0, 1.0, 0.5, 1.0 / 6.0]);
     }
 }

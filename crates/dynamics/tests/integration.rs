@@ -175,3 +175,78 @@ fn a_moving_base_is_felt_by_the_integrator() {
     let diff: f64 = still.q.iter().zip(&shaken.q).map(|(a, b)| (a - b).abs()).sum();
     assert!(diff > 1e-3, "base acceleration must change the motion ({diff})");
 }
+
+/// Runs `model` from `s` under `effort` for `steps` calls of `opts`; the final state.
+fn run(model: &Model, s: &State, effort: &[f64], steps: usize, opts: &StepOptions) -> State {
+    let mut data = Data::new(model);
+    let mut s = s.clone();
+    for _ in 0..steps {
+        step(model, &mut data, &mut s, effort, &NoDrive, opts).unwrap();
+    }
+    s
+}
+
+#[test]
+fn exponential_is_exact_for_stiff_damping_under_a_constant_effort() {
+    // A damped joint with no gravity: I·qdd = τ − b·qd has qd = τ/b·(1 − e^{−b t/I}) exactly.
+    let model = common::chain_with(1, 5, |_, j| {
+        j.kind = JointKind::Revolute;
+        j.damping = 573.0;
+    });
+    let model = Model::new(model.joints().to_vec(), glam::DVec3::ZERO, None, model.payload()).unwrap();
+    let mut data = Data::new(&model);
+    let inertia = aaria_dynamics::crba(&model, &mut data, &[0.0]).unwrap()[0];
+    let (b, tau, h) = (573.0, 20.0, 5e-3);
+    assert!(h * b / inertia > 1.0, "the test must be stiff (h·b/I = {})", h * b / inertia);
+    let opts = StepOptions { dt: h, substeps: 1, integrator: Integrator::Exponential };
+    for steps in [1, 3, 50] {
+        let s = run(&model, &State::zeros(&model), &[tau], steps, &opts);
+        let t = steps as f64 * h;
+        let rate = b / inertia;
+        let qd = tau / b * (1.0 - (-rate * t).exp());
+        let q = tau / b * (t - (1.0 - (-rate * t).exp()) / rate);
+        assert!((s.qd[0] - qd).abs() < 1e-12 * qd.abs().max(1.0), "qd after {steps}: {} vs {qd}", s.qd[0]);
+        assert!((s.q[0] - q).abs() < 1e-12 * q.abs().max(1.0), "q after {steps}: {} vs {q}", s.q[0]);
+    }
+}
+
+#[test]
+fn exponential_converges_at_second_order_on_a_damped_six_joint_chain() {
+    // Against RK4 at a 10 µs step, the error of steps h and h/2 falls by about 4.
+    let model = revolute_chain(6, 8, 2.0);
+    let mut s0 = State::zeros(&model);
+    s0.qd = vec![1.0, -0.5, 0.8, 0.3, -1.2, 0.6];
+    let effort = [1.0, -2.0, 0.5, 0.0, 0.3, -0.2];
+    let reference =
+        run(&model, &s0, &effort, 50, &StepOptions { dt: 1e-5, substeps: 1000, integrator: Integrator::Rk4 });
+    let error = |dt: f64| {
+        let substeps = (0.01 / dt).round() as usize;
+        let s = run(&model, &s0, &effort, 50, &StepOptions { dt, substeps, integrator: Integrator::Exponential });
+        s.q.iter().zip(&reference.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+    };
+    let (coarse, fine) = (error(2e-3), error(1e-3));
+    let order = (coarse / fine).log2();
+    assert!(fine < 1e-4 && (1.7..2.6).contains(&order), "errors {coarse:e} → {fine:e}, order {order}");
+}
+
+#[test]
+fn exponential_without_damping_keeps_energy_closely() {
+    let model = revolute_chain(4, 3, 0.0);
+    let mut data = Data::new(&model);
+    let mut s = State::zeros(&model);
+    s.qd = vec![1.0, -0.5, 0.8, 0.3];
+    let e0 = energy(&model, &mut data, &s);
+    let s =
+        run(&model, &s, &[0.0; 4], 200, &StepOptions { dt: 1e-3, substeps: 10, integrator: Integrator::Exponential });
+    let drift = (energy(&model, &mut data, &s) - e0).abs() / e0.abs().max(1.0);
+    // Second order (Heun without damping): ~2e-4 here, where RK4 keeps 1e-6 (see docs/dynamics.md).
+    assert!(drift < 5e-4, "relative energy drift {drift:e} over 2 s");
+}
+
+#[test]
+fn integrator_names_round_trip() {
+    for name in Integrator::NAMES {
+        assert_eq!(Integrator::from_name(name).unwrap().name(), name);
+    }
+    assert_eq!(Integrator::from_name("rk5"), None);
+}

@@ -1,0 +1,58 @@
+"""Error of every integrator on the thesis beams against an independent integration.
+
+    python benches/integrators.py        # needs scipy; prints the table of docs/dynamics.md
+
+For the lightest and the heaviest beam of envs/thesis-swing.json, each integrator and step: the
+worst error of q, qd and qdd over the three excitations (ramp, filtered step, sine; 10 s at
+100 Hz), as a fraction of each channel's range, against scipy's Radau at rtol 1e-10 with
+`Robot.forward_dynamics` as the right-hand side (the helpers of tests/test_trajectory_oracle.py).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+import aaria
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from test_trajectory_oracle import radau, thesis_torque  # noqa: E402
+
+BEAMS = [("lightest (I = 0.0043 kg·m²)", 1000.0, 0.2), ("heaviest (I = 4.27 kg·m²)", 8000.0, 1.0)]
+SCHEMES = [("euler", 1e-3), ("rk4", 1e-3), ("exponential", 2e-3), ("exponential", 1e-3), ("exponential", 5e-4)]
+
+
+def worst_errors(density: float, length: float, integrator: str, dt: float, out: Path) -> dict[str, float]:
+    spec = aaria.load_spec("thesis-swing")
+    spec["robot"]["joints"][0]["link"]["density"] = density
+    spec["robot"]["tool"]["a"] = length
+    spec["simulation"].update(dt=dt, substeps=int(round(0.01 / dt)), integrator=integrator)
+    ds = aaria.datasets.load(aaria.datasets.generate(spec, 1, out, seed=0, progress=False))
+    record = json.loads((out / "robots.jsonl").read_text().splitlines()[0])
+    robot = aaria.Robot.from_json(record.get("robot", record))
+    times = np.arange(ds.data.shape[1]) / ds.manifest["rate_hz"]
+    worst = {"q": 0.0, "qd": 0.0, "qdd": 0.0}
+    for copy in ("ramp", "step", "sine"):
+        tau = thesis_torque(copy)
+        ref = radau(robot, lambda t: np.array([tau(t)]), times, np.zeros(1), np.zeros(1))
+        for name in worst:
+            got = ds.data[0, :, ds.channel(f"{copy}.{name}0")].astype(np.float64)
+            worst[name] = max(worst[name], float(np.abs(got - ref[name][:, 0]).max() / np.ptp(ref[name])))
+    return worst
+
+
+def main() -> None:
+    print("| beam | integrator | dt | q | q̇ | q̈ |\n|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for k, (beam, density, length) in enumerate(BEAMS):
+            for j, (integrator, dt) in enumerate(SCHEMES):
+                w = worst_errors(density, length, integrator, dt, Path(tmp) / f"{k}-{j}")
+                print(f"| {beam} | {integrator} | {dt * 1e3:g} ms | {w['q']:.1e} | {w['qd']:.1e} | {w['qdd']:.1e} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
