@@ -84,7 +84,7 @@ AARIA_ENV = (
 At every `reset`, `AariaEnv` builds a new serial robot from the randomised robot spec in `spec`
 (modified Denavit-Hartenberg rows, joint types, link geometry and density, payload; see
 docs/spec.md) and simulates it with articulated-body dynamics in Rust (`simulation.substeps` physics
-steps of `simulation.dt` per control step, `"rk4"` or `"euler"`). The policy meets a different body
+steps of `simulation.dt` per control step, `"exponential"`, `"rk4"` or `"euler"`). The policy meets a different body
 every episode. The task is the spec's `task.kind`: `"reach"` (move the tool to a target) or `"sysid"`
 (excite the robot and state estimates of its parameters). The registered ids are subclasses with a
 shipped spec, documented with index ranges: `Aaria-v0` (`aaria.AariaSysidEnv`) and `AariaReach-v0`
@@ -186,7 +186,7 @@ steps of 0.05 (`d` = 0 for a prismatic joint, whose variable it is), `theta` = 0
 N·m·s/rad (revolute) or 1–10 N·s/m (prismatic). Each link is a 0.04 × 0.04 m rod along the next
 row's `a` and a cylinder of radius 0.02 m along its `d`, of density 1000–8000 kg/m³; the tool row has
 `a` ∈ 0.1–0.3 m; a payload of 0–2 kg sits at the tool; gravity is −9.81 m/s² along z. The dynamics
-are exact: 10 RK4 steps of 1 ms per control step of 0.01 s.
+are exact: 10 exponential-integrator steps of 1 ms per control step of 0.01 s.
 """
 
 _IMU_NOTES = r"""Readings are taken once per control step (100 Hz) from the exact ideal signals, with
@@ -267,7 +267,7 @@ episode seed. `info["target"]` is drawn as in `AariaReach-v0` but plays no part 
 ### Termination
 The environment never terminates.
 ### Truncation
-After `simulation.duration` = 5 s: 500 steps (control steps of 0.01 s, 10 × 1 ms RK4 steps each).
+After `simulation.duration` = 5 s: 500 steps (control steps of 0.01 s, 10 × 1 ms exponential-integrator steps each).
 A step whose simulation diverges is truncated with `info["diverged"] = True` and the last finite
 state; no NaN is ever emitted.
 
@@ -373,7 +373,7 @@ parameters or the initial state.
 ### Termination
 The environment never terminates (reaching the target does not end the episode).
 ### Truncation
-After `simulation.duration` = 2 s: 200 steps (control steps of 0.01 s, 10 × 1 ms RK4 steps each).
+After `simulation.duration` = 2 s: 200 steps (control steps of 0.01 s, 10 × 1 ms exponential-integrator steps each).
 A step whose simulation diverges is truncated with `info["diverged"] = True` and the last finite
 state; no NaN is ever emitted.
 
