@@ -10,10 +10,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy import integrate
 
 import aaria
-
-integrate = pytest.importorskip("scipy.integrate")
 
 TOLERANCE = 1e-3  # of each channel's range over the episode
 # The one channel the second-order exponential integrator at 1 ms does not bring below 1e-3: the

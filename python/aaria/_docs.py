@@ -84,7 +84,8 @@ AARIA_ENV = (
 At every `reset`, `AariaEnv` builds a new serial robot from the randomised robot spec in `spec`
 (modified Denavit-Hartenberg rows, joint types, link geometry and density, payload; see
 docs/spec.md) and simulates it with articulated-body dynamics in Rust (`simulation.substeps` physics
-steps of `simulation.dt` per control step, `"exponential"`, `"rk4"` or `"euler"`). The policy meets a different body
+steps of `simulation.dt` per control step, `"exponential"`, `"rk4"` or `"euler"`). The policy meets a
+different body
 every episode. The task is the spec's `task.kind`: `"reach"` (move the tool to a target) or `"sysid"`
 (excite the robot and state estimates of its parameters). The registered ids are subclasses with a
 shipped spec, documented with index ranges: `Aaria-v0` (`aaria.AariaSysidEnv`) and `AariaReach-v0`
@@ -267,7 +268,8 @@ episode seed. `info["target"]` is drawn as in `AariaReach-v0` but plays no part 
 ### Termination
 The environment never terminates.
 ### Truncation
-After `simulation.duration` = 5 s: 500 steps (control steps of 0.01 s, 10 × 1 ms exponential-integrator steps each).
+After `simulation.duration` = 5 s: 500 steps (control steps of 0.01 s, 10 × 1 ms exponential
+integrator steps each).
 A step whose simulation diverges is truncated with `info["diverged"] = True` and the last finite
 state; no NaN is ever emitted.
 
@@ -373,7 +375,8 @@ parameters or the initial state.
 ### Termination
 The environment never terminates (reaching the target does not end the episode).
 ### Truncation
-After `simulation.duration` = 2 s: 200 steps (control steps of 0.01 s, 10 × 1 ms exponential-integrator steps each).
+After `simulation.duration` = 2 s: 200 steps (control steps of 0.01 s, 10 × 1 ms exponential
+integrator steps each).
 A step whose simulation diverges is truncated with `info["diverged"] = True` and the last finite
 state; no NaN is ever emitted.
 
