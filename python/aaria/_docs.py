@@ -15,15 +15,13 @@ draws the episode seed from `np_random`, so the episodes after a `reset(seed=s)`
 | Option         | Type                             | Effect |
 |----------------|----------------------------------|--------|
 | `"robot"`      | `aaria.Robot`, dict or JSON text | the episode's robot, instead of a draw from the spec |
-| `"parameters"` | dict `{path: value}`             | fields of the spec's `robot` section fixed |
+| `"parameters"` | dict `{path: value}`             | fields of the seed's drawn robot changed |
 | `"q"`, `"qd"`  | sequences of floats              | the initial joint positions and velocities |
 
 `"robot"` is a concrete robot, or a randomised robot spec (then drawn with the seed).
-`"parameters"` paths are as in the spec, relative to `robot`, e.g.
-`{"joints[0].a": 0.35, "payload.mass": 1.0}`: those fields take the given values, everything else is
-drawn from the seed as usual (a fixed field draws nothing, so the fields drawn after it in the
-spec may differ from the seed's robot without the option). A joint slot that is a `choice` (joints
-1 to 5 of the shipped specs) has no fields of its own to fix; give a `"robot"` instead. `"q"`
+`"parameters"` paths are those of the concrete robot JSON (`info["robot"]`), e.g.
+`{"joints[0].a": 0.35, "payload.mass": 1.0}`: the robot the seed draws from the spec, with those
+fields set to the given values and every other value exactly as drawn; the labels follow. `"q"`
 (rad or m) and `"qd"` (rad/s or m/s) have one entry per joint of the robot; a missing one is zeros.
 `"robot"` and `"parameters"` cannot be combined, another key raises `aaria.ArgumentError`, and the
 robot has at most 6 joints. The other draws (target, sensor mounts and noise) still come from the
