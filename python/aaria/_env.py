@@ -142,6 +142,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._spec_name = _spec_name(spec)
         self._spec = _spec_text(spec, observation)
         self._batch = _core.Batch(self._spec, 1, 0)
+        self._reward_terms = tuple(self._batch.reward_term_names)
         self.observation_space, self.action_space = _spaces(self._batch)
         self.layout = self._batch.layout()
         # The class lists every mode (so gym.make passes "human" on, and a headless machine gets a
@@ -191,7 +192,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         reward, terminated, truncated, diverged = self._batch.outcomes()
         info = self._info()
         info["diverged"] = bool(diverged[0])
-        for name, term in zip(self._batch.reward_term_names, self._batch.reward_terms()):
+        for name, term in zip(self._reward_terms, self._batch.reward_terms()):
             info[name] = float(term[0])
         if self.render_mode == "human":
             self.render()
@@ -219,6 +220,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._spec_name = _spec_name(spec)
         self._spec = _spec_text(spec, observation)
         self._batch = _core.Batch(self._spec, self.num_envs, 0)
+        self._reward_terms = tuple(self._batch.reward_term_names)
         self.metadata = {"render_modes": ["rgb_array"], "render_fps": _fps(self._batch), "autoreset_mode": self.autoreset_mode}
         if max_episode_steps is not None and max_episode_steps != self._batch.episode_steps:
             raise ArgumentError(f"max_episode_steps: the spec's episodes are {self._batch.episode_steps} steps")
@@ -258,7 +260,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         """The reward terms of the last step as Gymnasium's vector envs report infos: an array
         per name and a ``_name`` mask of the sub-envs that stepped."""
         infos: dict[str, Any] = {}
-        for name, term in zip(self._batch.reward_term_names, self._batch.reward_terms()):
+        for name, term in zip(self._reward_terms, self._batch.reward_terms()):
             infos[name] = np.where(stepped, term, 0.0)
             infos[f"_{name}"] = stepped.copy()
         return infos

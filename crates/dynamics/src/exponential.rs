@@ -135,39 +135,33 @@ impl Modes {
         }
     }
 
-    /// `out = T·diag(w)·T⁻¹·x` (the identity transform when undamped), `n` entries.
-    fn apply(&self, x: &[f64], w: impl Fn(&[f64; 4]) -> f64, out: &mut [f64]) {
+    /// `out = T·diag(w)·T⁻¹·x` with `w(r)` the weight of mode `r` (the identity transform when
+    /// undamped), `n` entries.
+    fn apply(&self, x: &[f64], w: impl Fn(usize) -> f64, out: &mut [f64]) {
         let n = x.len();
         if self.undamped {
             for (o, v) in out.iter_mut().zip(x) {
-                *o = w(&self.phi[0]) * v;
+                *o = w(0) * v;
             }
             return;
         }
         let mut y = [0.0; N];
         for (r, yr) in y.iter_mut().enumerate() {
-            let s: f64 = (0..n).map(|c| self.to_modal[(r, c)] * x[c]).sum();
-            *yr = w(&self.phi[r]) * s;
+            *yr = w(r) * (0..n).map(|c| self.to_modal[(r, c)] * x[c]).sum::<f64>();
         }
         for (r, o) in out.iter_mut().enumerate() {
             *o = (0..N).map(|c| self.from_modal[(r, c)] * y[c]).sum();
         }
     }
 
-    /// `out = A·x` with the frozen `A`.
+    /// `out = φ(hA)·x` with `phi(&[e, φ1, φ2, φ3])` picking the function of each mode.
+    fn apply_phi(&self, x: &[f64], phi: impl Fn(&[f64; 4]) -> f64, out: &mut [f64]) {
+        self.apply(x, |r| phi(&self.phi[r]), out);
+    }
+
+    /// `out = A·x` with the frozen `A` (zero when undamped: the rates are zero then).
     fn times_a(&self, x: &[f64], out: &mut [f64]) {
-        let n = x.len();
-        if self.undamped {
-            out.fill(0.0);
-            return;
-        }
-        let mut y = [0.0; N];
-        for (r, yr) in y.iter_mut().enumerate() {
-            *yr = -self.rates[r] * (0..n).map(|c| self.to_modal[(r, c)] * x[c]).sum::<f64>();
-        }
-        for (r, o) in out.iter_mut().enumerate() {
-            *o = (0..N).map(|c| self.from_modal[(r, c)] * y[c]).sum();
-        }
+        self.apply(x, |r| -self.rates[r], out);
     }
 }
 
@@ -206,13 +200,13 @@ pub(crate) fn exponential_update(
         *g -= a;
     }
     // Predictor: q_a into tmp, qd_a into tmp2 (keeping q, qd for the corrector).
-    modes.apply(qd, |p| h * p[1], tmp);
-    modes.apply(g_start, |p| h * h * p[2], tmp2);
+    modes.apply_phi(qd, |p| h * p[1], tmp);
+    modes.apply_phi(g_start, |p| h * h * p[2], tmp2);
     for k in 0..q.len() {
         tmp[k] += q[k] + tmp2[k];
     }
-    modes.apply(qd, |p| p[0], tmp2);
-    modes.apply(g_start, |p| h * p[1], g_end);
+    modes.apply_phi(qd, |p| p[0], tmp2);
+    modes.apply_phi(g_start, |p| h * p[1], g_end);
     for k in 0..q.len() {
         tmp2[k] += g_end[k];
     }
@@ -223,8 +217,8 @@ pub(crate) fn exponential_update(
         g_end[k] -= qd[k] + g_start[k]; // G_a − G_n
     }
     // Corrector.
-    modes.apply(g_end, |p| h * p[2], qd);
-    modes.apply(g_end, |p| h * h * p[3], g_start);
+    modes.apply_phi(g_end, |p| h * p[2], qd);
+    modes.apply_phi(g_end, |p| h * h * p[3], g_start);
     for k in 0..q.len() {
         qd[k] += tmp2[k];
         q[k] = tmp[k] + g_start[k];

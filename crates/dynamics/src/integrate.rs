@@ -222,16 +222,11 @@ fn stage_accel(
     data.base = drive.base(t);
     let mut u = std::mem::take(&mut data.scratch.u);
     u.copy_from_slice(&data.scratch.effort);
-    if drive.effort(t, &mut u) {
-        for (i, j) in model.joints.iter().enumerate() {
-            if let Some(k) = model.dof_of(i) {
-                u[k] = u[k].clamp(-j.effort_limit, j.effort_limit);
-            }
-        }
-    }
+    let varying = drive.effort(t, &mut u);
     for (i, j) in model.joints.iter().enumerate() {
         if let Some(k) = model.dof_of(i) {
-            u[k] -= j.damping * qd[k];
+            let effort = if varying { u[k].clamp(-j.effort_limit, j.effort_limit) } else { u[k] };
+            u[k] = effort - j.damping * qd[k];
         }
     }
     drive.prescribed(t, q, qd, &mut u);
@@ -240,6 +235,14 @@ fn stage_accel(
     r?;
     out.copy_from_slice(&data.qdd);
     Ok(())
+}
+
+/// Ends a step of length `h`: the time advances and the prescribed joints take their values at it.
+fn end_step(data: &mut Data, state: &mut State, drive: &dyn Drive, h: f64) {
+    state.t += h;
+    let mut u = std::mem::take(&mut data.scratch.u);
+    apply_prescribed(drive, state.t, state, &mut u);
+    data.scratch.u = u;
 }
 
 fn euler_step(
@@ -260,10 +263,7 @@ fn euler_step(
     }
     data.scratch.rhs = qdd;
     r?;
-    state.t += h;
-    let mut u = std::mem::take(&mut data.scratch.u);
-    apply_prescribed(drive, state.t, state, &mut u);
-    data.scratch.u = u;
+    end_step(data, state, drive, h);
     Ok(())
 }
 
@@ -282,10 +282,7 @@ fn exponential_step(
     });
     data.scratch.exp = work;
     r?;
-    state.t += h;
-    let mut u = std::mem::take(&mut data.scratch.u);
-    apply_prescribed(drive, state.t, state, &mut u);
-    data.scratch.u = u;
+    end_step(data, state, drive, h);
     Ok(())
 }
 
@@ -323,16 +320,13 @@ fn rk4_step(model: &Model, data: &mut Data, state: &mut State, drive: &dyn Drive
             state.q[k] += h / 6.0 * (kq[0][k] + 2.0 * (kq[1][k] + kq[2][k]) + kq[3][k]);
             state.qd[k] += h / 6.0 * (kqd[0][k] + 2.0 * (kqd[1][k] + kqd[2][k]) + kqd[3][k]);
         }
-        state.t += h;
     }
     data.scratch.k_q = kq;
     data.scratch.k_qd = kqd;
     data.scratch.q = q;
     data.scratch.qd = qd;
     result?;
-    let mut u = std::mem::take(&mut data.scratch.u);
-    apply_prescribed(drive, state.t, state, &mut u);
-    data.scratch.u = u;
+    end_step(data, state, drive, h);
     Ok(())
 }
 

@@ -216,9 +216,7 @@ fn drop_empty_joints(v: &mut Value) -> Result<(), SpecError> {
     for (i, joint) in joints.iter().enumerate().filter(|(_, j)| empty(j)) {
         let mut as_joint = joint.clone();
         as_joint["type"] = Value::from("revolute");
-        let text = as_joint.to_string();
-        let de = &mut serde_json::Deserializer::from_str(&text);
-        serde_path_to_error::deserialize::<_, crate::JointDescription>(de)
+        serde_path_to_error::deserialize::<_, crate::JointDescription>(as_joint)
             .map_err(|e| SpecError::from(e).within(&format!("joints[{i}]")))?;
     }
     joints.retain(|j| !empty(j));

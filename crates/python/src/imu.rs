@@ -21,14 +21,8 @@ pub(crate) fn imu_error(py: Python<'_>, e: &ImuError) -> PyErr {
 /// Parses JSON `text` into `T`, errors as a `SpecError` whose path is prefixed by `what`.
 pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(py: Python<'_>, text: &str, what: &str) -> PyResult<T> {
     let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = format!("{what}.{}", e.path());
-        let message = aaria_env::error::with_suggestion(&e.into_inner().to_string());
-        let message = message.split(" at line ").next().unwrap_or(&message).to_string();
-        let err = raise(py, "SpecError", format!("{path}: {message}"));
-        let _ = err.value(py).setattr("path", path);
-        err
-    })
+    serde_path_to_error::deserialize(de)
+        .map_err(|e| crate::errors::spec_error(py, &aaria_env::SpecError::from(e).within(what)))
 }
 
 /// `obj` as a C-contiguous float64 array.
