@@ -6,6 +6,8 @@ For the lightest and the heaviest beam of envs/thesis-swing.json, each integrato
 worst error of q, qd and qdd over the three excitations (ramp, filtered step, sine; 10 s at
 100 Hz), as a fraction of each channel's range, against scipy's Radau at rtol 1e-10 with
 `Robot.forward_dynamics` as the right-hand side (the helpers of tests/test_trajectory_oracle.py).
+Then the same for random 6-joint `aaria-v0` robots (limits and friction off, 5 s of random
+torques held over each 10 ms control step).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import numpy as np
 import aaria
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from test_trajectory_oracle import radau, thesis_torque  # noqa: E402
+from test_trajectory_oracle import channel_errors, piecewise_radau, radau, thesis_torque  # noqa: E402
 
 BEAMS = [("lightest (I = 0.0043 kg·m²)", 1000.0, 0.2), ("heaviest (I = 4.27 kg·m²)", 8000.0, 1.0)]
 SCHEMES = [("euler", 1e-3), ("rk4", 1e-3), ("exponential", 2e-3), ("exponential", 1e-3), ("exponential", 5e-4)]
@@ -45,6 +47,39 @@ def worst_errors(density: float, length: float, integrator: str, dt: float, out:
     return worst
 
 
+def six_joint_robots(count: int) -> list[aaria.Robot]:
+    """The first `count` 6-joint robots of the aaria-v0 spec's seeds, limits and friction off."""
+    spec, robots, seed = aaria.load_spec("aaria-v0"), [], 0
+    while len(robots) < count:
+        desc = json.loads(aaria.Robot.sample(spec, seed=seed).to_json())
+        seed += 1
+        if len(desc["joints"]) != 6:
+            continue
+        for joint in desc["joints"]:
+            joint.pop("limits", None)
+            joint["friction"] = 0.0
+        robots.append(aaria.Robot.from_json(desc))
+    return robots
+
+
+def random_robot_table(count: int = 3) -> None:
+    print("\n| robots | integrator | dt | q | q̇ | q̈ |\n|---|---|---|---|---|---|")
+    control, steps = 0.01, 500
+    rng = np.random.default_rng(0)
+    cases = []
+    for robot in six_joint_robots(count):
+        torques = rng.uniform(-5.0, 5.0, (steps, 6)) * np.sin(np.linspace(0, 6, steps))[:, None]
+        times = np.arange(steps + 1) * control
+        cases.append((robot, torques, piecewise_radau(robot, torques, times)))
+    for integrator, dt in SCHEMES:
+        worst = dict.fromkeys(("q", "qd", "qdd"), 0.0)
+        for robot, torques, ref in cases:
+            run = robot.simulate(np.zeros(6), np.zeros(6), torques, steps, dt=dt, substeps=int(round(control / dt)), integrator=integrator)
+            for name in worst:
+                worst[name] = max(worst[name], float(channel_errors(run[name][1:], ref[name][1:]).max()))
+        print(f"| {count} random 6-joint | {integrator} | {dt * 1e3:g} ms | {worst['q']:.1e} | {worst['qd']:.1e} | {worst['qdd']:.1e} |", flush=True)
+
+
 def main() -> None:
     print("| beam | integrator | dt | q | q̇ | q̈ |\n|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
@@ -52,6 +87,7 @@ def main() -> None:
             for j, (integrator, dt) in enumerate(SCHEMES):
                 w = worst_errors(density, length, integrator, dt, Path(tmp) / f"{k}-{j}")
                 print(f"| {beam} | {integrator} | {dt * 1e3:g} ms | {w['q']:.1e} | {w['qd']:.1e} | {w['qdd']:.1e} |", flush=True)
+    random_robot_table()
 
 
 if __name__ == "__main__":

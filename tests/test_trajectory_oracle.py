@@ -15,11 +15,6 @@ from scipy import integrate
 import aaria
 
 TOLERANCE = 1e-3  # of each channel's range over the episode
-# The one channel the second-order exponential integrator at 1 ms does not bring below 1e-3: the
-# light beams' qdd just after the filtered step's release (2.1e-3 of the range at t = 6.01 s on
-# the lightest beam, converging about linearly with the step; docs/dynamics.md). Pinned here so
-# that it cannot get worse; a higher-order exponential scheme is what would close it.
-STEP_QDD_TOLERANCE = 3e-3
 
 
 def thesis_torque(copy: str) -> Callable[[float], float]:
@@ -100,17 +95,39 @@ def test_thesis_beams_match_radau(beams: list[tuple[aaria.Robot, np.ndarray, lis
         for name in ("q", "qd", "qdd"):
             got = record[:, channels.index(f"{copy}.{name}0")].astype(np.float64)
             err = relative_error(got, ref[name][:, 0])
-            bound = STEP_QDD_TOLERANCE if (copy, name) == ("step", "qdd") else TOLERANCE
-            assert err < bound, f"beam {e} (I = {inertias[-1]:.4f} kg·m², {copy}.{name}): {err:.1e} of the range"
+            assert err < TOLERANCE, f"beam {e} (I = {inertias[-1]:.4f} kg·m², {copy}.{name}): {err:.1e} of the range"
     assert min(inertias) < 0.005 and max(inertias) > 4.0, "the lightest and heaviest beams are checked"
 
 
+def piecewise_radau(robot: aaria.Robot, torques: np.ndarray, times: np.ndarray) -> dict[str, np.ndarray]:
+    """The states at `times` (from rest) when `torques[k]` holds over `[times[k], times[k+1])`, and
+    at each `times[r]` (r >= 1) the acceleration under the torque that held up to it."""
+    n = robot.dof
+    q, qd = [np.zeros(n)], [np.zeros(n)]
+    for k in range(len(times) - 1):
+        piece = radau(robot, lambda t, k=k: torques[k], times[k : k + 2], q[-1], qd[-1])
+        q.append(piece["q"][-1])
+        qd.append(piece["qd"][-1])
+    held = np.concatenate([torques[:1], torques[: len(times) - 1]])
+    qdd = robot.forward_dynamics(np.array(q), np.array(qd), held)
+    return {"q": np.array(q), "qd": np.array(qd), "qdd": qdd}
+
+
+def channel_errors(got: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Worst error of each channel (the last axis) over the time axis (the first) as a fraction
+    of the channel's range; a channel that barely moves is measured against a millionth of the
+    largest range of its group (the remaining axes)."""
+    got, ref = got.reshape(len(got), -1), ref.reshape(len(ref), -1)
+    ranges = np.ptp(ref, axis=0)
+    return np.abs(got - ref).max(axis=0) / np.maximum(ranges, 1e-6 * ranges.max())
+
+
 def test_random_robots_match_radau_over_5_s() -> None:
-    """aaria-v0 robots (limits and friction off) under torques held over each control step."""
+    """aaria-v0 robots (limits and friction off) under torques held over each control step:
+    q, qd, qdd and the ideal readings of an IMU on every link."""
     spec = aaria.load_spec("aaria-v0")
     dt, substeps = spec["simulation"]["dt"], spec["simulation"]["substeps"]
-    control = dt * substeps
-    steps = int(round(5.0 / control))
+    steps = int(round(5.0 / (dt * substeps)))
     rng = np.random.default_rng(0)
     for seed in range(2):
         desc = json.loads(aaria.Robot.sample(spec, seed=seed).to_json())
@@ -121,15 +138,13 @@ def test_random_robots_match_radau_over_5_s() -> None:
         n = robot.dof
         torques = rng.uniform(-5.0, 5.0, (steps, n)) * np.sin(np.linspace(0, 6, steps))[:, None]
         run = robot.simulate(np.zeros(n), np.zeros(n), torques, steps, dt=dt, substeps=substeps, integrator="exponential")
-        times = run["t"]
-        # The torque of step k holds over [t_k, t_k+1): integrate piece by piece.
-        q, qd, refs = np.zeros(n), np.zeros(n), []
-        for k in range(steps):
-            piece = radau(robot, lambda t, k=k: torques[k], times[k : k + 2], q, qd)
-            refs.append({name: v[0] for name, v in piece.items()})
-            q, qd = piece["q"][-1], piece["qd"][-1]
-        for name in ("q", "qd"):
-            ref = np.array([r[name] for r in refs])
-            for j in range(n):
-                err = relative_error(run[name][:steps, j], ref[:, j])
-                assert err < TOLERANCE, f"robot {seed} {name}[{j}]: {err:.1e} of the range"
+        ref = piecewise_radau(robot, torques, run["t"])
+        for name in ("q", "qd", "qdd"):
+            worst = channel_errors(run[name][1:], ref[name][1:])
+            assert worst.max() < TOLERANCE, f"robot {seed} {name}: {worst.max():.1e} of the range (joint {worst.argmax()})"
+        mounts = robot.imu_mounts(placement="fractions", values=[0.5])
+        imu_got = robot.ideal_imu(run["q"][1:], run["qd"][1:], run["qdd"][1:], mounts)
+        imu_ref = robot.ideal_imu(ref["q"][1:], ref["qd"][1:], ref["qdd"][1:], mounts)
+        for kind, got, want in zip(("gyro", "accelerometer"), imu_got, imu_ref):
+            worst = channel_errors(got, want)
+            assert worst.max() < TOLERANCE, f"robot {seed} {kind}: {worst.max():.1e} of the range"

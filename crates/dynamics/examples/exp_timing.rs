@@ -9,7 +9,11 @@ fn main() {
         j.damping = 0.5;
     });
     let mut data = Data::new(&model);
+    let only = std::env::args().nth(2);
     for integrator in [Integrator::Rk4, Integrator::Exponential, Integrator::SemiImplicitEuler] {
+        if only.as_deref().is_some_and(|o| o != integrator.name()) {
+            continue;
+        }
         let mut s = State::zeros(&model);
         let opts =
             StepOptions { dt: 1e-3, substeps: std::env::args().nth(1).map_or(10, |a| a.parse().unwrap()), integrator };

@@ -93,7 +93,7 @@ pub(crate) struct Scratch {
     pub(crate) column: Vec<f64>,
     pub(crate) k_q: [Vec<f64>; 4],
     pub(crate) k_qd: [Vec<f64>; 4],
-    pub(crate) exp: crate::exponential::ExpWork,
+    pub(crate) exp: crate::exponential::Modes,
 }
 
 impl Data {
@@ -134,7 +134,7 @@ impl Data {
                 column: z(),
                 k_q: [z(), z(), z(), z()],
                 k_qd: [z(), z(), z(), z()],
-                exp: crate::exponential::ExpWork::new(nv),
+                exp: crate::exponential::Modes::default(),
             },
         }
     }

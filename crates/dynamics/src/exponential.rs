@@ -1,43 +1,134 @@
-//! The exponential integrator: viscous damping integrated exactly, the rest to second order.
+//! The exponential integrator: viscous damping integrated exactly, the rest to fourth order.
 //!
 //! The free joints obey `qdd = A·qd + G(t, q, qd)` with `A = −M_ff⁻¹·B` (`M_ff` the mass matrix
 //! of the free joints, `B` their diagonal damping) and `G` everything else (efforts, gravity,
 //! Coriolis, the prescribed joints, and the change of `A` with `q`). Over a step of length `h`
-//! the linear part is solved exactly and `G` is interpolated linearly between the start and a
-//! predicted end (Cox & Matthews' ETD2RK, with `q' = qd` carried along exactly):
+//! the linear part is solved exactly and `G` is interpolated by the four stages of Cox &
+//! Matthews' ETDRK4 (J. Comput. Phys. 176, 2002), with `q' = qd` carried along exactly. With
+//! `τ = h/2` and `F_τ(q, qd; g) = (q + τ·φ1(τA)·qd + τ²·φ2(τA)·g, e^{τA}·qd + τ·φ1(τA)·g)` the
+//! exact flow over `τ` under a constant `g`:
 //!
 //! ```text
-//! qd_a = e^{hA}·qd + h·φ1(hA)·G_n            q_a = q + h·φ1(hA)·qd + h²·φ2(hA)·G_n
-//! qd'  = qd_a + h·φ2(hA)·(G_a − G_n)          q'  = q_a + h²·φ3(hA)·(G_a − G_n)
+//! a = F_τ(q, qd; G_n)      b = F_τ(q, qd; G_a)      c = F_τ(a; 2·G_b − G_n)
+//! G(s) ≈ G_n + s·c1 + s²/2·c2 through (0, G_n), (τ, (G_a + G_b)/2), (h, G_c)
+//! qd' = e^{hA}·qd + h·φ1·G_n + h²·φ2·c1 + h³·φ3·c2
+//! q'  = q + h·φ1·qd + h²·φ2·G_n + h³·φ3·c1 + h⁴·φ4·c2          (φ_k = φ_k(hA))
 //! ```
 //!
-//! with `G_a = G(t + h, q_a, qd_a)` and `φ_k(z) = Σ_j z^j/(j + k)!`. Damping as stiff as
+//! with `G_x = G(t_x, q_x, qd_x)` and `φ_k(z) = Σ_j z^j/(j + k)!`. Damping as stiff as
 //! `h·b/I ≫ 1` is then both stable and accurate: the error depends on how fast `G` changes, not
-//! on `b/I`. `A` is frozen at the start of each call to [`crate::advance`] (one control step):
+//! on `b/I`; a `G` that depends on time only (a known input) is integrated exactly up to its
+//! quadratic interpolation, so the recorded `qdd = A·qd + G` — a small difference of large terms
+//! under stiff damping — keeps its accuracy too (a second-order scheme loses one order there).
+//! `A` is frozen at the start of each call to [`crate::advance`] (one control step):
 //! `A = −L⁻ᵀ·V·Λ·Vᵀ·Lᵀ` from the Cholesky factor `M_ff = L·Lᵀ` and the eigen-decomposition of
 //! the symmetric `L⁻¹·B·L⁻ᵀ = V·Λ·Vᵀ`, so every `φ_k(hA)` is a diagonal in the modal coordinates.
-//! Without damping the scheme is Heun's second-order Runge–Kutta.
+//! Without damping the scheme is the classical fourth-order Runge–Kutta method.
 
-use crate::crba::{cholesky_in_place, crba};
+use crate::crba::crba;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::model::{Actuation, JointKind, Model};
 use nalgebra::{SMatrix, SymmetricEigen};
 
-/// Most degrees of freedom the exponential integrator handles (the decomposition is padded to it
-/// with decoupled undamped modes, so it lives on the stack).
+/// Most degrees of freedom the exponential integrator handles (its decomposition lives on the
+/// stack).
 pub const MAX_DOF: usize = 8;
 const N: usize = MAX_DOF;
-type Mat = SMatrix<f64, N, N>;
 
-/// The frozen damping operator in modal coordinates: `x = T·y`, `y = T⁻¹·x`, `A = −T·Λ·T⁻¹`.
+/// `(e^z, φ1(z), φ2(z), φ3(z), φ4(z))` for `z <= 0`, accurate to rounding (series near 0).
+pub fn phi_functions(z: f64) -> [f64; 5] {
+    if z.abs() < 1.0 {
+        // φ4(z) = Σ_j z^j/(j+4)! to j = 17 (truncation below 1e-21 for |z| < 1), by Horner;
+        // then down by φ_k = z·φ_{k+1} + 1/k!, which is stable for |z| < 1 (the closed forms
+        // below lose digits to cancellation there).
+        let mut p4 = 0.0;
+        for j in (0..18).rev() {
+            p4 = p4 * z + 1.0 / factorial(j + 4);
+        }
+        let p3 = z * p4 + 1.0 / 6.0;
+        let p2 = z * p3 + 0.5;
+        let p1 = z * p2 + 1.0;
+        return [z * p1 + 1.0, p1, p2, p3, p4];
+    }
+    let e = z.exp();
+    let p1 = (e - 1.0) / z;
+    let p2 = (p1 - 1.0) / z;
+    let p3 = (p2 - 0.5) / z;
+    let p4 = (p3 - 1.0 / 6.0) / z;
+    [e, p1, p2, p3, p4]
+}
+
+fn factorial(k: usize) -> f64 {
+    (1..=k).map(|i| i as f64).product()
+}
+
+/// The ETDRK4 weights of one mode `qdd = −λ·qd + g` for a step `h`: every update of the scheme
+/// is a combination of the mode's velocity and its `g` at the stages with these weights.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModeWeights {
+    /// `(e, τ·φ1, τ²·φ2)` of `z = −τλ`, `τ = h/2`: the flow over half a step.
+    half: [f64; 3],
+    /// `(e, h·φ1, h·φ2, h·φ3)` of `z = −hλ`: the velocity update of the step.
+    velocity: [f64; 4],
+    /// `(h·φ1, h²·φ2, h²·φ3, h²·φ4)` of `z = −hλ`: the position update of the step.
+    position: [f64; 4],
+}
+
+impl Default for ModeWeights {
+    fn default() -> Self {
+        Self::new(0.0, 0.0)
+    }
+}
+
+impl ModeWeights {
+    /// Weights for damping rate `rate` (λ, 1/s, ≥ 0) and step `h` (s).
+    pub fn new(rate: f64, h: f64) -> Self {
+        let tau = 0.5 * h;
+        let [e, p1, p2, ..] = phi_functions(-tau * rate);
+        let [fe, f1, f2, f3, f4] = phi_functions(-h * rate);
+        let hh = h * h;
+        Self {
+            half: [e, tau * p1, tau * tau * p2],
+            velocity: [fe, h * f1, h * f2, h * f3],
+            position: [h * f1, hh * f2, hh * f3, hh * f4],
+        }
+    }
+
+    /// The flow over half a step from velocity `qd` under a constant `g`: `(Δq, qd')`.
+    pub fn half_step(&self, qd: f64, g: f64) -> (f64, f64) {
+        let [e, w1, w2] = self.half;
+        (w1 * qd + w2 * g, e * qd + w1 * g)
+    }
+
+    /// The step's end from velocity `qd` at its start and `g` at the four stages
+    /// `[G_n, G_a, G_b, G_c]`: `(Δq, qd')`.
+    pub fn full_step(&self, qd: f64, g: [f64; 4]) -> (f64, f64) {
+        let mid = 0.5 * (g[1] + g[2]);
+        // h·c1 and h²·c2 of the quadratic through (0, G_n), (h/2, mid), (h, G_c).
+        let c1 = -3.0 * g[0] + 4.0 * mid - g[3];
+        let c2 = 4.0 * (g[0] - 2.0 * mid + g[3]);
+        let [e, v1, v2, v3] = self.velocity;
+        let [p1, p2, p3, p4] = self.position;
+        (p1 * qd + p2 * g[0] + p3 * c1 + p4 * c2, e * qd + v1 * g[0] + v2 * c1 + v3 * c2)
+    }
+}
+
+fn is_free(model: &Model, dof: usize) -> bool {
+    let j = model.joint_of_dof(dof);
+    j.kind != JointKind::Fixed && j.actuation == Actuation::Effort
+}
+
+/// The frozen damping operator in modal coordinates: `x = T·y`, `y = T⁻¹·x`, `A = −T·Λ·T⁻¹`,
+/// `n × n` blocks of row-major arrays (`n` the degrees of freedom).
 #[derive(Clone, Debug)]
 pub(crate) struct Modes {
-    from_modal: Mat,
-    to_modal: Mat,
+    n: usize,
+    from_modal: [[f64; N]; N],
+    to_modal: [[f64; N]; N],
     rates: [f64; N],
-    /// `(e^{−hλ}, φ1, φ2, φ3)` of `−hλ` per mode, for the step `h` they were made for.
-    phi: [[f64; 4]; N],
+    /// The weights of each mode for the step `h` they were made for.
+    weights: [ModeWeights; N],
     h: f64,
     /// True when no free joint is damped: `A = 0`, the transforms are skipped.
     undamped: bool,
@@ -46,46 +137,39 @@ pub(crate) struct Modes {
 impl Default for Modes {
     fn default() -> Self {
         Self {
-            from_modal: Mat::identity(),
-            to_modal: Mat::identity(),
+            n: 0,
+            from_modal: [[0.0; N]; N],
+            to_modal: [[0.0; N]; N],
             rates: [0.0; N],
-            phi: [[1.0, 1.0, 0.5, 1.0 / 6.0]; N],
-            h: 0.0,
+            weights: [ModeWeights::default(); N],
+            h: f64::NAN,
             undamped: true,
         }
     }
 }
 
-/// `(e^z, φ1(z), φ2(z), φ3(z))` for `z <= 0`, accurate to rounding (series near 0).
-pub fn phi_functions(z: f64) -> [f64; 4] {
-    if z.abs() < 1.0 {
-        // φ_k(z) = Σ_j z^j/(j+k)!, to j = 19 (truncation below 1e-18 for |z| < 1; the closed
-        // forms below lose digits to cancellation there).
-        let mut out = [0.0; 4];
-        for (k, o) in out.iter_mut().enumerate() {
-            let (mut term, mut sum) = (1.0 / factorial(k), 0.0);
-            for j in 0..20 {
-                sum += term;
-                term *= z / (j + k + 1) as f64;
+/// `(T, T⁻¹, Λ)` of `M⁻¹·B` for the `K × K` mass matrix `m` (row-major) and diagonal damping `b`
+/// into `modes` (a macro: nalgebra's decompositions need a concrete size).
+macro_rules! decompose {
+    ($k:literal, $m:expr, $b:expr, $modes:expr) => {{
+        type Sq = SMatrix<f64, $k, $k>;
+        let (m, b, modes): (&[f64], &[f64], &mut Modes) = ($m, $b, $modes);
+        let singular = DynamicsError::Singular { dof: 0, value: 0.0 };
+        let l = Sq::from_fn(|r, c| m[r * $k + c]).cholesky().ok_or(singular.clone())?.l();
+        let l_inv = l.solve_lower_triangular(&Sq::identity()).ok_or(singular)?;
+        let s = l_inv * Sq::from_fn(|r, c| if r == c { b[r] } else { 0.0 }) * l_inv.transpose();
+        let eigen = SymmetricEigen::new((s + s.transpose()) * 0.5);
+        let from = l_inv.transpose() * eigen.eigenvectors;
+        let to = eigen.eigenvectors.transpose() * l.transpose();
+        for r in 0..$k {
+            for c in 0..$k {
+                modes.from_modal[r][c] = from[(r, c)];
+                modes.to_modal[r][c] = to[(r, c)];
             }
-            *o = sum;
+            modes.rates[r] = eigen.eigenvalues[r].max(0.0);
         }
-        return out;
-    }
-    let e = z.exp();
-    let p1 = (e - 1.0) / z;
-    let p2 = (p1 - 1.0) / z;
-    let p3 = (p2 - 0.5) / z;
-    [e, p1, p2, p3]
-}
-
-fn factorial(k: usize) -> f64 {
-    (1..=k).map(|i| i as f64).product()
-}
-
-fn is_free(model: &Model, dof: usize) -> bool {
-    let j = model.joint_of_dof(dof);
-    j.kind != JointKind::Fixed && j.actuation == Actuation::Effort
+        Ok(())
+    }};
 }
 
 impl Modes {
@@ -96,133 +180,131 @@ impl Modes {
             return Err(DynamicsError::BadOption("the exponential integrator handles at most 8 degrees of freedom"));
         }
         let damped = |k: usize| is_free(model, k) && model.joint_of_dof(k).damping > 0.0;
+        self.n = n;
         self.undamped = !(0..n).any(damped);
-        self.h = 0.0;
+        self.h = f64::NAN;
         if self.undamped {
             self.rates = [0.0; N];
             return Ok(());
         }
         crba(model, data, q)?;
-        // The free block of M, padded with the identity (decoupled undamped modes).
+        // The free block of M, the identity on the other joints (decoupled undamped modes).
         let mut m = [0.0; N * N];
-        for r in 0..N {
-            for c in 0..N {
-                let inside = r < n && c < n && is_free(model, r) && is_free(model, c);
-                m[r * N + c] = if inside { data.mass_matrix[r * n + c] } else { f64::from(u8::from(r == c)) };
+        for r in 0..n {
+            for c in 0..n {
+                let inside = is_free(model, r) && is_free(model, c);
+                m[r * n + c] = if inside { data.mass_matrix[r * n + c] } else { f64::from(u8::from(r == c)) };
             }
         }
-        cholesky_in_place(&mut m, N)?;
-        let l = Mat::from_fn(|r, c| if c <= r { m[r * N + c] } else { 0.0 });
-        let l_inv = l.try_inverse().ok_or(DynamicsError::Singular { dof: 0, value: 0.0 })?;
-        let b = Mat::from_fn(|r, c| if r == c && r < n && damped(r) { model.joint_of_dof(r).damping } else { 0.0 });
-        let s = l_inv * b * l_inv.transpose();
-        let eigen = SymmetricEigen::new((s + s.transpose()) * 0.5);
-        self.from_modal = l_inv.transpose() * eigen.eigenvectors;
-        self.to_modal = eigen.eigenvectors.transpose() * l.transpose();
-        for (r, lambda) in self.rates.iter_mut().zip(eigen.eigenvalues.iter()) {
-            *r = lambda.max(0.0);
+        let b: [f64; N] = std::array::from_fn(|k| if k < n && damped(k) { model.joint_of_dof(k).damping } else { 0.0 });
+        match n {
+            1 => decompose!(1, &m, &b, self),
+            2 => decompose!(2, &m, &b, self),
+            3 => decompose!(3, &m, &b, self),
+            4 => decompose!(4, &m, &b, self),
+            5 => decompose!(5, &m, &b, self),
+            6 => decompose!(6, &m, &b, self),
+            7 => decompose!(7, &m, &b, self),
+            _ => decompose!(8, &m, &b, self),
         }
-        Ok(())
     }
 
-    /// The φ values for step `h` (recomputed only when `h` changes).
+    /// The weights for step `h` (recomputed only when `h` changes).
     fn prepare(&mut self, h: f64) {
         if self.h != h {
-            for (p, lambda) in self.phi.iter_mut().zip(self.rates) {
-                *p = phi_functions(-h * lambda);
+            for (w, &lambda) in self.weights[..self.n].iter_mut().zip(&self.rates) {
+                *w = ModeWeights::new(lambda, h);
             }
             self.h = h;
         }
     }
 
-    /// `out = T·diag(w)·T⁻¹·x` with `w(r)` the weight of mode `r` (the identity transform when
-    /// undamped), `n` entries.
-    fn apply(&self, x: &[f64], w: impl Fn(usize) -> f64, out: &mut [f64]) {
-        let n = x.len();
-        if self.undamped {
-            for (o, v) in out.iter_mut().zip(x) {
-                *o = w(0) * v;
-            }
-            return;
-        }
+    /// `T⁻¹·x` (`x` of length n; the entries past n are zero).
+    fn modal(&self, x: &[f64]) -> [f64; N] {
         let mut y = [0.0; N];
-        for (r, yr) in y.iter_mut().enumerate() {
-            *yr = w(r) * (0..n).map(|c| self.to_modal[(r, c)] * x[c]).sum::<f64>();
+        if self.undamped {
+            y[..x.len()].copy_from_slice(x);
+            return y;
         }
+        for (yr, row) in y.iter_mut().zip(&self.to_modal[..self.n]) {
+            *yr = row[..self.n].iter().zip(x).map(|(t, v)| t * v).sum();
+        }
+        y
+    }
+
+    /// `out = T·y` (`out` of length n), plus `base` when given.
+    fn physical(&self, y: &[f64; N], base: Option<&[f64]>, out: &mut [f64]) {
         for (r, o) in out.iter_mut().enumerate() {
-            *o = (0..N).map(|c| self.from_modal[(r, c)] * y[c]).sum();
+            let x =
+                if self.undamped { y[r] } else { self.from_modal[r][..self.n].iter().zip(y).map(|(t, v)| t * v).sum() };
+            *o = x + base.map_or(0.0, |b| b[r]);
         }
     }
 
-    /// `out = φ(hA)·x` with `phi(&[e, φ1, φ2, φ3])` picking the function of each mode.
-    fn apply_phi(&self, x: &[f64], phi: impl Fn(&[f64; 4]) -> f64, out: &mut [f64]) {
-        self.apply(x, |r| phi(&self.phi[r]), out);
+    /// `G = qdd − A·qd` in modal coordinates from the modal velocity `y_qd` (only the damped
+    /// modes count, which the prescribed joints that a stage may overwrite are not part of).
+    fn modal_g(&self, qdd: &[f64], y_qd: &[f64; N]) -> [f64; N] {
+        let mut g = self.modal(qdd);
+        for ((g, v), lambda) in g.iter_mut().zip(y_qd).zip(&self.rates) {
+            *g += lambda * v;
+        }
+        g
     }
 
-    /// `out = A·x` with the frozen `A` (zero when undamped: the rates are zero then).
-    fn times_a(&self, x: &[f64], out: &mut [f64]) {
-        self.apply(x, |r| -self.rates[r], out);
-    }
-}
-
-/// Vectors of one exponential step, preallocated in `Data`.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct ExpWork {
-    pub(crate) modes: Modes,
-    g_start: Vec<f64>,
-    g_end: Vec<f64>,
-    tmp: Vec<f64>,
-    tmp2: Vec<f64>,
-}
-
-impl ExpWork {
-    pub(crate) fn new(nv: usize) -> Self {
-        let z = || vec![0.0; nv];
-        Self { modes: Modes::default(), g_start: z(), g_end: z(), tmp: z(), tmp2: z() }
+    /// The state after half a step from `(q, y_qd)` under the constant modal `y_g`: `q_out`,
+    /// `qd_out`, and the modal velocity.
+    fn half_flow(&self, q: &[f64], y_qd: &[f64; N], y_g: &[f64; N], q_out: &mut [f64], qd_out: &mut [f64]) -> [f64; N] {
+        let (mut dq, mut v) = ([0.0; N], [0.0; N]);
+        for r in 0..self.n {
+            (dq[r], v[r]) = self.weights[r].half_step(y_qd[r], y_g[r]);
+        }
+        self.physical(&dq, Some(q), q_out);
+        self.physical(&v, None, qd_out);
+        v
     }
 }
 
 /// The state of one exponential step: `(q, qd)` in, `(q', qd')` out, given the accelerations
-/// `accel(q, qd, at_end, out)` at the start (`at_end` false) and at the predicted end.
+/// `accel(q, qd, s, out)` at time `t + s·h` (the stage's prescribed entries of `q`, `qd` may be
+/// overwritten). Nothing is allocated (at most [`MAX_DOF`] degrees of freedom).
 pub(crate) fn exponential_update(
-    work: &mut ExpWork,
+    modes: &mut Modes,
     h: f64,
     q: &mut [f64],
     qd: &mut [f64],
-    mut accel: impl FnMut(&mut [f64], &mut [f64], bool, &mut [f64]) -> Result<(), DynamicsError>,
+    mut accel: impl FnMut(&mut [f64], &mut [f64], f64, &mut [f64]) -> Result<(), DynamicsError>,
 ) -> Result<(), DynamicsError> {
-    let ExpWork { modes, g_start, g_end, tmp, tmp2 } = work;
+    let n = q.len();
     modes.prepare(h);
-    // G_n = qdd_n − A·qd_n.
-    accel(q, qd, false, g_start)?;
-    modes.times_a(qd, tmp);
-    for (g, a) in g_start.iter_mut().zip(tmp.iter()) {
-        *g -= a;
+    let mut acc = [0.0; N];
+    // Stage n, at the start.
+    accel(q, qd, 0.0, &mut acc[..n])?;
+    let v_n = modes.modal(qd);
+    let g_n = modes.modal_g(&acc[..n], &v_n);
+    // Stage a: half a step under G_n.
+    let (mut q_a, mut qd_a) = ([0.0; N], [0.0; N]);
+    let v_a = modes.half_flow(q, &v_n, &g_n, &mut q_a[..n], &mut qd_a[..n]);
+    accel(&mut q_a[..n], &mut qd_a[..n], 0.5, &mut acc[..n])?;
+    let g_a = modes.modal_g(&acc[..n], &v_a);
+    // Stage b: half a step from the start under G_a.
+    let (mut q_b, mut qd_b) = ([0.0; N], [0.0; N]);
+    let v_b = modes.half_flow(q, &v_n, &g_a, &mut q_b[..n], &mut qd_b[..n]);
+    accel(&mut q_b[..n], &mut qd_b[..n], 0.5, &mut acc[..n])?;
+    let g_b = modes.modal_g(&acc[..n], &v_b);
+    // Stage c: half a step from a under 2·G_b − G_n.
+    let g_ab: [f64; N] = std::array::from_fn(|r| 2.0 * g_b[r] - g_n[r]);
+    let (mut q_c, mut qd_c) = ([0.0; N], [0.0; N]);
+    let v_c = modes.half_flow(&q_a[..n], &v_a, &g_ab, &mut q_c[..n], &mut qd_c[..n]);
+    accel(&mut q_c[..n], &mut qd_c[..n], 1.0, &mut acc[..n])?;
+    let g_c = modes.modal_g(&acc[..n], &v_c);
+    // The step's end.
+    let (mut dq, mut v) = ([0.0; N], [0.0; N]);
+    for r in 0..modes.n {
+        (dq[r], v[r]) = modes.weights[r].full_step(v_n[r], [g_n[r], g_a[r], g_b[r], g_c[r]]);
     }
-    // Predictor: q_a into tmp, qd_a into tmp2 (keeping q, qd for the corrector).
-    modes.apply_phi(qd, |p| h * p[1], tmp);
-    modes.apply_phi(g_start, |p| h * h * p[2], tmp2);
-    for k in 0..q.len() {
-        tmp[k] += q[k] + tmp2[k];
-    }
-    modes.apply_phi(qd, |p| p[0], tmp2);
-    modes.apply_phi(g_start, |p| h * p[1], g_end);
-    for k in 0..q.len() {
-        tmp2[k] += g_end[k];
-    }
-    // G_a at the predicted end.
-    accel(tmp, tmp2, true, g_end)?;
-    modes.times_a(tmp2, qd);
-    for k in 0..q.len() {
-        g_end[k] -= qd[k] + g_start[k]; // G_a − G_n
-    }
-    // Corrector.
-    modes.apply_phi(g_end, |p| h * p[2], qd);
-    modes.apply_phi(g_end, |p| h * h * p[3], g_start);
-    for k in 0..q.len() {
-        qd[k] += tmp2[k];
-        q[k] = tmp[k] + g_start[k];
-    }
+    let q_start: [f64; N] = std::array::from_fn(|k| if k < n { q[k] } else { 0.0 });
+    modes.physical(&dq, Some(&q_start[..n]), q);
+    modes.physical(&v, None, qd);
     Ok(())
 }
 
@@ -251,10 +333,11 @@ mod tests {
             }
         }
         let z: f64 = -40.0;
-        let [e, p1, p2, p3] = phi_functions(z);
+        let [e, p1, p2, p3, p4] = phi_functions(z);
         assert_eq!(e, z.exp());
         assert!((p1 - (e - 1.0) / z).abs() < 1e-16 && (p2 - (e - 1.0 - z) / (z * z)).abs() < 1e-16);
         assert!((p3 - (e - 1.0 - z - z * z / 2.0) / (z * z * z)).abs() < 1e-16);
-        assert_eq!(phi_functions(0.0), [1.0, 1.0, 0.5, 1.0 / 6.0]);
+        assert!((p4 - (e - 1.0 - z - z * z / 2.0 - z * z * z / 6.0) / (z * z * z * z)).abs() < 1e-16);
+        assert_eq!(phi_functions(0.0), [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0]);
     }
 }

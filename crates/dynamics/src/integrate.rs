@@ -28,7 +28,7 @@ pub enum Integrator {
     /// Classical fourth-order Runge–Kutta.
     #[default]
     Rk4,
-    /// Exponential (ETD2RK): viscous damping integrated exactly, everything else to second
+    /// Exponential (ETDRK4): viscous damping integrated exactly, everything else to fourth
     /// order; accurate under damping as stiff as `h·b/I ≫ 1` (see [`crate::exponential`]).
     Exponential,
 }
@@ -164,7 +164,7 @@ pub fn advance(
     if opts.integrator == Integrator::Exponential {
         // The damping operator, frozen over this call's substeps.
         let mut work = std::mem::take(&mut data.scratch.exp);
-        let r = work.modes.update(model, data, &state.q);
+        let r = work.update(model, data, &state.q);
         data.scratch.exp = work;
         r?;
     }
@@ -276,9 +276,8 @@ fn exponential_step(
 ) -> Result<(), DynamicsError> {
     let mut work = std::mem::take(&mut data.scratch.exp);
     let t = state.t;
-    let r = exponential_update(&mut work, h, &mut state.q, &mut state.qd, |q, qd, at_end, out| {
-        let t = if at_end { t + h } else { t };
-        stage_accel(model, data, t, q, qd, drive, Armature::None, out)
+    let r = exponential_update(&mut work, h, &mut state.q, &mut state.qd, |q, qd, s, out| {
+        stage_accel(model, data, t + s * h, q, qd, drive, Armature::None, out)
     });
     data.scratch.exp = work;
     r?;

@@ -40,6 +40,7 @@ mod model;
 mod passive;
 mod regressor;
 mod rnea;
+mod single_joint;
 pub mod spatial;
 
 pub use aba::{aba, hybrid_dynamics};
@@ -56,6 +57,7 @@ pub use model::{Actuation, Joint, JointKind, MAX_BODIES, Model, ModelError, Tool
 pub use passive::passive_forces;
 pub use regressor::{PARAMS_PER_BODY, inertial_parameters, regressor};
 pub use rnea::rnea;
+pub use single_joint::SingleJoint;
 pub use spatial::{Force, Motion, Transform};
 
 pub use glam;

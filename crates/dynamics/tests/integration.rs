@@ -211,8 +211,8 @@ fn exponential_is_exact_for_stiff_damping_under_a_constant_effort() {
 }
 
 #[test]
-fn exponential_converges_at_second_order_on_a_damped_six_joint_chain() {
-    // Against RK4 at a 10 µs step, the error of steps h and h/2 falls by about 4.
+fn exponential_converges_at_fourth_order_on_a_damped_six_joint_chain() {
+    // Against RK4 at a 10 µs step, the error of steps h and h/2 falls by about 16.
     let model = revolute_chain(6, 8, 2.0);
     let mut s0 = State::zeros(&model);
     s0.qd = vec![1.0, -0.5, 0.8, 0.3, -1.2, 0.6];
@@ -226,7 +226,7 @@ fn exponential_converges_at_second_order_on_a_damped_six_joint_chain() {
     };
     let (coarse, fine) = (error(2e-3), error(1e-3));
     let order = (coarse / fine).log2();
-    assert!(fine < 1e-4 && (1.7..2.6).contains(&order), "errors {coarse:e} → {fine:e}, order {order}");
+    assert!(fine < 1e-10 && (3.6..4.6).contains(&order), "errors {coarse:e} → {fine:e}, order {order}");
 }
 
 #[test]
@@ -239,8 +239,8 @@ fn exponential_without_damping_keeps_energy_closely() {
     let s =
         run(&model, &s, &[0.0; 4], 200, &StepOptions { dt: 1e-3, substeps: 10, integrator: Integrator::Exponential });
     let drift = (energy(&model, &mut data, &s) - e0).abs() / e0.abs().max(1.0);
-    // Second order (Heun without damping): ~2e-4 here, where RK4 keeps 1e-6 (see docs/dynamics.md).
-    assert!(drift < 5e-4, "relative energy drift {drift:e} over 2 s");
+    // Fourth order, as RK4 (which keeps 1e-6 here, see docs/dynamics.md).
+    assert!(drift < 2e-6, "relative energy drift {drift:e} over 2 s");
 }
 
 #[test]

@@ -1,26 +1,17 @@
 //! Four episodes at once: robots of one structure stepped together in the SIMD lanes of
 //! [`aaria_dynamics::aba_lanes`], with semi-implicit Euler and implicit damping, or (one-joint
-//! robots) the exponential integrator, as the scalar stepper has them. Used for every episode that qualifies ([`qualifies`]); lanes do not
+//! robots) the exponential integrator, as the scalar stepper has them. Used for every episode
+//! that qualifies ([`qualifies`]); lanes do not
 //! interact, so an episode's record does not depend on which episodes share its lanes.
 
 use super::episode::{Episode, EpisodeContext};
-use aaria_dynamics::exponential::phi_functions;
-use aaria_dynamics::{Actuation, BatchData, Data, DynamicsError, Integrator, JointKind, LANES, Model, aba_lanes, crba};
-
-/// `b/M` of a one-joint robot (its mass matrix is constant), 1/s; zero for other robots.
-fn damping_rate(model: &Model) -> f64 {
-    if model.nv() != 1 {
-        return 0.0;
-    }
-    let mut data = Data::new(model);
-    match crba(model, &mut data, &[0.0]) {
-        Ok(m) if m[0] > 0.0 => model.joint_of_dof(0).damping / m[0],
-        _ => 0.0,
-    }
-}
+use aaria_dynamics::exponential::ModeWeights;
+use aaria_dynamics::{
+    Actuation, BatchData, DynamicsError, Integrator, JointKind, LANES, Model, SingleJoint, aba_lanes,
+};
 
 /// True when `episode` can run in lanes: semi-implicit Euler (or the exponential integrator on a
-/// one-joint robot, whose mass matrix is constant), no IMUs, no gravity compensation, every joint
+/// one-joint robot, in closed form: [`SingleJoint`]), no IMUs, no gravity compensation, every joint
 /// torque-controlled and movable, no friction, no position limits.
 pub(super) fn qualifies(ctx: &EpisodeContext<'_>, episode: &Episode) -> bool {
     let free = |m: &Model| {
@@ -34,7 +25,7 @@ pub(super) fn qualifies(ctx: &EpisodeContext<'_>, episode: &Episode) -> bool {
     };
     let integrator = match ctx.env.simulation.integrator {
         Integrator::SemiImplicitEuler => true,
-        Integrator::Exponential => episode.model().nv() == 1,
+        Integrator::Exponential => SingleJoint::new(episode.model()).is_some(),
         Integrator::Rk4 => false,
     };
     integrator && ctx.sensors.is_none() && !ctx.env.action.gravity_compensation && free(episode.model())
@@ -78,12 +69,10 @@ struct Lanes {
     net: Vec<[f64; LANES]>,
     damping: Vec<[f64; LANES]>,
     limit: Vec<[f64; LANES]>,
-    /// Damping rate `b/M` of each lane's joint, 1/s (one-joint robots, exponential integrator).
-    rate: [f64; LANES],
-    /// The predicted state and its accelerations, and `G` at the start (exponential integrator).
-    q_pred: Vec<[f64; LANES]>,
-    qd_pred: Vec<[f64; LANES]>,
-    qdd_pred: Vec<[f64; LANES]>,
+    /// Each lane's robot in closed form (one-joint robots, exponential integrator).
+    single: Option<[SingleJoint; LANES]>,
+    /// The efforts at the end of the last exponential step (the next one's start).
+    effort_end: [f64; LANES],
 }
 
 impl Lanes {
@@ -99,13 +88,14 @@ impl Lanes {
             qd: zeros.clone(),
             qdd: zeros.clone(),
             effort: zeros.clone(),
-            net: zeros.clone(),
+            net: zeros,
+            effort_end: [0.0; LANES],
             damping: per_dof(&|m, k| m.joint_of_dof(k).damping),
             limit: per_dof(&|m, k| m.joint_of_dof(k).effort_limit),
-            rate: std::array::from_fn(|l| damping_rate(models[l])),
-            q_pred: zeros.clone(),
-            qd_pred: zeros.clone(),
-            qdd_pred: zeros,
+            single: models.iter().map(|m| SingleJoint::new(m)).collect::<Option<Vec<_>>>().map(|v| {
+                let v: [SingleJoint; LANES] = std::array::from_fn(|l| v[l]);
+                v
+            }),
         }
     }
 
@@ -132,16 +122,16 @@ impl Lanes {
         let structure = group[0].model();
         let sim = &ctx.env.simulation;
         let h = sim.dt;
+        let single = self.single.filter(|_| sim.integrator == Integrator::Exponential);
+        let weights = single.map(|joints| joints.map(|j| ModeWeights::new(j.damping_rate(), h)));
         let armature: Vec<[f64; LANES]> = self.damping.iter().map(|b| b.map(|x| h * x)).collect();
-        let phi: [[f64; 4]; LANES] = self.rate.map(|r| phi_functions(-h * r));
         let zero = vec![[0.0; LANES]; self.n];
         let width = ctx.channels.channels.len();
         let mut ended = vec![false; group.len()];
         for i in 0..ctx.samples {
             let t0 = i as f64 * ctx.env.control_dt();
             self.efforts(group, lane_of, c, t0);
-            data.set_armature(structure, &zero)?;
-            aba_lanes(structure, data, &self.q, &self.qd, &self.net, &mut self.qdd)?;
+            self.sample_accelerations(structure, data, single.as_ref(), &zero)?;
             for (e, out) in outs.iter_mut().enumerate().filter(|(e, _)| !ended[*e]) {
                 let row = &mut out[i * width..(i + 1) * width];
                 for k in 0..self.n {
@@ -152,27 +142,44 @@ impl Lanes {
                     }
                 }
             }
-            let exponential = sim.integrator == Integrator::Exponential;
-            if !exponential {
+            if single.is_none() {
                 data.set_armature(structure, &armature)?;
             }
             for s in 0..sim.substeps {
-                if s > 0 {
-                    self.efforts(group, lane_of, c, t0 + s as f64 * h);
-                }
-                if exponential {
-                    let t = t0 + s as f64 * h;
-                    let end: [f64; LANES] = std::array::from_fn(|l| {
-                        group[lane_of[l]].profile(c, 0).value(t + h).clamp(-self.limit[0][l], self.limit[0][l])
-                    });
-                    self.exponential_step(structure, data, &phi, &end, h)?;
+                let t = t0 + s as f64 * h;
+                if let (Some(joints), Some(weights)) = (&single, &weights) {
+                    if s == 0 {
+                        self.effort_end = self.effort[0];
+                    }
+                    self.exponential_step(joints, weights, group, lane_of, c, t, h);
                 } else {
+                    if s > 0 {
+                        self.efforts(group, lane_of, c, t);
+                    }
                     self.euler_step(structure, data, h)?;
                 }
                 self.stop_diverged(lane_of, &mut ended);
             }
         }
         Ok(ended)
+    }
+
+    /// The accelerations at the sample (under `net`, no armature) into `qdd`.
+    fn sample_accelerations(
+        &mut self,
+        structure: &Model,
+        data: &mut BatchData,
+        single: Option<&[SingleJoint; LANES]>,
+        zero: &[[f64; LANES]],
+    ) -> Result<(), DynamicsError> {
+        if let Some(joints) = single {
+            for (l, joint) in joints.iter().enumerate() {
+                self.qdd[0][l] = joint.acceleration(self.q[0][l], self.qd[0][l], self.effort[0][l]);
+            }
+            return Ok(());
+        }
+        data.set_armature(structure, zero)?;
+        aba_lanes(structure, data, &self.q, &self.qd, &self.net, &mut self.qdd)
     }
 
     /// One semi-implicit Euler step, damping implicit through the armature `h·b`.
@@ -187,35 +194,27 @@ impl Lanes {
         Ok(())
     }
 
-    /// One exponential (ETD2RK) step of one-joint robots, as [`aaria_dynamics::exponential`]
-    /// has it: `qdd = −λ·qd + G`, the damping rate λ = b/M exact, `G` linear over the step.
-    /// `phi` holds `(e^{−hλ}, φ1, φ2, φ3)` per lane, `effort_end` the efforts at the end of the
-    /// step (the profiles are continuous inputs); the armature must be zero.
+    /// One exponential step of each lane's one-joint robot from `t` (s) to `t + h`, in closed
+    /// form ([`SingleJoint::exponential_step`] with each lane's `weights` for `h`), the profiles
+    /// evaluated at the stage times (they are continuous inputs; the start's is `effort_end`).
     fn exponential_step(
         &mut self,
-        structure: &Model,
-        data: &mut BatchData,
-        phi: &[[f64; 4]; LANES],
-        effort_end: &[f64; LANES],
+        joints: &[SingleJoint; LANES],
+        weights: &[ModeWeights; LANES],
+        group: &[&Episode],
+        lane_of: &[usize; LANES],
+        c: usize,
+        t: f64,
         h: f64,
-    ) -> Result<(), DynamicsError> {
-        aba_lanes(structure, data, &self.q, &self.qd, &self.net, &mut self.qdd)?;
-        for l in 0..LANES {
-            let [e, p1, p2, _] = phi[l];
-            let g = self.qdd[0][l] + self.rate[l] * self.qd[0][l];
-            self.qdd[0][l] = g; // G at the start, kept for the corrector
-            self.qd_pred[0][l] = e * self.qd[0][l] + h * p1 * g;
-            self.q_pred[0][l] = self.q[0][l] + h * p1 * self.qd[0][l] + h * h * p2 * g;
-            self.net[0][l] = effort_end[l] - self.damping[0][l] * self.qd_pred[0][l];
+    ) {
+        for (l, joint) in joints.iter().enumerate() {
+            let limit = self.limit[0][l];
+            let profile = group[lane_of[l]].profile(c, 0);
+            let [middle, end] = [0.5, 1.0].map(|s| profile.value(t + s * h).clamp(-limit, limit));
+            let effort = [self.effort_end[l], middle, end];
+            self.effort_end[l] = end;
+            (self.q[0][l], self.qd[0][l]) = joint.exponential_step(&weights[l], self.q[0][l], self.qd[0][l], effort);
         }
-        aba_lanes(structure, data, &self.q_pred, &self.qd_pred, &self.net, &mut self.qdd_pred)?;
-        for l in 0..LANES {
-            let [_, _, p2, p3] = phi[l];
-            let d = self.qdd_pred[0][l] + self.rate[l] * self.qd_pred[0][l] - self.qdd[0][l];
-            self.qd[0][l] = self.qd_pred[0][l] + h * p2 * d;
-            self.q[0][l] = self.q_pred[0][l] + h * h * p3 * d;
-        }
-        Ok(())
     }
 
     /// Marks lanes whose state is no longer finite as ended and puts them back at rest (so a
