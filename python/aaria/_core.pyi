@@ -34,6 +34,10 @@ class Robot:
     def to_json(self) -> str:
         """The robot as JSON text; ``Robot.from_json(r.to_json())`` is the same robot."""
 
+    def to_mjcf(self, timestep: float = 1e-3) -> str:
+        """The robot as an MJCF document for MuJoCo (same bodies, inertias, joints, damping, limits, gravity)."""
+    def to_urdf(self) -> str:
+        """The robot as a URDF document (gravity in a comment: URDF has no field for it)."""
     @property
     def dof(self) -> int:
         """Number of degrees of freedom ``n``."""

@@ -191,9 +191,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", help="a recording from aaria teleop")
     p.add_argument("--episode", default=None, help="also write the run as a one-episode dataset directory (aaria.datasets.load)")
     p.set_defaults(func=replay)
-    from aaria.minari import add_export_arguments
+    from aaria.export import add_export_arguments
 
-    add_export_arguments(sub.add_parser("export", help="write env rollouts or a dataset directory as an offline-RL dataset (--minari)"))
+    add_export_arguments(sub.add_parser("export", help="write a robot as MJCF/URDF (--mjcf, --urdf), or env rollouts or a dataset directory as an offline-RL dataset (--minari)"))
     return parser
 
 

@@ -32,7 +32,7 @@ import numpy as np
 from aaria._optional import require
 from aaria.errors import ArgumentError, DatasetError
 
-__all__ = ["export_rollouts", "export_dataset", "add_export_arguments", "export_command"]
+__all__ = ["export_rollouts", "export_dataset", "export_command"]
 
 Policy = Callable[[Any], Any]
 
@@ -420,22 +420,10 @@ def export_dataset(
 # The `aaria export` subcommand
 
 
-def add_export_arguments(parser: argparse.ArgumentParser) -> None:
-    """The arguments of ``aaria export SOURCE --minari DATASET_ID [--episodes N] [--seed S]``."""
-    parser.add_argument("source", help="a registered env id (Aaria-v0, AariaReach-v0): rollouts of the random policy; or a dataset directory of aaria generate")
-    parser.add_argument("--minari", metavar="DATASET_ID", default=None, help="write a Minari dataset of this id, (namespace/)name-vN, under $MINARI_DATASETS_PATH (default ~/.minari/datasets)")
-    parser.add_argument("--episodes", type=int, default=None, help="env: episodes to run (default 10); dataset: the first N (default all)")
-    parser.add_argument("--seed", type=int, default=None, help="env: seed of episode 0, episode k uses seed + k (default 0)")
-    parser.add_argument("--max-episode-steps", type=int, default=None, help="env: cut episodes to this many steps (recorded in the env spec)")
-    parser.add_argument("--overwrite", action="store_true", help="replace a Minari dataset of the same id")
-    parser.set_defaults(func=export_command)
-
-
 def export_command(args: argparse.Namespace) -> int:
-    """Runs ``aaria export``: rollouts of the random policy of an env id, or a dataset directory,
-    to a Minari dataset; prints what was written."""
-    if args.minari is None:
-        raise ArgumentError("aaria export: name an output: --minari DATASET_ID")
+    """Runs ``aaria export SOURCE --minari ID`` (arguments from :mod:`aaria.export`): rollouts of
+    the random policy of an env id, or a dataset directory, to a Minari dataset; prints what was
+    written."""
     if Path(args.source).is_dir():
         if args.seed is not None or args.max_episode_steps is not None:
             raise ArgumentError("--seed, --max-episode-steps: only for an env id (a dataset's episodes are recorded)")

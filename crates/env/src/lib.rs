@@ -12,6 +12,7 @@ pub mod batch;
 pub mod config;
 pub mod dataset;
 pub mod error;
+pub mod export;
 pub mod motion;
 pub mod observation;
 mod robot;

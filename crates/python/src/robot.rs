@@ -120,6 +120,21 @@ impl PyRobot {
         self.description.to_json()
     }
 
+    /// The robot as an MJCF document for MuJoCo (bodies, inertias, joints, damping, friction,
+    /// limits, torque motors, gravity; `timestep` in s, MuJoCo's RK4); see docs/dynamics.md.
+    #[pyo3(signature = (timestep=1e-3))]
+    fn to_mjcf(&self, py: Python<'_>, timestep: f64) -> PyResult<String> {
+        if !(timestep > 0.0 && timestep.is_finite()) {
+            return Err(raise(py, "SpecError", format!("timestep: must be > 0 and finite, got {timestep}")));
+        }
+        Ok(aaria_env::export::to_mjcf(&self.model, timestep))
+    }
+
+    /// The robot as a URDF document (gravity, which URDF cannot hold, in a comment).
+    fn to_urdf(&self) -> String {
+        aaria_env::export::to_urdf(&self.model)
+    }
+
     /// Number of degrees of freedom.
     #[getter]
     fn dof(&self) -> usize {
