@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from test_trajectory_oracle import channel_errors, piecewise_radau, radau, thesis_torque  # noqa: E402
 
 BEAMS = [("lightest (I = 0.0043 kg·m²)", 1000.0, 0.2), ("heaviest (I = 4.27 kg·m²)", 8000.0, 1.0)]
-SCHEMES = [("euler", 1e-3), ("rk4", 1e-3), ("exponential", 2e-3), ("exponential", 1e-3), ("exponential", 5e-4)]
+SCHEMES = [("euler", 1e-3), ("rk4", 1e-3), ("exponential", 1e-2), ("exponential", 5e-3), ("exponential", 2e-3), ("exponential", 1e-3), ("exponential", 5e-4)]
 
 
 def worst_errors(density: float, length: float, integrator: str, dt: float, out: Path) -> dict[str, float]:
