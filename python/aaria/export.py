@@ -21,7 +21,8 @@ from aaria.specs import load_spec, spec_names
 
 def robot_of(source: str, seed: int) -> _core.Robot:
     """The robot a source names: a shipped spec's name or a spec file (drawn with `seed`), or a
-    file holding one concrete robot (``Robot.to_json()``)."""
+    file holding one concrete robot (``Robot.to_json()``, or a line of a dataset's
+    ``robots.jsonl``, whose ``robot`` entry is concrete)."""
     if source in spec_names():
         return _core.Robot.sample(load_spec(source), seed=seed)
     path = Path(source)
@@ -32,7 +33,10 @@ def robot_of(source: str, seed: int) -> _core.Robot:
     except json.JSONDecodeError as exc:
         raise SpecError(f"{source}: not JSON: {exc}") from exc
     if isinstance(data, dict) and "robot" in data:
-        return _core.Robot.sample(data, seed=seed)
+        try:
+            return _core.Robot.from_json(data["robot"])
+        except SpecError:
+            return _core.Robot.sample(data, seed=seed)
     return _core.Robot.from_json(data)
 
 
