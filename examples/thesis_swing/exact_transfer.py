@@ -1,40 +1,32 @@
 """Acceptance check: a model trained on Aaria's records scores on exactly integrated trajectories
 of the same robots within 2x of its score on Aaria's own test set.
 
-Generates a training and a test set of the thesis spec with Aaria (different seeds, no beam in
-both), integrates the test beams again independently of Aaria: the closed-form beam equation
-I·q̈ = τ(t) − b·q̇ − m·g·(L/2)·sin q (checked against Robot.forward_dynamics) by the 3-stage
-Radau IIA collocation (order 5, L-stable, so exact for the stiff damping: b/I is up to 1.3e4 /s)
-at fixed steps, vectorised over beams, its linear part solved per beam in closed form and the
-gravity term by fixed-point iteration. Shows convergence (halving the step) and checks two beams
+Generates training and test sets of the thesis spec with Aaria (seeds apart: no beam in both) and
+integrates the test beams again without Aaria: I·q̈ = τ(t) − b·q̇ − m·g·(L/2)·sin q (checked against
+Robot.forward_dynamics) by 3-stage Radau IIA (order 5, L-stable, so 1 ms steps are stable and
+accurate with b/I up to 1.3e4 /s), vectorised over beams, the linear part solved per beam exactly,
+gravity by fixed-point iteration; shows convergence (halving the step) and checks two beams
 against scipy's Radau (tests/test_trajectory_oracle.py). Then trains the CNN of experiment.py on
-Aaria's records and compares its length and mass errors on Aaria's test records and on the
-exact ones (and least squares beside it).
+Aaria's records and scores it (and least squares) on Aaria's test records and the exact ones.
 
-Run: OMP_NUM_THREADS=1 python examples/thesis_swing/exact_transfer.py [--train 6000] [--test 1000]
-     [--epochs 40] [--docs]
-Exits 1 when a check fails (convergence, scipy cross-check, or the 2x bound).
+Run: OMP_NUM_THREADS=1 python examples/thesis_swing/exact_transfer.py [--train 10000] [--test 1000] [--docs]
+Exits 1 when a check fails (closed form, convergence, scipy cross-check, or the 2x bound).
 """
 
 from __future__ import annotations
 
-import os
+import argparse
+import json
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-
-import argparse  # noqa: E402
-import json  # noqa: E402
-import sys  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from collections.abc import Callable, Sequence  # noqa: E402
-from dataclasses import dataclass  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-import numpy.typing as npt  # noqa: E402
-import torch  # noqa: E402
+import numpy as np
+import numpy.typing as npt
+import torch
 
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parents[1] / "tests")]
@@ -54,7 +46,7 @@ RADAU_A = np.array([  # Radau IIA, 3 stages: c = row sums, b = last row (stiffly
     [(16 - _S6) / 36, (16 + _S6) / 36, 1 / 9],
 ])
 RADAU_C = RADAU_A.sum(axis=1)
-ITERATIONS = 4  # fixed-point sweeps of the gravity term a step (contraction ~h²·g/L: 1e-5 at 1 ms)
+ITERATIONS = 2  # fixed-point sweeps of the gravity term a step (each shrinks the error ~1e-5×)
 
 
 @dataclass
@@ -68,11 +60,11 @@ class Beams:
 
     @classmethod
     def from_robots(cls, robots: Sequence[str]) -> Beams:
+        """From each episode's robot JSON: a rod of the link's section and the tool's length."""
         rows = []
         for text in robots:
             desc = json.loads(text)
-            joint, length = desc["joints"][0], desc["tool"]["a"]
-            link = joint["link"]
+            joint, length, link = desc["joints"][0], desc["tool"]["a"], desc["joints"][0]["link"]
             mass = link["density"] * length * link["width"] * link["height"]
             inertia = mass * length**2 / 3 + mass * link["width"] ** 2 / 12  # rod + section about the axis
             rows.append((inertia, mass * np.linalg.norm(desc["gravity"]) * length / 2, joint["damping"]))
@@ -106,19 +98,19 @@ def radau_iia(beams: Beams, torques: list[Callable[[float], float]], samples: in
     (λ = b/I, F the torque and gravity accelerations at the stages) and Q = q + h·A·V."""
     h = dt / substeps
     n, copies = len(beams.inertia), len(torques)
-    solve = np.linalg.inv(np.eye(3) + h * (beams.damping / beams.inertia)[:, None, None] * RADAU_A)
-    inv_i, g_i = (1 / beams.inertia)[:, None, None], (beams.gravity / beams.inertia)[:, None, None]
+    solve = np.ascontiguousarray(np.linalg.inv(np.eye(3) + h * (beams.damping / beams.inertia)[:, None, None] * RADAU_A).transpose(1, 2, 0))
+    inv_i, g_i = 1 / beams.inertia[:, None], (beams.gravity / beams.inertia)[:, None]
     q, v = np.zeros((n, copies)), np.zeros((n, copies))
     out_q, out_v = np.zeros((n, samples, copies)), np.zeros((n, samples, copies))
     for step in range((samples - 1) * substeps):
         t = step * h
-        tau = np.array([[f(t + c * h) for f in torques] for c in RADAU_C])  # (stages, copies)
-        stage_q = np.repeat(q[:, None, :], 3, axis=1)  # (beams, stages, copies)
+        tau = np.array([[f(t + c * h) for f in torques] for c in RADAU_C])[:, None, :]  # (stages, 1, copies)
+        stage_q = q + h * RADAU_C[:, None, None] * v  # (stages, beams, copies), predicted
         for _ in range(ITERATIONS):
             force = inv_i * tau - g_i * np.sin(stage_q)
-            stage_v = solve @ (v[:, None, :] + h * (RADAU_A @ force))
-            stage_q = q[:, None, :] + h * (RADAU_A @ stage_v)
-        q, v = stage_q[:, 2], stage_v[:, 2]
+            stage_v = np.einsum("ijn,jnc->inc", solve, v + h * np.tensordot(RADAU_A, force, 1))
+            stage_q = q + h * np.tensordot(RADAU_A, stage_v, 1)
+        q, v = stage_q[2], stage_v[2]
         if (step + 1) % substeps == 0:
             out_q[:, (step + 1) // substeps], out_v[:, (step + 1) // substeps] = q, v
     return out_q, out_v
@@ -166,18 +158,15 @@ def scipy_cross_check(ds: aaria.datasets.Dataset, records: npt.NDArray[np.float6
 
 
 def report(title: str, errors: dict[str, tuple[float, str, int]], inertia: Array) -> None:
+    """Prints the worst error of each channel kind, where it occurs and the beam's inertia."""
     cells = [f"{k} {v:.2e} ({name}, I = {inertia[e]:.4f} kg·m²)" for k, (v, name, e) in errors.items()]
     print(f"{title}: " + "; ".join(cells))
 
 
 def dataset(out: Path, role: str, episodes: int, seed: int, threads: int) -> aaria.datasets.Dataset:
+    """Generates (or reopens) a thesis-swing dataset under `out`."""
     path = out / f"{role}-{episodes}-seed{seed}"
     return aaria.datasets.load(aaria.datasets.generate("thesis-swing", episodes, path, seed=seed, progress=False, threads=threads))
-
-
-def mre(pred: Array, truth: Array) -> Array:
-    """Mean relative error (%) of length and mass."""
-    return ex.relative_errors(pred, truth).mean(axis=0)
 
 
 def exact_test_records(test: aaria.datasets.Dataset, substeps: int, failures: list[str]) -> npt.NDArray[np.float64]:
@@ -189,7 +178,8 @@ def exact_test_records(test: aaria.datasets.Dataset, substeps: int, failures: li
     failures += ["closed form"] if closed > 1e-9 else []
     exact = exact_records(test, beams, substeps)
     change = worst_by_kind(exact_records(test, beams, substeps // 2), exact, test.channels)
-    report(f"convergence, h = {10 / substeps:g} ms against {20 / substeps:g} ms (of each channel's range)", change, beams.inertia)
+    h = 1e3 * float(test.times[1] - test.times[0]) / substeps
+    report(f"convergence, h = {h:g} ms against {2 * h:g} ms (of each channel's range)", change, beams.inertia)
     failures += ["convergence"] if max(v for v, *_ in change.values()) > CONVERGED else []
     scipy_err = scipy_cross_check(test, exact, [int(beams.inertia.argmin()), int(beams.inertia.argmax())])
     print(f"scipy Radau (rtol 1e-10) on the lightest and heaviest test beams: worst {scipy_err:.1e} of the range")
@@ -202,30 +192,31 @@ def learn(train: aaria.datasets.Dataset, test: aaria.datasets.Dataset, exact: np
     mass MRE (%) on Aaria's test records and on the exact ones."""
     truth = ex.targets(test)
     t = time.perf_counter()
-    ls = {name: mre(ex.least_squares(test, data), truth) for name, data in (("aaria", None), ("exact", exact))}
+    ls = {name: ex.relative_errors(ex.least_squares(test, data), truth).mean(0) for name, data in (("aaria", None), ("exact", exact))}
     print(f"least squares MRE length / mass: Aaria {ls['aaria'][0]:.2e} / {ls['aaria'][1]:.2e} %,"
           f" exact {ls['exact'][0]:.2e} / {ls['exact'][1]:.2e} % ({time.perf_counter() - t:.0f} s)")
     t = time.perf_counter()
     trained = ex.train_cnn(ex.inputs(train), ex.targets(train), epochs)
-    cnn = {"aaria": mre(trained.predict(ex.inputs(test)), truth), "exact": mre(trained.predict(ex.inputs(test, exact)), truth)}
+    pred = {name: trained.predict(ex.inputs(test, data)) for name, data in (("aaria", None), ("exact", exact))}
+    errors = {name: ex.relative_errors(p, truth) for name, p in pred.items()}
+    cnn = {name: err.mean(0) for name, err in errors.items()}
     print(f"CNN ({len(train)} episodes, {epochs} epochs, {time.perf_counter() - t:.0f} s) MRE length / mass:"
           f" Aaria's test set {cnn['aaria'][0]:.3f} / {cnn['aaria'][1]:.3f} %,"
           f" exact records {cnn['exact'][0]:.3f} / {cnn['exact'][1]:.3f} %")
+    for name, err in errors.items():
+        table = ex.quartile_table(err, test.labels["axis_inertia"][:, 0])
+        print(f"  on {name} records by inertia quartile (Q1 lightest), length / mass: " + ", ".join(f"{q} {a:.3f} / {b:.3f} %" for q, a, b in table))
+    shift = (np.abs(pred["exact"] - pred["aaria"]) / truth).max(axis=0) * 100
+    print(f"  largest change of one beam's estimate between the two: length {shift[0]:.2e} %, mass {shift[1]:.2e} % of the truth")
     return cnn
 
 
 def docs_table(args: argparse.Namespace, gap: dict[str, tuple[float, str, int]], cnn: dict[str, Array], wall: float) -> str:
     """Header and row of a results table for docs/datasets.md."""
-    command = f"`python examples/thesis_swing/exact_transfer.py --train {args.train} --test {args.test} --epochs {args.epochs}`"
     ratio = cnn["exact"] / cnn["aaria"]
-    cells = [
-        command,
-        f"{args.train} (seed {args.seed}) / {args.test} (seed {args.test_seed})",
-        ", ".join(f"{gap[k][0]:.1e}" for k in ("q", "qd", "qdd")),
-        *(f"{cnn[s][0]:.3f} %, {cnn[s][1]:.3f} %" for s in ("aaria", "exact")),
-        f"{ratio[0]:.2f}, {ratio[1]:.2f}",
-        f"{wall:.0f} s",
-    ]
+    cells = [f"`python examples/thesis_swing/exact_transfer.py --train {args.train} --test {args.test} --epochs {args.epochs}`",
+             f"{args.train} (seed {args.seed}) / {args.test} (seed {args.test_seed})", ", ".join(f"{gap[k][0]:.1e}" for k in ("q", "qd", "qdd")),
+             *(f"{cnn[s][0]:.3f} %, {cnn[s][1]:.3f} %" for s in ("aaria", "exact")), f"{ratio[0]:.2f}, {ratio[1]:.2f}", f"{wall:.0f} s"]
     header = ("| command | train / test episodes | Aaria − exact, worst of range (q, q̇, q̈) | CNN MRE on Aaria's test set (L, m) "
               "| CNN MRE on exact records (L, m) | ratio (L, m; bound 2) | wall time |")
     return "\n".join([header, "|---|---|---|---|---|---|---|", "| " + " | ".join(cells) + " |"])
@@ -233,18 +224,20 @@ def docs_table(args: argparse.Namespace, gap: dict[str, tuple[float, str, int]],
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--train", type=int, default=6000)
+    parser.add_argument("--train", type=int, default=10_000)
     parser.add_argument("--test", type=int, default=1000)
     parser.add_argument("--epochs", type=int, default=40)
     parser.add_argument("--seed", type=int, default=0, help="training set seed (episode i is robot seed + i)")
     parser.add_argument("--test-seed", type=int, default=1_000_000)
-    parser.add_argument("--substeps", type=int, default=20, help="Radau IIA steps per 10 ms sample (checked against half)")
+    parser.add_argument("--substeps", type=int, default=10, help="Radau IIA steps per sample (checked against half)")
     parser.add_argument("--threads", type=int, default=1, help="generation threads")
     parser.add_argument("--out", type=Path, default=Path(tempfile.gettempdir()) / "aaria-exact-transfer")
     parser.add_argument("--docs", action="store_true", help="print a results-table row for docs/datasets.md")
     args = parser.parse_args()
     if args.test_seed < args.seed + args.train and args.seed < args.test_seed + args.test:
         parser.error("the training and test seeds overlap: the test beams would be training beams")
+    if args.substeps % 2:
+        parser.error("--substeps must be even (the convergence check halves it)")
     torch.set_num_threads(1)
     start = time.perf_counter()
     train = dataset(args.out, "train", args.train, args.seed, args.threads)
@@ -258,8 +251,7 @@ def main() -> int:
     report("Aaria's test records against the exact ones (worst of range)", gap, Beams.from_robots(test.robots()).inertia)
     cnn = learn(train, test, exact.astype(np.float32), args.epochs)
     ratio = cnn["exact"] / cnn["aaria"]
-    verdict = "within" if ratio.max() <= BOUND else "OVER"
-    print(f"ratio exact / Aaria: length {ratio[0]:.3f}, mass {ratio[1]:.3f} ({verdict} the {BOUND:g}x bound)")
+    print(f"ratio exact / Aaria: length {ratio[0]:.3f}, mass {ratio[1]:.3f} ({'within' if ratio.max() <= BOUND else 'OVER'} the {BOUND:g}x bound)")
     failures += ["2x bound"] if ratio.max() > BOUND else []
     wall = time.perf_counter() - start
     print(f"wall time {wall:.0f} s; " + (f"FAILED: {', '.join(failures)}" if failures else "all checks passed"))
