@@ -15,6 +15,7 @@ import json
 from pathlib import Path
 
 from aaria import _core
+from aaria.datasets import _atomic_write
 from aaria.errors import ArgumentError, SpecError
 from aaria.specs import load_spec, spec_names
 
@@ -41,11 +42,8 @@ def robot_of(source: str, seed: int) -> _core.Robot:
 
 
 def write_text(path: str, text: str) -> None:
-    """Writes `text` whole or not at all (a temporary file renamed into place)."""
-    target = Path(path)
-    tmp = target.with_name(f".{target.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(target)
+    """Writes `text` (UTF-8) whole or not at all."""
+    _atomic_write(Path(path), lambda f: f.write(text.encode("utf-8")))
 
 
 def add_export_arguments(parser: argparse.ArgumentParser) -> None:

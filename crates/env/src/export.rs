@@ -144,10 +144,16 @@ fn write_mjcf_body(model: &Model, body: usize, indent: usize, out: &mut String) 
     let _ = writeln!(out, "{pad}</body>");
 }
 
-/// `ixx iyy izz ixy ixz iyz` about the COM (MJCF's `fullinertia`).
-fn full_inertia(b: &BodyInertia) -> String {
+/// `[ixx, iyy, izz, ixy, ixz, iyz]` about the COM, in the body's axes.
+fn inertia_entries(b: &BodyInertia) -> [Num; 6] {
     let i = |r: usize, c: usize| Num(b.inertia.col(c)[r]);
-    format!("{} {} {} {} {} {}", i(0, 0), i(1, 1), i(2, 2), i(0, 1), i(0, 2), i(1, 2))
+    [i(0, 0), i(1, 1), i(2, 2), i(0, 1), i(0, 2), i(1, 2)]
+}
+
+/// `ixx iyy izz ixy ixz iyz` (MJCF's `fullinertia`).
+fn full_inertia(b: &BodyInertia) -> String {
+    let [xx, yy, zz, xy, xz, yz] = inertia_entries(b);
+    format!("{xx} {yy} {zz} {xy} {xz} {yz}")
 }
 
 /// The robot as a URDF document: a massless `base` link, `link1…` and a `tool` link.
@@ -169,20 +175,14 @@ pub fn to_urdf(model: &Model) -> String {
 
 fn write_urdf_link(model: &Model, body: usize, out: &mut String) {
     let inertia = model.body_inertia(body);
-    let i = |r: usize, c: usize| Num(inertia.inertia.col(c)[r]);
+    let [xx, yy, zz, xy, xz, yz] = inertia_entries(inertia);
     let _ = writeln!(out, "  <link name=\"{}\">", name(body));
     if inertia.mass > 0.0 {
         let _ = writeln!(
             out,
-            "    <inertial>\n      <origin xyz=\"{}\" rpy=\"0 0 0\"/>\n      <mass value=\"{}\"/>\n      <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>\n    </inertial>",
+            "    <inertial>\n      <origin xyz=\"{}\" rpy=\"0 0 0\"/>\n      <mass value=\"{}\"/>\n      <inertia ixx=\"{xx}\" ixy=\"{xy}\" ixz=\"{xz}\" iyy=\"{yy}\" iyz=\"{yz}\" izz=\"{zz}\"/>\n    </inertial>",
             vec3(inertia.com),
             Num(inertia.mass),
-            i(0, 0),
-            i(0, 1),
-            i(0, 2),
-            i(1, 1),
-            i(1, 2),
-            i(2, 2)
         );
     }
     let _ = writeln!(out, "  </link>");

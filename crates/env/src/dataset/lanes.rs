@@ -31,6 +31,12 @@ pub(super) fn qualifies(ctx: &EpisodeContext<'_>, episode: &Episode) -> bool {
     integrator && ctx.sensors.is_none() && !ctx.env.action.gravity_compensation && free(episode.model())
 }
 
+/// Every lane's robot in closed form, when each has one.
+fn single_joints(models: &[&Model; LANES]) -> Option<[SingleJoint; LANES]> {
+    let joints = models.map(SingleJoint::new);
+    joints.iter().all(Option::is_some).then(|| joints.map(|j| j.expect("checked above")))
+}
+
 /// Joint kinds of a model: episodes with equal keys can share lanes.
 pub(super) fn structure_key(model: &Model) -> Vec<JointKind> {
     model.joints().iter().map(|j| j.kind).collect()
@@ -50,7 +56,7 @@ pub(super) fn record_group(
     data.set_lanes(structure, models)?;
     let mut diverged = vec![false; group.len()];
     for c in 0..ctx.dataset.copies.len() {
-        let lanes = Lanes::new(structure, &models);
+        let lanes = Lanes::new(structure, &models, ctx.env.simulation.integrator);
         let ended = lanes.run(ctx, c, &mut data, group, &lane_of, outs)?;
         for (d, e) in diverged.iter_mut().zip(ended) {
             *d |= e;
@@ -76,7 +82,7 @@ struct Lanes {
 }
 
 impl Lanes {
-    fn new(structure: &Model, models: &[&Model; LANES]) -> Self {
+    fn new(structure: &Model, models: &[&Model; LANES], integrator: Integrator) -> Self {
         let n = structure.nv();
         let per_dof = |f: &dyn Fn(&Model, usize) -> f64| -> Vec<[f64; LANES]> {
             (0..n).map(|k| std::array::from_fn(|l| f(models[l], k))).collect()
@@ -92,10 +98,7 @@ impl Lanes {
             effort_end: [0.0; LANES],
             damping: per_dof(&|m, k| m.joint_of_dof(k).damping),
             limit: per_dof(&|m, k| m.joint_of_dof(k).effort_limit),
-            single: models.iter().map(|m| SingleJoint::new(m)).collect::<Option<Vec<_>>>().map(|v| {
-                let v: [SingleJoint; LANES] = std::array::from_fn(|l| v[l]);
-                v
-            }),
+            single: single_joints(models).filter(|_| integrator == Integrator::Exponential),
         }
     }
 
@@ -122,7 +125,7 @@ impl Lanes {
         let structure = group[0].model();
         let sim = &ctx.env.simulation;
         let h = sim.dt;
-        let single = self.single.filter(|_| sim.integrator == Integrator::Exponential);
+        let single = self.single;
         let weights = single.map(|joints| joints.map(|j| ModeWeights::new(j.damping_rate(), h)));
         let armature: Vec<[f64; LANES]> = self.damping.iter().map(|b| b.map(|x| h * x)).collect();
         let zero = vec![[0.0; LANES]; self.n];
