@@ -14,11 +14,12 @@ from stable_baselines3.common.env_checker import check_env
 import aaria.sb3
 
 
-@pytest.mark.parametrize("env_id", ["Aaria-v0", "AariaReach-v0"])
+@pytest.mark.parametrize("env_id", ["Aaria-v0", "Aaria-v1", "AariaReach-v0"])
 def test_sb3_check_env_passes_without_warnings(env_id: str) -> None:
+    env = gym.make(env_id)  # (Aaria-v0 warns that v1 exists, as Gymnasium does for an old version)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        check_env(gym.make(env_id), warn=True)
+        check_env(env, warn=True)
 
 
 def test_terminal_observation_exactly_when_done() -> None:

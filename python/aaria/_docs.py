@@ -35,12 +35,18 @@ given robot and initial state and the actions since the reset, and replays them,
 steps equal the original's bit for bit.
 """
 
+def section_of(doc: str, title: str) -> str:
+    """The text of ``## title`` up to the next ``## `` heading."""
+    start = doc.index(f"## {title}\n")
+    return doc[start : doc.index("\n## ", start + 3) + 1]
+
+
 _ENV_ARGUMENTS = r"""
 | Parameter       | Type                  | Default        | Description |
 |-----------------|-----------------------|----------------|-------------|
 | `spec`          | **str, Path or dict** | `SPEC_DEFAULT` | a shipped name, a path, JSON or a dict |
 | `render_mode`   | **str or None**       | `None`         | `"rgb_array"`, `"human"` or `None` |
-| `observation`   | **list[str] or None** | `None`         | part names, instead of the spec's |
+| `observation`   | **list, dict or None** | `None`        | part names, or a whole `observation` section |
 | `render_width`  | **int**               | `480`          | picture width, px (1 to 8192) |
 | `render_height` | **int**               | `480`          | picture height, px (1 to 8192) |
 | `camera`        | **dict or None**      | `None`         | `eye`, `target`, `up` (world, m) and `fov_deg` |
@@ -53,7 +59,9 @@ The shipped spec names are `aaria.spec_names()`; docs/spec.md describes the form
 `aaria.NoDisplayError` where no window can open. `camera` is the eye and the point looked at (world
 frame, m), the world direction up in the picture and the vertical field of view, degrees; without
 one the view frames the robot at the first picture of each episode and keeps it.
-`observation=None` keeps the spec's parts.
+`observation=None` keeps the spec's parts; a list of part names replaces them (the spec's
+`history` and `statistics` stay); a dict replaces the spec's whole `observation` section
+(`parts`, `history`, `statistics`: docs/spec.md).
 """
 
 _INFO_COMMON = r"""
@@ -300,6 +308,51 @@ env = gym.make("Aaria-v0", observation=["imu", "imu_mask", "mask"], render_mode=
 ## Version History
 * v0: initial version (aaria 0.1.0, spec `aaria-v0`).
 """
+)
+
+
+_V0_OBSERVATION = section_of(AARIA_V0, "Observation Space")
+
+_V1_OBSERVATION = (
+    _V0_OBSERVATION.replace("`Box(low, high, (111,), float32)`", "`Box(low, high, (297,), float32)`")
+    .replace(
+        "| 99–110 | `imu_mask` | 1 where a sensor is, per link slot and sensor | 0 | 1 | 1 |\n",
+        """| 99–110 | `imu_mask` | 1 where a sensor is, per link slot and sensor | 0 | 1 | 1 |
+| 111–116 | `mean.q`      | mean of `q` over every step since the reset | -100 | 100 | rad or m |
+| 117–122 | `mean.qd`     | mean of `qd` | -100 | 100 | rad/s or m/s |
+| 123–128 | `mean.effort` | mean of `effort` | -100 | 100 | 1 |
+| 129–131 | `mean.tool`   | mean of `tool` | -100 | 100 | m |
+| 132–203 | `mean.imu`    | mean of every `imu` channel | -100 | 100 | rad/s, m/s² |
+| 204–209 | `rms.q`       | root mean square of `q` over every step since the reset | 0 | 100 | rad or m |
+| 210–215 | `rms.qd`      | root mean square of `qd` | 0 | 100 | rad/s or m/s |
+| 216–221 | `rms.effort`  | root mean square of `effort` | 0 | 100 | 1 |
+| 222–224 | `rms.tool`    | root mean square of `tool` | 0 | 100 | m |
+| 225–296 | `rms.imu`     | root mean square of every `imu` channel | 0 | 100 | rad/s, m/s² |
+""",
+    )
+    .replace(
+        "`observation=[\"imu\", \"imu_mask\", \"mask\"]` makes the task IMU-only.",
+        """The running statistics (spec field `observation.statistics`) are over the samples of the reset
+and of every step since, each in its part's units: what a memoryless policy needs to accumulate
+evidence of the masses and lengths (how hard the robot is to accelerate, where the tool goes, what
+the accelerometers feel), which one instant does not show. They restart at every reset.
+`observation=["imu", "imu_mask", "mask"]` makes the task IMU-only (the statistics stay).""",
+    )
+)
+
+AARIA_V1 = (
+    AARIA_V0.replace(_V0_OBSERVATION, _V1_OBSERVATION)
+    .replace('gym.make("Aaria-v0"', 'gym.make("Aaria-v1"')
+    .replace("`aaria-v0` (`python/aaria/envs/aaria-v0.json`)", "`aaria-v1` (`python/aaria/envs/aaria-v1.json`)")
+    .replace(
+        "* v0: initial version (aaria 0.1.0, spec `aaria-v0`).",
+        """* v1: the observation adds the running mean and root mean square of `q`, `qd`, `effort`, `tool`
+  and `imu` over the episode (297 values; spec `aaria-v1`): with them an `MlpPolicy` identifies
+  (docs/envs.md, the leaderboard). Robots, actions, reward and episodes are v0's.
+* v0: initial version (aaria 0.1.0, spec `aaria-v0`): the observation of one instant (111 values),
+  from which PPO learns only to state the prior's middle. Still registered, unchanged.""",
+    )
+    .replace('| `spec`          | **str, Path or dict** | `"aaria-v0"`', '| `spec`          | **str, Path or dict** | `"aaria-v1"`')
 )
 
 AARIA_REACH_V0 = (

@@ -23,17 +23,22 @@ from aaria.specs import spec_path
 _SEED_BOUND = 2**63
 
 
-def _spec_text(spec: Any, observation: Sequence[str] | None = None) -> str:
-    """The spec as JSON text; ``observation`` (part names) replaces its observation parts."""
+def _spec_text(spec: Any, observation: Sequence[str] | dict[str, Any] | None = None) -> str:
+    """The spec as JSON text. ``observation`` as a sequence of part names replaces its
+    observation parts (its history and statistics stay); as a dict it replaces the whole
+    ``observation`` section (``parts``, ``history``, ``statistics``)."""
     if isinstance(spec, str) and not spec.lstrip().startswith("{"):
         spec = spec_path(spec)
     text = json_text(spec)
     if observation is None:
         return text
-    if isinstance(observation, str) or not all(isinstance(p, str) for p in observation):
-        raise ArgumentError(f"observation: expected a sequence of part names, got {observation!r}")
     document = json.loads(text)
-    document["observation"] = {"parts": list(observation)}
+    if isinstance(observation, dict):
+        document["observation"] = dict(observation)
+    elif isinstance(observation, str) or not all(isinstance(p, str) for p in observation):
+        raise ArgumentError(f"observation: expected a sequence of part names or an observation dict, got {observation!r}")
+    else:
+        document["observation"] = {**document.get("observation", {}), "parts": list(observation)}
     return json.dumps(document)
 
 
@@ -130,7 +135,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self,
         spec: Any = "aaria-reach-v0",
         render_mode: str | None = None,
-        observation: Sequence[str] | None = None,
+        observation: Sequence[str] | dict[str, Any] | None = None,
         render_width: int = 480,
         render_height: int = 480,
         camera: dict[str, Any] | None = None,
@@ -209,7 +214,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         max_episode_steps: int | None = None,
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-        observation: Sequence[str] | None = None,
+        observation: Sequence[str] | dict[str, Any] | None = None,
     ) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ArgumentError(f"render_mode: the vector env renders 'rgb_array' (a tuple of frames) or nothing, got {render_mode!r}")
@@ -241,6 +246,14 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         mode = self.autoreset_mode.name
         return f"{type(self).__name__}(num_envs={self.num_envs}, spec={self._spec_name!r}, autoreset_mode={mode}, obs={self.single_observation_space.shape}, action={self.single_action_space.shape})"
 
+    def labels(self, i: int) -> dict[str, Any]:
+        """Labels of sub-env `i` now, as the single env's ``info``: its robot (JSON text), ``dof``,
+        ``target``, and for the identification task ``parameters``, ``parameters_mask``,
+        ``prior_low``, ``prior_high``, ``estimate_error``."""
+        if not 0 <= int(i) < self.num_envs:
+            raise ArgumentError(f"i: expected a sub-env index in [0, {self.num_envs}), got {i}")
+        return self._batch.labels(int(i))
+
     def __enter__(self) -> AariaVectorEnv:
         return self
 
@@ -263,6 +276,9 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         for name, term in zip(self._reward_terms, self._batch.reward_terms()):
             infos[name] = np.where(stepped, term, 0.0)
             infos[f"_{name}"] = stepped.copy()
+        if "reward_estimate" in infos:  # identification: the normalised estimate error of the step
+            infos["estimate_error"] = -infos["reward_estimate"]
+            infos["_estimate_error"] = stepped.copy()
         return infos
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
@@ -326,6 +342,13 @@ class AariaSysidEnv(AariaEnv):
     __doc__ = _docs.AARIA_V0
 
     def __init__(self, spec: Any = "aaria-v0", **kwargs: Any) -> None:
+        super().__init__(spec, **kwargs)
+
+
+class AariaSysidV1Env(AariaEnv):
+    __doc__ = _docs.AARIA_V1
+
+    def __init__(self, spec: Any = "aaria-v1", **kwargs: Any) -> None:
         super().__init__(spec, **kwargs)
 
 

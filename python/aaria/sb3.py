@@ -47,7 +47,9 @@ class AariaSB3VecEnv(VecEnv):
         assert self._actions is not None, "step_async first"
         obs, reward, terminated, truncated, info = self.venv.step(self._actions)
         dones = terminated | truncated
-        infos: list[dict[str, Any]] = [{"TimeLimit.truncated": bool(truncated[i] and not terminated[i])} for i in range(self.num_envs)]
+        infos = _per_env_infos(info, self.num_envs)
+        for i in range(self.num_envs):
+            infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = info["final_obs"][i]
         return obs, reward.astype(np.float32), dones, infos
@@ -70,6 +72,24 @@ class AariaSB3VecEnv(VecEnv):
 
     def env_is_wrapped(self, wrapper_class: type[gymnasium.Wrapper], indices: None | int | Sequence[int] = None) -> list[bool]:
         return [False for _ in self._indices(indices)]
+
+
+_EPISODE_END_KEYS = ("final_obs", "final_info")
+
+
+def _per_env_infos(info: dict[str, Any], num_envs: int) -> list[dict[str, Any]]:
+    """Gymnasium's vector info (an array per key, ``_key`` marking the sub-envs that have it) as
+    one dict per sub-env, as SB3 hands ``infos[i]`` to ``VecMonitor``, callbacks and loggers
+    (reward terms, ``estimate_error``); the episode-end entries are handed on separately."""
+    infos: list[dict[str, Any]] = [{} for _ in range(num_envs)]
+    for key, values in info.items():
+        if key.startswith("_") or key in _EPISODE_END_KEYS:
+            continue
+        present = info.get(f"_{key}", np.ones(num_envs, dtype=bool))
+        for i in np.flatnonzero(present):
+            value = values[i]
+            infos[i][key] = value.item() if isinstance(value, np.generic) else value
+    return infos
 
 
 def _same_step_venv(env_id: str, num_envs: int, env_kwargs: dict[str, Any]) -> AariaVectorEnv:

@@ -73,7 +73,6 @@ pub struct Batch {
     shared: Shared,
     sims: Vec<Sim>,
     histories: Vec<History>,
-    layout: ObsLayout,
     /// Observations, row-major `N × layout.size`.
     pub obs: Vec<f32>,
     /// Per environment, the last step's outcome.
@@ -131,7 +130,8 @@ impl Batch {
         let prior = matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_spec(spec)).transpose()?;
         let per_link = sensors.as_ref().map(|s| s.per_link);
         let layout = ObsLayout::new(&config.task, per_link, &ObsConfig::from_spec(spec)?)?;
-        let shared = Shared { sensors, prior };
+        let obs = vec![0.0; num_envs * layout.size];
+        let shared = Shared { sensors, prior, layout };
         let sims = seeds.iter().map(|&seed| Sim::new(spec, &config, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
         let capacity = config.episode_steps() * action_dim(&config.task);
         let histories = seeds
@@ -144,8 +144,7 @@ impl Batch {
             shared,
             sims,
             histories,
-            obs: vec![0.0; num_envs * layout.size],
-            layout,
+            obs,
             outcomes: vec![StepOutcome::default(); num_envs],
         };
         for i in 0..num_envs {
@@ -161,7 +160,7 @@ impl Batch {
 
     /// The observation layout.
     pub fn layout(&self) -> &ObsLayout {
-        &self.layout
+        &self.shared.layout
     }
 
     /// The environment settings.
@@ -175,8 +174,8 @@ impl Batch {
     }
 
     fn observe(&mut self, i: usize) {
-        let d = self.layout.size;
-        self.sims[i].observe(&self.layout, &mut self.obs[i * d..(i + 1) * d]);
+        let d = self.shared.layout.size;
+        self.sims[i].observe(&self.shared.layout, &mut self.obs[i * d..(i + 1) * d]);
     }
 
     /// Resets environment `i` with `seed`: a new robot, initial state and target.
@@ -234,7 +233,7 @@ impl Batch {
         {
             return Err(BatchError::Index { index: a.len(), num_envs: n });
         }
-        let (layout, d) = (&self.layout, self.layout.size);
+        let (layout, d) = (&self.shared.layout, self.shared.layout.size);
         let step_one = |i: usize,
                         (sim, history): (&mut Sim, &mut History),
                         obs: &mut [f32],

@@ -13,6 +13,7 @@ pub mod config;
 pub mod dataset;
 pub mod error;
 pub mod export;
+pub mod memory;
 pub mod motion;
 pub mod observation;
 mod robot;

@@ -17,6 +17,12 @@
 //! A spec chooses parts with `"observation": {"parts": ["imu", "imu_mask", "mask"]}` (order in
 //! the list does not matter); without it every part the task and sensors allow is there except
 //! `qdd`.
+//!
+//! The episode so far can follow the parts (see [`crate::memory`]): `"history": {"steps": K,
+//! "parts": [...]}` adds `history.<part>` entries, the last K control samples of each part
+//! (oldest first, zeros before the episode's start, `K × size` values), and `"statistics":
+//! [...]` adds `mean.<part>` and `rms.<part>`, the mean and the root mean square of each part over
+//! every sample since the reset, in the part's own units.
 
 use crate::config::TaskConfig;
 use crate::error::SpecError;
@@ -26,6 +32,18 @@ use serde::Deserialize;
 /// Every part name, in layout order.
 pub const PART_NAMES: [&str; 9] = ["q", "qd", "qdd", "effort", "mask", "tool", "target", "imu", "imu_mask"];
 
+/// The parts the episode memory can follow (the masks do not change within an episode).
+pub const MEMORY_PARTS: [&str; 7] = ["q", "qd", "qdd", "effort", "tool", "target", "imu"];
+
+/// Layout names of the memory entries, one per [`MEMORY_PARTS`] entry: history, mean, rms.
+const HISTORY_NAMES: [&str; 7] =
+    ["history.q", "history.qd", "history.qdd", "history.effort", "history.tool", "history.target", "history.imu"];
+const MEAN_NAMES: [&str; 7] = ["mean.q", "mean.qd", "mean.qdd", "mean.effort", "mean.tool", "mean.target", "mean.imu"];
+const RMS_NAMES: [&str; 7] = ["rms.q", "rms.qd", "rms.qdd", "rms.effort", "rms.tool", "rms.target", "rms.imu"];
+
+/// Most control samples a history may keep.
+pub const MAX_HISTORY_STEPS: usize = 256;
+
 /// The `observation` field of a spec.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -33,6 +51,33 @@ pub struct ObsConfig {
     /// Parts to include; `None` for the default set.
     #[serde(default)]
     pub parts: Option<Vec<String>>,
+    /// The last control samples of some parts.
+    #[serde(default)]
+    pub history: Option<HistoryConfig>,
+    /// Parts whose running mean and root mean square over the episode are observed.
+    #[serde(default)]
+    pub statistics: Option<Vec<String>>,
+}
+
+/// The `observation.history` field of a spec.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HistoryConfig {
+    /// Control samples kept, the current one included (1 to [`MAX_HISTORY_STEPS`]).
+    pub steps: usize,
+    /// Parts kept, from [`MEMORY_PARTS`].
+    pub parts: Vec<String>,
+}
+
+/// What the episode memory keeps: `(part, size)` pairs, in layout order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MemoryLayout {
+    /// Control samples each history keeps (0: no history).
+    pub history_steps: usize,
+    /// Parts with a history.
+    pub history: Vec<(&'static str, usize)>,
+    /// Parts with running statistics.
+    pub statistics: Vec<(&'static str, usize)>,
 }
 
 #[derive(Deserialize)]
@@ -57,6 +102,8 @@ pub struct ObsLayout {
     pub parts: Vec<(&'static str, usize, usize)>,
     /// Total length.
     pub size: usize,
+    /// What the episode memory behind the `history.*`, `mean.*` and `rms.*` entries keeps.
+    pub memory: MemoryLayout,
 }
 
 impl ObsLayout {
@@ -69,13 +116,15 @@ impl ObsLayout {
             if matches!(name, "mask" | "imu_mask") {
                 low[start..end].fill(0.0);
                 high[start..end].fill(1.0);
+            } else if name.starts_with("rms.") {
+                low[start..end].fill(0.0);
             }
         }
         (low, high)
     }
 
     /// The layout of `task` with `imu_per_link` sensors on each of the [`MAX_DOF`] link slots
-    /// (`None`: no IMUs) and the parts `config` asks for.
+    /// (`None`: no IMUs) and the parts and memory `config` asks for.
     pub fn new(task: &TaskConfig, imu_per_link: Option<usize>, config: &ObsConfig) -> Result<Self, SpecError> {
         let available = |name: &str| match name {
             "target" => matches!(task, TaskConfig::Reach { .. }),
@@ -84,22 +133,28 @@ impl ObsLayout {
         };
         let chosen = match &config.parts {
             None => PART_NAMES.iter().filter(|&&n| n != "qdd" && available(n)).copied().collect(),
-            Some(names) => chosen_parts(names, available)?,
+            Some(names) => chosen_parts(names, "observation.parts", &PART_NAMES, &available)?,
         };
-        let per_link = imu_per_link.unwrap_or(0);
+        let size = |name: &str| part_size(name, imu_per_link.unwrap_or(0));
         let mut parts = Vec::with_capacity(chosen.len());
         let mut start = 0;
-        for name in PART_NAMES.into_iter().filter(|n| chosen.contains(n)) {
-            let len = match name {
-                "tool" | "target" => 3,
-                "imu" => 6 * MAX_DOF * per_link,
-                "imu_mask" => MAX_DOF * per_link,
-                _ => MAX_DOF,
-            };
+        let mut push = |name: &'static str, len: usize| {
             parts.push((name, start, start + len));
             start += len;
+        };
+        for name in PART_NAMES.into_iter().filter(|n| chosen.contains(n)) {
+            push(name, size(name));
         }
-        Ok(Self { parts, size: start })
+        let memory = memory_layout(config, &available, &size)?;
+        for &(name, len) in &memory.history {
+            push(memory_name(&HISTORY_NAMES, name), memory.history_steps * len);
+        }
+        for names in [&MEAN_NAMES, &RMS_NAMES] {
+            for &(name, len) in &memory.statistics {
+                push(memory_name(names, name), len);
+            }
+        }
+        Ok(Self { parts, size: start, memory })
     }
 
     /// Start of part `name`, if the layout has it.
@@ -108,13 +163,58 @@ impl ObsLayout {
     }
 }
 
-/// The requested part names as the static names, checked: known, available, no repeats, not empty.
-fn chosen_parts(names: &[String], available: impl Fn(&str) -> bool) -> Result<Vec<&'static str>, SpecError> {
+/// Values in part `name` with `per_link` IMU slots per link.
+fn part_size(name: &str, per_link: usize) -> usize {
+    match name {
+        "tool" | "target" => 3,
+        "imu" => 6 * MAX_DOF * per_link,
+        "imu_mask" => MAX_DOF * per_link,
+        _ => MAX_DOF,
+    }
+}
+
+/// The layout name of memory part `part` in `names` (aligned with [`MEMORY_PARTS`]).
+fn memory_name(names: &[&'static str; 7], part: &str) -> &'static str {
+    names[MEMORY_PARTS.iter().position(|&p| p == part).unwrap_or(0)]
+}
+
+/// The history and statistics `config` asks for, checked, in layout order.
+fn memory_layout(
+    config: &ObsConfig,
+    available: &impl Fn(&str) -> bool,
+    size: &impl Fn(&str) -> usize,
+) -> Result<MemoryLayout, SpecError> {
+    let in_order = |chosen: Vec<&'static str>| -> Vec<(&'static str, usize)> {
+        MEMORY_PARTS.into_iter().filter(|n| chosen.contains(n)).map(|n| (n, size(n))).collect()
+    };
+    let mut memory = MemoryLayout::default();
+    if let Some(history) = &config.history {
+        if !(1..=MAX_HISTORY_STEPS).contains(&history.steps) {
+            let message = format!("must be 1 to {MAX_HISTORY_STEPS} control steps, got {}", history.steps);
+            return Err(SpecError::invalid("observation.history.steps", message));
+        }
+        memory.history_steps = history.steps;
+        memory.history = in_order(chosen_parts(&history.parts, "observation.history.parts", &MEMORY_PARTS, available)?);
+    }
+    if let Some(names) = &config.statistics {
+        memory.statistics = in_order(chosen_parts(names, "observation.statistics", &MEMORY_PARTS, available)?);
+    }
+    Ok(memory)
+}
+
+/// The requested part names (at `field`) as the static names of `known_names`, checked: known,
+/// available, no repeats, not empty.
+fn chosen_parts(
+    names: &[String],
+    field: &str,
+    known_names: &[&'static str],
+    available: &impl Fn(&str) -> bool,
+) -> Result<Vec<&'static str>, SpecError> {
     let mut chosen = Vec::with_capacity(names.len());
     for (i, name) in names.iter().enumerate() {
-        let path = format!("observation.parts[{i}]");
-        let Some(&known) = PART_NAMES.iter().find(|&&n| n == name) else {
-            return Err(SpecError::unknown_name(path, "part", name, &PART_NAMES));
+        let path = format!("{field}[{i}]");
+        let Some(&known) = known_names.iter().find(|&&n| n == name) else {
+            return Err(SpecError::unknown_name(path, "part", name, known_names));
         };
         if !available(known) {
             let why = if known == "target" { "only the reach task has a target" } else { "the spec has no imu" };
@@ -126,7 +226,7 @@ fn chosen_parts(names: &[String], available: impl Fn(&str) -> bool) -> Result<Ve
         chosen.push(known);
     }
     if chosen.is_empty() {
-        return Err(SpecError::invalid("observation.parts", "must name at least one part"));
+        return Err(SpecError::invalid(field, "must name at least one part"));
     }
     Ok(chosen)
 }
@@ -136,7 +236,7 @@ mod tests {
     use super::*;
 
     fn parts(names: &[&str]) -> ObsConfig {
-        ObsConfig { parts: Some(names.iter().map(|s| s.to_string()).collect()) }
+        ObsConfig { parts: Some(names.iter().map(|s| s.to_string()).collect()), ..ObsConfig::default() }
     }
 
     #[test]
@@ -168,5 +268,40 @@ mod tests {
         assert!(err(&["q", "imu"]).to_string().contains("no imu"));
         assert!(err(&["q", "q"]).to_string().contains("twice"));
         assert_eq!(err(&[]).path(), "observation.parts");
+    }
+
+    #[test]
+    fn memory_entries_follow_the_parts_in_layout_order() {
+        let sysid = TaskConfig::Sysid { effort_cost: 0.0 };
+        let config: ObsConfig = serde_json::from_str(
+            r#"{"parts": ["q"], "history": {"steps": 4, "parts": ["effort", "q"]}, "statistics": ["imu", "qd"]}"#,
+        )
+        .unwrap();
+        let layout = ObsLayout::new(&sysid, Some(2), &config).unwrap();
+        let expected = vec![
+            ("q", 0, 6),
+            ("history.q", 6, 30),
+            ("history.effort", 30, 54),
+            ("mean.qd", 54, 60),
+            ("mean.imu", 60, 132),
+            ("rms.qd", 132, 138),
+            ("rms.imu", 138, 210),
+        ];
+        assert_eq!(layout.parts, expected);
+        assert_eq!(layout.memory.history, vec![("q", 6), ("effort", 6)]);
+        let (low, _) = layout.bounds();
+        assert!(low[132..210].iter().all(|&v| v == 0.0) && low[54] < 0.0);
+    }
+
+    #[test]
+    fn bad_memory_names_the_field() {
+        let sysid = TaskConfig::Sysid { effort_cost: 0.0 };
+        let err = |json: &str| ObsLayout::new(&sysid, None, &serde_json::from_str(json).unwrap()).unwrap_err();
+        assert_eq!(err(r#"{"history": {"steps": 0, "parts": ["q"]}}"#).path(), "observation.history.steps");
+        assert_eq!(err(r#"{"history": {"steps": 300, "parts": ["q"]}}"#).path(), "observation.history.steps");
+        assert_eq!(err(r#"{"history": {"steps": 2, "parts": ["mask"]}}"#).path(), "observation.history.parts[0]");
+        assert_eq!(err(r#"{"statistics": ["q", "imu"]}"#).path(), "observation.statistics[1]");
+        assert_eq!(err(r#"{"statistics": []}"#).path(), "observation.statistics");
+        assert!(serde_json::from_str::<ObsConfig>(r#"{"history": {"steps": 2, "parts": ["q"], "k": 1}}"#).is_err());
     }
 }

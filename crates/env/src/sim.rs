@@ -7,6 +7,7 @@
 
 use crate::config::{EnvConfig, MotionTargets, TaskConfig};
 use crate::error::SpecError;
+use crate::memory::EpisodeMemory;
 use crate::motion::JointTargets;
 pub use crate::observation::ObsLayout;
 use crate::robot::RobotDescription;
@@ -39,6 +40,8 @@ pub struct Shared {
     pub sensors: Option<SensorSetup>,
     /// The parameter prior, for the identification task.
     pub prior: Option<Prior>,
+    /// The observation layout.
+    pub layout: ObsLayout,
 }
 
 /// What one step reports.
@@ -90,6 +93,8 @@ pub struct Sim {
     steps: usize,
     sensors: Option<SensorSuite>,
     prior: Option<Prior>,
+    /// The history and running statistics the observation shows.
+    memory: EpisodeMemory,
     truth: ([f64; N_ESTIMATES], [bool; N_ESTIMATES]),
     /// Normalised estimate error of the last step (identification task).
     pub estimate_error: f64,
@@ -147,6 +152,7 @@ impl Sim {
             steps: 0,
             sensors: suite,
             prior: shared.prior.clone(),
+            memory: EpisodeMemory::new(&shared.layout.memory),
             truth: ([0.0; N_ESTIMATES], [false; N_ESTIMATES]),
             estimate_error: 0.0,
         };
@@ -156,6 +162,7 @@ impl Sim {
             sim.set_initial_state(start)?;
         }
         sim.evaluate_at_rest().map_err(|e| SpecError::invalid("robot", e.to_string()))?;
+        sim.remember();
         Ok(sim)
     }
 
@@ -333,6 +340,7 @@ impl Sim {
             self.record_effort();
         }
         let _ = self.update_tool();
+        self.remember();
         let reward_task = self.task_reward(action);
         let reward_ctrl = -self.config.task.effort_cost() * mean_action_sq;
         let truncated = diverged || self.steps >= self.config.episode_steps();
@@ -375,28 +383,46 @@ impl Sim {
         Ok(())
     }
 
+    /// Records the current sample in the episode memory.
+    fn remember(&mut self) {
+        if self.memory.is_empty() {
+            return;
+        }
+        let mut memory = std::mem::take(&mut self.memory);
+        memory.record(|part, out| self.write_part(part, out));
+        self.memory = memory;
+    }
+
+    /// Writes the current values of part `name` (a [`crate::observation::PART_NAMES`] entry)
+    /// into `dst` (its size; entries past the robot's joints are left as they are).
+    fn write_part(&self, name: &str, dst: &mut [f32]) {
+        let n = self.model.nv();
+        let joints = |dst: &mut [f32], values: &[f64]| {
+            for (d, v) in dst.iter_mut().zip(&values[..n]) {
+                *d = *v as f32;
+            }
+        };
+        match name {
+            "q" => joints(dst, &self.state.q),
+            "qd" => joints(dst, &self.state.qd),
+            "qdd" => joints(dst, &self.data.qdd),
+            "effort" => joints(dst, &self.effort),
+            "mask" => dst[..n].fill(1.0),
+            "tool" => dst.copy_from_slice(&self.tool.to_array().map(|v| v as f32)),
+            "target" => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
+            "imu" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
+            "imu_mask" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
+            _ => {}
+        }
+    }
+
     /// Writes the observation, laid out by `layout` (the batch's), into `out`.
     pub fn observe(&self, layout: &ObsLayout, out: &mut [f32]) {
         out.fill(0.0);
-        let n = self.model.nv();
         for &(name, start, end) in &layout.parts {
             let dst = &mut out[start..end];
-            let joints = |dst: &mut [f32], values: &[f64]| {
-                for (d, v) in dst.iter_mut().zip(&values[..n]) {
-                    *d = *v as f32;
-                }
-            };
-            match name {
-                "q" => joints(dst, &self.state.q),
-                "qd" => joints(dst, &self.state.qd),
-                "qdd" => joints(dst, &self.data.qdd),
-                "effort" => joints(dst, &self.effort),
-                "mask" => dst[..n].fill(1.0),
-                "tool" => dst.copy_from_slice(&self.tool.to_array().map(|v| v as f32)),
-                "target" => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
-                "imu" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
-                "imu_mask" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
-                _ => {}
+            if !self.memory.write(name, dst) {
+                self.write_part(name, dst);
             }
         }
         for v in out.iter_mut() {

@@ -1,0 +1,201 @@
+"""The identification leaderboard of Aaria-v1: how well each method states a robot's payload mass,
+link masses and link lengths at the last step of an episode, on the same held-out robots (seeds
+50 000–50 255), as the mean normalised error |estimate − truth| / (prior range) per group.
+
+Methods:
+- ``prior``: no excitation, every estimate at the middle of its prior range (the trivial baseline).
+- ``random``: every action entry uniform in [-1, 1] (excitation and estimates).
+- ``supervised``: the passive-data baseline: an MLP trained offline on ``aaria generate`` records
+  of the aaria-v0 spec (random excitation), reading the mean and root mean square of every
+  channel over the episode, the same statistics Aaria-v1 observes; tested on the records of the
+  held-out robots (the dataset seeded 50 000 has them).
+- ``ppo``: SB3 PPO with ``MlpPolicy`` on Aaria-v1 (``--ppo-steps`` per training seed).
+
+Run: python benches/sysid.py [--methods prior,random,supervised,ppo] [--ppo-steps 2000000]
+     [--seeds 0 1] [--train-episodes 8000] [--docs]
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+import aaria
+
+HELD_OUT_SEED, HELD_OUT = 50_000, 256
+GROUPS = {"payload": slice(0, 1), "link masses": slice(1, 7), "link lengths": slice(7, 13)}
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+def group_errors(estimates: np.ndarray, truth: np.ndarray, mask: np.ndarray, low: np.ndarray, high: np.ndarray) -> dict[str, np.ndarray]:
+    """Per robot: the mean normalised error of each group and over all its quantities (rows of
+    `estimates`, `truth`, `mask` are robots; `low`, `high` the prior range of each quantity)."""
+    err = np.abs(estimates - truth) / (high - low) * mask
+    out = {name: err[:, s].sum(1) / np.maximum(mask[:, s].sum(1), 1) for name, s in GROUPS.items()}
+    out["overall"] = err.sum(1) / mask.sum(1)
+    return out
+
+
+def decode(actions: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Estimates from the estimate entries of the actions (entries 6–18, in [-1, 1] over the prior)."""
+    a = np.clip(actions[:, 6:], -1.0, 1.0)
+    return low + 0.5 * (a + 1.0) * (high - low)
+
+
+def evaluate_policy(policy: Policy, env_id: str = "Aaria-v1") -> dict[str, np.ndarray]:
+    """Runs `policy` (batched observations → actions) for one episode on every held-out robot and
+    scores its last action's estimates."""
+    import gymnasium
+
+    kwargs = gymnasium.spec(env_id).kwargs
+    venv = aaria.AariaVectorEnv(num_envs=HELD_OUT, autoreset_mode="Disabled", **kwargs)
+    obs, _ = venv.reset(seed=HELD_OUT_SEED)
+    labels = [venv.labels(i) for i in range(HELD_OUT)]
+    done = np.zeros(HELD_OUT, dtype=bool)
+    while not done.all():
+        actions = policy(obs)
+        obs, _, terminated, truncated, _ = venv.step(actions)
+        done = terminated | truncated
+    venv.close()
+    truth = np.array([lab["parameters"] for lab in labels])
+    mask = np.array([lab["parameters_mask"] for lab in labels], dtype=float)
+    low, high = np.asarray(labels[0]["prior_low"]), np.asarray(labels[0]["prior_high"])
+    return group_errors(decode(actions, low, high), truth, mask, low, high)
+
+
+def prior_middle(obs: np.ndarray) -> np.ndarray:
+    return np.zeros((obs.shape[0], 19), np.float32)
+
+
+def random_policy(seed: int = 0) -> Policy:
+    rng = np.random.default_rng(seed)
+    return lambda obs: rng.uniform(-1.0, 1.0, (obs.shape[0], 19)).astype(np.float32)
+
+
+def train_ppo(steps: int, seed: int, env_id: str = "Aaria-v1") -> Policy:
+    """PPO with MlpPolicy (256×256) under VecNormalize, 32 native envs × 64 steps per update."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    import aaria.sb3
+
+    torch.manual_seed(seed)
+    torch.set_num_threads(1)
+    env = VecNormalize(aaria.sb3.make_vec_env(env_id, n_envs=32, seed=seed), gamma=0.98)
+    model = PPO(
+        "MlpPolicy", env, n_steps=64, batch_size=512, learning_rate=3e-4, gamma=0.98, seed=seed, device="cpu",
+        policy_kwargs={"net_arch": [256, 256]},
+    )
+    model.learn(total_timesteps=steps)
+    env.training = False
+    return aaria.sb3.model_policy(model)
+
+
+def record_features(spec: str, episodes: int, seed: int, out: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """``aaria generate`` records of `spec` reduced to per-episode features (mean and root mean
+    square of every channel over the episode, and its last sample) and the identified quantities
+    with their mask, as the env's ``info["parameters"]`` (episode `i` has the robot of env seed
+    `seed + i`)."""
+    path = aaria.datasets.generate(spec, episodes=episodes, seed=seed, out=out, progress=False)
+    ds = aaria.datasets.load(path)
+    data = np.asarray(ds.data, dtype=np.float64)
+    features = np.concatenate([data.mean(1), np.sqrt((data**2).mean(1)), data[:, -1]], 1)
+    labels = ds.labels
+    joints = np.arange(6)[None, :] < labels["dof"][:, None]
+    truth = np.concatenate([labels["payload_mass"][:, None], labels["mass"], labels["length"]], 1)
+    mask = np.concatenate([np.ones((len(joints), 1), bool), joints, joints], 1)
+    return features.astype(np.float32), {"parameters": truth, "parameters_mask": mask}
+
+
+def train_supervised(features: np.ndarray, target: np.ndarray, mask: np.ndarray, seed: int, epochs: int = 60) -> Callable[[np.ndarray], np.ndarray]:
+    """An MLP (256×256, tanh) from signed-log features to the normalised quantities, masked L1
+    loss; returns the predictor (features → normalised quantities in [0, 1])."""
+    import torch
+
+    torch.manual_seed(seed)
+
+    def squash(x: np.ndarray) -> np.ndarray:
+        return np.sign(x) * np.log1p(np.abs(x))
+
+    x = squash(features)
+    mu, sd = x.mean(0), x.std(0) + 1e-6
+    X, Y, W = (torch.tensor(a, dtype=torch.float32) for a in ((x - mu) / sd, target, mask))
+    net = torch.nn.Sequential(torch.nn.Linear(X.shape[1], 256), torch.nn.Tanh(), torch.nn.Linear(256, 256), torch.nn.Tanh(), torch.nn.Linear(256, Y.shape[1]))
+    opt = torch.optim.Adam(net.parameters(), 1e-3, weight_decay=1e-5)
+    for _ in range(epochs):
+        perm = torch.randperm(len(X))
+        for i in range(0, len(X), 128):
+            idx = perm[i : i + 128]
+            loss = ((net(X[idx]) - Y[idx]).abs() * W[idx]).sum() / W[idx].sum()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+
+    def predict(f: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return net(torch.tensor((squash(f) - mu) / sd, dtype=torch.float32)).numpy()
+
+    return predict
+
+
+def supervised_runs(train_episodes: int, seeds: list[int]) -> list[dict[str, np.ndarray]]:
+    """The passive-data baseline trained with each of `seeds` on the same `train_episodes`
+    records (dataset seed 0: robots of env seeds 0, 1, …) and scored on the held-out robots'
+    records."""
+    with tempfile.TemporaryDirectory() as tmp:
+        train_x, train = record_features("aaria-v0", train_episodes, 0, Path(tmp) / "train")
+        test_x, test = record_features("aaria-v0", HELD_OUT, HELD_OUT_SEED, Path(tmp) / "test")
+    venv = aaria.AariaVectorEnv(1, spec="aaria-v0")
+    low, high = (np.asarray(venv.labels(0)[k]) for k in ("prior_low", "prior_high"))
+    target = ((train["parameters"] - low) / (high - low)).astype(np.float32)
+    runs = []
+    for seed in seeds:
+        predict = train_supervised(train_x, target, train["parameters_mask"].astype(np.float32), seed)
+        estimates = low + np.clip(predict(test_x), 0.0, 1.0) * (high - low)
+        runs.append(group_errors(estimates, test["parameters"], test["parameters_mask"].astype(float), low, high))
+    return runs
+
+
+def row(name: str, runs: list[dict[str, np.ndarray]], seconds: float, budget: str) -> str:
+    """A markdown row: mean ± standard error over robots (pooled over training seeds) per group."""
+    cells = []
+    for key in ["payload", "link masses", "link lengths", "overall"]:
+        values = np.concatenate([r[key] for r in runs])
+        cells.append(f"{values.mean():.3f} ± {values.std(ddof=1) / np.sqrt(values.size):.3f}")
+    return f"| {name} | " + " | ".join(cells) + f" | {budget} | {seconds:.0f} s |"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--methods", default="prior,random,supervised,ppo")
+    parser.add_argument("--ppo-steps", type=int, default=2_000_000)
+    parser.add_argument("--train-episodes", type=int, default=8000)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    parser.add_argument("--env", default="Aaria-v1")
+    args = parser.parse_args()
+    print("| method | payload | link masses | link lengths | overall | training budget | wall time |")
+    print("|---|---|---|---|---|---|---|")
+    for method in args.methods.split(","):
+        start = time.perf_counter()
+        if method == "prior":
+            runs, budget = [evaluate_policy(prior_middle, args.env)], "none"
+        elif method == "random":
+            runs, budget = [evaluate_policy(random_policy(), args.env)], "none"
+        elif method == "supervised":
+            runs, budget = supervised_runs(args.train_episodes, args.seeds), f"{args.train_episodes} episodes × {len(args.seeds)} seeds"
+        elif method == "ppo":
+            runs = [evaluate_policy(train_ppo(args.ppo_steps, s, args.env), args.env) for s in args.seeds]
+            budget = f"{args.ppo_steps:,} steps × {len(args.seeds)} seeds"
+        else:
+            raise SystemExit(f"unknown method {method!r}")
+        print(row(method, runs, time.perf_counter() - start, budget), flush=True)
+
+
+if __name__ == "__main__":
+    main()

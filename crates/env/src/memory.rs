@@ -1,0 +1,181 @@
+//! The episode so far as an observation sees it: the last K control samples of some parts
+//! (history) and the running mean and root mean square of some parts over every sample since the
+//! reset (statistics), the evidence a memoryless policy cannot keep itself.
+//!
+//! A sample is recorded at the reset and after every control step, from the same instant values
+//! the observation's parts show (before clipping). Nothing allocates after [`EpisodeMemory::new`].
+
+use crate::observation::MemoryLayout;
+
+/// History ring and running sums of one episode.
+#[derive(Clone, Debug, Default)]
+pub struct EpisodeMemory {
+    layout: MemoryLayout,
+    /// Values of one sample of every history part, concatenated.
+    history_width: usize,
+    /// `history_steps × history_width`, sample `s` in row `s % history_steps`.
+    ring: Vec<f32>,
+    /// Sum and sum of squares of every statistics value, concatenated in layout order.
+    sum: Vec<f64>,
+    sum_sq: Vec<f64>,
+    /// One sample of the statistics parts (scratch).
+    sample: Vec<f32>,
+    /// Samples recorded since the reset.
+    samples: usize,
+}
+
+impl EpisodeMemory {
+    /// Empty memory of `layout`.
+    pub fn new(layout: &MemoryLayout) -> Self {
+        let history_width = layout.history.iter().map(|p| p.1).sum();
+        let stats_width = layout.statistics.iter().map(|p| p.1).sum();
+        Self {
+            layout: layout.clone(),
+            history_width,
+            ring: vec![0.0; layout.history_steps * history_width],
+            sum: vec![0.0; stats_width],
+            sum_sq: vec![0.0; stats_width],
+            sample: vec![0.0; stats_width],
+            samples: 0,
+        }
+    }
+
+    /// Whether there is anything to remember.
+    pub fn is_empty(&self) -> bool {
+        self.history_width == 0 && self.sum.is_empty()
+    }
+
+    /// Records one sample; `instant(part, out)` writes the current values of `part` into `out`
+    /// (zeros past the robot's joints).
+    pub fn record(&mut self, mut instant: impl FnMut(&str, &mut [f32])) {
+        if self.layout.history_steps > 0 {
+            let row = (self.samples % self.layout.history_steps) * self.history_width;
+            let mut offset = row;
+            for &(name, len) in &self.layout.history {
+                let dst = &mut self.ring[offset..offset + len];
+                dst.fill(0.0);
+                instant(name, dst);
+                offset += len;
+            }
+        }
+        let mut offset = 0;
+        for &(name, len) in &self.layout.statistics {
+            let dst = &mut self.sample[offset..offset + len];
+            dst.fill(0.0);
+            instant(name, dst);
+            offset += len;
+        }
+        for ((s, sq), &v) in self.sum.iter_mut().zip(&mut self.sum_sq).zip(&self.sample) {
+            let v = f64::from(v);
+            *s += v;
+            *sq += v * v;
+        }
+        self.samples += 1;
+    }
+
+    /// Writes the entry `entry` of the layout (`history.<part>`, `mean.<part>` or `rms.<part>`)
+    /// into `out`; returns false for any other name.
+    pub fn write(&self, entry: &str, out: &mut [f32]) -> bool {
+        if let Some(part) = entry.strip_prefix("history.") {
+            self.write_history(part, out);
+        } else if let Some(part) = entry.strip_prefix("mean.") {
+            self.write_statistic(part, out, |sum, _, n| sum / n);
+        } else if let Some(part) = entry.strip_prefix("rms.") {
+            self.write_statistic(part, out, |_, sum_sq, n| (sum_sq / n).sqrt());
+        } else {
+            return false;
+        }
+        true
+    }
+
+    /// The last `history_steps` samples of `part`, oldest first, zeros before the reset.
+    fn write_history(&self, part: &str, out: &mut [f32]) {
+        let Some((offset, len)) = find(&self.layout.history, part) else { return };
+        let steps = self.layout.history_steps;
+        for (k, dst) in out.chunks_exact_mut(len).enumerate().take(steps) {
+            // Row k shows sample `samples - steps + k`.
+            match (self.samples + k).checked_sub(steps) {
+                Some(sample) => {
+                    let row = (sample % steps) * self.history_width + offset;
+                    dst.copy_from_slice(&self.ring[row..row + len]);
+                }
+                None => dst.fill(0.0),
+            }
+        }
+    }
+
+    /// `value(sum, sum of squares, samples)` of every value of `part` (zeros before any sample).
+    fn write_statistic(&self, part: &str, out: &mut [f32], value: impl Fn(f64, f64, f64) -> f64) {
+        let Some((offset, len)) = find(&self.layout.statistics, part) else { return };
+        let n = self.samples as f64;
+        for (k, dst) in out.iter_mut().enumerate().take(len) {
+            *dst = if self.samples == 0 { 0.0 } else { value(self.sum[offset + k], self.sum_sq[offset + k], n) as f32 };
+        }
+    }
+}
+
+/// Offset and size of `part` among the concatenated `(part, size)` entries.
+fn find(parts: &[(&'static str, usize)], part: &str) -> Option<(usize, usize)> {
+    let mut offset = 0;
+    for &(name, len) in parts {
+        if name == part {
+            return Some((offset, len));
+        }
+        offset += len;
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn memory(steps: usize) -> EpisodeMemory {
+        let layout =
+            MemoryLayout { history_steps: steps, history: vec![("q", 2), ("tool", 3)], statistics: vec![("qd", 2)] };
+        EpisodeMemory::new(&layout)
+    }
+
+    /// Sample `s` has q = (s, -s), tool = (10 s, 0, 1), qd = (s, 2).
+    fn record(m: &mut EpisodeMemory, s: f32) {
+        m.record(|part, out| match part {
+            "q" => out.copy_from_slice(&[s, -s]),
+            "tool" => out.copy_from_slice(&[10.0 * s, 0.0, 1.0]),
+            "qd" => out.copy_from_slice(&[s, 2.0]),
+            _ => panic!("unexpected part {part}"),
+        });
+    }
+
+    #[test]
+    fn history_is_oldest_first_with_zeros_before_the_reset() {
+        let mut m = memory(3);
+        let mut out = [9.0_f32; 6];
+        m.write("history.q", &mut out);
+        assert_eq!(out, [0.0; 6]);
+        record(&mut m, 1.0);
+        record(&mut m, 2.0);
+        m.write("history.q", &mut out);
+        assert_eq!(out, [0.0, 0.0, 1.0, -1.0, 2.0, -2.0]);
+        for s in 3..=7 {
+            record(&mut m, s as f32);
+        }
+        m.write("history.q", &mut out);
+        assert_eq!(out, [5.0, -5.0, 6.0, -6.0, 7.0, -7.0]);
+        let mut tool = [0.0_f32; 9];
+        m.write("history.tool", &mut tool);
+        assert_eq!(tool, [50.0, 0.0, 1.0, 60.0, 0.0, 1.0, 70.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn statistics_are_the_mean_and_rms_of_every_sample() {
+        let mut m = memory(1);
+        for s in [1.0, 2.0, 3.0, 4.0] {
+            record(&mut m, s);
+        }
+        let (mut mean, mut rms) = ([0.0_f32; 2], [0.0_f32; 2]);
+        assert!(m.write("mean.qd", &mut mean) && m.write("rms.qd", &mut rms));
+        assert_eq!(mean, [2.5, 2.0]);
+        assert!((rms[0] - 7.5_f32.sqrt()).abs() < 1e-6 && rms[1] == 2.0);
+        assert!(!m.write("q", &mut mean));
+    }
+}
