@@ -10,14 +10,17 @@ Methods:
   channel over the episode, the same statistics Aaria-v1 observes; tested on the records of the
   held-out robots (the dataset seeded 50 000 has them).
 - ``ppo``: SB3 PPO with ``MlpPolicy`` on Aaria-v1 (``--ppo-steps`` per training seed).
+- ``recurrent``: sb3-contrib ``RecurrentPPO`` with ``MlpLstmPolicy`` on the plain observation of
+  Aaria-v0 (``--recurrent-steps`` per training seed).
 
-Run: python benches/sysid.py [--methods prior,random,supervised,ppo] [--ppo-steps 2000000]
-     [--seeds 0 1] [--train-episodes 8000] [--docs]
+Run: python benches/sysid.py [--methods prior,random,supervised,ppo,recurrent]
+     [--ppo-steps 2000000] [--recurrent-steps 500000] [--seeds 0 1] [--train-episodes 8000]
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -25,62 +28,29 @@ from pathlib import Path
 
 import numpy as np
 
-import aaria
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+import ppo_sysid as ppo_example  # noqa: E402
 
-HELD_OUT_SEED, HELD_OUT = 50_000, 256
-GROUPS = {"payload": slice(0, 1), "link masses": slice(1, 7), "link lengths": slice(7, 13)}
-Policy = Callable[[np.ndarray], np.ndarray]
+import aaria  # noqa: E402
+import aaria.sysid  # noqa: E402
 
-
-def group_errors(estimates: np.ndarray, truth: np.ndarray, mask: np.ndarray, low: np.ndarray, high: np.ndarray) -> dict[str, np.ndarray]:
-    """Per robot: the mean normalised error of each group and over all its quantities (rows of
-    `estimates`, `truth`, `mask` are robots; `low`, `high` the prior range of each quantity)."""
-    err = np.abs(estimates - truth) / (high - low) * mask
-    out = {name: err[:, s].sum(1) / np.maximum(mask[:, s].sum(1), 1) for name, s in GROUPS.items()}
-    out["overall"] = err.sum(1) / mask.sum(1)
-    return out
-
-
-def decode(actions: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """Estimates from the estimate entries of the actions (entries 6–18, in [-1, 1] over the prior)."""
-    a = np.clip(actions[:, 6:], -1.0, 1.0)
-    return low + 0.5 * (a + 1.0) * (high - low)
-
-
-def evaluate_policy(policy: Policy, env_id: str = "Aaria-v1") -> dict[str, np.ndarray]:
-    """Runs `policy` (batched observations → actions) for one episode on every held-out robot and
-    scores its last action's estimates."""
-    import gymnasium
-
-    kwargs = gymnasium.spec(env_id).kwargs
-    venv = aaria.AariaVectorEnv(num_envs=HELD_OUT, autoreset_mode="Disabled", **kwargs)
-    obs, _ = venv.reset(seed=HELD_OUT_SEED)
-    labels = [venv.labels(i) for i in range(HELD_OUT)]
-    done = np.zeros(HELD_OUT, dtype=bool)
-    while not done.all():
-        actions = policy(obs)
-        obs, _, terminated, truncated, _ = venv.step(actions)
-        done = terminated | truncated
-    venv.close()
-    truth = np.array([lab["parameters"] for lab in labels])
-    mask = np.array([lab["parameters_mask"] for lab in labels], dtype=float)
-    low, high = np.asarray(labels[0]["prior_low"]), np.asarray(labels[0]["prior_high"])
-    return group_errors(decode(actions, low, high), truth, mask, low, high)
-
-
-def prior_middle(obs: np.ndarray) -> np.ndarray:
-    return np.zeros((obs.shape[0], 19), np.float32)
-
-
-def random_policy(seed: int = 0) -> Policy:
-    rng = np.random.default_rng(seed)
-    return lambda obs: rng.uniform(-1.0, 1.0, (obs.shape[0], 19)).astype(np.float32)
+HELD_OUT_SEED, HELD_OUT = aaria.sysid.HELD_OUT_SEED, aaria.sysid.HELD_OUT
+Policy = aaria.sysid.Policy
 
 
 def train_ppo(steps: int, seed: int, env_id: str = "Aaria-v1") -> Policy:
-    """PPO with MlpPolicy (256×256) under VecNormalize, 32 native envs × 64 steps per update."""
+    """The recipe of examples/ppo_sysid.py (PPO, 256 × 256 MlpPolicy, VecNormalize)."""
+    import aaria.sb3
+
+    return aaria.sb3.model_policy(ppo_example.train(steps, seed, env_id))
+
+
+def train_recurrent(steps: int, seed: int, env_id: str = "Aaria-v0") -> Policy:
+    """sb3-contrib RecurrentPPO with ``MlpLstmPolicy`` on the plain observation of `env_id`, the
+    same update shape as :func:`train_ppo`; the returned policy carries the LSTM state through one
+    evaluation episode (it starts a new episode on its first call)."""
     import torch
-    from stable_baselines3 import PPO
+    from sb3_contrib import RecurrentPPO
     from stable_baselines3.common.vec_env import VecNormalize
 
     import aaria.sb3
@@ -88,13 +58,19 @@ def train_ppo(steps: int, seed: int, env_id: str = "Aaria-v1") -> Policy:
     torch.manual_seed(seed)
     torch.set_num_threads(1)
     env = VecNormalize(aaria.sb3.make_vec_env(env_id, n_envs=32, seed=seed), gamma=0.98)
-    model = PPO(
-        "MlpPolicy", env, n_steps=64, batch_size=512, learning_rate=3e-4, gamma=0.98, seed=seed, device="cpu",
-        policy_kwargs={"net_arch": [256, 256]},
+    model = RecurrentPPO(
+        "MlpLstmPolicy", env, n_steps=64, batch_size=512, learning_rate=3e-4, gamma=0.98, seed=seed, device="cpu",
     )
     model.learn(total_timesteps=steps)
     env.training = False
-    return aaria.sb3.model_policy(model)
+    memory: dict[str, object] = {"state": None}
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        start = np.full(obs.shape[0], memory["state"] is None)
+        actions, memory["state"] = model.predict(env.normalize_obs(obs), state=memory["state"], episode_start=start, deterministic=True)
+        return np.asarray(actions, dtype=np.float32)
+
+    return act
 
 
 def record_features(spec: str, episodes: int, seed: int, out: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -158,7 +134,7 @@ def supervised_runs(train_episodes: int, seeds: list[int]) -> list[dict[str, np.
     for seed in seeds:
         predict = train_supervised(train_x, target, train["parameters_mask"].astype(np.float32), seed)
         estimates = low + np.clip(predict(test_x), 0.0, 1.0) * (high - low)
-        runs.append(group_errors(estimates, test["parameters"], test["parameters_mask"].astype(float), low, high))
+        runs.append(aaria.sysid.group_errors(estimates, test["parameters"], test["parameters_mask"].astype(float), low, high))
     return runs
 
 
@@ -173,8 +149,9 @@ def row(name: str, runs: list[dict[str, np.ndarray]], seconds: float, budget: st
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--methods", default="prior,random,supervised,ppo")
+    parser.add_argument("--methods", default="prior,random,supervised,ppo,recurrent")
     parser.add_argument("--ppo-steps", type=int, default=2_000_000)
+    parser.add_argument("--recurrent-steps", type=int, default=500_000)
     parser.add_argument("--train-episodes", type=int, default=8000)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--env", default="Aaria-v1")
@@ -184,14 +161,17 @@ def main() -> None:
     for method in args.methods.split(","):
         start = time.perf_counter()
         if method == "prior":
-            runs, budget = [evaluate_policy(prior_middle, args.env)], "none"
+            runs, budget = [aaria.sysid.score(aaria.sysid.prior_middle, args.env)], "none"
         elif method == "random":
-            runs, budget = [evaluate_policy(random_policy(), args.env)], "none"
+            runs, budget = [aaria.sysid.score(aaria.sysid.random_policy(), args.env)], "none"
         elif method == "supervised":
             runs, budget = supervised_runs(args.train_episodes, args.seeds), f"{args.train_episodes} episodes × {len(args.seeds)} seeds"
         elif method == "ppo":
-            runs = [evaluate_policy(train_ppo(args.ppo_steps, s, args.env), args.env) for s in args.seeds]
+            runs = [aaria.sysid.score(train_ppo(args.ppo_steps, s, args.env), args.env) for s in args.seeds]
             budget = f"{args.ppo_steps:,} steps × {len(args.seeds)} seeds"
+        elif method == "recurrent":
+            runs = [aaria.sysid.score(train_recurrent(args.recurrent_steps, s), "Aaria-v0") for s in args.seeds]
+            budget = f"{args.recurrent_steps:,} steps × {len(args.seeds)} seeds"
         else:
             raise SystemExit(f"unknown method {method!r}")
         print(row(method, runs, time.perf_counter() - start, budget), flush=True)

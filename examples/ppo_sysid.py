@@ -1,11 +1,11 @@
-"""Train PPO on Aaria-v0 (active identification: excite a random robot and estimate its payload
-mass, link masses and link lengths) and compare it with a random policy and with always stating the
-middle of the prior, on the same held-out robots.
+"""Train PPO (MlpPolicy) on Aaria-v1 — excite a robot never seen and state its payload mass, link
+masses and link lengths — and score it on the leaderboard's held-out robots beside the trivial
+baseline: one row of the identification leaderboard (docs/envs.md).
 
-Run: python examples/ppo_sysid.py [--timesteps 300000] [--envs 32]
+Run: python examples/ppo_sysid.py [--timesteps 2000000] [--seed 0]
 
-The score is the mean return; ``info["estimate_error"]`` (mean normalised error of the estimates,
-0 = exact) at the last step is printed too.
+The score is the normalised error of the last step's estimates (0 = exact; stating the prior's
+middle scores about 0.27), per group and overall, mean ± standard error over 256 robots.
 """
 
 from __future__ import annotations
@@ -13,50 +13,48 @@ from __future__ import annotations
 import argparse
 import time
 
-import gymnasium
 import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
 import aaria.sb3
+import aaria.sysid
 
-ENV_ID = "Aaria-v0"
+ENV_ID = "Aaria-v1"
 
 
-def train(timesteps: int, envs: int, seed: int = 0) -> PPO:
+def train(timesteps: int, seed: int = 0, env_id: str = ENV_ID) -> PPO:
+    """PPO with a 256 × 256 MlpPolicy under VecNormalize, 32 native envs × 64 steps per update; the
+    exploration noise starts at σ = e⁻¹ ≈ 0.37 (SB3: 1, half the action range), which biases the
+    clipped estimates and drowns each estimate's share of the reward."""
     torch.manual_seed(seed)
-    env = VecNormalize(aaria.sb3.make_vec_env(ENV_ID, n_envs=envs, seed=seed), gamma=0.98)
-    model = PPO("MlpPolicy", env, n_steps=64, batch_size=512, learning_rate=1e-3, gamma=0.98, seed=seed, device="cpu")
+    torch.set_num_threads(1)
+    env = VecNormalize(aaria.sb3.make_vec_env(env_id, n_envs=32, seed=seed), gamma=0.98)
+    model = PPO(
+        "MlpPolicy", env, n_steps=64, batch_size=512, learning_rate=3e-4, gamma=0.98, seed=seed, device="cpu",
+        policy_kwargs={"net_arch": [256, 256], "log_std_init": -1.0},
+    )
     model.learn(total_timesteps=timesteps)
     env.training = False
     return model
 
 
-def prior_middle(obs: np.ndarray) -> np.ndarray:
-    """No excitation, every estimate at the middle of its prior range."""
-    return np.zeros((obs.shape[0], 19), np.float32)
+def describe(name: str, errors: dict[str, np.ndarray]) -> str:
+    cells = [f"{k} {v.mean():.3f} ± {v.std(ddof=1) / np.sqrt(v.size):.3f}" for k, v in errors.items()]
+    return f"{name:13s} " + ", ".join(cells)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--timesteps", type=int, default=300_000)
-    parser.add_argument("--envs", type=int, default=32)
-    parser.add_argument("--episodes", type=int, default=64)
+    parser.add_argument("--timesteps", type=int, default=2_000_000)
+    parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     start = time.perf_counter()
-    model = train(args.timesteps, args.envs)
-    seconds = time.perf_counter() - start
-    held_out = {"episodes": args.episodes, "seed": 50_000}
-    steps = gymnasium.spec(ENV_ID).max_episode_steps or 1
-    print(f"PPO {args.timesteps} steps in {seconds:.0f} s, {args.episodes} held-out robots, {steps} steps each")
-    for name, policy in [
-        ("random policy", aaria.sb3.random_policy(19)),
-        ("prior middle", prior_middle),
-        ("trained PPO", aaria.sb3.model_policy(model)),
-    ]:
-        returns = aaria.sb3.episode_returns(policy, ENV_ID, **held_out)
-        print(f"{name:14s} mean return {returns.mean():8.2f}  (mean normalised error per step {-returns.mean() / steps:.3f})")
+    model = train(args.timesteps, args.seed)
+    print(f"PPO, {args.timesteps:,} steps, training seed {args.seed}: {time.perf_counter() - start:.0f} s")
+    print(describe("prior middle", aaria.sysid.score(aaria.sysid.prior_middle, ENV_ID)))
+    print(describe("PPO", aaria.sysid.score(aaria.sb3.model_policy(model), ENV_ID)))
 
 
 if __name__ == "__main__":
