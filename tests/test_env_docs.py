@@ -369,9 +369,14 @@ def test_the_vector_infos_hold_the_reward_terms_with_masks(env_id: str) -> None:
     for name in (term, "reward_ctrl"):
         assert infos[name].shape == (3,) and infos[f"_{name}"].all()
     np.testing.assert_allclose(reward, infos[term] + infos["reward_ctrl"], atol=1e-12)
+    if term == "reward_estimate":
+        assert '`"estimate_error"`' in section(_docs.AARIA_VECTOR_ENV, "Info") and infos["_estimate_error"].all()
+        np.testing.assert_array_equal(infos["estimate_error"], -infos[term])
+        labels = venv.unwrapped.labels(2)
+        assert set(labels) >= {"parameters", "parameters_mask", "prior_low", "prior_high"}
 
 
-@pytest.mark.parametrize("spec", ["aaria-reach-v0", "aaria-v0"])
+@pytest.mark.parametrize("spec", ["aaria-reach-v0", "aaria-v0", "aaria-v1"])
 @pytest.mark.parametrize("how", ["pickle", "deepcopy"])
 @pytest.mark.parametrize("given_robot", [False, True])
 def test_pickling_restores_the_exact_state(spec: str, how: str, given_robot: bool) -> None:

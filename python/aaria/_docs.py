@@ -505,7 +505,9 @@ Autoresets draw from the spec again.
 sysid, and `"reward_ctrl"`) as float64 arrays of shape `(num_envs,)`, each with a bool mask under its
 name with a leading underscore (`infos["_reward_ctrl"]`) saying which sub-envs have the entry (those
 that stepped: under `NEXT_STEP` a sub-env reset instead has False and 0), as `gymnasium.vector`
-aggregates the infos of its sub-envs.
+aggregates the infos of its sub-envs; the identification task adds `"estimate_error"` (and its
+mask). `labels(i)` gives sub-env `i`'s labels as the single env's `info`: its robot, `dof`,
+`target`, and for identification `parameters`, `parameters_mask`, `prior_low`, `prior_high`.
 
 ## Rendering
 `render_mode` is `None` or `"rgb_array"`; `render()` then gives a tuple of one `(480, 480, 3)` uint8
