@@ -1,11 +1,24 @@
-"""Shared fixtures: random but physically valid MDH robots as JSON dicts."""
+"""Shared fixtures: random but physically valid MDH robots as JSON dicts; Aaria-v0 made without
+Gymnasium's out-of-date warning."""
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 import pytest
+
+
+@pytest.fixture(autouse=True)
+def _aaria_v0_is_tested_as_it_was() -> Iterator[None]:
+    """The suite keeps testing Aaria-v0, which Gymnasium reports as out of date now that v1 exists
+    (a DeprecationWarning on every ``gym.make("Aaria-v0")``, which ``-W error`` would make an
+    error). Only that message is silenced, inside each test."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r".*The environment Aaria-v0 is out of date", category=DeprecationWarning)
+        yield
 
 
 def random_inertia(rng: np.random.Generator, mass: float) -> np.ndarray:
