@@ -24,7 +24,7 @@ import aaria.sysid
 ENV_ID = "Aaria-v1"
 
 
-def train(timesteps: int, seed: int = 0, env_id: str = ENV_ID) -> PPO:
+def train(timesteps: int, seed: int = 0, env_id: str = ENV_ID, log_std_init: float = -1.0) -> PPO:
     """PPO with a 256 × 256 MlpPolicy under VecNormalize, 32 native envs × 64 steps per update; the
     exploration noise starts at σ = e⁻¹ ≈ 0.37 (SB3: 1, half the action range), which biases the
     clipped estimates and drowns each estimate's share of the reward."""
@@ -33,7 +33,7 @@ def train(timesteps: int, seed: int = 0, env_id: str = ENV_ID) -> PPO:
     env = VecNormalize(aaria.sb3.make_vec_env(env_id, n_envs=32, seed=seed), gamma=0.98)
     model = PPO(
         "MlpPolicy", env, n_steps=64, batch_size=512, learning_rate=3e-4, gamma=0.98, seed=seed, device="cpu",
-        policy_kwargs={"net_arch": [256, 256], "log_std_init": -1.0},
+        policy_kwargs={"net_arch": [256, 256], "log_std_init": log_std_init},
     )
     model.learn(total_timesteps=timesteps)
     env.training = False

@@ -18,7 +18,7 @@ def section(env_id: str) -> str:
     return DOC[start : end if end > 0 else None]
 
 
-@pytest.mark.parametrize(("env_id", "spec"), [("Aaria-v0", "aaria-v0"), ("Aaria-v1", "aaria-v1"), ("AariaReach-v0", "aaria-reach-v0")])
+@pytest.mark.parametrize(("env_id", "spec"), [("Aaria-v0", "aaria-v0"), ("Aaria-v1", "aaria-v1"), ("AariaExcite-v0", "aaria-excite-v0"), ("AariaReach-v0", "aaria-reach-v0")])
 def test_documented_spaces_and_scales_match_the_specs(env_id: str, spec: str) -> None:
     text = section(env_id)
     env = gym.make(env_id).unwrapped

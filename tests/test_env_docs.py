@@ -18,12 +18,13 @@ import numpy as np
 import pytest
 
 import aaria
-from aaria import _docs
+from aaria import _docs, _docs_excite
 
 # id -> (spec name, class name in aaria, its docstring)
 IDS = {
     "Aaria-v0": ("aaria-v0", "AariaSysidEnv", _docs.AARIA_V0),
     "Aaria-v1": ("aaria-v1", "AariaSysidV1Env", _docs.AARIA_V1),
+    "AariaExcite-v0": ("aaria-excite-v0", "AariaExciteEnv", _docs_excite.AARIA_EXCITE_V0),
     "AariaReach-v0": ("aaria-reach-v0", "AariaReachEnv", _docs.AARIA_REACH_V0),
 }
 GYMNASIUM_SECTIONS = [
@@ -36,8 +37,8 @@ GYMNASIUM_SECTIONS = [
     "Arguments",
     "Version History",
 ]
-TERMS = {"Aaria-v0": "reward_estimate", "Aaria-v1": "reward_estimate", "AariaReach-v0": "reward_dist"}
-SINGLE_DOCS = [_docs.AARIA_ENV, _docs.AARIA_V0, _docs.AARIA_V1, _docs.AARIA_REACH_V0]
+TERMS = {"Aaria-v0": "reward_estimate", "Aaria-v1": "reward_estimate", "AariaExcite-v0": "reward_estimate", "AariaReach-v0": "reward_dist"}
+SINGLE_DOCS = [_docs.AARIA_ENV, _docs.AARIA_V0, _docs.AARIA_V1, _docs_excite.AARIA_EXCITE_V0, _docs.AARIA_REACH_V0]
 
 
 def section(doc: str, title: str) -> str:
@@ -130,7 +131,7 @@ def test_each_id_is_its_own_subclass_with_its_docstring(env_id: str) -> None:
     assert aaria.AariaVectorEnv.__doc__ == _docs.AARIA_VECTOR_ENV
 
 
-@pytest.mark.parametrize("doc", SINGLE_DOCS, ids=["env", "v0", "v1", "reach"])
+@pytest.mark.parametrize("doc", SINGLE_DOCS, ids=["env", "v0", "v1", "excite", "reach"])
 def test_the_gymnasium_sections_are_there_in_order(doc: str) -> None:
     positions = [doc.index(f"## {title}\n") for title in GYMNASIUM_SECTIONS]
     assert positions == sorted(positions)
@@ -229,6 +230,9 @@ def test_the_info_table_lists_exactly_the_keys(env_id: str) -> None:
     *_, step_info = env.step(env.action_space.sample())
     assert {k for k, row in documented.items() if row["Reset"] == "yes"} == set(reset_info)
     assert {k for k, row in documented.items() if row["Step"] == "yes"} == set(step_info)
+    if "imu_mask" not in env.layout:  # no IMUs: no mounts either
+        assert "imu_mounts" not in reset_info and "imu_mounts" not in section(IDS[env_id][2], "Info")
+        return
     mounts = reset_info["imu_mounts"]
     slots = env.layout["imu_mask"][1] - env.layout["imu_mask"][0]
     assert set(mounts) == {"body", "position", "rotation"} and mounts["body"].shape == (slots,)
@@ -246,6 +250,7 @@ def test_the_reward_is_the_sum_of_the_documented_terms(env_id: str) -> None:
     _, info = env.reset(seed=3)
     rng = np.random.default_rng(0)
     for _ in range(5):
+        before = info.get("estimate_error")
         action = rng.uniform(-1.5, 1.5, env.action_space.shape).astype(np.float32)  # clipped
         obs, reward, _, _, info = env.step(action)
         a = np.clip(action.astype(np.float64), -1, 1)
@@ -255,6 +260,9 @@ def test_the_reward_is_the_sum_of_the_documented_terms(env_id: str) -> None:
         if term == "reward_dist":
             tool = obs[slice(*env.layout["tool"])]
             assert info[term] == pytest.approx(-np.linalg.norm(tool - info["target"]), abs=1e-5)
+        elif env_id == "AariaExcite-v0":  # ln(error before / error after), the errors in info
+            assert 0 < info["estimate_error"] < before
+            assert info[term] == pytest.approx(np.log(before / info["estimate_error"]), rel=1e-9)
         else:
             lo, hi = info["prior_low"], info["prior_high"]
             truth, mask = info["parameters"], info["parameters_mask"]
@@ -275,7 +283,8 @@ def test_the_generic_parts_table_matches_the_code() -> None:
         name = code(row["Part"])
         base, per_sensor = row["Size"].removesuffix("·k"), row["Size"].endswith("·k")
         size = int(base) * (per_link if per_sensor else 1)  # "36·k" -> 36 · 4
-        assert aaria.AariaEnv("aaria-reach-v0", observation=[name]).layout == {name: (0, size)}, name
+        spec = "aaria-excite-v0" if name in ("dh", "information") else "aaria-reach-v0"  # excitation only
+        assert aaria.AariaEnv(spec, observation=[name]).layout == {name: (0, size)}, name
     assert list(aaria.AariaEnv(observation=list(reversed(names))).layout) == names
 
 
@@ -287,7 +296,7 @@ def test_arguments_tables_name_the_constructor_parameters() -> None:
         check_arguments(doc, {**parameters(type(make(env_id))), **gym.spec(env_id).kwargs})
 
 
-@pytest.mark.parametrize("doc", [*SINGLE_DOCS, _docs.AARIA_VECTOR_ENV], ids=["env", "v0", "v1", "reach", "vector"])
+@pytest.mark.parametrize("doc", [*SINGLE_DOCS, _docs.AARIA_VECTOR_ENV], ids=["env", "v0", "v1", "excite", "reach", "vector"])
 def test_the_examples_run(doc: str) -> None:
     blocks = re.findall(r"```python\n(.*?)```", doc, flags=re.S)
     assert blocks
@@ -299,7 +308,7 @@ def test_the_examples_run(doc: str) -> None:
                 value.close()
 
 
-@pytest.mark.parametrize("doc", SINGLE_DOCS, ids=["env", "v0", "v1", "reach"])
+@pytest.mark.parametrize("doc", SINGLE_DOCS, ids=["env", "v0", "v1", "excite", "reach"])
 def test_every_reset_option_is_documented(doc: str) -> None:
     options = [code(row["Option"].split(",")[0]) for row in first_table(section(doc, "Reset Options"))]
     assert options == ['"robot"', '"parameters"', '"q"']
@@ -371,9 +380,14 @@ def test_the_vector_infos_hold_the_reward_terms_with_masks(env_id: str) -> None:
     np.testing.assert_allclose(reward, infos[term] + infos["reward_ctrl"], atol=1e-12)
     if term == "reward_estimate":
         assert '`"estimate_error"`' in section(_docs.AARIA_VECTOR_ENV, "Info") and infos["_estimate_error"].all()
-        np.testing.assert_array_equal(infos["estimate_error"], -infos[term])
-        labels = venv.unwrapped.labels(2)
-        assert set(labels) >= {"parameters", "parameters_mask", "prior_low", "prior_high"}
+        errors = [venv.unwrapped.labels(i)["estimate_error"] for i in range(3)]
+        np.testing.assert_array_equal(infos["estimate_error"], errors)
+        if env_id == "AariaExcite-v0":
+            assert all(venv.unwrapped.estimator(i)["error"] == errors[i] for i in range(3))
+        else:
+            np.testing.assert_array_equal(infos["estimate_error"], -infos[term])
+            labels = venv.unwrapped.labels(2)
+            assert set(labels) >= {"parameters", "parameters_mask", "prior_low", "prior_high"}
 
 
 @pytest.mark.parametrize("spec", ["aaria-reach-v0", "aaria-v0", "aaria-v1"])

@@ -8,7 +8,7 @@ and fast, streamed to learning code.
 from __future__ import annotations
 
 from aaria._core import Imu, Robot, __version__
-from aaria._env import AariaEnv, AariaReachEnv, AariaSysidEnv, AariaSysidV1Env, AariaVectorEnv
+from aaria._env import AariaEnv, AariaExciteEnv, AariaReachEnv, AariaSysidEnv, AariaSysidV1Env, AariaVectorEnv
 from aaria.errors import (
     AariaError,
     ArgumentError,
@@ -28,7 +28,12 @@ def _register() -> None:
     """Registers the environment ids with Gymnasium (on ``import aaria``)."""
     import gymnasium
 
-    ids = [("Aaria-v0", "aaria-v0", "AariaSysidEnv"), ("Aaria-v1", "aaria-v1", "AariaSysidV1Env"), ("AariaReach-v0", "aaria-reach-v0", "AariaReachEnv")]
+    ids = [
+        ("Aaria-v0", "aaria-v0", "AariaSysidEnv"),
+        ("Aaria-v1", "aaria-v1", "AariaSysidV1Env"),
+        ("AariaExcite-v0", "aaria-excite-v0", "AariaExciteEnv"),
+        ("AariaReach-v0", "aaria-reach-v0", "AariaReachEnv"),
+    ]
     for env_id, spec, cls in ids:
         gymnasium.register(
             id=env_id,
@@ -49,6 +54,7 @@ from aaria import datasets  # noqa: E402
 __all__ = [
     "AariaEnv",
     "AariaError",
+    "AariaExciteEnv",
     "AariaReachEnv",
     "AariaSysidEnv",
     "AariaSysidV1Env",

@@ -92,14 +92,16 @@ At every `reset`, `AariaEnv` builds a new serial robot from the randomised robot
 docs/spec.md) and simulates it with articulated-body dynamics in Rust (`simulation.substeps` physics
 steps of `simulation.dt` per control step, `"exponential"`, `"rk4"` or `"euler"`). The policy meets a
 different body
-every episode. The task is the spec's `task.kind`: `"reach"` (move the tool to a target) or `"sysid"`
-(excite the robot and state estimates of its parameters). The registered ids are subclasses with a
-shipped spec, documented with index ranges: `Aaria-v0` (`aaria.AariaSysidEnv`) and `AariaReach-v0`
+every episode. The task is the spec's `task.kind`: `"reach"` (move the tool to a target), `"sysid"`
+(excite the robot and state estimates of its parameters) or `"excite"` (excite a robot of known
+kinematics so that the environment's least-squares estimate identifies it). The registered ids are subclasses with a
+shipped spec, documented with index ranges: `Aaria-v0` (`aaria.AariaSysidEnv`), `Aaria-v1`
+(`aaria.AariaSysidV1Env`), `AariaExcite-v0` (`aaria.AariaExciteEnv`) and `AariaReach-v0`
 (`aaria.AariaReachEnv`).
 
 ## Action Space
 `Box(-1, 1, (action_dim,), float32)`, padded to 6 joints whatever the robot has: 6 entries (one per
-joint) for `"reach"`, 19 for `"sysid"` (6 joint entries, then 13 estimates). A torque-controlled
+joint) for `"reach"` and `"excite"`, 19 for `"sysid"` (6 joint entries, then 13 estimates). A torque-controlled
 joint's entry is its effort over `action.revolute_effort` (N·m) or `action.prismatic_effort` (N),
 plus `g(q)` under `action.gravity_compensation`. A motion-controlled joint's entry sets its position
 target, which the joint approaches critically damped at `action.motion_bandwidth` rad/s over the
@@ -127,6 +129,8 @@ default every available part but `qdd` is there.
 | `target`   | 3    | target position, world frame (`"reach"` only) | -100 | 100 | m |
 | `imu`      | 36·k | gyro xyz, then accelerometer xyz, per sensor slot | -100 | 100 | rad/s, m/s² |
 | `imu_mask` | 6·k  | 1 where a sensor is | 0 | 1 | 1 |
+| `dh`       | 34   | the known MDH table (`"excite"` only): per joint type, alpha, a, theta, d; the tool's alpha, a, theta, d | -100 | 100 | rad, m |
+| `information` | 66 | ln of how much the data narrowed each estimated parameter (`"excite"` only) | 0 | 100 | 1 |
 
 The effort of a motion-controlled joint is the one its motion needs, from hybrid dynamics. There are
 k sensor slots per link (the spec's `imu` field; no `imu` parts without it); each reads its own frame,
@@ -139,6 +143,8 @@ environments report theirs:
 - `"reach"`: `info["reward_dist"]` = −(distance of the tool to the target after the step, m);
 - `"sysid"`: `info["reward_estimate"]` = −(mean normalised error of the estimates), that is
   −`info["estimate_error"]`;
+- `"excite"`: `info["reward_estimate"]` = ln(error before the step / error after it) of the
+  environment's least-squares estimate, `info["estimate_error"]` the error after it;
 - both: `info["reward_ctrl"]` = −`task.effort_cost` × the mean squared (clipped) action over the
   robot's joints (the first `dof` entries).
 
@@ -163,7 +169,8 @@ state stops being finite, or the mass matrix becomes singular) is truncated with
     + _INFO_NOTES
     + r"""With `task.kind` `"sysid"` there are also `"parameters"` (float64 `(13,)`, the true values),
 `"parameters_mask"` (bool `(13,)`, which exist), `"prior_low"`, `"prior_high"` (float64 `(13,)`) and
-`"estimate_error"` (float, of the last step; 0 at reset).
+`"estimate_error"` (float, of the last step; 0 at reset). With `"excite"` there is
+`"estimate_error"` (float, of the current least-squares estimate; the prior's at reset).
 """
     + _RESET_OPTIONS
     + _PICKLING
@@ -502,11 +509,12 @@ Autoresets draw from the spec again.
 
 ## Info
 `step`'s `infos` hold the task's reward terms (`"reward_dist"` for reach or `"reward_estimate"` for
-sysid, and `"reward_ctrl"`) as float64 arrays of shape `(num_envs,)`, each with a bool mask under its
+sysid and excite, and `"reward_ctrl"`) as float64 arrays of shape `(num_envs,)`, each with a bool mask under its
 name with a leading underscore (`infos["_reward_ctrl"]`) saying which sub-envs have the entry (those
 that stepped: under `NEXT_STEP` a sub-env reset instead has False and 0), as `gymnasium.vector`
-aggregates the infos of its sub-envs; the identification task adds `"estimate_error"` (and its
-mask). `labels(i)` gives sub-env `i`'s labels as the single env's `info`: its robot, `dof`,
+aggregates the infos of its sub-envs; the identification and excitation tasks add
+`"estimate_error"` (and its mask); `estimator(i)` gives sub-env `i`'s least-squares estimate
+(excitation task; `None` otherwise). `labels(i)` gives sub-env `i`'s labels as the single env's `info`: its robot, `dof`,
 `target`, and for identification `parameters`, `parameters_mask`, `prior_low`, `prior_high`.
 
 ## Rendering

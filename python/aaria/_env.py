@@ -14,7 +14,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from aaria import _core, _docs
+from aaria import _core, _docs, _docs_excite
 from aaria._json import json_text
 from aaria._render import RENDER_MODES, RenderSettings, available_render_modes
 from aaria.errors import ArgumentError, ShapeError
@@ -254,6 +254,13 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise ArgumentError(f"i: expected a sub-env index in [0, {self.num_envs}), got {i}")
         return self._batch.labels(int(i))
 
+    def estimator(self, i: int) -> dict[str, Any] | None:
+        """The least-squares estimate of sub-env `i` now, for the excitation task (``None`` for
+        other tasks): as :meth:`AariaExciteEnv.estimator`."""
+        if not 0 <= int(i) < self.num_envs:
+            raise ArgumentError(f"i: expected a sub-env index in [0, {self.num_envs}), got {i}")
+        return self._batch.estimator(int(i))
+
     def __enter__(self) -> AariaVectorEnv:
         return self
 
@@ -276,8 +283,8 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         for name, term in zip(self._reward_terms, self._batch.reward_terms()):
             infos[name] = np.where(stepped, term, 0.0)
             infos[f"_{name}"] = stepped.copy()
-        if "reward_estimate" in infos:  # identification: the normalised estimate error of the step
-            infos["estimate_error"] = -infos["reward_estimate"]
+        if "reward_estimate" in infos:  # identification and excitation: the normalised estimate error
+            infos["estimate_error"] = np.where(stepped, self._batch.estimate_errors(), 0.0)
             infos["_estimate_error"] = stepped.copy()
         return infos
 
@@ -350,6 +357,22 @@ class AariaSysidV1Env(AariaEnv):
 
     def __init__(self, spec: Any = "aaria-v1", **kwargs: Any) -> None:
         super().__init__(spec, **kwargs)
+
+
+class AariaExciteEnv(AariaEnv):
+    __doc__ = _docs_excite.AARIA_EXCITE_V0
+
+    def __init__(self, spec: Any = "aaria-excite-v0", **kwargs: Any) -> None:
+        super().__init__(spec, **kwargs)
+
+    def estimator(self) -> dict[str, Any]:
+        """The environment's least-squares estimate now: ``estimate``, ``truth``, ``prior_mean``
+        (``(n,)``: 10 inertial parameters per body, then one damping per joint), ``information``
+        and ``validation_gram`` (``(n, n)``), ``n_bodies``, ``dof``, ``samples``, ``error``."""
+        found = self._batch.estimator(0)
+        if found is None:
+            raise ArgumentError("estimator(): the spec's task is not 'excite'")
+        return found
 
 
 class AariaReachEnv(AariaEnv):

@@ -18,6 +18,7 @@ EXTRAS = {
     "torch": "torch",
     "stable_baselines3": "sb3",
     "minari": "minari",
+    "scipy": "identify",
 }
 
 

@@ -5,6 +5,7 @@
 
 use crate::config::{EnvConfig, ImuConfig, TaskConfig};
 use crate::error::SpecError;
+use crate::excite::Nominal;
 use crate::observation::ObsConfig;
 use crate::sensor_suite::SensorSetup;
 use crate::sim::{InitialState, ObsLayout, Shared, Sim, StepOutcome, action_dim};
@@ -128,10 +129,11 @@ impl Batch {
         crate::spec::check_choices(spec)?;
         let sensors = ImuConfig::from_spec(spec)?.map(|c| SensorSetup::new(&c)).transpose()?;
         let prior = matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_spec(spec)).transpose()?;
+        let nominal = matches!(config.task, TaskConfig::Excite { .. }).then(|| Nominal::from_spec(spec)).transpose()?;
         let per_link = sensors.as_ref().map(|s| s.per_link);
         let layout = ObsLayout::new(&config.task, per_link, &ObsConfig::from_spec(spec)?)?;
         let obs = vec![0.0; num_envs * layout.size];
-        let shared = Shared { sensors, prior, layout };
+        let shared = Shared { sensors, prior, nominal, layout };
         let sims = seeds.iter().map(|&seed| Sim::new(spec, &config, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
         let capacity = config.episode_steps() * action_dim(&config.task);
         let histories = seeds

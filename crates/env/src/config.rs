@@ -114,13 +114,31 @@ pub enum TaskConfig {
         #[serde(default = "default_effort_cost")]
         effort_cost: f64,
     },
+    /// Excite the robot so that least squares identifies it (the kinematics are known): the
+    /// action is the efforts only; the environment keeps a regularised least-squares estimate of
+    /// the inertial parameters and damping (see [`crate::excite`]); reward `ln(e_before/e_after)`
+    /// of the estimate's error `e` − effort_cost·mean(a²).
+    Excite {
+        /// Weight of the mean squared action in the reward.
+        #[serde(default = "default_effort_cost")]
+        effort_cost: f64,
+        /// Standard deviation of the effort measurement noise, as a fraction of the action scale
+        /// (0.025: 0.5 N·m of 20 N·m).
+        #[serde(default = "default_effort_noise")]
+        effort_noise: f64,
+        /// Random joint states on which the estimate's error is measured.
+        #[serde(default = "default_validation_states")]
+        validation_states: usize,
+    },
 }
 
 impl TaskConfig {
     /// Weight of the mean squared effort action in the reward.
     pub fn effort_cost(&self) -> f64 {
         match *self {
-            TaskConfig::Reach { effort_cost } | TaskConfig::Sysid { effort_cost } => effort_cost,
+            TaskConfig::Reach { effort_cost }
+            | TaskConfig::Sysid { effort_cost }
+            | TaskConfig::Excite { effort_cost, .. } => effort_cost,
         }
     }
 }
@@ -129,13 +147,21 @@ fn default_effort_cost() -> f64 {
     0.01
 }
 
+fn default_effort_noise() -> f64 {
+    0.025
+}
+
+fn default_validation_states() -> usize {
+    32
+}
+
 impl TaskConfig {
     /// Names of the reward's terms, as Gymnasium's MuJoCo environments report them in `info`:
     /// the task's term, then the control cost.
     pub fn reward_term_names(&self) -> [&'static str; 2] {
         match self {
             TaskConfig::Reach { .. } => ["reward_dist", "reward_ctrl"],
-            TaskConfig::Sysid { .. } => ["reward_estimate", "reward_ctrl"],
+            TaskConfig::Sysid { .. } | TaskConfig::Excite { .. } => ["reward_estimate", "reward_ctrl"],
         }
     }
 }
@@ -217,6 +243,15 @@ impl EnvConfig {
         let effort_cost = self.task.effort_cost();
         if !(effort_cost.is_finite() && effort_cost >= 0.0) {
             return Err(SpecError::invalid("task.effort_cost", "must be finite and >= 0"));
+        }
+        if let TaskConfig::Excite { effort_noise, validation_states, .. } = self.task {
+            if !(effort_noise.is_finite() && effort_noise > 0.0) {
+                return Err(SpecError::invalid("task.effort_noise", "must be finite and > 0"));
+            }
+            if !(1..=crate::excite::MAX_VALIDATION_STATES).contains(&validation_states) {
+                let message = format!("must be 1 to {}", crate::excite::MAX_VALIDATION_STATES);
+                return Err(SpecError::invalid("task.validation_states", message));
+            }
         }
         Ok(())
     }

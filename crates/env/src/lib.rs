@@ -12,6 +12,7 @@ pub mod batch;
 pub mod config;
 pub mod dataset;
 pub mod error;
+pub mod excite;
 pub mod export;
 pub mod memory;
 pub mod motion;

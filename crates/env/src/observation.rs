@@ -13,6 +13,8 @@
 //! | `target` | 3 | target position, world frame, m (reach task only) |
 //! | `imu` | 36·k | gyro xyz rad/s then accel xyz m/s² per sensor slot (k per link) |
 //! | `imu_mask` | 6·k | 1 where a sensor is |
+//! | `dh` | 34 | the known kinematics: per joint `[type, alpha, a, theta, d]`, then the tool's `[alpha, a, theta, d]` (excitation task only) |
+//! | `information` | 66 | `ln(A_jj·s_j²)` of each estimated parameter (excitation task only; see [`crate::excite`]) |
 //!
 //! A spec chooses parts with `"observation": {"parts": ["imu", "imu_mask", "mask"]}` (order in
 //! the list does not matter); without it every part the task and sensors allow is there except
@@ -30,7 +32,8 @@ use crate::sim::MAX_DOF;
 use serde::Deserialize;
 
 /// Every part name, in layout order.
-pub const PART_NAMES: [&str; 9] = ["q", "qd", "qdd", "effort", "mask", "tool", "target", "imu", "imu_mask"];
+pub const PART_NAMES: [&str; 11] =
+    ["q", "qd", "qdd", "effort", "mask", "tool", "target", "imu", "imu_mask", "dh", "information"];
 
 /// The parts the episode memory can follow (the masks do not change within an episode).
 pub const MEMORY_PARTS: [&str; 7] = ["q", "qd", "qdd", "effort", "tool", "target", "imu"];
@@ -116,7 +119,7 @@ impl ObsLayout {
             if matches!(name, "mask" | "imu_mask") {
                 low[start..end].fill(0.0);
                 high[start..end].fill(1.0);
-            } else if name.starts_with("rms.") {
+            } else if name.starts_with("rms.") || name == "information" {
                 low[start..end].fill(0.0);
             }
         }
@@ -128,6 +131,7 @@ impl ObsLayout {
     pub fn new(task: &TaskConfig, imu_per_link: Option<usize>, config: &ObsConfig) -> Result<Self, SpecError> {
         let available = |name: &str| match name {
             "target" => matches!(task, TaskConfig::Reach { .. }),
+            "dh" | "information" => matches!(task, TaskConfig::Excite { .. }),
             "imu" | "imu_mask" => imu_per_link.is_some(),
             _ => true,
         };
@@ -169,6 +173,8 @@ fn part_size(name: &str, per_link: usize) -> usize {
         "tool" | "target" => 3,
         "imu" => 6 * MAX_DOF * per_link,
         "imu_mask" => MAX_DOF * per_link,
+        "dh" => crate::excite::KINEMATICS_SIZE,
+        "information" => crate::excite::INFORMATION_SIZE,
         _ => MAX_DOF,
     }
 }
@@ -217,7 +223,11 @@ fn chosen_parts(
             return Err(SpecError::unknown_name(path, "part", name, known_names));
         };
         if !available(known) {
-            let why = if known == "target" { "only the reach task has a target" } else { "the spec has no imu" };
+            let why = match known {
+                "target" => "only the reach task has a target",
+                "dh" | "information" => "only the excitation task knows the kinematics and keeps an estimate",
+                _ => "the spec has no imu",
+            };
             return Err(SpecError::invalid(path, format!("part {name:?} is not available: {why}")));
         }
         if chosen.contains(&known) {

@@ -7,6 +7,7 @@
 
 use crate::config::{EnvConfig, MotionTargets, TaskConfig};
 use crate::error::SpecError;
+use crate::excite::{Estimator, EstimatorSettings, Nominal};
 use crate::memory::EpisodeMemory;
 use crate::motion::JointTargets;
 pub use crate::observation::ObsLayout;
@@ -28,7 +29,7 @@ pub const OBS_BOUND: f32 = 100.0;
 /// Length of the action vector of `task`: [`MAX_DOF`] efforts, then the estimates of `sysid`.
 pub fn action_dim(task: &TaskConfig) -> usize {
     match task {
-        TaskConfig::Reach { .. } => MAX_DOF,
+        TaskConfig::Reach { .. } | TaskConfig::Excite { .. } => MAX_DOF,
         TaskConfig::Sysid { .. } => MAX_DOF + N_ESTIMATES,
     }
 }
@@ -40,6 +41,8 @@ pub struct Shared {
     pub sensors: Option<SensorSetup>,
     /// The parameter prior, for the identification task.
     pub prior: Option<Prior>,
+    /// The spec's mean unknowns, for the excitation task.
+    pub nominal: Option<Nominal>,
     /// The observation layout.
     pub layout: ObsLayout,
 }
@@ -96,7 +99,10 @@ pub struct Sim {
     /// The history and running statistics the observation shows.
     memory: EpisodeMemory,
     truth: ([f64; N_ESTIMATES], [bool; N_ESTIMATES]),
-    /// Normalised estimate error of the last step (identification task).
+    /// The least-squares estimate of the excitation task.
+    estimator: Option<Estimator>,
+    /// Normalised estimate error of the last step (identification task) or of the current
+    /// least-squares estimate (excitation task).
     pub estimate_error: f64,
 }
 
@@ -154,9 +160,11 @@ impl Sim {
             prior: shared.prior.clone(),
             memory: EpisodeMemory::new(&shared.layout.memory),
             truth: ([0.0; N_ESTIMATES], [false; N_ESTIMATES]),
+            estimator: None,
             estimate_error: 0.0,
         };
         sim.truth = truth(&sim.robot, &sim.model);
+        sim.start_estimator(shared, seed)?;
         sim.draw_episode(seed).map_err(|e| SpecError::invalid("robot", e.to_string()))?;
         if let Some(start) = initial {
             sim.set_initial_state(start)?;
@@ -164,6 +172,40 @@ impl Sim {
         sim.evaluate_at_rest().map_err(|e| SpecError::invalid("robot", e.to_string()))?;
         sim.remember();
         Ok(sim)
+    }
+
+    /// The excitation task's estimator for this episode's robot.
+    fn start_estimator(&mut self, shared: &Shared, seed: u64) -> Result<(), SpecError> {
+        let (TaskConfig::Excite { effort_noise, validation_states, .. }, Some(nominal)) =
+            (self.config.task, &shared.nominal)
+        else {
+            return Ok(());
+        };
+        let nominal_model = nominal.robot(&self.robot).to_model()?;
+        let effort_scale = std::array::from_fn(|k| if k < self.model.nv() { self.effort_scale(k) } else { 1.0 });
+        let settings = EstimatorSettings { effort_noise, validation_states, effort_scale };
+        let estimator = Estimator::new(&self.model, &nominal_model, &settings, seed)?;
+        self.estimate_error = estimator.error;
+        self.estimator = Some(estimator);
+        Ok(())
+    }
+
+    /// Adds the current state and efforts to the excitation task's estimate; the reward term is
+    /// the step's reduction of the logarithm of the estimate's error, `ln(e_before / e_after)`.
+    fn update_estimate(&mut self) -> f64 {
+        let Some(estimator) = self.estimator.as_mut() else { return 0.0 };
+        let before = estimator.error;
+        let (q, qd) = (&self.state.q, &self.state.qd);
+        if estimator.add_sample(&self.model, q, qd, &self.data.qdd, &self.data.tau).is_ok() {
+            self.estimate_error = estimator.error;
+        }
+        let floor = f64::MIN_POSITIVE;
+        (before.max(floor) / self.estimate_error.max(floor)).ln()
+    }
+
+    /// The excitation task's estimator, when the task is `excite`.
+    pub fn estimator(&self) -> Option<&Estimator> {
+        self.estimator.as_ref()
     }
 
     fn set_initial_state(&mut self, start: &InitialState) -> Result<(), SpecError> {
@@ -340,8 +382,9 @@ impl Sim {
             self.record_effort();
         }
         let _ = self.update_tool();
+        let reduction = if diverged { 0.0 } else { self.update_estimate() };
         self.remember();
-        let reward_task = self.task_reward(action);
+        let reward_task = if self.estimator.is_some() { reduction } else { self.task_reward(action) };
         let reward_ctrl = -self.config.task.effort_cost() * mean_action_sq;
         let truncated = diverged || self.steps >= self.config.episode_steps();
         StepOutcome {
@@ -412,6 +455,12 @@ impl Sim {
             "target" => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
             "imu" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
             "imu_mask" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
+            "dh" => crate::excite::write_kinematics(&self.robot, dst),
+            "information" => {
+                if let Some(estimator) = &self.estimator {
+                    estimator.write_information(dst);
+                }
+            }
             _ => {}
         }
     }

@@ -30,6 +30,8 @@ pub enum Stream {
     Noise,
     /// Task draws (targets).
     Task,
+    /// The excitation task's validation states and effort measurement noise.
+    Estimation,
 }
 
 impl Stream {
@@ -41,6 +43,7 @@ impl Stream {
             Stream::Excitation => 3,
             Stream::Noise => 4,
             Stream::Task => 5,
+            Stream::Estimation => 6,
         };
         // Spread the seed over the 128-bit state so nearby seeds start far apart.
         let state = u128::from(seed).wrapping_mul(0x2360_ED05_1FC6_5DA4_4385_DF64_9FCC_F645) ^ 0x5851_F42D_4C95_7F2D;

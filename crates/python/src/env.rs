@@ -229,14 +229,56 @@ impl PyBatch {
         (output(py, task, None, &[n]), output(py, ctrl, None, &[n]))
     }
 
+    /// The normalised estimate error of every environment, `(num_envs,)` float64: the last step's
+    /// (identification) or the current least-squares estimate's (excitation); 0 for other tasks.
+    fn estimate_errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let errors: Vec<f64> = self.with(|b| (0..b.num_envs()).map(|i| b.sim(i).estimate_error).collect());
+        let n = errors.len();
+        output(py, errors, None, &[n])
+    }
+
+    /// The excitation task's least-squares estimate of environment `i`: `estimate`, `truth`,
+    /// `prior_mean` (`(n,)`, n = 10·n_bodies + dof: inertial parameters per body, then damping),
+    /// `information` (`(n, n)`, prior included), `validation_gram` (`(n, n)`), `n_bodies`, `dof`,
+    /// `samples`, `error`. `None` for other tasks.
+    fn estimator<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.check_index(py, i)?;
+        let Some(parts) = self.with(|b| {
+            let s = b.sim(i);
+            s.estimator().map(|e| {
+                let vectors = [e.estimate(), e.truth(), e.prior_mean()].map(<[f64]>::to_vec);
+                let matrices = [e.information(), e.validation_gram()].map(<[f64]>::to_vec);
+                (vectors, matrices, e.n_bodies(), s.dof(), e.samples, e.error)
+            })
+        }) else {
+            return Ok(None);
+        };
+        let (vectors, matrices, n_bodies, dof, samples, error) = parts;
+        let n = vectors[0].len();
+        let dict = PyDict::new(py);
+        for (name, v) in ["estimate", "truth", "prior_mean"].into_iter().zip(vectors) {
+            dict.set_item(name, output(py, v, None, &[n]))?;
+        }
+        for (name, m) in ["information", "validation_gram"].into_iter().zip(matrices) {
+            dict.set_item(name, output(py, m, None, &[n, n]))?;
+        }
+        dict.set_item("n_bodies", n_bodies)?;
+        dict.set_item("dof", dof)?;
+        dict.set_item("samples", samples)?;
+        dict.set_item("error", error)?;
+        Ok(Some(dict))
+    }
+
     /// Labels of environment `i`: its robot (JSON text), degrees of freedom and target (m).
     fn labels<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyDict>> {
         self.check_index(py, i)?;
-        let (robot, dof, target, truth, error, prior, sensors) = self.with(|b| {
+        let (robot, dof, target, truth, error, prior, sensors, excite) = self.with(|b| {
             let s = b.sim(i);
+            let excite = s.estimator().is_some();
             let prior = b.prior().map(|p| (p.lo.to_vec(), p.hi.to_vec()));
             let sensors = s.sensors().map(|x| (x.mounts().to_vec(), x.slots().to_vec(), x.mask.len(), x.noise_seed));
-            (s.robot_json().to_string(), s.dof(), s.target().to_array(), *s.truth(), s.estimate_error, prior, sensors)
+            let error = s.estimate_error;
+            (s.robot_json().to_string(), s.dof(), s.target().to_array(), *s.truth(), error, prior, sensors, excite)
         });
         let dict = PyDict::new(py);
         if let Some((mounts, slots, n_slots, noise_seed)) = sensors {
@@ -252,6 +294,8 @@ impl PyBatch {
             dict.set_item("parameters_mask", Array1::from_iter(truth.1).into_pyarray(py))?;
             dict.set_item("prior_low", output(py, lo, None, &[n]))?;
             dict.set_item("prior_high", output(py, hi, None, &[n]))?;
+            dict.set_item("estimate_error", error)?;
+        } else if excite {
             dict.set_item("estimate_error", error)?;
         }
         Ok(dict)
