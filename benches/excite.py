@@ -6,6 +6,8 @@ Methods:
 - ``zero``: no effort; the robot moves under gravity and its damping only.
 - ``random``: every effort uniform in [-1, 1], independently at every control step.
 - ``bang``: every effort ±1 with a random sign at every control step (the most effort there is).
+- ``feedback``: velocity feedback ``clip(5 q̇, ±1)`` that pumps energy into every joint (a
+  hand-made state-feedback excitation: what a learned policy can find).
 - ``fourier``: a five-harmonic Fourier excitation over the 2 s episode (identification practice),
   scaled to a peak of 1 on every joint.
 - ``ppo``: SB3 PPO with ``MlpPolicy`` (the recipe of examples/ppo_excite.py), ``--ppo-steps`` per
@@ -16,7 +18,7 @@ squared action, the share of plain estimates that are physically consistent, and
 physically consistent estimate (aaria.excite.consistent_estimate) on the first ``--consistent``
 robots.
 
-Run: python benches/excite.py [--methods zero,random,bang,fourier,ppo] [--ppo-steps 1000000]
+Run: python benches/excite.py [--methods zero,random,bang,fourier,feedback,ppo] [--ppo-steps 1000000]
      [--seeds 0 1] [--consistent 32]
 """
 
@@ -41,10 +43,21 @@ def bang_policy(seed: int = 0) -> aaria.excite.Policy:
     return lambda obs: np.sign(rng.uniform(-1.0, 1.0, (obs.shape[0], 6))).astype(np.float32)
 
 
+def feedback_policy(gain: float = 5.0) -> aaria.excite.Policy:
+    """Velocity feedback that pumps energy in: every effort ``clip(gain · q̇_k, ±1)`` (+1 at rest)."""
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        qd = obs[:, 6:12]
+        return np.where(np.abs(qd) < 1e-3, 1.0, np.clip(gain * qd, -1.0, 1.0)).astype(np.float32)
+
+    return act
+
+
 def row(name: str, result: dict[str, np.ndarray], seconds: float) -> str:
     e = result["error"]
     se = e.std(ddof=1) / np.sqrt(e.size)
-    cells = [f"{e.mean():.4f} ± {se:.4f}", f"{np.median(e):.4f}", f"{np.exp(np.log(e).mean()):.4f}", f"{result['effort'].mean():.3f}", f"{result['consistent'].mean():.2f}"]
+    diverged = int((result["steps"] < result["steps"].max()).sum())
+    cells = [f"{e.mean():.4f} ± {se:.4f}", f"{np.median(e):.4f}", f"{np.exp(np.log(e).mean()):.4f}", f"{result['effort'].mean():.3f}", f"{result['consistent'].mean():.2f}", str(diverged)]
     if "consistent_error" in result:
         c = result["consistent_error"]
         cells.append(f"{c.mean():.4f} (plain {e[: c.size].mean():.4f})")
@@ -53,14 +66,14 @@ def row(name: str, result: dict[str, np.ndarray], seconds: float) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--methods", default="zero,random,bang,fourier,ppo")
+    parser.add_argument("--methods", default="zero,random,bang,fourier,feedback,ppo")
     parser.add_argument("--ppo-steps", type=int, default=1_000_000)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--consistent", type=int, default=32, help="robots given the physically consistent estimate")
     args = parser.parse_args()
-    print("| method | error mean ± se | median | geometric mean | mean a² | consistent share | consistent estimate | time |")
-    print("|---|---|---|---|---|---|---|---|")
-    fixed = {"zero": aaria.excite.zero_policy, "random": aaria.excite.random_policy(), "bang": bang_policy(), "fourier": aaria.excite.FourierExcitation()}
+    print("| method | error mean ± se | median | geometric mean | mean a² | consistent share | diverged | consistent estimate | time |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    fixed = {"zero": aaria.excite.zero_policy, "random": aaria.excite.random_policy(), "bang": bang_policy(), "fourier": aaria.excite.FourierExcitation(), "feedback": feedback_policy()}
     for method in args.methods.split(","):
         if method in fixed:
             start = time.perf_counter()

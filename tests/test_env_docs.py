@@ -1,4 +1,4 @@
-"""The environments' Gymnasium-style docstrings (``aaria/_docs.py``) state what the code does: the
+"""The environments' Gymnasium-style docstrings (``aaria/_docs*.py``) state what the code does: the
 per-id classes carry them, their tables match the layouts, action sizes, bounds, constructor
 parameters, info keys and episode lengths, and the documented reward terms, reset options and
 pickling behave as written."""
@@ -18,12 +18,12 @@ import numpy as np
 import pytest
 
 import aaria
-from aaria import _docs, _docs_excite
+from aaria import _docs, _docs_excite, _docs_sysid
 
 # id -> (spec name, class name in aaria, its docstring)
 IDS = {
-    "Aaria-v0": ("aaria-v0", "AariaSysidEnv", _docs.AARIA_V0),
-    "Aaria-v1": ("aaria-v1", "AariaSysidV1Env", _docs.AARIA_V1),
+    "Aaria-v0": ("aaria-v0", "AariaSysidEnv", _docs_sysid.AARIA_V0),
+    "Aaria-v1": ("aaria-v1", "AariaSysidV1Env", _docs_sysid.AARIA_V1),
     "AariaExcite-v0": ("aaria-excite-v0", "AariaExciteEnv", _docs_excite.AARIA_EXCITE_V0),
     "AariaReach-v0": ("aaria-reach-v0", "AariaReachEnv", _docs.AARIA_REACH_V0),
 }
@@ -38,7 +38,7 @@ GYMNASIUM_SECTIONS = [
     "Version History",
 ]
 TERMS = {"Aaria-v0": "reward_estimate", "Aaria-v1": "reward_estimate", "AariaExcite-v0": "reward_estimate", "AariaReach-v0": "reward_dist"}
-SINGLE_DOCS = [_docs.AARIA_ENV, _docs.AARIA_V0, _docs.AARIA_V1, _docs_excite.AARIA_EXCITE_V0, _docs.AARIA_REACH_V0]
+SINGLE_DOCS = [_docs.AARIA_ENV, _docs_sysid.AARIA_V0, _docs_sysid.AARIA_V1, _docs_excite.AARIA_EXCITE_V0, _docs.AARIA_REACH_V0]
 
 
 def section(doc: str, title: str) -> str:
@@ -198,7 +198,7 @@ def test_documented_scales_are_the_specs(env_id: str) -> None:
 
 def test_aaria_v0_states_the_prior_ranges_it_uses() -> None:
     _, info = make("Aaria-v0").reset(seed=0)
-    text = section(_docs.AARIA_V0, "Action Space")
+    text = section(_docs_sysid.AARIA_V0, "Action Space")
     for k, unit in [(0, "kg"), (1, "kg"), (1 + 6, "m")]:
         lo, hi = info["prior_low"][k], info["prior_high"][k]
         assert f"{lo:.2g}–{hi:.2g} {unit}" in text, (k, lo, hi)
@@ -261,7 +261,7 @@ def test_the_reward_is_the_sum_of_the_documented_terms(env_id: str) -> None:
             tool = obs[slice(*env.layout["tool"])]
             assert info[term] == pytest.approx(-np.linalg.norm(tool - info["target"]), abs=1e-5)
         elif env_id == "AariaExcite-v0":  # ln(error before / error after), the errors in info
-            assert 0 < info["estimate_error"] < before
+            assert info["estimate_error"] > 0  # (one measurement may also make it worse)
             assert info[term] == pytest.approx(np.log(before / info["estimate_error"]), rel=1e-9)
         else:
             lo, hi = info["prior_low"], info["prior_high"]
@@ -285,7 +285,8 @@ def test_the_generic_parts_table_matches_the_code() -> None:
         size = int(base) * (per_link if per_sensor else 1)  # "36·k" -> 36 · 4
         spec = "aaria-excite-v0" if name in ("dh", "information") else "aaria-reach-v0"  # excitation only
         assert aaria.AariaEnv(spec, observation=[name]).layout == {name: (0, size)}, name
-    assert list(aaria.AariaEnv(observation=list(reversed(names))).layout) == names
+    reach_names = [n for n in names if n not in ("dh", "information")]
+    assert list(aaria.AariaEnv(observation=list(reversed(reach_names))).layout) == reach_names
 
 
 def test_arguments_tables_name_the_constructor_parameters() -> None:

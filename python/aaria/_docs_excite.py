@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from aaria._docs import _ENV_ARGUMENTS, _INFO_COMMON, _PICKLING, _RESET_OPTIONS, _ROBOTS
 
+#: The common info rows without the IMU ones (this id has no IMUs).
 _INFO_COMMON_NO_IMU = "\n".join(line for line in _INFO_COMMON.splitlines() if "imu_mounts" not in line and "noise_seed" not in line) + "\n"
 
 AARIA_EXCITE_V0 = (
@@ -16,7 +17,8 @@ AARIA_EXCITE_V0 = (
         spec="aaria-excite-v0",
         base="a revolute base joint",
     )
-    + r"""Every joint is torque-controlled (task `"excite"`); the robots are those of `Aaria-v0`, without IMUs.
+    + r"""Every joint is torque-controlled (task `"excite"`); the robots are those of `Aaria-v0`, without
+IMUs.
 
 **What is estimated.** θ: the 10 standard inertial parameters of every body (mass, first moments
 m·c, the inertia about the joint frame's origin; the payload is part of the tool's body) and the
@@ -64,8 +66,8 @@ to ±100 (the mask to [0, 1], the information to [0, 100]); `env.unwrapped.layou
 | 27–60  | `dh`          | the known MDH table | -100 | 100 | rad, m |
 | 61–126 | `information` | how much the data have narrowed each parameter | 0 | 100 | 1 |
 
-Entry `27 + 5·j + c` of `dh` is joint `j`'s type (1 revolute, −1 prismatic, 0.5 fixed, 0 no joint), `alpha`,
-`a`, `theta`, `d` for c = 0…4; entries 57–60 the tool row's `alpha`, `a`, `theta`, `d`. Entry
+Entry `27 + 5·j + c` of `dh` is joint `j`'s type (1 revolute, −1 prismatic, 0.5 fixed, 0 no
+joint), `alpha`, `a`, `theta`, `d` for c = 0…4; entries 57–60 the tool row's `alpha`, `a`, `theta`, `d`. Entry
 `61 + 10·b + p` of `information` is `ln(A_jj·s_j²)` for parameter `p` of body `b` (A the
 information matrix, s_j the prior standard deviation: 0 before any data, growing as the data
 constrain the parameter) and `121 + k` the same for the damping of joint `k`.
@@ -97,7 +99,7 @@ state; no NaN is ever emitted.
 ## Info
 """
     + _INFO_COMMON_NO_IMU
-    + r"""| `"estimate_error"`  | float | the least-squares estimate's error now (the prior's at reset) | yes | yes |
+    + r"""| `"estimate_error"`  | float | the estimate's error now (the prior's at reset) | yes | yes |
 | `"reward_estimate"` | float | the task's reward term | no | yes |
 | `"reward_ctrl"`     | float | the control cost term | no | yes |
 

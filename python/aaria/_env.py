@@ -14,7 +14,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from aaria import _core, _docs, _docs_excite
+from aaria import _core, _docs, _docs_excite, _docs_sysid
 from aaria._json import json_text
 from aaria._render import RENDER_MODES, RenderSettings, available_render_modes
 from aaria.errors import ArgumentError, ShapeError
@@ -346,14 +346,14 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
 
 
 class AariaSysidEnv(AariaEnv):
-    __doc__ = _docs.AARIA_V0
+    __doc__ = _docs_sysid.AARIA_V0
 
     def __init__(self, spec: Any = "aaria-v0", **kwargs: Any) -> None:
         super().__init__(spec, **kwargs)
 
 
 class AariaSysidV1Env(AariaEnv):
-    __doc__ = _docs.AARIA_V1
+    __doc__ = _docs_sysid.AARIA_V1
 
     def __init__(self, spec: Any = "aaria-v1", **kwargs: Any) -> None:
         super().__init__(spec, **kwargs)
