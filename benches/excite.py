@@ -82,7 +82,7 @@ def main() -> None:
         elif method == "ppo":
             for seed in args.seeds:
                 start = time.perf_counter()
-                model = ppo_excite.train(args.ppo_steps, seed, ppo_excite.ENV_ID, 0.0)
+                model = ppo_excite.train(args.ppo_steps, seed)
                 result = aaria.excite.score(aaria.sb3.model_policy(model), consistent=args.consistent)
                 print(row(f"PPO {args.ppo_steps:,} steps, seed {seed}", result, time.perf_counter() - start), flush=True)
         else:

@@ -49,20 +49,8 @@ def train_recurrent(steps: int, seed: int, env_id: str = "Aaria-v0") -> Policy:
     """sb3-contrib RecurrentPPO with ``MlpLstmPolicy`` on the plain observation of `env_id`, the
     same update shape as :func:`train_ppo`; the returned policy carries the LSTM state through one
     evaluation episode (it starts a new episode on its first call)."""
-    import torch
-    from sb3_contrib import RecurrentPPO
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    import aaria.sb3
-
-    torch.manual_seed(seed)
-    torch.set_num_threads(1)
-    env = VecNormalize(aaria.sb3.make_vec_env(env_id, n_envs=32, seed=seed), gamma=0.98)
-    model = RecurrentPPO(
-        "MlpLstmPolicy", env, n_steps=64, batch_size=512, learning_rate=3e-4, gamma=0.98, seed=seed, device="cpu",
-    )
-    model.learn(total_timesteps=steps)
-    env.training = False
+    model = ppo_example.train(steps, seed, env_id, recurrent=True)
+    env = model.get_env()
     memory: dict[str, object] = {"state": None}
 
     def act(obs: np.ndarray) -> np.ndarray:
@@ -80,8 +68,11 @@ def record_features(spec: str, episodes: int, seed: int, out: Path) -> tuple[np.
     `seed + i`)."""
     path = aaria.datasets.generate(spec, episodes=episodes, seed=seed, out=out, progress=False)
     ds = aaria.datasets.load(path)
-    data = np.asarray(ds.data, dtype=np.float64)
-    features = np.concatenate([data.mean(1), np.sqrt((data**2).mean(1)), data[:, -1]], 1)
+    parts = []
+    for first in range(0, episodes, 256):  # 256 episodes at a time: the records stay float32 on disk
+        block = np.asarray(ds.data[first : first + 256], dtype=np.float64)
+        parts.append(np.concatenate([block.mean(1), np.sqrt((block**2).mean(1)), block[:, -1]], 1))
+    features = np.concatenate(parts)
     labels = ds.labels
     joints = np.arange(6)[None, :] < labels["dof"][:, None]
     truth = np.concatenate([labels["payload_mass"][:, None], labels["mass"], labels["length"]], 1)

@@ -24,17 +24,22 @@ import aaria.sysid
 ENV_ID = "Aaria-v1"
 
 
-def train(timesteps: int, seed: int = 0, env_id: str = ENV_ID, log_std_init: float = -1.0) -> PPO:
+def train(timesteps: int, seed: int = 0, env_id: str = ENV_ID, log_std_init: float = -1.0, recurrent: bool = False) -> PPO:
     """PPO with a 256 × 256 MlpPolicy under VecNormalize, 32 native envs × 64 steps per update; the
-    exploration noise starts at σ = e⁻¹ ≈ 0.37 (SB3: 1, half the action range), which biases the
-    clipped estimates and drowns each estimate's share of the reward."""
+    exploration noise starts at σ = e^log_std_init (default e⁻¹ ≈ 0.37; SB3: 1, half the action
+    range, which biases the clipped estimates and drowns each estimate's share of the reward).
+    With `recurrent`: sb3-contrib's RecurrentPPO with its default ``MlpLstmPolicy`` and the same
+    update shape."""
     torch.manual_seed(seed)
     torch.set_num_threads(1)
     env = VecNormalize(aaria.sb3.make_vec_env(env_id, n_envs=32, seed=seed), gamma=0.98)
-    model = PPO(
-        "MlpPolicy", env, n_steps=64, batch_size=512, learning_rate=3e-4, gamma=0.98, seed=seed, device="cpu",
-        policy_kwargs={"net_arch": [256, 256], "log_std_init": log_std_init},
-    )
+    update = {"n_steps": 64, "batch_size": 512, "learning_rate": 3e-4, "gamma": 0.98, "seed": seed, "device": "cpu"}
+    if recurrent:
+        from sb3_contrib import RecurrentPPO
+
+        model = RecurrentPPO("MlpLstmPolicy", env, **update)
+    else:
+        model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [256, 256], "log_std_init": log_std_init}, **update)
     model.learn(total_timesteps=timesteps)
     env.training = False
     return model
