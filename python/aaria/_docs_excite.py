@@ -96,6 +96,18 @@ integrator steps each).
 A step whose simulation diverges is truncated with `info["diverged"] = True` and the last finite
 state; no NaN is ever emitted.
 
+## Baselines
+Final error on the 256 held-out robots (env seeds 50 000–50 255; `aaria.excite.score`,
+`python benches/excite.py`, docs/envs.md has the whole table):
+
+| Excitation | Error, mean | Error, geometric mean | Mean a² |
+|------------|-------------|-----------------------|---------|
+| none | 0.181 | 0.141 | 0 |
+| random torques | 0.0040 | 0.0027 | 0.33 |
+| Fourier, 5 harmonics of 0.5 Hz | 0.0030 | 0.0025 | 0.23 |
+| PPO `MlpPolicy`, 1.5 M steps (two seeds) | 0.0028 / 0.0033 | 0.0020 / 0.0022 | 0.68 |
+| velocity feedback `clip(5 q̇)` (hand-made) | 0.0019 | 0.0014 | 0.97 |
+
 ## Info
 """
     + _INFO_COMMON_NO_IMU
