@@ -53,9 +53,9 @@ def test_tool_red_is_where_the_tool_projects(seed: int) -> None:
         env.step(np.zeros(env.action_space.shape, np.float32))
     frame = env.render()
     assert frame is not None and frame.shape == (height, width, 3)
-    camera = json.loads(env._batch.default_camera(0))
+    camera = json.loads(env.native.default_camera(0))
     robot = aaria.Robot.from_json(env._info()["robot"])
-    q = env._batch.observations()[0][slice(*env.layout["q"])][: robot.dof].astype(np.float64)
+    q = env.native.observations()[0][slice(*env.layout["q"])][: robot.dof].astype(np.float64)
     x, y = project(camera, robot.tool_pose(q)[:3, 3], width, height)
     assert 0 <= x < width and 0 <= y < height, "the default camera frames the tool"
     patch = frame[int(y) - 1 : int(y) + 2, int(x) - 1 : int(x) + 2].reshape(-1, 3).astype(int)

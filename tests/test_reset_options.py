@@ -86,8 +86,8 @@ def test_vector_env_options_apply_to_the_envs_reset() -> None:
     venv.reset(seed=0)
     mask = np.array([False, True, False])
     venv.reset(seed=0, options={"robot": robot, "reset_mask": mask})
-    assert venv._batch.labels(1)["robot"] == robot.to_json()
-    assert venv._batch.labels(0)["robot"] != robot.to_json()
+    assert venv.labels(1)["robot"] == robot.to_json()
+    assert venv.labels(0)["robot"] != robot.to_json()
 
 
 @pytest.mark.parametrize(("env_id", "task_term"), [("Aaria-v0", "reward_estimate"), ("AariaReach-v0", "reward_dist")])

@@ -18,28 +18,9 @@ from aaria import _core, _docs, _docs_excite, _docs_sysid
 from aaria._json import json_text
 from aaria._render import RENDER_MODES, RenderSettings, available_render_modes
 from aaria.errors import ArgumentError, ShapeError
-from aaria.specs import spec_path
+from aaria.specs import spec_text
 
 _SEED_BOUND = 2**63
-
-
-def _spec_text(spec: Any, observation: Sequence[str] | dict[str, Any] | None = None) -> str:
-    """The spec as JSON text. ``observation`` as a sequence of part names replaces its
-    observation parts (its history and statistics stay); as a dict it replaces the whole
-    ``observation`` section (``parts``, ``history``, ``statistics``)."""
-    if isinstance(spec, str) and not spec.lstrip().startswith("{"):
-        spec = spec_path(spec)
-    text = json_text(spec)
-    if observation is None:
-        return text
-    document = json.loads(text)
-    if isinstance(observation, dict):
-        document["observation"] = dict(observation)
-    elif isinstance(observation, str) or not all(isinstance(p, str) for p in observation):
-        raise ArgumentError(f"observation: expected a sequence of part names or an observation dict, got {observation!r}")
-    else:
-        document["observation"] = {**document.get("observation", {}), "parts": list(observation)}
-    return json.dumps(document)
 
 
 def _spaces(batch: _core.Batch) -> tuple[spaces.Box, spaces.Box]:
@@ -145,7 +126,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._render = RenderSettings(render_mode, render_width, render_height, camera, render_frames, render_imus)
         self.render_mode = render_mode
         self._spec_name = _spec_name(spec)
-        self._spec = _spec_text(spec, observation)
+        self._spec = spec_text(spec, observation)
         self._batch = _core.Batch(self._spec, 1, 0)
         self._reward_terms = tuple(self._batch.reward_term_names)
         self.observation_space, self.action_space = _spaces(self._batch)
@@ -153,6 +134,16 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         # The class lists every mode (so gym.make passes "human" on, and a headless machine gets a
         # clear NoDisplayError); an instance lists the modes that work here.
         self.metadata = {**self.metadata, "render_modes": available_render_modes(), "render_fps": _fps(self._batch)}
+
+    @property
+    def native(self) -> _core.Batch:
+        """The native batch (of one environment) this env steps: control rate, labels, layout."""
+        return self._batch
+
+    @property
+    def spec_text(self) -> str:
+        """The spec this env was made from, as JSON text (the `observation` argument applied)."""
+        return self._spec
 
     def render(self) -> np.ndarray | None:
         """``rgb_array``: the robot now as a ``(height, width, 3)`` uint8 array; ``human``: shows it."""
@@ -223,7 +214,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.num_envs = int(num_envs)
         self._spec_name = _spec_name(spec)
-        self._spec = _spec_text(spec, observation)
+        self._spec = spec_text(spec, observation)
         self._batch = _core.Batch(self._spec, self.num_envs, 0)
         self._reward_terms = tuple(self._batch.reward_term_names)
         self.metadata = {"render_modes": ["rgb_array"], "render_fps": _fps(self._batch), "autoreset_mode": self.autoreset_mode}
@@ -235,6 +226,16 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
         self._done = np.zeros(self.num_envs, dtype=bool)
+
+    @property
+    def native(self) -> _core.Batch:
+        """The native batch the sub-envs live in: control rate, episode length, labels, layout."""
+        return self._batch
+
+    @property
+    def spec_text(self) -> str:
+        """The spec this vector env was made from, as JSON text (the `observation` argument applied)."""
+        return self._spec
 
     def render(self) -> tuple[np.ndarray, ...] | None:
         """With ``render_mode="rgb_array"``: one frame per sub-env."""

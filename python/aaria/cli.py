@@ -33,11 +33,11 @@ def demo(args: argparse.Namespace) -> int:
     env) and prints the first robot, its observation layout, its motion, scores and speed."""
     venv = aaria.AariaVectorEnv(num_envs=args.envs, spec=args.spec)
     obs, _ = venv.reset(seed=args.seed)
-    labels = venv._batch.labels(0)
+    labels = venv.labels(0)
     robot = aaria.Robot.from_json(labels["robot"])
     layout = venv.layout
-    steps = venv._batch.episode_steps
-    control_dt = float(venv._batch.control_dt)
+    steps = venv.native.episode_steps
+    control_dt = float(venv.native.control_dt)
     print(f"Aaria {aaria.__version__}: {args.envs} robots from {args.spec}, seeds {args.seed}..{args.seed + args.envs - 1}")
     print(f"robot {args.seed} ({robot.dof} joints):")
     print(_dh_table(robot))

@@ -31,22 +31,14 @@ import numpy as np
 import numpy.typing as npt
 
 from aaria._core import DatasetGenerator
-from aaria._json import json_text
 from aaria._optional import require
 from aaria.errors import ArgumentError, DatasetError
-from aaria.specs import spec_path
+from aaria.specs import spec_text
 
 FORMAT = 1
 DEFAULT_SHARD_EPISODES = 1000
 
 __all__ = ["Dataset", "generate", "load", "DEFAULT_SHARD_EPISODES"]
-
-
-def spec_text(spec: str | Path | dict[str, Any]) -> str:
-    """JSON text of a spec given as a shipped name, a path, JSON text or a dict."""
-    if isinstance(spec, dict) or (isinstance(spec, str) and spec.lstrip().startswith("{")):
-        return json_text(spec)
-    return json_text(spec_path(spec))
 
 
 def _file_mode() -> int:

@@ -10,13 +10,12 @@ import numpy as np
 
 from aaria import _core
 from aaria._optional import require
-from aaria._env import _spec_text
-from aaria.datasets import spec_text
+from aaria.specs import spec_text
 
 
 def robot_frame(spec: Any, seed: int, width: int = 480, height: int = 480, frames: bool = False, imus: bool = False) -> np.ndarray:
     """The robot of `seed` drawn from `spec`, at rest at its first state: ``(height, width, 3)`` uint8."""
-    batch = _core.Batch(_spec_text(spec), 1, 0)
+    batch = _core.Batch(spec_text(spec), 1, 0)
     batch.reset(0, seed)
     return batch.render(0, width, height, batch.default_camera(0), frames, imus)
 
@@ -28,7 +27,7 @@ def gallery(spec: Any, seeds: list[int], out: str | Path, columns: int = 3, size
     rows = -(-len(seeds) // columns)
     fig, axes = plt.subplots(rows, columns, figsize=(3 * columns, 3 * rows), squeeze=False)
     for ax, seed in zip(axes.flat, seeds):
-        batch = _core.Batch(_spec_text(spec), 1, 0)
+        batch = _core.Batch(spec_text(spec), 1, 0)
         batch.reset(0, seed)
         ax.imshow(batch.render(0, size, size, batch.default_camera(0), False, True))
         ax.set_title(f"seed {seed}: {batch.labels(0)['dof']} joints", fontsize=9)

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from aaria.errors import SpecError
+from aaria._json import json_text
+from aaria.errors import ArgumentError, SpecError
 
 _ENVS = Path(__file__).with_name("envs")
 
@@ -45,16 +47,32 @@ def load_spec(name_or_path: str | Path) -> dict[str, Any]:
     return data
 
 
+def spec_text(spec: str | Path | dict[str, Any], observation: Sequence[str] | dict[str, Any] | None = None) -> str:
+    """JSON text of a spec given as a shipped name, a path, JSON text or a dict: the one place a
+    spec argument is resolved. ``observation`` as a sequence of part names replaces the spec's
+    observation parts (its history and statistics stay); as a dict it replaces the whole
+    ``observation`` section (``parts``, ``history``, ``statistics``)."""
+    if isinstance(spec, dict) or (isinstance(spec, str) and spec.lstrip().startswith("{")):
+        text = json_text(spec)
+    else:
+        text = json_text(spec_path(spec))
+    if observation is None:
+        return text
+    document = json.loads(text)
+    if isinstance(observation, dict):
+        document["observation"] = dict(observation)
+    elif isinstance(observation, str) or not all(isinstance(p, str) for p in observation):
+        raise ArgumentError(f"observation: expected a sequence of part names or an observation dict, got {observation!r}")
+    else:
+        document["observation"] = {**document.get("observation", {}), "parts": list(observation)}
+    return json.dumps(document)
+
+
 def check_spec(spec: str | Path | dict[str, Any]) -> None:
     """Checks a whole spec (a shipped name, a path, JSON text or a dict) as every part of Aaria
     reads it: its sections (an unknown top-level key is an error, with the name meant), the
     simulation, action, task, IMU, observation, excitation and sensing settings, and a robot
     drawn with seed 0. Raises :class:`SpecError` whose ``path`` names the offending field."""
     from aaria import _core
-    from aaria._json import json_text
 
-    if isinstance(spec, dict) or (isinstance(spec, str) and spec.lstrip().startswith("{")):
-        text = json_text(spec)
-    else:
-        text = json_text(spec_path(spec))
-    _core.check_spec(text)
+    _core.check_spec(spec_text(spec))

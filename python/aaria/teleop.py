@@ -45,7 +45,7 @@ class Teleop:
         if not (np.isfinite(self.rate) and self.rate > 0):
             raise ArgumentError(f"rate: must be finite and > 0, got {self.rate!r}")
         self.env = aaria.AariaEnv(self.spec, render_mode=self.render_mode)
-        self.dt = float(self.env._batch.control_dt)
+        self.dt = float(self.env.native.control_dt)
         self.observation, self.info = self.env.reset(seed=self.seed)
         self.target = np.zeros(self.env.action_space.shape, np.float32)
         self.dof = int(self.info["dof"])
@@ -65,7 +65,7 @@ class Teleop:
     def save(self, path: str | Path) -> Path:
         """Writes the recording: a JSON header line, then one line of input rates per step."""
         path = Path(path)
-        header = {"format": FORMAT, "aaria": aaria.__version__, "spec": json.loads(self.env._spec), "seed": self.seed, "rate": self.rate}
+        header = {"format": FORMAT, "aaria": aaria.__version__, "spec": json.loads(self.env.spec_text), "seed": self.seed, "rate": self.rate}
         path.write_text("\n".join([json.dumps(header), *(json.dumps(r) for r in self.inputs)]) + "\n")
         return path
 

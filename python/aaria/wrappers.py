@@ -21,7 +21,7 @@ class ToolCamera(gymnasium.ObservationWrapper[dict[str, np.ndarray], np.ndarray,
 
     def __init__(self, env: gymnasium.Env[np.ndarray, np.ndarray], width: int = 64, height: int = 64, fov_deg: float = 70.0) -> None:
         super().__init__(env)
-        if not hasattr(env.unwrapped, "_batch"):
+        if not hasattr(env.unwrapped, "native"):
             raise ArgumentError("ToolCamera wraps an Aaria environment (aaria.AariaEnv)")
         for name, v in (("width", width), ("height", height)):
             if not isinstance(v, (int, np.integer)) or not 1 <= v <= 2048:
@@ -32,7 +32,7 @@ class ToolCamera(gymnasium.ObservationWrapper[dict[str, np.ndarray], np.ndarray,
         )
 
     def observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
-        batch: Any = self.env.unwrapped._batch  # type: ignore[attr-defined]
+        batch: Any = self.env.unwrapped.native  # type: ignore[attr-defined]
         camera = batch.tool_camera(0, self.fov_deg)
         image = batch.render(0, self.width, self.height, camera, False, False)
         return {"state": observation, "camera": image}
