@@ -1,6 +1,6 @@
 //! numpy inputs and outputs with an optional leading batch axis.
 
-use crate::errors::raise;
+use crate::errors::classes;
 use numpy::ndarray::{ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -20,9 +20,9 @@ impl<'py> Input<'py> {
             Ok(a) if a.is_c_contiguous() => a,
             _ => {
                 let np = py.import("numpy")?;
-                let converted = np
-                    .call_method1("ascontiguousarray", (obj, np.getattr("float64")?))
-                    .map_err(|e| raise(py, "ShapeError", format!("{name}: cannot be read as a float64 array ({e})")))?;
+                let converted = np.call_method1("ascontiguousarray", (obj, np.getattr("float64")?)).map_err(|e| {
+                    classes::ShapeError::new_err(format!("{name}: cannot be read as a float64 array ({e})"))
+                })?;
                 converted.extract::<PyReadonlyArrayDyn<'py, f64>>()?
             }
         };
@@ -31,16 +31,14 @@ impl<'py> Input<'py> {
             [m] if *m == n => None,
             [b, m] if *m == n => Some(*b),
             _ => {
-                return Err(raise(
-                    py,
-                    "ShapeError",
-                    format!("{name}: expected shape ({n},) or (batch, {n}), got {shape:?}"),
-                ));
+                return Err(classes::ShapeError::new_err(format!(
+                    "{name}: expected shape ({n},) or (batch, {n}), got {shape:?}"
+                )));
             }
         };
         let input = Self { array, batch };
         if let Some(pos) = input.values().iter().position(|v| !v.is_finite()) {
-            return Err(raise(py, "NonFiniteError", format!("{name}: value at flat index {pos} is not finite")));
+            return Err(classes::NonFiniteError::new_err(format!("{name}: value at flat index {pos} is not finite")));
         }
         Ok(input)
     }
@@ -52,10 +50,10 @@ impl<'py> Input<'py> {
 }
 
 /// The common batch size of several inputs, or a `ShapeError`.
-pub(crate) fn common_batch(py: Python<'_>, inputs: &[&Input<'_>]) -> PyResult<Option<usize>> {
+pub(crate) fn common_batch(inputs: &[&Input<'_>]) -> PyResult<Option<usize>> {
     let first = inputs[0].batch;
     if inputs.iter().any(|i| i.batch != first) {
-        return Err(raise(py, "ShapeError", "all arguments need the same leading batch shape".into()));
+        return Err(classes::ShapeError::new_err("all arguments need the same leading batch shape"));
     }
     Ok(first)
 }

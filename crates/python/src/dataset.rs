@@ -1,6 +1,6 @@
 //! `aaria._core.DatasetGenerator`: the native dataset generator behind `aaria.datasets`.
 
-use crate::errors::{raise, spec_error};
+use crate::errors::{classes, spec_error};
 use aaria_env::dataset::Generator;
 use aaria_env::dataset::config::SensingConfig;
 use aaria_env::dataset::layout::LabelKind;
@@ -81,7 +81,7 @@ impl PyDatasetGenerator {
         let pool = threads
             .map(|n| rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build())
             .transpose()
-            .map_err(|e| raise(py, "ArgumentError", format!("threads: {e}")))?;
+            .map_err(|e| classes::ArgumentError::new_err(format!("threads: {e}")))?;
         let run = || match &pool {
             None => g.generate(seed, first, count),
             Some(pool) => pool.install(|| g.generate(seed, first, count)),

@@ -1,7 +1,7 @@
 //! `aaria._core.Batch`: the native batch of environments behind `AariaEnv` / `AariaVectorEnv`.
 
 use crate::arrays::output;
-use crate::errors::{raise, spec_error};
+use crate::errors::{classes, spec_error};
 use aaria_env::batch::{Batch, BatchError, History};
 use aaria_env::sim::InitialState;
 use aaria_env::sim::{MAX_DOF, OBS_BOUND};
@@ -14,9 +14,9 @@ use std::sync::Mutex;
 fn batch_error(py: Python<'_>, e: &BatchError) -> PyErr {
     match e {
         BatchError::Spec(s) => spec_error(py, s),
-        BatchError::NonFinite { .. } => raise(py, "NonFiniteError", e.to_string()),
-        BatchError::ActionShape { .. } => raise(py, "ShapeError", e.to_string()),
-        _ => raise(py, "ArgumentError", e.to_string()),
+        BatchError::NonFinite { .. } => classes::NonFiniteError::new_err(e.to_string()),
+        BatchError::ActionShape { .. } => classes::ShapeError::new_err(e.to_string()),
+        _ => classes::ArgumentError::new_err(e.to_string()),
     }
 }
 
@@ -32,10 +32,10 @@ impl PyBatch {
     }
 
     /// An `ArgumentError` unless `i` names an environment of the batch.
-    fn check_index(&self, py: Python<'_>, i: usize) -> PyResult<()> {
+    fn check_index(&self, i: usize) -> PyResult<()> {
         let n = self.with(|b| b.num_envs());
         if i >= n {
-            return Err(raise(py, "ArgumentError", format!("env index {i} out of range (num_envs = {n})")));
+            return Err(classes::ArgumentError::new_err(format!("env index {i} out of range (num_envs = {n})")));
         }
         Ok(())
     }
@@ -69,7 +69,7 @@ impl PyBatch {
                 initials.len(),
                 actions.len()
             );
-            return Err(raise(py, "ArgumentError", message));
+            return Err(classes::ArgumentError::new_err(message));
         }
         let mut histories = Vec::with_capacity(n);
         for (((seed, robot), initial), a) in seeds.into_iter().zip(robots).zip(initials).zip(&actions) {
@@ -177,7 +177,7 @@ impl PyBatch {
         let initial = match (q, qd) {
             (None, None) => None,
             (Some(q), Some(qd)) => Some(InitialState { q, qd }),
-            _ => return Err(raise(py, "ArgumentError", "q and qd: give both or neither".into())),
+            _ => return Err(classes::ArgumentError::new_err("q and qd: give both or neither")),
         };
         self.with(|b| py.detach(|| b.reset_with(i, seed, robot.as_deref(), initial.as_ref())))
             .map_err(|e| batch_error(py, &e))
@@ -188,7 +188,7 @@ impl PyBatch {
     #[pyo3(signature = (actions, active=None))]
     fn step(&self, py: Python<'_>, actions: PyReadonlyArrayDyn<'_, f32>, active: Option<Vec<bool>>) -> PyResult<()> {
         let a =
-            actions.as_slice().map_err(|_| raise(py, "ShapeError", "actions: must be C-contiguous float32".into()))?;
+            actions.as_slice().map_err(|_| classes::ShapeError::new_err("actions: must be C-contiguous float32"))?;
         self.with(|b| py.detach(|| b.step(a, active.as_deref()))).map_err(|e| batch_error(py, &e))
     }
 
@@ -242,7 +242,7 @@ impl PyBatch {
     /// `information` (`(n, n)`, prior included), `validation_gram` (`(n, n)`), `n_bodies`, `dof`,
     /// `samples`, `error`. `None` for other tasks.
     fn estimator<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.check_index(py, i)?;
+        self.check_index(i)?;
         let Some(parts) = self.with(|b| {
             let s = b.sim(i);
             s.estimator().map(|e| {
@@ -271,7 +271,7 @@ impl PyBatch {
 
     /// Labels of environment `i`: its robot (JSON text), degrees of freedom and target (m).
     fn labels<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyDict>> {
-        self.check_index(py, i)?;
+        self.check_index(i)?;
         let (robot, dof, target, truth, error, prior, sensors, excite) = self.with(|b| {
             let s = b.sim(i);
             let excite = s.estimator().is_some();
@@ -315,11 +315,12 @@ impl PyBatch {
         frames: bool,
         imus: bool,
     ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
-        self.check_index(py, i)?;
+        self.check_index(i)?;
         let camera: Option<aaria_render::Camera> = camera
             .map(|text| {
                 let de = &mut serde_json::Deserializer::from_str(text);
-                serde_path_to_error::deserialize(de).map_err(|e| raise(py, "ArgumentError", format!("camera: {e}")))
+                serde_path_to_error::deserialize(de)
+                    .map_err(|e| classes::ArgumentError::new_err(format!("camera: {e}")))
             })
             .transpose()?;
         let image = py.detach(|| {
@@ -329,7 +330,7 @@ impl PyBatch {
                 aaria_render::draw(&shapes, &camera, width, height)
             })
         });
-        let image = image.map_err(|e| raise(py, "ArgumentError", e.to_string()))?;
+        let image = image.map_err(|e| classes::ArgumentError::new_err(e.to_string()))?;
         let array = numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), image.rgb)
             .expect("image size");
         Ok(array.into_pyarray(py))
@@ -337,15 +338,15 @@ impl PyBatch {
 
     /// The camera at environment `i`'s tool (looking along the tool's z axis), as JSON text.
     #[pyo3(signature = (i, fov_deg=70.0))]
-    fn tool_camera(&self, py: Python<'_>, i: usize, fov_deg: f64) -> PyResult<String> {
-        self.check_index(py, i)?;
+    fn tool_camera(&self, i: usize, fov_deg: f64) -> PyResult<String> {
+        self.check_index(i)?;
         let camera = self.with(|b| aaria_render::Camera::at_tool(&b.sim(i).data().world_m_tool, fov_deg));
         Ok(camera_json(&camera))
     }
 
     /// The camera that frames environment `i`'s robot at its current pose, as JSON text.
-    fn default_camera(&self, py: Python<'_>, i: usize) -> PyResult<String> {
-        self.check_index(py, i)?;
+    fn default_camera(&self, i: usize) -> PyResult<String> {
+        self.check_index(i)?;
         let camera = self.with(|b| framing(&scene_of(b, i, aaria_render::Extras::default())));
         Ok(camera_json(&camera))
     }

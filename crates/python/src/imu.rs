@@ -1,22 +1,13 @@
 //! `aaria.Imu`: one simulated IMU turning ideal rates and specific forces into readings.
 
 use crate::arrays::output;
-use crate::errors::raise;
+use crate::errors::{classes, imu_error};
 use crate::robot::json_text;
 use aaria_imu::glam::DVec3;
-use aaria_imu::{Components, Imu, ImuError, ImuOptions, ImuSpec, PRESET_NAMES, Progress};
+use aaria_imu::{Components, Imu, ImuOptions, ImuSpec, PRESET_NAMES, Progress};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use std::sync::Mutex;
-
-/// An IMU error as `aaria.errors.SpecError` (bad spec, option, preset or mount, with `.path`) or
-/// `ShapeError` (wrong array length).
-pub(crate) fn imu_error(py: Python<'_>, e: &ImuError) -> PyErr {
-    let class = if matches!(e, ImuError::SizeMismatch { .. }) { "ShapeError" } else { "SpecError" };
-    let err = raise(py, class, e.to_string());
-    let _ = err.value(py).setattr("path", e.field());
-    err
-}
 
 /// Parses JSON `text` into `T`, errors as a `SpecError` whose path is prefixed by `what`.
 pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(py: Python<'_>, text: &str, what: &str) -> PyResult<T> {
@@ -30,7 +21,7 @@ fn contiguous<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, name: &str) -> PyRe
     let np = py.import("numpy")?;
     np.call_method1("ascontiguousarray", (obj, np.getattr("float64")?))
         .and_then(|a| a.extract::<PyReadonlyArrayDyn<'py, f64>>())
-        .map_err(|e| raise(py, "ShapeError", format!("{name}: cannot be read as a float64 array ({e})")))
+        .map_err(|e| classes::ShapeError::new_err(format!("{name}: cannot be read as a float64 array ({e})")))
 }
 
 /// `(gyro, accel)` arrays.
@@ -173,12 +164,15 @@ impl PyImu {
         let (rate, specific_force) = (contiguous(py, rate, "rate")?, contiguous(py, specific_force, "specific_force")?);
         for (name, a) in [("rate", &rate), ("specific_force", &specific_force)] {
             if a.ndim() != 2 || a.shape()[1] != 3 {
-                return Err(raise(py, "ShapeError", format!("{name}: expected shape (T, 3), got {:?}", a.shape())));
+                return Err(classes::ShapeError::new_err(format!(
+                    "{name}: expected shape (T, 3), got {:?}",
+                    a.shape()
+                )));
             }
         }
         let (r, f) = (rate.as_slice()?, specific_force.as_slice()?);
         if let Some(i) = r.iter().chain(f).position(|v| !v.is_finite()) {
-            return Err(raise(py, "NonFiniteError", format!("rate/specific_force: value {i} is not finite")));
+            return Err(classes::NonFiniteError::new_err(format!("rate/specific_force: value {i} is not finite")));
         }
         let mut imu = self.imu.lock().expect("imu lock");
         let rows = imu.outputs_for(r.len() / 3);

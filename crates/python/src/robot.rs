@@ -1,7 +1,7 @@
 //! `aaria.Robot`: a concrete robot and its dynamics, batched over a leading axis.
 
 use crate::arrays::{Input, common_batch, output};
-use crate::errors::{dynamics_error, raise, spec_error};
+use crate::errors::{classes, dynamics_error, spec_error};
 use crate::kernels::{
     crba_kernel, energy_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes, hybrid_kernel, id_kernel,
     regressor_kernel, tool_kernel,
@@ -48,7 +48,7 @@ impl PyRobot {
         out_shape: &[usize],
         kernel: impl Kernel,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let batch = common_batch(py, inputs)?;
+        let batch = common_batch(inputs)?;
         let n = self.model.nv();
         let per_row: usize = out_shape.iter().product();
         let slices: Vec<&[f64]> = inputs.iter().map(|i| i.values()).collect();
@@ -71,7 +71,7 @@ impl PyRobot {
                 )
             }),
         };
-        result.map_err(|e| dynamics_error(py, &e))?;
+        result.map_err(|e| dynamics_error(&e))?;
         Ok(output(py, out, batch, out_shape))
     }
 }
@@ -123,9 +123,9 @@ impl PyRobot {
     /// The robot as an MJCF document for MuJoCo (bodies, inertias, joints, damping, friction,
     /// limits, torque motors, gravity; `timestep` in s, MuJoCo's RK4); see docs/dynamics.md.
     #[pyo3(signature = (timestep=1e-3))]
-    fn to_mjcf(&self, py: Python<'_>, timestep: f64) -> PyResult<String> {
+    fn to_mjcf(&self, timestep: f64) -> PyResult<String> {
         if !(timestep > 0.0 && timestep.is_finite()) {
-            return Err(raise(py, "SpecError", format!("timestep: must be > 0 and finite, got {timestep}")));
+            return Err(classes::SpecError::new_err(format!("timestep: must be > 0 and finite, got {timestep}")));
         }
         Ok(aaria_env::export::to_mjcf(&self.model, timestep))
     }
@@ -170,12 +170,11 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.model.nv();
         let [q, qd, tau] = inputs(py, n, [(q, "q"), (qd, "qd"), (tau, "tau")])?;
-        match common_batch(py, &[&q, &qd, &tau])? {
+        match common_batch(&[&q, &qd, &tau])? {
             Some(rows) if rows > 0 && n > 0 => {
                 let (q, qd, tau) = (q.values(), qd.values(), tau.values());
-                let qdd = py
-                    .detach(|| forward_dynamics_lanes(&self.model, q, qd, tau))
-                    .map_err(|e| dynamics_error(py, &e))?;
+                let qdd =
+                    py.detach(|| forward_dynamics_lanes(&self.model, q, qd, tau)).map_err(|e| dynamics_error(&e))?;
                 Ok(output(py, qdd, Some(rows), &[n]))
             }
             _ => self.run(py, &[&q, &qd, &tau], &[n], fd_kernel),
@@ -280,12 +279,14 @@ impl PyRobot {
         let (q0, qd0, tau) =
             (Input::new(py, q0, "q0", n)?, Input::new(py, qd0, "qd0", n)?, Input::new(py, tau, "tau", n)?);
         if q0.batch.is_some() || qd0.batch.is_some() || tau.batch.is_some_and(|b| b != steps) {
-            return Err(raise(py, "ShapeError", format!("q0, qd0 need shape ({n},) and tau ({n},) or ({steps}, {n})")));
+            return Err(classes::ShapeError::new_err(format!(
+                "q0, qd0 need shape ({n},) and tau ({n},) or ({steps}, {n})"
+            )));
         }
         let name = if integrator == "semi_implicit_euler" { "euler" } else { integrator };
         let Some(integrator) = Integrator::from_name(name) else {
             let message = format!("integrator: unknown {integrator:?}, expected one of {:?}", Integrator::NAMES);
-            return Err(raise(py, "ArgumentError", message));
+            return Err(classes::ArgumentError::new_err(message));
         };
         let opts = StepOptions { dt, substeps, integrator };
         let per_step = tau.batch.is_some();
@@ -293,7 +294,7 @@ impl PyRobot {
         let model = &self.model;
         let traj = py
             .detach(|| simulate_rows(model, q0, qd0, &tau, per_step, steps, &opts))
-            .map_err(|e| dynamics_error(py, &e))?;
+            .map_err(|e| dynamics_error(&e))?;
         let dict = PyDict::new(py);
         dict.set_item("t", output(py, traj.t, None, &[steps + 1]))?;
         for (name, v) in [("q", traj.q), ("qd", traj.qd), ("qdd", traj.qdd), ("tau", traj.tau)] {
@@ -319,13 +320,11 @@ impl PyRobot {
         let placement = match (placement, values) {
             ("fractions", v) => Placement::Fractions(v.unwrap_or_else(|| THESIS_FRACTIONS.to_vec())),
             ("distances", Some(v)) => Placement::Distances(v),
-            ("distances", None) => return Err(raise(py, "ArgumentError", "values: distances need values (m)".into())),
+            ("distances", None) => return Err(classes::ArgumentError::new_err("values: distances need values (m)")),
             (other, _) => {
-                return Err(raise(
-                    py,
-                    "ArgumentError",
-                    format!("placement: unknown {other:?}, expected 'fractions' or 'distances'"),
-                ));
+                return Err(classes::ArgumentError::new_err(format!(
+                    "placement: unknown {other:?}, expected 'fractions' or 'distances'"
+                )));
             }
         };
         let mounts =

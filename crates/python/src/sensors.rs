@@ -1,6 +1,6 @@
 //! Sensor mounts between Python dicts of arrays and `aaria_imu::Mount`.
 
-use crate::errors::raise;
+use crate::errors::classes;
 use aaria_dynamics::glam::{DMat3, DVec3};
 use aaria_imu::Mount;
 use numpy::ndarray::{Array1, Array2, Array3};
@@ -50,15 +50,14 @@ pub(crate) fn padded_mounts_to_dict<'py>(
 
 fn float_array<'py>(py: Python<'py>, dict: &Bound<'py, PyAny>, key: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
     let np = py.import("numpy")?;
-    let item = dict.get_item(key).map_err(|_| raise(py, "ArgumentError", format!("mounts: missing {key:?}")))?;
+    let item = dict.get_item(key).map_err(|_| classes::ArgumentError::new_err(format!("mounts: missing {key:?}")))?;
     let array = np.call_method1("ascontiguousarray", (item, np.getattr("float64")?))?;
     let array: PyReadonlyArrayDyn<'py, f64> = array.extract()?;
     if array.shape() != shape {
-        return Err(raise(
-            py,
-            "ShapeError",
-            format!("mounts[{key:?}]: expected shape {shape:?}, got {:?}", array.shape()),
-        ));
+        return Err(classes::ShapeError::new_err(format!(
+            "mounts[{key:?}]: expected shape {shape:?}, got {:?}",
+            array.shape()
+        )));
     }
     Ok(array.as_slice()?.to_vec())
 }
@@ -70,24 +69,22 @@ pub(crate) fn mounts_from_dict(py: Python<'_>, dict: &Bound<'_, PyAny>, n_bodies
         .call_method1("asarray", (dict.get_item("body")?,))?
         .call_method0("tolist")?
         .extract()
-        .map_err(|_| raise(py, "ShapeError", "mounts[\"body\"]: expected a 1-D array of integers".into()))?;
+        .map_err(|_| classes::ShapeError::new_err("mounts[\"body\"]: expected a 1-D array of integers"))?;
     let m = bodies.len();
     let position = float_array(py, dict, "position", &[m, 3])?;
     let rotation = float_array(py, dict, "rotation", &[m, 3, 3])?;
     let mut mounts = Vec::with_capacity(m);
     for (i, &b) in bodies.iter().enumerate() {
         if b < 0 || b as usize >= n_bodies {
-            return Err(raise(
-                py,
-                "ArgumentError",
-                format!("mounts.body[{i}]: no body {b} (the robot has {n_bodies})"),
-            ));
+            return Err(classes::ArgumentError::new_err(format!(
+                "mounts.body[{i}]: no body {b} (the robot has {n_bodies})"
+            )));
         }
         let p = DVec3::from_slice(&position[3 * i..3 * i + 3]);
         let r = &rotation[9 * i..9 * i + 9];
         let rot = DMat3::from_cols_array(&[r[0], r[3], r[6], r[1], r[4], r[7], r[2], r[5], r[8]]);
         let mount = Mount::new(b as usize, p, rot);
-        mount.validate().map_err(|e| raise(py, "ArgumentError", format!("mounts[{i}].{e}")))?;
+        mount.validate().map_err(|e| classes::ArgumentError::new_err(format!("mounts[{i}].{e}")))?;
         mounts.push(mount);
     }
     Ok(mounts)
