@@ -26,7 +26,6 @@
 //! ```
 
 mod aba;
-mod batch;
 mod crba;
 mod data;
 mod energy;
@@ -35,6 +34,7 @@ pub mod exponential;
 mod inertia;
 mod integrate;
 mod kinematics;
+mod lanes;
 mod mdh;
 mod model;
 mod passive;
@@ -44,7 +44,6 @@ mod single_joint;
 pub mod spatial;
 
 pub use aba::{aba, hybrid_dynamics};
-pub use batch::{BatchData, LANES, aba_batch, aba_lanes};
 pub use crba::{cholesky_in_place, cholesky_solve, crba};
 pub use data::{BaseMotion, Data};
 pub use energy::{kinetic_energy, potential_energy};
@@ -52,6 +51,7 @@ pub use error::DynamicsError;
 pub use inertia::{BodyInertia, InertiaError, SymMat6};
 pub use integrate::{Drive, Integrator, NoDrive, State, StepOptions, advance, evaluate_state, set_effort, step};
 pub use kinematics::{forward_accelerations, forward_kinematics};
+pub use lanes::{BatchData, LANES, aba_batch, aba_lanes};
 pub use mdh::{LinkGeometry, MdhRow, geometric_link};
 pub use model::{Actuation, Joint, JointKind, MAX_BODIES, Model, ModelError, Tool};
 pub use passive::passive_forces;

@@ -4,11 +4,11 @@
 //! arrays); the scalar path is the reference it is tested against. The base is fixed at the world
 //! origin. On x86-64 CPUs with AVX2 and FMA the sweep runs in a build for them, chosen at run time.
 
-mod lanes;
+mod simd;
 
 use crate::error::{DynamicsError, check_len};
 use crate::model::{JointKind, Model};
-use lanes::{L, M3, S6, Sym6, V3};
+use simd::{L, M3, S6, Sym6, V3};
 
 /// Number of robots stepped together.
 pub const LANES: usize = 4;
