@@ -9,6 +9,7 @@ use crate::excite::Nominal;
 use crate::observation::ObsConfig;
 use crate::sensor_suite::SensorSetup;
 use crate::sim::{InitialState, ObsLayout, Shared, Sim, StepOutcome, action_dim};
+use crate::spec::RobotSpec;
 use crate::sysid::Prior;
 use rayon::prelude::*;
 
@@ -70,6 +71,8 @@ pub struct History {
 #[derive(Debug)]
 pub struct Batch {
     spec: String,
+    /// The spec's robot section, read once.
+    robots: RobotSpec,
     config: EnvConfig,
     shared: Shared,
     sims: Vec<Sim>,
@@ -134,7 +137,9 @@ impl Batch {
         let layout = ObsLayout::new(&config.task, per_link, &ObsConfig::from_spec(spec)?)?;
         let obs = vec![0.0; num_envs * layout.size];
         let shared = Shared { sensors, prior, nominal, layout };
-        let sims = seeds.iter().map(|&seed| Sim::new(spec, &config, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
+        let robots = RobotSpec::parse(spec)?;
+        let sims =
+            seeds.iter().map(|&seed| Sim::new(&robots, &config, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
         let capacity = config.episode_steps() * action_dim(&config.task);
         let histories = seeds
             .iter()
@@ -142,6 +147,7 @@ impl Batch {
             .collect();
         let mut batch = Self {
             spec: spec.to_string(),
+            robots,
             config,
             shared,
             sims,
@@ -199,8 +205,9 @@ impl Batch {
         if i >= self.sims.len() {
             return Err(BatchError::Index { index: i, num_envs: self.sims.len() });
         }
-        let robot_spec = robot.unwrap_or(&self.spec);
-        self.sims[i] = Sim::with_start(robot_spec, &self.config, &self.shared, seed, initial)?;
+        let given = robot.map(RobotSpec::parse).transpose()?;
+        let robots = given.as_ref().unwrap_or(&self.robots);
+        self.sims[i] = Sim::with_start(robots, &self.config, &self.shared, seed, initial)?;
         let history = &mut self.histories[i];
         (history.seed, history.robot, history.initial) = (seed, robot.map(str::to_string), initial.cloned());
         history.actions.clear();

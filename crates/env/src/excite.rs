@@ -25,7 +25,7 @@
 use crate::error::SpecError;
 use crate::robot::{JointDescription, JointType, PayloadDescription, RobotDescription};
 use crate::sim::MAX_DOF;
-use crate::spec::{Stream, sample_robot};
+use crate::spec::{RobotSpec, Stream};
 use crate::sysid::PRIOR_DRAWS;
 use aaria_dynamics::{Data, DynamicsError, JointKind, Model, PARAMS_PER_BODY, inertial_parameters, regressor};
 use rand::RngExt;
@@ -88,8 +88,9 @@ impl Nominal {
         let (mut density, mut damping) = ((0.0, 0usize), [(0.0, 0usize); 2]);
         let mut payload = PayloadDescription { mass: 0.0, com: [0.0; 3], inertia: [[0.0; 3]; 3] };
         let mut explicit: Vec<ExplicitMean> = Vec::new();
+        let robots = RobotSpec::parse(spec)?;
         for seed in 0..PRIOR_DRAWS {
-            let robot = sample_robot(spec, seed)?;
+            let robot = robots.sample(seed)?;
             for (i, joint) in robot.joints.iter().enumerate() {
                 let slot = &mut damping[kind_slot(joint.kind)];
                 *slot = (slot.0 + joint.damping, slot.1 + 1);

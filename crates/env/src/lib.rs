@@ -28,7 +28,7 @@ pub use error::SpecError;
 pub use robot::{
     Control, JointDescription, JointType, LinkDescription, PayloadDescription, RobotDescription, ToolDescription,
 };
-pub use spec::{Stream, sample_robot};
+pub use spec::{RobotSpec, Stream, sample_robot};
 
 /// Checks a whole spec file (JSON text) as every consumer reads it: its sections, the
 /// environment settings, IMUs, observation parts, and the dataset generator's excitation and

@@ -13,7 +13,7 @@ use crate::motion::JointTargets;
 pub use crate::observation::ObsLayout;
 use crate::robot::RobotDescription;
 use crate::sensor_suite::{SensorSetup, SensorSuite};
-use crate::spec::{Stream, sample_robot};
+use crate::spec::{RobotSpec, Stream};
 use crate::sysid::{N_ESTIMATES, Prior, truth};
 use aaria_dynamics::glam::DVec3;
 use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, StepOptions, rnea, step};
@@ -107,23 +107,23 @@ pub struct Sim {
 }
 
 impl Sim {
-    /// Draws the robot, initial state, target (and sensors, with `sensors`) of `seed` from the spec.
-    pub fn new(spec: &str, config: &EnvConfig, shared: &Shared, seed: u64) -> Result<Self, SpecError> {
-        Self::with_start(spec, config, shared, seed, None)
+    /// Draws the robot (from `robots`), initial state, target (and sensors, with `sensors`) of
+    /// `seed`.
+    pub fn new(robots: &RobotSpec, config: &EnvConfig, shared: &Shared, seed: u64) -> Result<Self, SpecError> {
+        Self::with_start(robots, config, shared, seed, None)
     }
 
-    /// As [`Sim::new`], the robot drawn from `robot_spec` (a whole spec or a robot spec, JSON
-    /// text; a concrete robot draws itself), starting at `initial = (q, qd)` instead of the drawn
-    /// initial state when given (each of the robot's length, finite).
+    /// As [`Sim::new`], starting at `initial = (q, qd)` instead of the drawn initial state when
+    /// given (each of the robot's length, finite). A concrete robot spec draws itself.
     pub fn with_start(
-        robot_spec: &str,
+        robots: &RobotSpec,
         config: &EnvConfig,
         shared: &Shared,
         seed: u64,
         initial: Option<&InitialState>,
     ) -> Result<Self, SpecError> {
         let sensors = shared.sensors.as_ref();
-        let robot = sample_robot(robot_spec, seed)?;
+        let robot = robots.sample(seed)?;
         let model = robot.to_model()?;
         if model.nv() > MAX_DOF {
             return Err(SpecError::invalid(

@@ -52,24 +52,46 @@ impl Stream {
 }
 
 /// Draws a concrete robot from a spec (JSON text) with `seed`: either a robot spec, or a whole
-/// spec file whose `robot` field is one (errors then name paths under `robot.`).
+/// spec file whose `robot` field is one (errors then name paths under `robot.`). Parses the text
+/// each call; [`RobotSpec`] parses once for many draws.
 pub fn sample_robot(spec: &str, seed: u64) -> Result<RobotDescription, SpecError> {
-    let value: Value =
-        serde_json::from_str(spec).map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
-    let (value, prefix) = match value.get("robot") {
-        Some(robot) => {
-            crate::config::check_sections(spec)?;
-            (robot.clone(), "robot")
-        }
-        None => (value, ""),
-    };
-    let mut rng = Stream::Structure.rng(seed);
-    let mut sampled = sample_value(&value, prefix, &mut rng)?;
-    let under = |e: SpecError| if prefix.is_empty() { e } else { e.within(prefix) };
-    drop_empty_joints(&mut sampled).map_err(under)?;
-    let robot = RobotDescription::from_json(&sampled.to_string()).map_err(under)?;
-    robot.to_model().map_err(under)?;
-    Ok(robot)
+    RobotSpec::parse(spec)?.sample(seed)
+}
+
+/// A robot spec read once — a robot spec, or the `robot` field of a whole spec file — from which
+/// concrete robots are drawn by seed without reading the text again.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotSpec {
+    value: Value,
+    /// `"robot"` when read from a whole spec file (errors then name paths under it), else `""`.
+    prefix: &'static str,
+}
+
+impl RobotSpec {
+    /// Reads a robot spec or a whole spec file (JSON text; a whole spec's sections are checked).
+    pub fn parse(spec: &str) -> Result<Self, SpecError> {
+        let value: Value =
+            serde_json::from_str(spec).map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
+        Ok(match value.get("robot") {
+            Some(robot) => {
+                crate::config::check_sections(spec)?;
+                Self { value: robot.clone(), prefix: "robot" }
+            }
+            None => Self { value, prefix: "" },
+        })
+    }
+
+    /// The concrete robot of `seed` (its structure stream), validated.
+    pub fn sample(&self, seed: u64) -> Result<RobotDescription, SpecError> {
+        let prefix = self.prefix;
+        let mut rng = Stream::Structure.rng(seed);
+        let mut sampled = sample_value(&self.value, prefix, &mut rng)?;
+        let under = |e: SpecError| if prefix.is_empty() { e } else { e.within(prefix) };
+        drop_empty_joints(&mut sampled).map_err(under)?;
+        let robot = RobotDescription::from_json(&sampled.to_string()).map_err(under)?;
+        robot.to_model().map_err(under)?;
+        Ok(robot)
+    }
 }
 
 /// Checks every alternative of every `choice` in a spec (a whole spec or a robot spec, JSON

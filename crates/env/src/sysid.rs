@@ -4,7 +4,7 @@
 use crate::error::SpecError;
 use crate::robot::RobotDescription;
 use crate::sim::MAX_DOF;
-use crate::spec::sample_robot;
+use crate::spec::RobotSpec;
 use aaria_dynamics::Model;
 
 /// Number of estimated quantities: payload mass, then `MAX_DOF` link masses, then `MAX_DOF` link
@@ -45,8 +45,9 @@ impl Prior {
     /// pooled over the links so every link slot has the same range.
     pub fn from_spec(spec: &str) -> Result<Self, SpecError> {
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let robots = RobotSpec::parse(spec)?;
         for seed in 0..PRIOR_DRAWS {
-            let robot = sample_robot(spec, seed)?;
+            let robot = robots.sample(seed)?;
             let (value, valid) = truth(&robot, &robot.to_model()?);
             for k in (0..N_ESTIMATES).filter(|&k| valid[k]) {
                 let group = kind(k);

@@ -11,7 +11,7 @@ use crate::robot::{JointType, RobotDescription};
 use crate::sensor_suite::{SensorSetup, SensorSuite};
 use crate::sensors::ideal_readings;
 use crate::sim::MAX_DOF;
-use crate::spec::{Stream, sample_robot};
+use crate::spec::{RobotSpec, Stream};
 use aaria_dynamics::{
     Actuation, Data, Drive, DynamicsError, JointKind, Model, State, StepOptions, advance, evaluate_state, rnea,
     set_effort,
@@ -51,8 +51,8 @@ impl Drive for ProfileDrive<'_> {
 /// What every episode of a dataset shares.
 #[derive(Debug)]
 pub struct EpisodeContext<'a> {
-    /// The spec text.
-    pub spec: &'a str,
+    /// The spec's robot section, read once.
+    pub robots: &'a RobotSpec,
     /// Simulation and actuation.
     pub env: &'a EnvConfig,
     /// Copies and sensing.
@@ -84,7 +84,7 @@ pub struct Episode {
 impl Episode {
     /// Draws robot, excitations and sensor mounts of `seed`.
     pub fn new(ctx: &EpisodeContext<'_>, seed: u64) -> Result<Self, SpecError> {
-        let robot = sample_robot(ctx.spec, seed)?;
+        let robot = ctx.robots.sample(seed)?;
         let model = robot.to_model()?;
         if model.nv() > ctx.channels.joints {
             return Err(SpecError::invalid("robot.joints", "a robot has more joints than the channels hold"));

@@ -17,6 +17,7 @@ use crate::config::{EnvConfig, ImuConfig};
 use crate::error::SpecError;
 use crate::sensor_suite::SensorSetup;
 use crate::sim::MAX_DOF;
+use crate::spec::RobotSpec;
 use config::DatasetConfig;
 use episode::{Episode, EpisodeContext};
 use layout::{ChannelLayout, LabelLayout};
@@ -40,7 +41,8 @@ pub struct Records {
 /// Everything needed to make episodes of one spec.
 #[derive(Debug)]
 pub struct Generator {
-    spec: String,
+    /// The spec's robot section, read once.
+    robots: RobotSpec,
     env: EnvConfig,
     dataset: DatasetConfig,
     sensors: Option<SensorSetup>,
@@ -73,7 +75,7 @@ impl Generator {
         let imu_slots = sensors.as_ref().map_or(0, |s| s.per_link * joints);
         let names = dataset.copies.iter().map(|c| c.name.clone()).collect();
         let generator = Self {
-            spec: spec.to_string(),
+            robots: RobotSpec::parse(spec)?,
             env,
             channels: ChannelLayout::new(names, joints, imu_slots),
             labels: LabelLayout::new(joints, imu_slots),
@@ -87,7 +89,7 @@ impl Generator {
 
     fn context(&self) -> EpisodeContext<'_> {
         EpisodeContext {
-            spec: &self.spec,
+            robots: &self.robots,
             env: &self.env,
             dataset: &self.dataset,
             sensors: self.sensors.as_ref(),
