@@ -145,6 +145,20 @@ the accelerometers feel), which one instant does not show. They restart at every
     )
 )
 
+_V1_BASELINES = r"""
+## Baselines
+Last-step normalised error on the 256 held-out robots (env seeds 50 000–50 255; `aaria.sysid.score`,
+`python benches/sysid.py`; docs/envs.md has every group and the wall times):
+
+| Method | Overall error |
+|--------|---------------|
+| prior's middle (no excitation) | 0.269 |
+| random actions | 0.353 |
+| supervised MLP on passive `aaria generate` records | 0.186 |
+| PPO `MlpPolicy`, 2 M steps (two seeds) | 0.236 / 0.242 |
+| RecurrentPPO on `Aaria-v0`, 200 k steps | 0.256 |
+"""
+
 AARIA_V1 = (
     AARIA_V0.replace(_V0_OBSERVATION, _V1_OBSERVATION)
     .replace('gym.make("Aaria-v0"', 'gym.make("Aaria-v1"')
@@ -158,4 +172,5 @@ AARIA_V1 = (
   from which PPO learns only to state the prior's middle. Still registered, unchanged.""",
     )
     .replace('| `spec`          | **str, Path or dict** | `"aaria-v0"`', '| `spec`          | **str, Path or dict** | `"aaria-v1"`')
+    .replace("\n## Info\n", _V1_BASELINES + "\n## Info\n", 1)
 )
