@@ -384,7 +384,7 @@ impl Sim {
         let _ = self.update_tool();
         let reduction = if diverged { 0.0 } else { self.update_estimate() };
         self.remember();
-        let reward_task = if self.estimator.is_some() { reduction } else { self.task_reward(action) };
+        let reward_task = self.task_reward(action, reduction);
         let reward_ctrl = -self.config.task.effort_cost() * mean_action_sq;
         let truncated = diverged || self.steps >= self.config.episode_steps();
         StepOutcome {
@@ -397,8 +397,11 @@ impl Sim {
         }
     }
 
-    fn task_reward(&mut self, action: &[f32]) -> f64 {
+    /// The task's reward term; `log_reduction` is the excitation task's (see
+    /// `update_estimate`).
+    fn task_reward(&mut self, action: &[f32], log_reduction: f64) -> f64 {
         match (&self.config.task, &self.prior) {
+            (TaskConfig::Excite { .. }, _) => log_reduction,
             (TaskConfig::Sysid { .. }, Some(prior)) => {
                 let estimate = prior.decode(&action[MAX_DOF..]);
                 self.estimate_error = prior.normalised_error(&estimate, &self.truth.0, &self.truth.1);
