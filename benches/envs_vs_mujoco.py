@@ -32,7 +32,7 @@ import gymnasium as gym
 import numpy as np
 
 import aaria
-from aaria._env import AariaVectorEnv
+from aaria.envs import AariaVectorEnv
 
 SIZES = [1, 4, 16, 64, 256, 1024, 4096]
 BENCH_SPEC = Path(__file__).resolve().parent / "aaria-v0-bench.json"

@@ -1,4 +1,4 @@
-"""The environments' Gymnasium-style docstrings (``aaria/_docs*.py``) state what the code does: the
+"""The environments' Gymnasium-style docstrings (``aaria/envs/docs*.py``) state what the code does: the
 per-id classes carry them, their tables match the layouts, action sizes, bounds, constructor
 parameters, info keys and episode lengths, and the documented reward terms, reset options and
 pickling behave as written."""
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import aaria
-from aaria import _docs, _docs_excite, _docs_sysid
+from aaria.envs import docs as _docs, docs_excite as _docs_excite, docs_sysid as _docs_sysid
 
 # id -> (spec name, class name in aaria, its docstring)
 IDS = {

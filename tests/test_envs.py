@@ -9,7 +9,7 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
 
 import aaria
-from aaria._env import AariaEnv, AariaVectorEnv
+from aaria.envs import AariaEnv, AariaVectorEnv
 
 ENV_ID = "AariaReach-v0"
 OBS = 30 + 6 * 4 * 6 + 6 * 4  # joints, tool, target; 4 IMUs per link slot; their mask
@@ -23,8 +23,8 @@ EPISODE_STEPS = gym.spec(ENV_ID).max_episode_steps or 0
 def test_registered_with_both_entry_points(env_id: str) -> None:
     spec = gym.spec(env_id)
     cls = {"Aaria-v0": "AariaSysidEnv", "Aaria-v1": "AariaSysidV1Env", "AariaExcite-v0": "AariaExciteEnv", ENV_ID: "AariaReachEnv"}[env_id]
-    assert spec.entry_point == f"aaria._env:{cls}" and issubclass(getattr(aaria, cls), AariaEnv)
-    assert spec.vector_entry_point == "aaria._env:AariaVectorEnv"
+    assert spec.entry_point == f"aaria.envs:{cls}" and issubclass(getattr(aaria, cls), AariaEnv)
+    assert spec.vector_entry_point == "aaria.envs:AariaVectorEnv"
     sim = aaria.load_spec(spec.kwargs["spec"])["simulation"]
     assert spec.max_episode_steps == round(sim["duration"] / (sim["dt"] * sim["substeps"]))
 

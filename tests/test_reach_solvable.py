@@ -11,7 +11,7 @@ import gymnasium
 import numpy as np
 
 import aaria
-from aaria._env import AariaEnv
+from aaria.envs import AariaEnv
 
 
 def jacobian(robot: aaria.Robot, q: np.ndarray, h: float = 1e-6) -> np.ndarray:

@@ -19,7 +19,7 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-from aaria._env import AariaVectorEnv
+from aaria.envs import AariaVectorEnv
 from aaria._optional import require
 from aaria.errors import ArgumentError
 

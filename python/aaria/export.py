@@ -15,7 +15,7 @@ import json
 from pathlib import Path
 
 from aaria import _core
-from aaria.datasets import _atomic_write
+from aaria.datasets.format import atomic_write
 from aaria.errors import ArgumentError, SpecError
 from aaria.specs import load_spec, spec_names
 
@@ -43,7 +43,7 @@ def robot_of(source: str, seed: int) -> _core.Robot:
 
 def write_text(path: str, text: str) -> None:
     """Writes `text` (UTF-8) whole or not at all."""
-    _atomic_write(Path(path), lambda f: f.write(text.encode("utf-8")))
+    atomic_write(Path(path), lambda f: f.write(text.encode("utf-8")))
 
 
 def add_export_arguments(parser: argparse.ArgumentParser) -> None:

@@ -18,7 +18,7 @@ from aaria._optional import require
 require("stable_baselines3", "aaria.sb3")
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize  # noqa: E402
 
-from aaria._env import AariaVectorEnv
+from aaria.envs import AariaVectorEnv
 
 
 class AariaSB3VecEnv(VecEnv):

@@ -14,7 +14,7 @@ from collections.abc import Callable
 import gymnasium
 import numpy as np
 
-from aaria._env import AariaVectorEnv
+from aaria.envs import AariaVectorEnv
 from aaria.errors import ArgumentError
 
 #: The first held-out robot and how many there are: env seeds 50 000 … 50 255.

@@ -100,7 +100,7 @@ def replay(path: str | Path, episode_out: str | Path | None = None) -> dict[str,
 
 def _write_episode(out: Path, session: Teleop, header: dict[str, Any], run: dict[str, np.ndarray]) -> None:
     """The replayed run as a dataset directory of one episode (see aaria.datasets)."""
-    from aaria.datasets import _atomic_write
+    from aaria.datasets.format import atomic_write
 
     obs, actions, rewards = run["observations"][1:], run["actions"], run["rewards"]
     names = [f"{part}{k}" for part, (start, end) in session.env.layout.items() for k in range(end - start)]
@@ -124,10 +124,10 @@ def _write_episode(out: Path, session: Teleop, header: dict[str, Any], run: dict
         "versions": {"aaria": aaria.__version__},
     }
     out.mkdir(parents=True, exist_ok=True)
-    _atomic_write(out / "data.npy", lambda f: np.save(f, data))
-    _atomic_write(out / "labels.npz", lambda f: np.savez(f, **labels))
-    _atomic_write(out / "robots.jsonl", lambda f: f.write(session.info["robot"] + "\n"), mode="w")
-    _atomic_write(out / "manifest.json", lambda f: f.write(json.dumps(manifest, indent=1)), mode="w")
+    atomic_write(out / "data.npy", lambda f: np.save(f, data))
+    atomic_write(out / "labels.npz", lambda f: np.savez(f, **labels))
+    atomic_write(out / "robots.jsonl", lambda f: f.write(session.info["robot"] + "\n"), mode="w")
+    atomic_write(out / "manifest.json", lambda f: f.write(json.dumps(manifest, indent=1)), mode="w")
 
 
 def keyboard_rates(pressed: Any, joints: int) -> np.ndarray:

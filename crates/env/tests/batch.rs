@@ -5,7 +5,7 @@ use aaria_env::batch::{Batch, BatchError, History};
 use aaria_env::sim::InitialState;
 use aaria_env::sim::MAX_DOF;
 
-const SPEC: &str = include_str!("../../../python/aaria/envs/aaria-reach-v0.json");
+const SPEC: &str = include_str!("../../../python/aaria/specs/aaria-reach-v0.json");
 
 fn actions(num_envs: usize, step: usize) -> Vec<f32> {
     (0..num_envs * MAX_DOF).map(|i| (((i * 7 + step * 13) % 17) as f32 / 8.0 - 1.0) * 0.9).collect()
@@ -68,7 +68,7 @@ fn episodes_truncate_at_the_time_limit_and_reset_draws_a_new_robot() {
     assert_ne!(batch.sim(0).robot(), &old);
 }
 
-const SYSID: &str = include_str!("../../../python/aaria/envs/aaria-v0.json");
+const SYSID: &str = include_str!("../../../python/aaria/specs/aaria-v0.json");
 
 #[test]
 fn sysid_rewards_the_true_parameters_most() {

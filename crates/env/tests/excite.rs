@@ -5,7 +5,7 @@
 use aaria_env::batch::Batch;
 use aaria_env::sim::MAX_DOF;
 
-const SPEC: &str = include_str!("../../../python/aaria/envs/aaria-excite-v0.json");
+const SPEC: &str = include_str!("../../../python/aaria/specs/aaria-excite-v0.json");
 
 fn with_task(fields: &str) -> String {
     let mut spec: serde_json::Value = serde_json::from_str(SPEC).unwrap();

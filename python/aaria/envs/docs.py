@@ -2,7 +2,7 @@
 document themselves: the docstrings of ``aaria.AariaEnv``, of ``AariaReach-v0``'s class and of
 ``aaria.AariaVectorEnv``, and the sections the per-id docstrings share. ``tests/test_env_docs.py`` checks them
 against the code (layouts, action sizes, arguments, info keys, episode lengths). The identification
-and excitation ids have theirs in ``aaria._docs_sysid`` and ``aaria._docs_excite``."""
+and excitation ids have theirs in ``aaria.envs.docs_sysid`` and ``aaria.envs.docs_excite``."""
 
 from __future__ import annotations
 
@@ -193,7 +193,7 @@ _ROBOTS = r"""
 ## Description
 {what}
 
-Every episode builds a new robot from the spec `{spec}` (`python/aaria/envs/{spec}.json`):
+Every episode builds a new robot from the spec `{spec}` (`python/aaria/specs/{spec}.json`):
 {base}, then 5 more joint slots,
 each revolute (probability 1/2), prismatic (1/4, limits ±0.3 m) or removed (1/4), so 1 to 6 joints.
 The MDH rows are on the thesis's grid: `alpha` ∈ {{0, ±π/2}}, `a` ∈ 0.1–0.5 m and `d` ∈ 0–0.3 m in

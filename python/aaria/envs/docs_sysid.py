@@ -3,7 +3,7 @@ and ``Aaria-v1`` (``aaria.AariaSysidV1Env``), checked against the code by ``test
 
 from __future__ import annotations
 
-from aaria._docs import _ENV_ARGUMENTS, _IMU_NOTES, _INFO_COMMON, _INFO_NOTES, _PICKLING, _RESET_OPTIONS, _ROBOTS, section_of
+from aaria.envs.docs import _ENV_ARGUMENTS, _IMU_NOTES, _INFO_COMMON, _INFO_NOTES, _PICKLING, _RESET_OPTIONS, _ROBOTS, section_of
 
 AARIA_V0 = (
     _ROBOTS.format(
@@ -162,7 +162,7 @@ Last-step normalised error on the 256 held-out robots (env seeds 50 000–50 255
 AARIA_V1 = (
     AARIA_V0.replace(_V0_OBSERVATION, _V1_OBSERVATION)
     .replace('gym.make("Aaria-v0"', 'gym.make("Aaria-v1"')
-    .replace("`aaria-v0` (`python/aaria/envs/aaria-v0.json`)", "`aaria-v1` (`python/aaria/envs/aaria-v1.json`)")
+    .replace("`aaria-v0` (`python/aaria/specs/aaria-v0.json`)", "`aaria-v1` (`python/aaria/specs/aaria-v1.json`)")
     .replace(
         "* v0: initial version (aaria 0.1.0, spec `aaria-v0`).",
         """* v1: the observation adds the running mean and root mean square of `q`, `qd`, `effort`, `tool`

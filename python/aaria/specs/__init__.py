@@ -1,4 +1,5 @@
-"""The shipped specs (``envs/*.json`` in the repository, packaged inside ``aaria``)."""
+"""The shipped specs, JSON files in this package (``python/aaria/specs/*.json``; the repository's
+``envs/`` links to them), and :func:`spec_text`, the one resolver of a spec argument."""
 
 from __future__ import annotations
 
@@ -10,12 +11,12 @@ from typing import Any
 from aaria._json import json_text
 from aaria.errors import ArgumentError, SpecError
 
-_ENVS = Path(__file__).with_name("envs")
+_SHIPPED = Path(__file__).parent
 
 
 def spec_names() -> list[str]:
     """Names of the shipped specs, e.g. ``["aaria-v0", ...]``."""
-    return sorted(p.stem for p in _ENVS.glob("*.json"))
+    return sorted(p.stem for p in _SHIPPED.glob("*.json"))
 
 
 def spec_path(name_or_path: str | Path) -> Path:
@@ -23,7 +24,7 @@ def spec_path(name_or_path: str | Path) -> Path:
     candidate = Path(name_or_path)
     if candidate.is_file():
         return candidate
-    shipped = _ENVS / f"{name_or_path}.json"
+    shipped = _SHIPPED / f"{name_or_path}.json"
     if shipped.is_file():
         return shipped
     err = SpecError(f".: no spec file {str(name_or_path)!r} and no shipped spec of that name (have {spec_names()})")

@@ -3,7 +3,7 @@ the code by ``tests/test_env_docs.py`` as the other ids' are."""
 
 from __future__ import annotations
 
-from aaria._docs import _ENV_ARGUMENTS, _INFO_COMMON, _PICKLING, _RESET_OPTIONS, _ROBOTS
+from aaria.envs.docs import _ENV_ARGUMENTS, _INFO_COMMON, _PICKLING, _RESET_OPTIONS, _ROBOTS
 
 #: The common info rows without the IMU ones (this id has no IMUs).
 _INFO_COMMON_NO_IMU = "\n".join(line for line in _INFO_COMMON.splitlines() if "imu_mounts" not in line and "noise_seed" not in line) + "\n"

@@ -1,0 +1,241 @@
+"""``generate``: a dataset computed in shards (local cores or a Ray cluster), each written
+atomically, joined into the dataset's arrays as they arrive, and resumed after an interruption."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import json
+import os
+import shutil
+from collections.abc import Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from aaria._core import DatasetGenerator
+from aaria._optional import require
+from aaria.datasets.format import FORMAT, atomic_write, label_layout, shard_path, shard_ranges, split_labels, temp_file, versions
+from aaria.errors import ArgumentError, DatasetError
+from aaria.specs import spec_text
+
+DEFAULT_SHARD_EPISODES = 1000
+
+
+def _plan(spec: dict[str, Any], gen: DatasetGenerator, episodes: int, seed: int, shard_episodes: int) -> dict[str, Any]:
+    return {
+        "format": FORMAT,
+        "spec": spec,
+        "seed": seed,
+        "episodes": episodes,
+        "shard_episodes": shard_episodes,
+        "samples": gen.samples,
+        "rate_hz": gen.rate_hz,
+        "copies": gen.copies,
+        "channels": [{"name": n, "unit": u} for n, u in gen.channels],
+        "labels": label_layout(gen),
+        "has_noise": gen.has_noise,
+        "aaria": importlib.metadata.version("aaria"),
+    }
+
+
+
+def compute_shard(spec: str, seed: int, first: int, count: int, threads: int | None = None) -> dict[str, Any]:
+    """Records and measures episodes ``first .. first + count``: the contents of one shard.
+    Pure: the same arguments give the same arrays on any machine (the Ray backend runs this)."""
+    gen = DatasetGenerator(spec)
+    clean, ints, floats, robots = gen.generate(seed, first, count, threads)
+    shard: dict[str, Any] = {"ints": ints, "floats": floats, "robots": np.array(robots)}
+    if gen.has_noise:
+        shard["clean"] = clean
+        shard["data"] = gen.measure(clean, ints)
+    else:
+        shard["data"] = clean
+    return shard
+
+
+def _write_shard(path: Path, shard: dict[str, Any]) -> None:
+    atomic_write(path, lambda f: np.savez(f, **shard))
+
+
+def _prepare(out: Path, plan: dict[str, Any], overwrite: bool) -> None:
+    """Creates `out` with its manifest, or checks that the one there is the same dataset."""
+    manifest = out / "manifest.json"
+    if manifest.exists() and not overwrite:
+        old = json.loads(manifest.read_text())
+        same = {k: old.get(k) for k in plan} == plan
+        if not same:
+            raise ArgumentError(f"{out}: holds another dataset (different spec, seed, episodes or shard size); pass overwrite=True (--overwrite) to replace it")
+        return
+    if overwrite and out.exists():
+        shutil.rmtree(out)
+    try:
+        (out / "shards").mkdir(parents=True, exist_ok=True)
+        text = json.dumps({**plan, "status": "incomplete", "versions": versions()}, indent=1)
+        atomic_write(manifest, lambda f: f.write(text), mode="w")
+    except OSError as exc:
+        raise DatasetError(f"{out}: cannot write the dataset there ({exc.strerror or exc})") from exc
+
+
+Shard = tuple[int, int, dict[str, Any]]
+
+
+def _shard_function() -> Any:
+    """``aaria.datasets.compute_shard`` as the package holds it when a run starts (looked up
+    there, not bound here, so that a replaced one — a test's fault injection, a user's
+    instrumentation — is the one the backends call)."""
+    import aaria.datasets
+
+    return aaria.datasets.compute_shard
+
+
+def _run_local(spec: str, seed: int, todo: list[tuple[int, int, int]], threads: int | None) -> Iterator[Shard]:
+    for index, first, count in todo:
+        yield index, first, _shard_function()(spec, seed, first, count, threads)
+
+
+def _run_ray(spec: str, seed: int, todo: list[tuple[int, int, int]], threads: int | None) -> Iterator[Shard]:
+    ray = require("ray", "backend 'ray'")
+    if not ray.is_initialized():
+        ray.init()
+    remote = ray.remote(_shard_function())
+    pending = {remote.remote(spec, seed, first, count, threads): (index, first) for index, first, count in todo}
+    try:
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            index, first = pending.pop(done[0])
+            yield index, first, ray.get(done[0])
+    finally:
+        for ref in pending:  # after a failure or an interrupt: stop the rest of the work
+            ray.cancel(ref)
+
+
+BACKENDS = {"local": _run_local, "ray": _run_ray}
+
+
+class _Joiner:
+    """The dataset's big arrays, filled shard by shard as shards arrive (in temporary files that
+    are renamed into place only when complete), so joining costs no second pass."""
+
+    def __init__(self, out: Path, plan: dict[str, Any]) -> None:
+        self.out, self.plan = out, plan
+        self.names = ["data", "clean"] if plan["has_noise"] else ["data"]
+        shape = (plan["episodes"], plan["samples"], len(plan["channels"]))
+        self.tmp: dict[str, str] = {}
+        self.arrays: dict[str, Any] = {}
+        for name in self.names:
+            fd, tmp = temp_file(out, f".{name}.npy.")
+            os.close(fd)
+            self.tmp[name] = tmp
+            self.arrays[name] = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.float32, shape=shape)
+        self.joined: set[int] = set()
+
+    def add(self, index: int, first: int, shard: dict[str, Any]) -> None:
+        for name in self.names:
+            self.arrays[name][first : first + len(shard[name])] = shard[name]
+        self.joined.add(index)
+
+    def finish(self) -> None:
+        """Fills in the shards of earlier runs, then renames the arrays into place."""
+        for index, (first, _) in enumerate(shard_ranges(self.plan["episodes"], self.plan["shard_episodes"])):
+            if index not in self.joined:
+                with np.load(shard_path(self.out, index)) as shard:
+                    self.add(index, first, {name: shard[name] for name in self.names})
+        for name in self.names:
+            self.arrays[name].flush()
+        self.arrays.clear()
+        for name, tmp in self.tmp.items():
+            os.replace(tmp, self.out / f"{name}.npy")
+        self.tmp.clear()
+
+    def discard(self) -> None:
+        self.arrays.clear()
+        for tmp in self.tmp.values():
+            Path(tmp).unlink(missing_ok=True)
+
+
+def _store(out: Path, joiner: _Joiner, item: Shard) -> int:
+    index, first, shard = item
+    _write_shard(shard_path(out, index), shard)
+    joiner.add(index, first, shard)
+    return len(shard["data"])
+
+
+def _finalise(out: Path, plan: dict[str, Any], joiner: _Joiner) -> None:
+    """Completes data.npy (and clean.npy), writes labels.npz and robots.jsonl from the shards,
+    marks the manifest complete and removes the shards."""
+    joiner.finish()
+    int_parts, float_parts, robots = [], [], []
+    for index in range(len(shard_ranges(plan["episodes"], plan["shard_episodes"]))):
+        with np.load(shard_path(out, index)) as shard:
+            int_parts.append(shard["ints"])
+            float_parts.append(shard["floats"])
+            robots.extend(str(r) for r in shard["robots"])
+    ints, floats = np.concatenate(int_parts), np.concatenate(float_parts)
+    labels = split_labels(plan["labels"], ints, floats)
+    atomic_write(out / "labels.npz", lambda f: np.savez(f, **labels))
+    atomic_write(out / "robots.jsonl", lambda f: f.write("".join(r + "\n" for r in robots)), mode="w")
+    manifest = {**plan, "status": "complete", "versions": versions(), "noise_seeds": labels["noise_seed"].tolist()}
+    atomic_write(out / "manifest.json", lambda f: f.write(json.dumps(manifest, indent=1)), mode="w")
+    shutil.rmtree(out / "shards")
+
+
+
+def generate(
+    spec: str | Path | dict[str, Any],
+    episodes: int,
+    out: str | Path,
+    seed: int = 0,
+    *,
+    shard_episodes: int = DEFAULT_SHARD_EPISODES,
+    backend: str = "local",
+    threads: int | None = None,
+    overwrite: bool = False,
+    progress: bool = True,
+) -> Path:
+    """Generates (or resumes) the dataset of `episodes` episodes of `spec` (a shipped spec name,
+    a path or a dict) seeded `seed` into the directory `out`, and returns its path.
+
+    Shards of `shard_episodes` episodes are computed on all cores (`threads` to choose), or as
+    tasks of a Ray cluster with ``backend="ray"`` (the output is the same). A directory that holds
+    a partial run of the same dataset is resumed; one that holds another dataset is an error
+    unless `overwrite`.
+    """
+    if not isinstance(episodes, (int, np.integer)) or episodes < 1:
+        raise ArgumentError(f"episodes: must be an integer >= 1, got {episodes!r}")
+    if not isinstance(shard_episodes, (int, np.integer)) or shard_episodes < 1:
+        raise ArgumentError(f"shard_episodes: must be an integer >= 1, got {shard_episodes!r}")
+    if not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**63:
+        raise ArgumentError(f"seed: must be an integer in [0, 2**63), got {seed!r}")
+    if backend not in BACKENDS:
+        raise ArgumentError(f"backend: must be one of {sorted(BACKENDS)}, got {backend!r}")
+    text = spec_text(spec)
+    gen = DatasetGenerator(text)
+    out = Path(out)
+    plan = _plan(json.loads(text), gen, int(episodes), int(seed), int(shard_episodes))
+    _prepare(out, plan, overwrite)
+    if json.loads((out / "manifest.json").read_text())["status"] == "complete":
+        return out
+    shards = shard_ranges(plan["episodes"], plan["shard_episodes"])
+    todo = [(i, first, count) for i, (first, count) in enumerate(shards) if not shard_path(out, i).exists()]
+    done = plan["episodes"] - sum(count for *_, count in todo)
+    from tqdm import tqdm
+
+    for stale in out.rglob(".*.tmp"):  # from a run killed outright
+        stale.unlink()
+    joiner = _Joiner(out, plan)
+    try:
+        # Shard i is written (and joined) on a second thread while shard i + 1 is computed.
+        with ThreadPoolExecutor(max_workers=1) as writer, tqdm(total=plan["episodes"], initial=done, unit="episode", disable=not progress, desc=out.name) as bar:
+            pending: Future[int] | None = None
+            for item in BACKENDS[backend](text, plan["seed"], todo, threads):
+                if pending is not None:
+                    bar.update(pending.result())
+                pending = writer.submit(_store, out, joiner, item)
+            if pending is not None:
+                bar.update(pending.result())
+        _finalise(out, plan, joiner)
+    finally:
+        joiner.discard()
+    return out

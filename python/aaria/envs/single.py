@@ -1,0 +1,105 @@
+"""``AariaEnv``: one environment over a native batch of one."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium
+import numpy as np
+
+from aaria import _core
+from aaria._render import RENDER_MODES, RenderSettings, available_render_modes
+from aaria.envs import docs
+from aaria.envs.native import control_fps, draw_seed, spaces_of, spec_name
+from aaria.envs.options import start_options
+from aaria.errors import ArgumentError, ShapeError
+from aaria.specs import spec_text
+
+
+class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
+    __doc__ = docs.AARIA_ENV
+
+    metadata: dict[str, Any] = {"render_modes": RENDER_MODES, "render_fps": 100}
+
+    def __init__(
+        self,
+        spec: Any = "aaria-reach-v0",
+        render_mode: str | None = None,
+        observation: Sequence[str] | dict[str, Any] | None = None,
+        render_width: int = 480,
+        render_height: int = 480,
+        camera: dict[str, Any] | None = None,
+        render_frames: bool = False,
+        render_imus: bool = False,
+    ) -> None:
+        self._render = RenderSettings(render_mode, render_width, render_height, camera, render_frames, render_imus)
+        self.render_mode = render_mode
+        self._spec_name = spec_name(spec)
+        self._spec = spec_text(spec, observation)
+        self._batch = _core.Batch(self._spec, 1, 0)
+        self._reward_terms = tuple(self._batch.reward_term_names)
+        self.observation_space, self.action_space = spaces_of(self._batch)
+        self.layout = self._batch.layout()
+        # The class lists every mode (so gym.make passes "human" on, and a headless machine gets a
+        # clear NoDisplayError); an instance lists the modes that work here.
+        self.metadata = {**self.metadata, "render_modes": available_render_modes(), "render_fps": control_fps(self._batch)}
+
+    @property
+    def native(self) -> _core.Batch:
+        """The native batch (of one environment) this env steps: control rate, labels, layout."""
+        return self._batch
+
+    @property
+    def spec_text(self) -> str:
+        """The spec this env was made from, as JSON text (the `observation` argument applied)."""
+        return self._spec
+
+    def render(self) -> np.ndarray | None:
+        """``rgb_array``: the robot now as a ``(height, width, 3)`` uint8 array; ``human``: shows it."""
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' to gym.make")
+            return None
+        frame = self._render.frame(self._batch, 0)
+        if self.render_mode == "human":
+            self._render.show(frame, self.metadata["render_fps"])
+            return None
+        return frame
+
+    def close(self) -> None:
+        self._render.close()
+
+    def __repr__(self) -> str:
+        dof = self._batch.labels(0)["dof"]
+        return f"{type(self).__name__}(spec={self._spec_name!r}, dof={dof}, obs={self.observation_space.shape}, action={self.action_space.shape})"
+
+    def _info(self) -> dict[str, Any]:
+        return self._batch.labels(0)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Starts an episode: a new robot drawn with `seed` (or the next seed of the env's
+        generator), or the exact robot, parameters and initial state `options` give (see the
+        class docstring); returns the first observation and the labels."""
+        if "reset_mask" in (options or {}):
+            raise ArgumentError("options['reset_mask'] is for the vector env")
+        super().reset(seed=seed)
+        env_seed = seed if seed is not None else draw_seed(self.np_random)
+        self._batch.reset(0, env_seed, **start_options(self._spec, options, env_seed))
+        self._render.new_episode(0)
+        if self.render_mode == "human":
+            self.render()
+        return self._batch.observations()[0], self._info()
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        a = np.asarray(action, dtype=np.float32)
+        if a.shape != self.action_space.shape:
+            raise ShapeError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
+        self._batch.step(np.ascontiguousarray(a[None, :]))
+        reward, terminated, truncated, diverged = self._batch.outcomes()
+        info = self._info()
+        info["diverged"] = bool(diverged[0])
+        for name, term in zip(self._reward_terms, self._batch.reward_terms()):
+            info[name] = float(term[0])
+        if self.render_mode == "human":
+            self.render()
+        return self._batch.observations()[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info

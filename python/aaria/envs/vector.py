@@ -1,0 +1,170 @@
+"""``AariaVectorEnv``: many environments stepped together in native code."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from aaria import _core
+from aaria._render import RenderSettings
+from aaria.envs import docs
+from aaria.envs.native import control_fps, draw_seed, spaces_of, spec_name
+from aaria.envs.options import start_options
+from aaria.errors import ArgumentError, ShapeError
+from aaria.specs import spec_text
+
+
+class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
+    __doc__ = docs.AARIA_VECTOR_ENV
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        spec: Any = "aaria-reach-v0",
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        observation: Sequence[str] | dict[str, Any] | None = None,
+    ) -> None:
+        if render_mode not in (None, "rgb_array"):
+            raise ArgumentError(f"render_mode: the vector env renders 'rgb_array' (a tuple of frames) or nothing, got {render_mode!r}")
+        self._render = RenderSettings(render_mode)
+        self.autoreset_mode = AutoresetMode(autoreset_mode)
+        self.render_mode = render_mode
+        self.num_envs = int(num_envs)
+        self._spec_name = spec_name(spec)
+        self._spec = spec_text(spec, observation)
+        self._batch = _core.Batch(self._spec, self.num_envs, 0)
+        self._reward_terms = tuple(self._batch.reward_term_names)
+        self.metadata = {"render_modes": ["rgb_array"], "render_fps": control_fps(self._batch), "autoreset_mode": self.autoreset_mode}
+        if max_episode_steps is not None and max_episode_steps != self._batch.episode_steps:
+            raise ArgumentError(f"max_episode_steps: the spec's episodes are {self._batch.episode_steps} steps")
+        self.single_observation_space, self.single_action_space = spaces_of(self._batch)
+        self.layout = self._batch.layout()
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
+        self._done = np.zeros(self.num_envs, dtype=bool)
+
+    @property
+    def native(self) -> _core.Batch:
+        """The native batch the sub-envs live in: control rate, episode length, labels, layout."""
+        return self._batch
+
+    @property
+    def spec_text(self) -> str:
+        """The spec this vector env was made from, as JSON text (the `observation` argument applied)."""
+        return self._spec
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """With ``render_mode="rgb_array"``: one frame per sub-env."""
+        if self.render_mode is None:
+            return None
+        return tuple(self._render.frame(self._batch, i) for i in range(self.num_envs))
+
+    def __repr__(self) -> str:
+        mode = self.autoreset_mode.name
+        return f"{type(self).__name__}(num_envs={self.num_envs}, spec={self._spec_name!r}, autoreset_mode={mode}, obs={self.single_observation_space.shape}, action={self.single_action_space.shape})"
+
+    def labels(self, i: int) -> dict[str, Any]:
+        """Labels of sub-env `i` now, as the single env's ``info``: its robot (JSON text), ``dof``,
+        ``target``, and for the identification task ``parameters``, ``parameters_mask``,
+        ``prior_low``, ``prior_high``, ``estimate_error``."""
+        if not 0 <= int(i) < self.num_envs:
+            raise ArgumentError(f"i: expected a sub-env index in [0, {self.num_envs}), got {i}")
+        return self._batch.labels(int(i))
+
+    def estimator(self, i: int) -> dict[str, Any] | None:
+        """The least-squares estimate of sub-env `i` now, for the excitation task (``None`` for
+        other tasks): as :meth:`AariaExciteEnv.estimator`."""
+        if not 0 <= int(i) < self.num_envs:
+            raise ArgumentError(f"i: expected a sub-env index in [0, {self.num_envs}), got {i}")
+        return self._batch.estimator(int(i))
+
+    def __enter__(self) -> AariaVectorEnv:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _reset_one(self, i: int, seed: int | None, options: dict[str, Any] | None = None) -> None:
+        self._render.new_episode(i)
+        if seed is not None:
+            self._rngs[i] = seeding.np_random(seed)[0]
+        else:
+            seed = draw_seed(self._rngs[i])
+        self._batch.reset(i, seed, **start_options(self._spec, options, seed))
+        self._done[i] = False
+
+    def _reward_infos(self, stepped: np.ndarray) -> dict[str, Any]:
+        """The reward terms of the last step as Gymnasium's vector envs report infos: an array
+        per name and a ``_name`` mask of the sub-envs that stepped."""
+        infos: dict[str, Any] = {}
+        for name, term in zip(self._reward_terms, self._batch.reward_terms()):
+            infos[name] = np.where(stepped, term, 0.0)
+            infos[f"_{name}"] = stepped.copy()
+        if "reward_estimate" in infos:  # identification and excitation: the normalised estimate error
+            infos["estimate_error"] = np.where(stepped, self._batch.estimate_errors(), 0.0)
+            infos["_estimate_error"] = stepped.copy()
+        return infos
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        if seed is None or isinstance(seed, int):
+            super().reset(seed=seed)
+            seeds: list[int | None] = [None if seed is None else seed + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ArgumentError(f"seed: expected {self.num_envs} seeds, got {len(seeds)}")
+        mask = (options or {}).get("reset_mask")
+        if mask is None:
+            mask = np.ones(self.num_envs, dtype=bool)
+        elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)):
+            raise ArgumentError(f"options['reset_mask']: expected a bool array of shape ({self.num_envs},)")
+        elif not mask.any():
+            raise ArgumentError("options['reset_mask']: resets nothing (all False)")
+        start_options(self._spec, options, 0)  # bad options fail before any env is reset
+        for i in np.flatnonzero(mask):
+            self._reset_one(int(i), seeds[i], options)
+        return self._batch.observations(), {}
+
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        a = np.ascontiguousarray(actions, dtype=np.float32)
+        if a.shape != self.action_space.shape:
+            raise ShapeError(f"actions: expected shape {self.action_space.shape}, got {a.shape}")
+        if self.autoreset_mode == AutoresetMode.DISABLED and self._done.any():
+            raise ArgumentError(f"envs {np.flatnonzero(self._done).tolist()} are done: reset them with options={{'reset_mask': ...}}")
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._done.any():
+            return self._step_next_step(a)
+        self._batch.step(a)
+        obs = self._batch.observations()
+        reward, terminated, truncated, _ = self._batch.outcomes()
+        done = terminated | truncated
+        infos = self._reward_infos(np.ones(self.num_envs, dtype=bool))
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+            final_obs = np.array([None] * self.num_envs, dtype=object)
+            for i in np.flatnonzero(done):
+                final_obs[i] = obs[i].copy()
+                self._reset_one(int(i), None)
+            final_info = {k: np.where(done, v, 0.0) if not k.startswith("_") else done.copy() for k, v in infos.items()}
+            infos.update({"final_obs": final_obs, "_final_obs": done.copy(), "final_info": final_info, "_final_info": done.copy()})
+            obs = self._batch.observations()
+        else:
+            self._done = done
+        return obs, reward, terminated, truncated, infos
+
+    def _step_next_step(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        ended = self._done.copy()
+        for i in np.flatnonzero(ended):
+            self._reset_one(int(i), None)
+        self._batch.step(a, (~ended).tolist())
+        obs = self._batch.observations()
+        reward, terminated, truncated, _ = self._batch.outcomes()
+        reward[ended], terminated[ended], truncated[ended] = 0.0, False, False
+        self._done = terminated | truncated
+        return obs, reward, terminated, truncated, self._reward_infos(~ended)
