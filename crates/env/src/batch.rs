@@ -3,14 +3,15 @@
 //! Environment `i` reset with seed `s` is the same as a batch of one reset with seed `s`: nothing
 //! depends on the batch size or the number of threads.
 
-use crate::config::{EnvConfig, ImuConfig, TaskConfig};
-use crate::error::SpecError;
-use crate::excite::Nominal;
+use crate::config::{EnvConfig, TaskConfig};
 use crate::observation::ObsConfig;
-use crate::sensor_suite::SensorSetup;
 use crate::sim::{InitialState, ObsLayout, Shared, Sim, StepOutcome, action_dim};
-use crate::spec::RobotSpec;
-use crate::sysid::Prior;
+use crate::task::excite::Nominal;
+use crate::task::sysid::Prior;
+use aaria_robot::ImuConfig;
+use aaria_robot::RobotSpec;
+use aaria_robot::SensorSetup;
+use aaria_robot::SpecError;
 use rayon::prelude::*;
 
 /// Why a batch call was refused.
@@ -129,7 +130,7 @@ impl Batch {
     fn with_seeds(spec: &str, seeds: Vec<u64>) -> Result<Self, BatchError> {
         let num_envs = seeds.len();
         let config = EnvConfig::from_spec(spec)?;
-        crate::spec::check_choices(spec)?;
+        aaria_robot::check_choices(spec)?;
         let sensors = ImuConfig::from_spec(spec)?.map(|c| SensorSetup::new(&c)).transpose()?;
         let prior = matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_spec(spec)).transpose()?;
         let nominal = matches!(config.task, TaskConfig::Excite { .. }).then(|| Nominal::from_spec(spec)).transpose()?;

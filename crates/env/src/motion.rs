@@ -12,8 +12,8 @@
 //! so position and velocity are continuous across control steps, the target is approached without
 //! ringing, and the efforts the motion needs come from hybrid dynamics.
 
-use crate::sim::MAX_DOF;
 use aaria_dynamics::Drive;
+use aaria_robot::MAX_DOF;
 
 /// The prescribed motion of the motion-controlled joints over one control step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

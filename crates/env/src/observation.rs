@@ -14,7 +14,7 @@
 //! | `imu` | 36·k | gyro xyz rad/s then accel xyz m/s² per sensor slot (k per link) |
 //! | `imu_mask` | 6·k | 1 where a sensor is |
 //! | `dh` | 34 | the known kinematics: per joint `[type, alpha, a, theta, d]`, then the tool's `[alpha, a, theta, d]` (excitation task only) |
-//! | `information` | 66 | `ln(A_jj·s_j²)` of each estimated parameter (excitation task only; see [`crate::excite`]) |
+//! | `information` | 66 | `ln(A_jj·s_j²)` of each estimated parameter (excitation task only; see [`crate::task::excite`]) |
 //!
 //! A spec chooses parts with `"observation": {"parts": ["imu", "imu_mask", "mask"]}` (order in
 //! the list does not matter); without it every part the task and sensors allow is there except
@@ -27,8 +27,8 @@
 //! every sample since the reset, in the part's own units.
 
 use crate::config::TaskConfig;
-use crate::error::SpecError;
-use crate::sim::MAX_DOF;
+use aaria_robot::MAX_DOF;
+use aaria_robot::SpecError;
 use serde::Deserialize;
 
 /// Every part name, in layout order.
@@ -173,8 +173,8 @@ fn part_size(name: &str, per_link: usize) -> usize {
         "tool" | "target" => 3,
         "imu" => 6 * MAX_DOF * per_link,
         "imu_mask" => MAX_DOF * per_link,
-        "dh" => crate::excite::KINEMATICS_SIZE,
-        "information" => crate::excite::INFORMATION_SIZE,
+        "dh" => crate::task::excite::KINEMATICS_SIZE,
+        "information" => crate::task::excite::INFORMATION_SIZE,
         _ => MAX_DOF,
     }
 }

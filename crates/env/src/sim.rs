@@ -5,22 +5,22 @@
 //! the action scale; actions of motion-controlled joints are position targets (see
 //! [`crate::motion`]).
 
-use crate::config::{EnvConfig, MotionTargets, TaskConfig};
-use crate::error::SpecError;
-use crate::excite::{Estimator, EstimatorSettings, Nominal};
+use crate::config::{EnvConfig, TaskConfig};
 use crate::memory::EpisodeMemory;
 use crate::motion::JointTargets;
 pub use crate::observation::ObsLayout;
-use crate::robot::RobotDescription;
-use crate::sensor_suite::{SensorSetup, SensorSuite};
-use crate::spec::{RobotSpec, Stream};
-use crate::sysid::{N_ESTIMATES, Prior, truth};
+use crate::task::excite::{Estimator, EstimatorSettings, Nominal};
+use crate::task::sysid::{N_ESTIMATES, Prior, truth};
 use aaria_dynamics::glam::DVec3;
 use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, StepOptions, rnea, step};
+use aaria_robot::MotionTargets;
+use aaria_robot::RobotDescription;
+use aaria_robot::SpecError;
+use aaria_robot::{RobotSpec, Stream};
+use aaria_robot::{SensorSetup, SensorSuite};
 use rand::RngExt;
 
-/// Most joints an environment's robot has; observations and actions are padded to it.
-pub const MAX_DOF: usize = 6;
+pub use aaria_robot::MAX_DOF;
 
 /// Every observation entry is clipped to ±this (rad, m, rad/s, m/s, effort ratio), so the
 /// observation space can have finite bounds.
@@ -416,7 +416,7 @@ impl Sim {
         self.sensors.as_ref()
     }
 
-    /// True values of the identified quantities and which exist (see [`crate::sysid::truth`]).
+    /// True values of the identified quantities and which exist (see [`crate::task::sysid::truth`]).
     pub fn truth(&self) -> &([f64; N_ESTIMATES], [bool; N_ESTIMATES]) {
         &self.truth
     }
@@ -458,7 +458,7 @@ impl Sim {
             "target" => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
             "imu" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
             "imu_mask" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
-            "dh" => crate::excite::write_kinematics(&self.robot, dst),
+            "dh" => crate::task::excite::write_kinematics(&self.robot, dst),
             "information" => {
                 if let Some(estimator) = &self.estimator {
                     estimator.write_information(dst);

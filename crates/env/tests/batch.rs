@@ -126,7 +126,7 @@ fn a_batch_restored_from_its_histories_continues_bit_for_bit() {
     for t in 0..15 {
         batch.step(&actions(3, t), None).unwrap();
     }
-    let robot = aaria_env::sample_robot(SPEC, 999).unwrap();
+    let robot = aaria_robot::sample_robot(SPEC, 999).unwrap();
     let n = robot.joints.len();
     let initial = InitialState { q: vec![0.2; n], qd: vec![-0.5; n] };
     batch.reset_with(1, 42, Some(&robot.to_json()), Some(&initial)).unwrap();

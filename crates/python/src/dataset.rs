@@ -1,9 +1,9 @@
 //! `aaria._core.DatasetGenerator`: the native dataset generator behind `aaria.datasets`.
 
 use crate::errors::{classes, spec_error};
-use aaria_env::dataset::Generator;
-use aaria_env::dataset::config::SensingConfig;
-use aaria_env::dataset::layout::LabelKind;
+use aaria_dataset::Generator;
+use aaria_dataset::config::SensingConfig;
+use aaria_dataset::layout::LabelKind;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -20,7 +20,10 @@ pub(crate) struct PyDatasetGenerator {
 impl PyDatasetGenerator {
     #[new]
     fn new(py: Python<'_>, spec: &str) -> PyResult<Self> {
-        let generator = py.detach(|| Generator::new(spec)).map_err(|e| spec_error(py, &e))?;
+        // A dataset spec is a whole spec file: its task section is checked as the envs read it
+        // (the generator itself reads only the robot, simulation, action, IMU and dataset parts).
+        let build = || aaria_env::config::EnvConfig::from_spec(spec).and_then(|_| Generator::new(spec));
+        let generator = py.detach(build).map_err(|e| spec_error(py, &e))?;
         Ok(Self { generator })
     }
 
@@ -109,7 +112,7 @@ impl PyDatasetGenerator {
             .map(|s| {
                 let de = &mut serde_json::Deserializer::from_str(s);
                 let config: SensingConfig = serde_path_to_error::deserialize(de)
-                    .map_err(|e| spec_error(py, &aaria_env::SpecError::from(e).within("sensing")))?;
+                    .map_err(|e| spec_error(py, &aaria_robot::SpecError::from(e).within("sensing")))?;
                 config.validate().map_err(|e| spec_error(py, &e))?;
                 Ok::<_, PyErr>(config)
             })

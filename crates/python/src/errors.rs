@@ -3,8 +3,8 @@
 //! error type has one function here that maps all its variants.
 
 use aaria_dynamics::DynamicsError;
-use aaria_env::SpecError;
 use aaria_imu::ImuError;
+use aaria_robot::SpecError;
 use pyo3::prelude::*;
 
 /// The exception classes of `aaria.errors` as Rust types: `classes::ShapeError::new_err(message)`.

@@ -13,7 +13,7 @@ use std::sync::Mutex;
 pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(py: Python<'_>, text: &str, what: &str) -> PyResult<T> {
     let de = &mut serde_json::Deserializer::from_str(text);
     serde_path_to_error::deserialize(de)
-        .map_err(|e| crate::errors::spec_error(py, &aaria_env::SpecError::from(e).within(what)))
+        .map_err(|e| crate::errors::spec_error(py, &aaria_robot::SpecError::from(e).within(what)))
 }
 
 /// `obj` as a C-contiguous float64 array.

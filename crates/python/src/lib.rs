@@ -16,7 +16,8 @@ use pyo3::prelude::*;
 /// the first offending field.
 #[pyfunction]
 fn check_spec(py: Python<'_>, spec: &str) -> PyResult<()> {
-    py.detach(|| aaria_env::check_spec(spec)).map_err(|e| errors::spec_error(py, &e))
+    let check = || aaria_env::check_env_spec(spec).and_then(|()| aaria_dataset::Generator::new(spec).map(|_| ()));
+    py.detach(check).map_err(|e| errors::spec_error(py, &e))
 }
 
 /// The native module.

@@ -7,9 +7,9 @@ use crate::kernels::{
     regressor_kernel, tool_kernel,
 };
 use aaria_dynamics::{Data, DynamicsError, Integrator, Model, NoDrive, State, StepOptions};
-use aaria_env::sensors::{Placement, default_mounts, ideal_readings};
-use aaria_env::{RobotDescription, sample_robot};
 use aaria_imu::THESIS_FRACTIONS;
+use aaria_robot::{Placement, default_mounts, ideal_readings};
+use aaria_robot::{RobotDescription, sample_robot};
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySlice};
@@ -127,12 +127,12 @@ impl PyRobot {
         if !(timestep > 0.0 && timestep.is_finite()) {
             return Err(classes::SpecError::new_err(format!("timestep: must be > 0 and finite, got {timestep}")));
         }
-        Ok(aaria_env::export::to_mjcf(&self.model, timestep))
+        Ok(aaria_robot::to_mjcf(&self.model, timestep))
     }
 
     /// The robot as a URDF document (gravity, which URDF cannot hold, in a comment).
     fn to_urdf(&self) -> String {
-        aaria_env::export::to_urdf(&self.model)
+        aaria_robot::to_urdf(&self.model)
     }
 
     /// Number of degrees of freedom.
@@ -363,8 +363,8 @@ impl PyRobot {
             .joints
             .iter()
             .map(|j| {
-                let c = if j.kind == aaria_env::JointType::Prismatic { 'P' } else { 'R' };
-                if j.control == aaria_env::Control::Motion { c.to_ascii_lowercase() } else { c }
+                let c = if j.kind == aaria_robot::JointType::Prismatic { 'P' } else { 'R' };
+                if j.control == aaria_robot::Control::Motion { c.to_ascii_lowercase() } else { c }
             })
             .collect();
         let mass: f64 = self.model.joints().iter().map(|j| j.body.mass).sum();

@@ -4,8 +4,8 @@
 
 use aaria_dynamics::glam::DVec3;
 use aaria_dynamics::{Data, JointKind, Model};
-use aaria_env::RobotDescription;
 use aaria_imu::Mount;
+use aaria_robot::RobotDescription;
 
 /// Colours, sRGB.
 pub mod colour {

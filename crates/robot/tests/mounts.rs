@@ -2,8 +2,8 @@
 
 use aaria_dynamics::glam::DVec3;
 use aaria_dynamics::{BaseMotion, Data, Transform};
-use aaria_env::RobotDescription;
-use aaria_env::sensors::{Placement, default_mounts, ideal_readings};
+use aaria_robot::RobotDescription;
+use aaria_robot::{Placement, default_mounts, ideal_readings};
 
 const ROBOT: &str = r#"{"joints": [
     {"type": "revolute", "d": 0.1, "link": {"density": 2700, "width": 0.04, "height": 0.04, "radius": 0.02}},

@@ -8,10 +8,10 @@
 
 use super::config::{Derivatives, SensingConfig};
 use super::layout::ChannelLayout;
-use crate::error::SpecError;
-use crate::sensor_suite::SensorSetup;
-use crate::spec::Stream;
 use aaria_dynamics::glam::DVec3;
+use aaria_robot::SensorSetup;
+use aaria_robot::SpecError;
+use aaria_robot::Stream;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64;

@@ -23,12 +23,12 @@ pub(super) fn qualifies(ctx: &EpisodeContext<'_>, episode: &Episode) -> bool {
                 && j.limits[1] == f64::INFINITY
         })
     };
-    let integrator = match ctx.env.simulation.integrator {
+    let integrator = match ctx.setup.simulation.integrator {
         Integrator::SemiImplicitEuler => true,
         Integrator::Exponential => SingleJoint::new(episode.model()).is_some(),
         Integrator::Rk4 => false,
     };
-    integrator && ctx.sensors.is_none() && !ctx.env.action.gravity_compensation && free(episode.model())
+    integrator && ctx.sensors.is_none() && !ctx.setup.action.gravity_compensation && free(episode.model())
 }
 
 /// Every lane's robot in closed form, when each has one.
@@ -56,7 +56,7 @@ pub(super) fn record_group(
     data.set_lanes(structure, models)?;
     let mut diverged = vec![false; group.len()];
     for c in 0..ctx.dataset.copies.len() {
-        let lanes = Lanes::new(structure, &models, ctx.env.simulation.integrator);
+        let lanes = Lanes::new(structure, &models, ctx.setup.simulation.integrator);
         let ended = lanes.run(ctx, c, &mut data, group, &lane_of, outs)?;
         for (d, e) in diverged.iter_mut().zip(ended) {
             *d |= e;
@@ -123,7 +123,7 @@ impl Lanes {
         outs: &mut [&mut [f32]],
     ) -> Result<Vec<bool>, DynamicsError> {
         let structure = group[0].model();
-        let sim = &ctx.env.simulation;
+        let sim = &ctx.setup.simulation;
         let h = sim.dt;
         let single = self.single;
         let weights = single.map(|joints| joints.map(|j| ModeWeights::new(j.damping_rate(), h)));
@@ -132,7 +132,7 @@ impl Lanes {
         let width = ctx.channels.channels.len();
         let mut ended = vec![false; group.len()];
         for i in 0..ctx.samples {
-            let t0 = i as f64 * ctx.env.control_dt();
+            let t0 = i as f64 * ctx.setup.control_dt();
             self.efforts(group, lane_of, c, t0);
             self.sample_accelerations(structure, data, single.as_ref(), &zero)?;
             for (e, out) in outs.iter_mut().enumerate().filter(|(e, _)| !ended[*e]) {

@@ -24,19 +24,20 @@ pub enum SpecError {
 }
 
 impl SpecError {
-    pub(crate) fn invalid(path: impl Into<String>, message: impl Into<String>) -> Self {
+    /// The value at `path` is wrong: `message` says how.
+    pub fn invalid(path: impl Into<String>, message: impl Into<String>) -> Self {
         Self::Invalid { path: path.into(), message: message.into() }
     }
 
     /// `key` under `parent` (`""` for the document) is not one of `expected`: the error names the
     /// expected names and suggests the closest.
-    pub(crate) fn unknown_field(parent: &str, key: &str, expected: &[&str]) -> Self {
+    pub fn unknown_field(parent: &str, key: &str, expected: &[&str]) -> Self {
         let path = if parent.is_empty() { key.to_string() } else { format!("{parent}.{key}") };
         Self::Parse { path, message: unknown_message("field", key, expected) }
     }
 
     /// The value `value` at `path` is not one of `expected` names.
-    pub(crate) fn unknown_name(path: impl Into<String>, what: &str, value: &str, expected: &[&str]) -> Self {
+    pub fn unknown_name(path: impl Into<String>, what: &str, value: &str, expected: &[&str]) -> Self {
         Self::Invalid { path: path.into(), message: unknown_message(what, value, expected) }
     }
 
@@ -70,7 +71,7 @@ impl From<serde_path_to_error::Error<serde_json::Error>> for SpecError {
 
 /// "unknown WHAT `value`, expected one of `a`, `b`; did you mean `a`?" (the suggestion only when
 /// one name is close).
-pub(crate) fn unknown_message(what: &str, value: &str, expected: &[&str]) -> String {
+pub fn unknown_message(what: &str, value: &str, expected: &[&str]) -> String {
     let names: Vec<String> = expected.iter().map(|n| format!("`{n}`")).collect();
     let mut message = format!("unknown {what} `{value}`, expected one of {}", names.join(", "));
     if let Some(close) = closest(value, expected.iter().copied()) {

@@ -1,11 +1,11 @@
 //! The identification task of `Aaria-v0`: the agent estimates the payload mass, the link masses
 //! and the link lengths of the robot it drives, normalised to their prior ranges.
 
-use crate::error::SpecError;
-use crate::robot::RobotDescription;
-use crate::sim::MAX_DOF;
-use crate::spec::RobotSpec;
 use aaria_dynamics::Model;
+use aaria_robot::MAX_DOF;
+use aaria_robot::RobotDescription;
+use aaria_robot::RobotSpec;
+use aaria_robot::SpecError;
 
 /// Number of estimated quantities: payload mass, then `MAX_DOF` link masses, then `MAX_DOF` link
 /// lengths.

@@ -15,8 +15,8 @@
 //! band-limited random efforts on every joint up to the action config's effort scale.
 
 use super::excitation::ProfileSpec;
-use crate::error::SpecError;
-use crate::spec::sample_value;
+use aaria_robot::SpecError;
+use aaria_robot::sample_value;
 use rand_pcg::Pcg64;
 use serde::Deserialize;
 use serde_json::Value;
@@ -166,8 +166,8 @@ impl CopyConfig {
         };
         match &sampled {
             Value::Array(items) => {
-                if items.len() > n.max(1) && items.len() > crate::sim::MAX_DOF {
-                    return Err(SpecError::invalid(&path, format!("at most {} profiles", crate::sim::MAX_DOF)));
+                if items.len() > n.max(1) && items.len() > aaria_robot::MAX_DOF {
+                    return Err(SpecError::invalid(&path, format!("at most {} profiles", aaria_robot::MAX_DOF)));
                 }
                 (0..n)
                     .map(|k| match items.get(k) {

@@ -13,11 +13,11 @@ mod lanes;
 pub mod layout;
 pub mod sensing;
 
-use crate::config::{EnvConfig, ImuConfig};
-use crate::error::SpecError;
-use crate::sensor_suite::SensorSetup;
-use crate::sim::MAX_DOF;
-use crate::spec::RobotSpec;
+use aaria_robot::MAX_DOF;
+use aaria_robot::RobotSpec;
+use aaria_robot::SensorSetup;
+use aaria_robot::SpecError;
+use aaria_robot::{ImuConfig, Setup};
 use config::DatasetConfig;
 use episode::{Episode, EpisodeContext};
 use layout::{ChannelLayout, LabelLayout};
@@ -43,7 +43,7 @@ pub struct Records {
 pub struct Generator {
     /// The spec's robot section, read once.
     robots: RobotSpec,
-    env: EnvConfig,
+    setup: Setup,
     dataset: DatasetConfig,
     sensors: Option<SensorSetup>,
     /// Channel names and positions.
@@ -67,8 +67,8 @@ impl Generator {
     /// Reads and checks a spec (JSON text): its robot, simulation, actuation, IMU, excitation and
     /// sensing sections; draws one episode to check that the draws are valid.
     pub fn new(spec: &str) -> Result<Self, SpecError> {
-        let env = EnvConfig::from_spec(spec)?;
-        crate::spec::check_choices(spec)?;
+        let setup = Setup::from_spec(spec)?;
+        aaria_robot::check_choices(spec)?;
         let dataset = DatasetConfig::from_spec(spec)?;
         let sensors = ImuConfig::from_spec(spec)?.map(|c| SensorSetup::new(&c)).transpose()?;
         let joints = joint_rows(spec)?;
@@ -76,10 +76,10 @@ impl Generator {
         let names = dataset.copies.iter().map(|c| c.name.clone()).collect();
         let generator = Self {
             robots: RobotSpec::parse(spec)?,
-            env,
+            setup,
             channels: ChannelLayout::new(names, joints, imu_slots),
             labels: LabelLayout::new(joints, imu_slots),
-            samples: env.episode_steps(),
+            samples: setup.episode_steps(),
             dataset,
             sensors,
         };
@@ -90,7 +90,7 @@ impl Generator {
     fn context(&self) -> EpisodeContext<'_> {
         EpisodeContext {
             robots: &self.robots,
-            env: &self.env,
+            setup: &self.setup,
             dataset: &self.dataset,
             sensors: self.sensors.as_ref(),
             channels: &self.channels,
@@ -106,7 +106,7 @@ impl Generator {
 
     /// Output rate, Hz.
     pub fn rate_hz(&self) -> f64 {
-        1.0 / self.env.control_dt()
+        1.0 / self.setup.control_dt()
     }
 
     /// True when measuring changes the record (some noise is on).

@@ -1,15 +1,15 @@
 //! The IMUs of one environment: mounts on the episode's robot, one sensor each, read once per
 //! control step into fixed slots (`MAX_DOF` links × sensors per link × 6 channels).
 
-use crate::config::ImuConfig;
+use crate::MAX_DOF;
+use crate::description::RobotDescription;
 use crate::error::SpecError;
-use crate::robot::RobotDescription;
-use crate::sensors::{Placement, default_mounts, ideal_readings};
-use crate::sim::MAX_DOF;
+use crate::mounts::{Placement, default_mounts, ideal_readings};
 use crate::spec::Stream;
 use aaria_dynamics::{Data, DynamicsError, Model};
 use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel};
 use rand::Rng;
+use serde::Deserialize;
 use std::sync::Arc;
 
 /// What every environment of a batch shares: the realised noise model and the placement.
@@ -117,5 +117,61 @@ impl SensorSuite {
             }
         }
         Ok(())
+    }
+}
+
+/// Optional IMUs on the links, read once per control step (the `imu` field of a spec).
+///
+/// ```json
+/// "imu": {"preset": "adis16485", "placement": "distances", "values": [0.05, 0.1, 0.15, 0.2]}
+/// ```
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImuConfig {
+    /// Sensor preset (`adis16485`, `bmi088`, `ideal`).
+    #[serde(default = "default_preset")]
+    pub preset: String,
+    /// `fractions` of the link length or `distances` from the joint (m).
+    #[serde(default = "default_placement")]
+    pub placement: String,
+    /// Where along each link; default the thesis's 0.1, 0.4, 0.6, 0.9 (fractions).
+    #[serde(default)]
+    pub values: Option<Vec<f64>>,
+}
+
+fn default_preset() -> String {
+    "adis16485".into()
+}
+
+fn default_placement() -> String {
+    "fractions".into()
+}
+
+#[derive(Deserialize)]
+struct ImuSection {
+    #[serde(default)]
+    imu: Option<ImuConfig>,
+}
+
+impl ImuConfig {
+    /// The `imu` field of a spec file, if any; errors name the field.
+    pub fn from_spec(spec: &str) -> Result<Option<Self>, SpecError> {
+        let de = &mut serde_json::Deserializer::from_str(spec);
+        let section: ImuSection = serde_path_to_error::deserialize(de)?;
+        Ok(section.imu)
+    }
+
+    /// Where along each link the sensors go.
+    pub fn placement(&self) -> Result<Placement, SpecError> {
+        match (self.placement.as_str(), &self.values) {
+            ("fractions", v) => {
+                Ok(Placement::Fractions(v.clone().unwrap_or_else(|| aaria_imu::THESIS_FRACTIONS.to_vec())))
+            }
+            ("distances", Some(v)) => Ok(Placement::Distances(v.clone())),
+            ("distances", None) => Err(SpecError::invalid("imu.values", "distances need values (m)")),
+            (other, _) => {
+                Err(SpecError::unknown_name("imu.placement", "placement", other, &["fractions", "distances"]))
+            }
+        }
     }
 }

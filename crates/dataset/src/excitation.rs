@@ -19,7 +19,7 @@
 //! `random` profiles draw their coefficients from the episode's excitation stream, so every
 //! episode gets its own; their sum of amplitudes is `peak`, which bounds them.
 
-use crate::error::SpecError;
+use aaria_robot::SpecError;
 use rand::RngExt;
 use rand_pcg::Pcg64;
 use serde::Deserialize;
@@ -277,7 +277,7 @@ impl Profile {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::Stream;
+    use aaria_robot::Stream;
 
     fn realise(json: &str) -> Result<Profile, SpecError> {
         let spec: ProfileSpec = serde_json::from_str(json).unwrap();

@@ -22,12 +22,12 @@
 //! the efforts the estimate predicts, `e = ‖Φ_val·(θ̂ − θ)‖ / ‖Φ_val·θ‖`, each row over its `σ_k`:
 //! 1 predicts nothing, 0 exactly. Parameters the efforts do not depend on do not count.
 
-use crate::error::SpecError;
-use crate::robot::{JointDescription, JointType, PayloadDescription, RobotDescription};
-use crate::sim::MAX_DOF;
-use crate::spec::{RobotSpec, Stream};
-use crate::sysid::PRIOR_DRAWS;
+use crate::task::sysid::PRIOR_DRAWS;
 use aaria_dynamics::{Data, DynamicsError, JointKind, Model, PARAMS_PER_BODY, inertial_parameters, regressor};
+use aaria_robot::MAX_DOF;
+use aaria_robot::SpecError;
+use aaria_robot::{JointDescription, JointType, PayloadDescription, RobotDescription};
+use aaria_robot::{RobotSpec, Stream};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64;

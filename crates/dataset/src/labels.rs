@@ -1,8 +1,8 @@
 //! The float labels of an episode: the sampled DH table and the bodies' inertial properties.
 
 use super::layout::LabelLayout;
-use crate::robot::RobotDescription;
 use aaria_dynamics::{JointKind, Model};
+use aaria_robot::RobotDescription;
 
 /// Writes the float labels of `robot` (see [`LabelLayout::new`]) into `floats`; the IMU
 /// positions are written by the caller. Per-joint arrays are indexed by joint row.

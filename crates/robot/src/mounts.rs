@@ -1,7 +1,7 @@
 //! Sensors on a robot: the bodies' motion handed to the IMU crate, and the default mounts.
 
+use crate::description::RobotDescription;
 use crate::error::SpecError;
-use crate::robot::RobotDescription;
 use aaria_dynamics::glam::{DMat3, DVec3};
 use aaria_dynamics::{Data, DynamicsError, Model, forward_accelerations};
 use aaria_imu::{BodyMotion, LinkBox, Mount, ideal_reading, mounts_at_distances, mounts_at_fractions};

@@ -5,17 +5,17 @@
 use super::config::DatasetConfig;
 use super::excitation::Profile;
 use super::layout::{ChannelLayout, LabelLayout};
-use crate::config::EnvConfig;
-use crate::error::SpecError;
-use crate::robot::{JointType, RobotDescription};
-use crate::sensor_suite::{SensorSetup, SensorSuite};
-use crate::sensors::ideal_readings;
-use crate::sim::MAX_DOF;
-use crate::spec::{RobotSpec, Stream};
 use aaria_dynamics::{
     Actuation, Data, Drive, DynamicsError, JointKind, Model, State, StepOptions, advance, evaluate_state, rnea,
     set_effort,
 };
+use aaria_robot::MAX_DOF;
+use aaria_robot::Setup;
+use aaria_robot::SpecError;
+use aaria_robot::ideal_readings;
+use aaria_robot::{JointType, RobotDescription};
+use aaria_robot::{RobotSpec, Stream};
+use aaria_robot::{SensorSetup, SensorSuite};
 
 /// Motion-controlled joints follow their profile from where they start.
 struct ProfileDrive<'a> {
@@ -54,7 +54,7 @@ pub struct EpisodeContext<'a> {
     /// The spec's robot section, read once.
     pub robots: &'a RobotSpec,
     /// Simulation and actuation.
-    pub env: &'a EnvConfig,
+    pub setup: &'a Setup,
     /// Copies and sensing.
     pub dataset: &'a DatasetConfig,
     /// IMUs, when the spec has them.
@@ -103,16 +103,17 @@ impl Episode {
                     ));
                 }
                 let default_peak = match (motion, joint.kind) {
-                    (false, JointKind::Prismatic) => ctx.env.action.prismatic_effort,
-                    (false, _) => ctx.env.action.revolute_effort,
+                    (false, JointKind::Prismatic) => ctx.setup.action.prismatic_effort,
+                    (false, _) => ctx.setup.action.revolute_effort,
                     (true, JointKind::Prismatic) => 0.1,
                     (true, _) => 0.5,
                 };
-                realised[k] = spec.realise(&path, default_peak, ctx.env.simulation.duration, &mut rng)?;
+                realised[k] = spec.realise(&path, default_peak, ctx.setup.simulation.duration, &mut rng)?;
             }
             profiles.push(realised);
         }
-        let sensors = ctx.sensors.map(|s| SensorSuite::new(s, &robot, seed, 1.0 / ctx.env.control_dt())).transpose()?;
+        let sensors =
+            ctx.sensors.map(|s| SensorSuite::new(s, &robot, seed, 1.0 / ctx.setup.control_dt())).transpose()?;
         let noise_seed = match &sensors {
             Some(s) => s.noise_seed,
             None => super::sensing::noise_seed(seed),
@@ -147,7 +148,7 @@ impl Episode {
     fn effort(&self, ctx: &EpisodeContext<'_>, data: &mut Data, c: usize, state: &State, out: &mut [f64]) {
         let n = self.model.nv();
         out.fill(0.0);
-        if ctx.env.action.gravity_compensation {
+        if ctx.setup.action.gravity_compensation {
             let zeros = [0.0; MAX_DOF];
             if let Ok(g) = rnea(&self.model, data, &state.q, &zeros[..n], &zeros[..n]) {
                 out.copy_from_slice(g);
@@ -171,15 +172,15 @@ impl Episode {
         for (k, m) in motion.iter_mut().enumerate().take(n) {
             *m = self.model.joint_of_dof(k).actuation == Actuation::Motion;
         }
-        let continuous_effort = !ctx.env.action.gravity_compensation;
+        let continuous_effort = !ctx.setup.action.gravity_compensation;
         let drive = ProfileDrive { profiles: &self.profiles[c], motion, start: [0.0; MAX_DOF], continuous_effort };
-        let sim = &ctx.env.simulation;
+        let sim = &ctx.setup.simulation;
         let opts = StepOptions { dt: sim.dt, substeps: 1, integrator: sim.integrator };
         let mut state = State::zeros(&self.model);
         let mut effort = [0.0; MAX_DOF];
         let width = ctx.channels.channels.len();
         for (i, row) in out.chunks_exact_mut(width).take(ctx.samples).enumerate() {
-            state.t = i as f64 * ctx.env.control_dt();
+            state.t = i as f64 * ctx.setup.control_dt();
             self.effort(ctx, data, c, &state, &mut effort[..n]);
             set_effort(&self.model, data, &effort[..n])?;
             evaluate_state(&self.model, data, &mut state, &drive)?;
@@ -241,7 +242,7 @@ impl Episode {
                 JointType::Fixed => 3,
             };
             int("joint_type", k, code);
-            int("motion_controlled", k, i64::from(j.control == crate::robot::Control::Motion));
+            int("motion_controlled", k, i64::from(j.control == aaria_robot::Control::Motion));
         }
         if let Some(suite) = &self.sensors {
             for (&slot, mount) in suite.slots().iter().zip(suite.mounts()) {

@@ -10,8 +10,8 @@
 //! empty joint type). Every draw comes from the `structure` stream of the seed, in document order,
 //! so a spec and a seed always give the same robot.
 
+use crate::description::RobotDescription;
 use crate::error::SpecError;
-use crate::robot::RobotDescription;
 use rand::RngExt;
 use rand_pcg::Pcg64;
 use serde_json::{Map, Value};
@@ -74,7 +74,7 @@ impl RobotSpec {
             serde_json::from_str(spec).map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
         Ok(match value.get("robot") {
             Some(robot) => {
-                crate::config::check_sections(spec)?;
+                crate::check_sections(spec)?;
                 Self { value: robot.clone(), prefix: "robot" }
             }
             None => Self { value, prefix: "" },
@@ -155,7 +155,9 @@ fn child(path: &str, key: &str) -> String {
     if path.is_empty() { key.to_string() } else { format!("{path}.{key}") }
 }
 
-pub(crate) fn sample_value(v: &Value, path: &str, rng: &mut Pcg64) -> Result<Value, SpecError> {
+/// One value of a spec drawn with `rng`: a distribution object (`{"uniform": [lo, hi]}`, ...) is
+/// sampled, objects and arrays recursively, anything else kept; errors name `path`.
+pub fn sample_value(v: &Value, path: &str, rng: &mut Pcg64) -> Result<Value, SpecError> {
     match v {
         Value::Object(map) if is_distribution(map) => sample_distribution(map, path, rng),
         Value::Object(map) => {

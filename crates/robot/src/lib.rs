@@ -1,0 +1,42 @@
+//! # aaria-robot
+//!
+//! A robot and how it is set up, as a spec file describes it — everything the environments, the
+//! dataset generator and the pictures share:
+//!
+//! - [`RobotDescription`]: the concrete robot JSON of the design contract (one MDH row per joint,
+//!   explicit or geometric inertia), parsed with the path of any bad field and turned into an
+//!   [`aaria_dynamics::Model`]; exported as MJCF or URDF ([`to_mjcf`], [`to_urdf`]).
+//! - [`RobotSpec`]: a robot in which any number may be a distribution, parsed once and
+//!   [sampled](RobotSpec::sample) per seed; [`Stream`] names the independent random streams of a
+//!   seed (structure, initial state, excitation, noise, task, estimation).
+//! - [`Setup`]: the `simulation` and `action` sections (step, integrator, duration, effort scales,
+//!   motion control); [`check_sections`] the spec file's top-level keys.
+//! - Sensors on a robot: [`ImuConfig`] (the `imu` section), the default mounts along the links
+//!   ([`default_mounts`]), the IMU suite of one episode ([`SensorSetup`], [`SensorSuite`]) and the
+//!   exact ideal readings ([`ideal_readings`]).
+//! - [`MAX_DOF`], the most joints a robot has.
+//!
+//! Errors are [`SpecError`]s naming the offending field.
+
+mod description;
+mod error;
+mod export;
+mod imu_suite;
+mod mounts;
+mod sections;
+mod setup;
+mod spec;
+
+/// The most joints a robot has; observations, actions and dataset rows are padded to it.
+pub const MAX_DOF: usize = 6;
+
+pub use description::{
+    Control, JointDescription, JointType, LinkDescription, PayloadDescription, RobotDescription, ToolDescription,
+};
+pub use error::{SpecError, closest, unknown_message, with_suggestion};
+pub use export::{to_mjcf, to_urdf};
+pub use imu_suite::{ImuConfig, SensorSetup, SensorSuite};
+pub use mounts::{DEFAULT_SECTION, Placement, body_motion, default_mounts, ideal_readings, link_box};
+pub use sections::{SPEC_SECTIONS, check_sections};
+pub use setup::{ActionConfig, MotionTargets, Setup, SimulationConfig};
+pub use spec::{RobotSpec, Stream, check_choices, sample_robot, sample_value};
