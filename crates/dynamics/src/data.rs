@@ -113,7 +113,7 @@ impl Data {
             qdd: z(),
             tau: z(),
             mass_matrix: vec![0.0; nv * nv],
-            regressor: vec![0.0; nv * crate::regressor::PARAMS_PER_BODY * nb],
+            regressor: vec![0.0; nv * crate::inertia::PARAMS_PER_BODY * nb],
             ia: vec![SymMat6::ZERO; nb],
             axis: vec![Motion::ZERO; nb],
             ov: vec![Motion::ZERO; nb],

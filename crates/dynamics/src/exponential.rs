@@ -25,8 +25,6 @@
 //! the symmetric `L⁻¹·B·L⁻ᵀ = V·Λ·Vᵀ`, so every `φ_k(hA)` is a diagonal in the modal coordinates.
 //! Without damping the scheme is the classical fourth-order Runge–Kutta method.
 
-use crate::crba::crba;
-use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::model::{Actuation, JointKind, Model};
 use nalgebra::{SMatrix, SymmetricEigen};
@@ -119,6 +117,11 @@ fn is_free(model: &Model, dof: usize) -> bool {
     j.kind != JointKind::Fixed && j.actuation == Actuation::Effort
 }
 
+/// True when degree of freedom `dof` is free and damped.
+fn is_damped(model: &Model, dof: usize) -> bool {
+    is_free(model, dof) && model.joint_of_dof(dof).damping > 0.0
+}
+
 /// The frozen damping operator in modal coordinates: `x = T·y`, `y = T⁻¹·x`, `A = −T·Λ·T⁻¹`,
 /// `n × n` blocks of row-major arrays (`n` the degrees of freedom).
 #[derive(Clone, Debug)]
@@ -173,30 +176,36 @@ macro_rules! decompose {
 }
 
 impl Modes {
-    /// Decomposes `A = −M_ff⁻¹·B` at `q` (CRBA into `data.mass_matrix`).
-    pub(crate) fn update(&mut self, model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsError> {
+    /// Starts the decomposition for `model`: returns whether it needs the mass matrix (some
+    /// free joint is damped); if not, `A = 0` and the modes are ready.
+    pub(crate) fn begin(&mut self, model: &Model) -> Result<bool, DynamicsError> {
         let n = model.nv();
         if n > N {
             return Err(DynamicsError::BadOption("the exponential integrator handles at most 8 degrees of freedom"));
         }
-        let damped = |k: usize| is_free(model, k) && model.joint_of_dof(k).damping > 0.0;
         self.n = n;
-        self.undamped = !(0..n).any(damped);
+        self.undamped = !(0..n).any(|k| is_damped(model, k));
         self.h = f64::NAN;
         if self.undamped {
             self.rates = [0.0; N];
-            return Ok(());
         }
-        crba(model, data, q)?;
+        Ok(!self.undamped)
+    }
+
+    /// Decomposes `A = −M_ff⁻¹·B` from the `n × n` mass matrix `mass` (row-major, at the state
+    /// the step starts from) after [`Modes::begin`] asked for it.
+    pub(crate) fn decompose(&mut self, model: &Model, mass: &[f64]) -> Result<(), DynamicsError> {
+        let n = self.n;
         // The free block of M, the identity on the other joints (decoupled undamped modes).
         let mut m = [0.0; N * N];
         for r in 0..n {
             for c in 0..n {
                 let inside = is_free(model, r) && is_free(model, c);
-                m[r * n + c] = if inside { data.mass_matrix[r * n + c] } else { f64::from(u8::from(r == c)) };
+                m[r * n + c] = if inside { mass[r * n + c] } else { f64::from(u8::from(r == c)) };
             }
         }
-        let b: [f64; N] = std::array::from_fn(|k| if k < n && damped(k) { model.joint_of_dof(k).damping } else { 0.0 });
+        let b: [f64; N] =
+            std::array::from_fn(|k| if k < n && is_damped(model, k) { model.joint_of_dof(k).damping } else { 0.0 });
         match n {
             1 => decompose!(1, &m, &b, self),
             2 => decompose!(2, &m, &b, self),

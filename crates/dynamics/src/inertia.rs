@@ -3,6 +3,15 @@
 use crate::spatial::{Force, Motion, Transform, skew};
 use glam::{DMat3, DVec3};
 
+/// Number of standard inertial parameters per body. Body `i` has, in this order,
+/// `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz]`: the mass `m` (kg), the centre of mass `c`
+/// (m) and the rotational inertia `I` **about the origin** of the body's joint frame (not about
+/// the centre of mass), in that frame's axes (kg·m²). `Ixy`, `Ixz`, `Iyz` are entries of the
+/// inertia matrix (`−∫xy dm`, …), not products of inertia of the opposite sign. The body is
+/// [`crate::Model::body_inertia`]: the body carrying the tool includes the payload. Joint efforts are
+/// linear in these parameters.
+pub const PARAMS_PER_BODY: usize = 10;
+
 /// Relative tolerance used by the physical-validity checks of an inertia.
 const VALIDITY_RTOL: f64 = 1e-9;
 

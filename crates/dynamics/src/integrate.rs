@@ -14,6 +14,7 @@
 //!    removed by an inelastic impulse, which only removes kinetic energy.
 
 use crate::aba::{Armature, Sweep, sweep_unchecked};
+use crate::crba::crba;
 use crate::data::{BaseMotion, Data};
 use crate::error::{DynamicsError, check_len};
 use crate::exponential::exponential_update;
@@ -164,7 +165,10 @@ pub fn advance(
     if opts.integrator == Integrator::Exponential {
         // The damping operator, frozen over this call's substeps.
         let mut work = std::mem::take(&mut data.scratch.exp);
-        let r = work.update(model, data, &state.q);
+        let r = match work.begin(model) {
+            Ok(true) => crba(model, data, &state.q).and_then(|mass| work.decompose(model, mass)),
+            other => other.map(|_| ()),
+        };
         data.scratch.exp = work;
         r?;
     }

@@ -2,20 +2,11 @@
 
 use crate::data::Data;
 use crate::error::{DynamicsError, check_len};
-use crate::inertia::BodyInertia;
+use crate::inertia::{BodyInertia, PARAMS_PER_BODY};
 use crate::kinematics::{base_acceleration_with_gravity, check_data, motion_pass, placements};
 use crate::model::Model;
 use crate::spatial::{Force, Motion};
 use glam::DVec3;
-
-/// Number of standard inertial parameters per body. Body `i` has, in this order,
-/// `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz]`: the mass `m` (kg), the centre of mass `c`
-/// (m) and the rotational inertia `I` **about the origin** of the body's joint frame (not about
-/// the centre of mass), in that frame's axes (kg·m²). `Ixy`, `Ixz`, `Iyz` are entries of the
-/// inertia matrix (`−∫xy dm`, …), not products of inertia of the opposite sign. The body is
-/// [`Model::body_inertia`]: the body carrying the tool includes the payload. Joint efforts are
-/// linear in these parameters.
-pub const PARAMS_PER_BODY: usize = 10;
 
 /// The standard parameters of one body (see [`PARAMS_PER_BODY`]), expressed in the body's frame.
 fn body_parameters(b: &BodyInertia) -> [f64; PARAMS_PER_BODY] {

@@ -31,6 +31,10 @@ use aaria_robot::MAX_DOF;
 use aaria_robot::SpecError;
 use serde::Deserialize;
 
+/// Every observation entry is clipped to ±this (rad, m, rad/s, m/s, effort ratio), so the
+/// observation space can have finite bounds.
+pub const OBS_BOUND: f32 = 100.0;
+
 /// Every part name, in layout order.
 pub const PART_NAMES: [&str; 11] =
     ["q", "qd", "qdd", "effort", "mask", "tool", "target", "imu", "imu_mask", "dh", "information"];
@@ -111,9 +115,9 @@ pub struct ObsLayout {
 
 impl ObsLayout {
     /// Bounds of every entry, `(low, high)`, each `size` long: masks are 0 or 1, every other
-    /// entry is clipped to ±[`crate::sim::OBS_BOUND`]. The observation space is built from these.
+    /// entry is clipped to ±[`OBS_BOUND`]. The observation space is built from these.
     pub fn bounds(&self) -> (Vec<f32>, Vec<f32>) {
-        let bound = crate::sim::OBS_BOUND;
+        let bound = OBS_BOUND;
         let (mut low, mut high) = (vec![-bound; self.size], vec![bound; self.size]);
         for &(name, start, end) in &self.parts {
             if matches!(name, "mask" | "imu_mask") {

@@ -8,7 +8,7 @@
 use crate::config::{EnvConfig, TaskConfig};
 use crate::memory::EpisodeMemory;
 use crate::motion::JointTargets;
-pub use crate::observation::ObsLayout;
+pub use crate::observation::{OBS_BOUND, ObsLayout};
 use crate::task::excite::{Estimator, EstimatorSettings, Nominal};
 use crate::task::sysid::{N_ESTIMATES, Prior, truth};
 use aaria_dynamics::glam::DVec3;
@@ -21,10 +21,6 @@ use aaria_robot::{SensorSetup, SensorSuite};
 use rand::RngExt;
 
 pub use aaria_robot::MAX_DOF;
-
-/// Every observation entry is clipped to ±this (rad, m, rad/s, m/s, effort ratio), so the
-/// observation space can have finite bounds.
-pub const OBS_BOUND: f32 = 100.0;
 
 /// Length of the action vector of `task`: [`MAX_DOF`] efforts, then the estimates of `sysid`.
 pub fn action_dim(task: &TaskConfig) -> usize {

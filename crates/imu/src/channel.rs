@@ -1,6 +1,6 @@
 //! One channel (3 axes) of a sensor's error model, applied to one output sample at a time.
 
-use crate::imu::Components;
+use crate::components::Components;
 use crate::model::ChannelModel;
 use crate::slow::KnotBank;
 use crate::spec::ChannelSpec;

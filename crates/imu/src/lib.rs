@@ -2,6 +2,7 @@
 
 mod allan;
 mod channel;
+mod components;
 mod error;
 mod imu;
 mod kinematics;
@@ -15,8 +16,9 @@ mod stream;
 
 pub use allan::{allan_deviation, allan_deviation_curve, octave_cluster_sizes};
 pub use channel::ChannelConstants;
+pub use components::Components;
 pub use error::ImuError;
-pub use imu::{Components, Imu, ImuOptions, Progress, Reading, SensorConstants};
+pub use imu::{Imu, ImuOptions, Progress, Reading, SensorConstants};
 pub use kinematics::{BodyMotion, IdealReading, ideal_reading};
 pub use model::{
     ChannelModel, FLOOR_END_S, MIN_GM_COUNT, MIN_T0_S, NoiseModel, bias_time_constants, gauss_markov_allan_variance,

@@ -192,6 +192,15 @@ pub(crate) fn minimise_log(g: impl Fn(f64) -> f64, lo: f64, hi: f64) -> (f64, f6
     if v < best.1 { (l.exp(), v) } else { (best.0.exp(), best.1) }
 }
 
+impl ImuSpec {
+    /// Checks every field and that each channel's bias-instability floor can be realised;
+    /// errors name the field path (e.g. `gyro.noise_density: must be finite and >= 0, got -1`).
+    /// (Here rather than in `spec.rs`: realising the floor is the noise model's work.)
+    pub fn validate(&self) -> Result<(), ImuError> {
+        NoiseModel::new(self).map(|_| ())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

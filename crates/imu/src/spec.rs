@@ -4,7 +4,6 @@
 //! rad/s for the gyro and m/s² for the accelerometer.
 
 use crate::error::{ImuError, finite, non_negative};
-use crate::model::NoiseModel;
 use serde::{Deserialize, Serialize};
 
 /// Error budget of one sensor kind (gyro or accelerometer), per axis.
@@ -94,12 +93,6 @@ pub struct ImuSpec {
 }
 
 impl ImuSpec {
-    /// Checks every field and that each channel's bias-instability floor can be realised;
-    /// errors name the field path (e.g. `gyro.noise_density: must be finite and >= 0, got -1`).
-    pub fn validate(&self) -> Result<(), ImuError> {
-        NoiseModel::new(self).map(|_| ())
-    }
-
     /// Field checks only (no floor realisation).
     pub(crate) fn check_fields(&self) -> Result<(), ImuError> {
         self.gyro.validate().map_err(|e| e.within("gyro"))?;

@@ -3,8 +3,8 @@
 use crate::arrays::output;
 use crate::errors::{classes, spec_error};
 use aaria_env::batch::{Batch, BatchError, History};
+use aaria_env::observation::OBS_BOUND;
 use aaria_env::sim::InitialState;
-use aaria_env::sim::OBS_BOUND;
 use aaria_robot::MAX_DOF;
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};

@@ -86,7 +86,7 @@ class Dataset:
         from the memory map, `y` float32 of the `targets` labels (flattened), e.g.
         ``["length", "mass"]``."""
         require("torch", "Dataset.torch()")
-        from aaria._torch import TorchDataset
+        from aaria.datasets.torch_view import TorchDataset
 
         return TorchDataset(self, channels or self.channels, targets or [])
 

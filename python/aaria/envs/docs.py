@@ -6,7 +6,7 @@ and excitation ids have theirs in ``aaria.envs.docs_sysid`` and ``aaria.envs.doc
 
 from __future__ import annotations
 
-_RESET_OPTIONS = r"""
+RESET_OPTIONS = r"""
 ## Reset Options
 `reset(seed=s)` starts the episode of seed `s`: its robot, initial state, target and sensors come from
 separate named random streams of `s` (structure, initial state, task, noise). `reset()` without a seed
@@ -29,7 +29,7 @@ robot has at most 6 joints. The other draws (target, sensor mounts and noise) st
 seed; the prior of the identification task stays the spec's. Options apply to that episode only.
 """
 
-_PICKLING = r"""
+PICKLING = r"""
 ## Pickling
 `pickle` and `copy.deepcopy` restore the exact state: the native batch keeps each episode's seed,
 given robot and initial state and the actions since the reset, and replays them, so the copy's next
@@ -42,7 +42,7 @@ def section_of(doc: str, title: str) -> str:
     return doc[start : doc.index("\n## ", start + 3) + 1]
 
 
-_ENV_ARGUMENTS = r"""
+ENV_ARGUMENTS = r"""
 | Parameter       | Type                  | Default        | Description |
 |-----------------|-----------------------|----------------|-------------|
 | `spec`          | **str, Path or dict** | `SPEC_DEFAULT` | a shipped name, a path, JSON or a dict |
@@ -65,7 +65,7 @@ one the view frames the robot at the first picture of each episode and keeps it.
 (`parts`, `history`, `statistics`: docs/spec.md).
 """
 
-_INFO_COMMON = r"""
+INFO_COMMON = r"""
 | Key            | Type           | Content | Reset | Step |
 |----------------|----------------|---------|-------|------|
 | `"robot"`      | str            | the concrete robot as JSON text: the labels | yes | yes |
@@ -76,7 +76,7 @@ _INFO_COMMON = r"""
 | `"diverged"`   | bool           | the step diverged (see *Episode End*) | no | yes |
 """
 
-_INFO_NOTES = r"""
+INFO_NOTES = r"""
 `aaria.Robot.from_json(info["robot"])` rebuilds the robot (MDH table, joint types, masses, payload).
 `"imu_mounts"` holds `"body"` (int64 `(S,)`, -1 for an empty slot), `"position"` (`(S, 3)`, m, in the
 body frame) and `"rotation"` (`(S, 3, 3)`, body_R_sensor), S being the sensor slots of the
@@ -166,15 +166,15 @@ state stops being finite, or the mass matrix becomes singular) is truncated with
 ## Info
 `reset` and `step` return the episode's labels; `step` adds `"diverged"` and the reward terms.
 """
-    + _INFO_COMMON
-    + _INFO_NOTES
+    + INFO_COMMON
+    + INFO_NOTES
     + r"""With `task.kind` `"sysid"` there are also `"parameters"` (float64 `(13,)`, the true values),
 `"parameters_mask"` (bool `(13,)`, which exist), `"prior_low"`, `"prior_high"` (float64 `(13,)`) and
 `"estimate_error"` (float, of the last step; 0 at reset). With `"excite"` there is
 `"estimate_error"` (float, of the current least-squares estimate; the prior's at reset).
 """
-    + _RESET_OPTIONS
-    + _PICKLING
+    + RESET_OPTIONS
+    + PICKLING
     + r"""
 ## Arguments
 ```python
@@ -182,14 +182,14 @@ import aaria
 env = aaria.AariaEnv(spec="aaria-reach-v0", render_mode="rgb_array", observation=["q", "qd", "mask"])
 ```
 """
-    + _ENV_ARGUMENTS.replace("SPEC_DEFAULT", '"aaria-reach-v0"')
+    + ENV_ARGUMENTS.replace("SPEC_DEFAULT", '"aaria-reach-v0"')
     + r"""
 ## Version History
 * v0: initial version (aaria 0.1.0): the ids `Aaria-v0` and `AariaReach-v0`.
 """
 )
 
-_ROBOTS = r"""
+ROBOTS = r"""
 ## Description
 {what}
 
@@ -204,12 +204,12 @@ row's `a` and a cylinder of radius 0.02 m along its `d`, of density 1000–8000 
 are exact: 10 exponential-integrator steps of 1 ms per control step of 0.01 s.
 """
 
-_IMU_NOTES = r"""Readings are taken once per control step (100 Hz) from the exact ideal signals, with
+IMU_NOTES = r"""Readings are taken once per control step (100 Hz) from the exact ideal signals, with
 the ADIS16485 error model; mounts, misalignments and noise come from the noise stream of the
 episode seed."""
 
 AARIA_REACH_V0 = (
-    _ROBOTS.format(
+    ROBOTS.format(
         what="Reaching with a body that changes every episode: move the tool of a randomly built robot\n"
         "to a random target it can reach. One policy for many bodies.",
         spec="aaria-reach-v0",
@@ -254,7 +254,7 @@ The effort is the one the joint's motion needs (hybrid dynamics, damping acting)
 3–5 specific force along them, in the sensor's own, slightly misaligned frame) and
 `174 + 4·link + sensor` its mask entry.
 """
-    + _IMU_NOTES
+    + IMU_NOTES
     + r"""
 The IMUs carry nothing a reaching policy needs: `observation=["q", "qd", "mask", "tool", "target"]`
 learns faster (docs/envs.md).
@@ -286,15 +286,15 @@ state; no NaN is ever emitted.
 
 ## Info
 """
-    + _INFO_COMMON
+    + INFO_COMMON
     + r"""| `"reward_dist"` | float          | the task's reward term | no | yes |
 | `"reward_ctrl"` | float          | the control cost term | no | yes |
 """
-    + _INFO_NOTES
+    + INFO_NOTES
     + r"""Here `"imu_mounts"` has 24 rows (6 link slots × 4 sensors).
 """
-    + _RESET_OPTIONS
-    + _PICKLING
+    + RESET_OPTIONS
+    + PICKLING
     + r"""
 ## Arguments
 ```python
@@ -303,7 +303,7 @@ import aaria
 env = gym.make("AariaReach-v0", observation=["q", "qd", "mask", "tool", "target"])
 ```
 """
-    + _ENV_ARGUMENTS.replace("SPEC_DEFAULT", '"aaria-reach-v0"')
+    + ENV_ARGUMENTS.replace("SPEC_DEFAULT", '"aaria-reach-v0"')
     + r"""
 ## Version History
 * v0: initial version (aaria 0.1.0, spec `aaria-reach-v0`). While at v0 in this repository the

@@ -3,13 +3,13 @@ the code by ``tests/test_env_docs.py`` as the other ids' are."""
 
 from __future__ import annotations
 
-from aaria.envs.docs import _ENV_ARGUMENTS, _INFO_COMMON, _PICKLING, _RESET_OPTIONS, _ROBOTS
+from aaria.envs.docs import ENV_ARGUMENTS, INFO_COMMON, PICKLING, RESET_OPTIONS, ROBOTS
 
 #: The common info rows without the IMU ones (this id has no IMUs).
-_INFO_COMMON_NO_IMU = "\n".join(line for line in _INFO_COMMON.splitlines() if "imu_mounts" not in line and "noise_seed" not in line) + "\n"
+_INFO_COMMON_NO_IMU = "\n".join(line for line in INFO_COMMON.splitlines() if "imu_mounts" not in line and "noise_seed" not in line) + "\n"
 
 AARIA_EXCITE_V0 = (
-    _ROBOTS.format(
+    ROBOTS.format(
         what="Learning to excite for classical identification (optimal experiment design, as in ASID,\n"
         "ICLR 2024): the kinematics of the robot are known, the agent chooses the torques, and the\n"
         "environment identifies the rest by least squares as the data come in. The better the\n"
@@ -117,8 +117,8 @@ Final error on the 256 held-out robots (env seeds 50 000–50 255; `aaria.excite
 
 `aaria.Robot.from_json(info["robot"])` rebuilds the robot (MDH table, joint types, masses, payload).
 """
-    + _RESET_OPTIONS
-    + _PICKLING
+    + RESET_OPTIONS
+    + PICKLING
     + r"""
 ## Arguments
 ```python
@@ -127,7 +127,7 @@ import aaria
 env = gym.make("AariaExcite-v0")
 ```
 """
-    + _ENV_ARGUMENTS.replace("SPEC_DEFAULT", '"aaria-excite-v0"')
+    + ENV_ARGUMENTS.replace("SPEC_DEFAULT", '"aaria-excite-v0"')
     + r"""
 ## Version History
 * v0: initial version (aaria 0.1.0, spec `aaria-excite-v0`).

@@ -3,10 +3,10 @@ and ``Aaria-v1`` (``aaria.AariaSysidV1Env``), checked against the code by ``test
 
 from __future__ import annotations
 
-from aaria.envs.docs import _ENV_ARGUMENTS, _IMU_NOTES, _INFO_COMMON, _INFO_NOTES, _PICKLING, _RESET_OPTIONS, _ROBOTS, section_of
+from aaria.envs.docs import ENV_ARGUMENTS, IMU_NOTES, INFO_COMMON, INFO_NOTES, PICKLING, RESET_OPTIONS, ROBOTS, section_of
 
 AARIA_V0 = (
-    _ROBOTS.format(
+    ROBOTS.format(
         what="Active system identification: the agent drives a robot it has never seen and, at every\n"
         "step, states its current estimate of the robot's payload mass, link masses and link lengths.",
         spec="aaria-v0",
@@ -54,7 +54,7 @@ every link, whatever its length, so their layout does not leak the link length. 
 3–5 specific force along them, in the sensor's own, slightly misaligned frame: 1 g at rest) and
 `99 + 2·link + sensor` its mask entry.
 """
-    + _IMU_NOTES
+    + IMU_NOTES
     + r"""
 `observation=["imu", "imu_mask", "mask"]` makes the task IMU-only.
 
@@ -86,7 +86,7 @@ state; no NaN is ever emitted.
 
 ## Info
 """
-    + _INFO_COMMON
+    + INFO_COMMON
     + r"""| `"parameters"`      | float64 `(13,)` | the true values, as action entries 6–18 | yes | yes |
 | `"parameters_mask"` | bool `(13,)`    | which of them the robot has | yes | yes |
 | `"prior_low"`       | float64 `(13,)` | the low end of each estimate's prior range | yes | yes |
@@ -95,11 +95,11 @@ state; no NaN is ever emitted.
 | `"reward_estimate"` | float           | the task's reward term | no | yes |
 | `"reward_ctrl"`     | float           | the control cost term | no | yes |
 """
-    + _INFO_NOTES
+    + INFO_NOTES
     + r"""Here `"imu_mounts"` has 12 rows (6 link slots × 2 sensors).
 """
-    + _RESET_OPTIONS
-    + _PICKLING
+    + RESET_OPTIONS
+    + PICKLING
     + r"""
 ## Arguments
 ```python
@@ -108,7 +108,7 @@ import aaria
 env = gym.make("Aaria-v0", observation=["imu", "imu_mask", "mask"], render_mode="rgb_array")
 ```
 """
-    + _ENV_ARGUMENTS.replace("SPEC_DEFAULT", '"aaria-v0"')
+    + ENV_ARGUMENTS.replace("SPEC_DEFAULT", '"aaria-v0"')
     + r"""
 ## Version History
 * v0: initial version (aaria 0.1.0, spec `aaria-v0`).
