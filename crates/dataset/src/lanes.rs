@@ -7,7 +7,8 @@
 use super::episode::{Episode, EpisodeContext};
 use aaria_dynamics::exponential::ModeWeights;
 use aaria_dynamics::{
-    Actuation, BatchData, DynamicsError, Integrator, JointKind, LANES, Model, SingleJoint, aba_lanes,
+    Actuation, BatchData, DynamicsError, Integrator, JointKind, LANES, Model, SingleJoint, aba_lanes, damped_net_lanes,
+    euler_step_lanes,
 };
 
 /// True when `episode` can run in lanes: semi-implicit Euler (or the exponential integrator on a
@@ -106,11 +107,10 @@ impl Lanes {
     fn efforts(&mut self, group: &[&Episode], lane_of: &[usize; LANES], c: usize, t: f64) {
         for k in 0..self.n {
             for l in 0..LANES {
-                let e = group[lane_of[l]].profile(c, k).value(t).clamp(-self.limit[k][l], self.limit[k][l]);
-                self.effort[k][l] = e;
-                self.net[k][l] = e - self.damping[k][l] * self.qd[k][l];
+                self.effort[k][l] = group[lane_of[l]].profile(c, k).value(t).clamp(-self.limit[k][l], self.limit[k][l]);
             }
         }
+        damped_net_lanes(&self.effort, &self.damping, &self.qd, &mut self.net);
     }
 
     fn run(
@@ -159,7 +159,7 @@ impl Lanes {
                     if s > 0 {
                         self.efforts(group, lane_of, c, t);
                     }
-                    self.euler_step(structure, data, h)?;
+                    euler_step_lanes(structure, data, &mut self.q, &mut self.qd, &self.net, &mut self.qdd, h)?;
                 }
                 self.stop_diverged(lane_of, &mut ended);
             }
@@ -183,18 +183,6 @@ impl Lanes {
         }
         data.set_armature(structure, zero)?;
         aba_lanes(structure, data, &self.q, &self.qd, &self.net, &mut self.qdd)
-    }
-
-    /// One semi-implicit Euler step, damping implicit through the armature `h·b`.
-    fn euler_step(&mut self, structure: &Model, data: &mut BatchData, h: f64) -> Result<(), DynamicsError> {
-        aba_lanes(structure, data, &self.q, &self.qd, &self.net, &mut self.qdd)?;
-        for k in 0..self.n {
-            for l in 0..LANES {
-                self.qd[k][l] += h * self.qdd[k][l];
-                self.q[k][l] += h * self.qd[k][l];
-            }
-        }
-        Ok(())
     }
 
     /// One exponential step of each lane's one-joint robot from `t` (s) to `t + h`, in closed

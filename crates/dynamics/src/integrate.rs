@@ -35,18 +35,9 @@ pub enum Integrator {
 }
 
 impl Integrator {
-    /// The names the integrators go by in specs and arguments.
+    /// The names the integrators go by in specs and arguments (`semi_implicit_euler` is read as
+    /// `euler` too).
     pub const NAMES: [&'static str; 3] = ["exponential", "rk4", "euler"];
-
-    /// The integrator of a name in [`Integrator::NAMES`].
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "exponential" => Some(Self::Exponential),
-            "rk4" => Some(Self::Rk4),
-            "euler" => Some(Self::SemiImplicitEuler),
-            _ => None,
-        }
-    }
 
     /// The name of the integrator (in [`Integrator::NAMES`]).
     pub fn name(self) -> &'static str {
@@ -54,6 +45,26 @@ impl Integrator {
             Self::Exponential => "exponential",
             Self::Rk4 => "rk4",
             Self::SemiImplicitEuler => "euler",
+        }
+    }
+}
+
+/// A name that is not one of [`Integrator::NAMES`] (the name given).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown integrator `{0}`, expected one of `exponential`, `rk4`, `euler`")]
+pub struct UnknownIntegrator(pub String);
+
+impl std::str::FromStr for Integrator {
+    type Err = UnknownIntegrator;
+
+    /// The integrator of a name in [`Integrator::NAMES`] (or `semi_implicit_euler`): the one
+    /// parser of integrator names, for specs and arguments alike.
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        match name {
+            "exponential" => Ok(Self::Exponential),
+            "rk4" => Ok(Self::Rk4),
+            "euler" | "semi_implicit_euler" => Ok(Self::SemiImplicitEuler),
+            _ => Err(UnknownIntegrator(name.to_string())),
         }
     }
 }

@@ -5,7 +5,9 @@
 //!
 //! - [`Model`] is immutable; [`Data`] is the preallocated work space (one per thread).
 //! - Algorithms: [`forward_kinematics`], [`forward_accelerations`], [`rnea`], [`aba`], [`crba`],
-//!   [`hybrid_dynamics`], energies, and the time stepper [`step`].
+//!   [`hybrid_dynamics`], energies, the time stepper [`step`] and [`rollout`].
+//! - In actuator efforts, the joints' passive forces acting: [`actuated_forward`],
+//!   [`actuated_inverse`], [`actuated_hybrid`] (and [`actuated_forward_batch`] on SIMD lanes).
 //! - Identification: the [`regressor`] `Y(q, qd, qdd)` with `Y · π = rnea(q, qd, qdd)`, linear in
 //!   the standard inertial parameters π of [`inertial_parameters`] ([`PARAMS_PER_BODY`] per body).
 //! - Frames and spatial conventions are documented once, in [`spatial`].
@@ -26,6 +28,7 @@
 //! ```
 
 mod aba;
+mod actuated;
 mod crba;
 mod data;
 mod energy;
@@ -40,23 +43,28 @@ mod model;
 mod passive;
 mod regressor;
 mod rnea;
+mod rollout;
 mod single_joint;
 pub mod spatial;
 
 pub use aba::{aba, hybrid_dynamics};
+pub use actuated::{actuated_forward, actuated_forward_batch, actuated_hybrid, actuated_inverse, net_efforts};
 pub use crba::{cholesky_in_place, cholesky_solve, crba};
 pub use data::{BaseMotion, Data};
 pub use energy::{kinetic_energy, potential_energy};
 pub use error::DynamicsError;
 pub use inertia::{BodyInertia, InertiaError, PARAMS_PER_BODY, SymMat6};
-pub use integrate::{Drive, Integrator, NoDrive, State, StepOptions, advance, evaluate_state, set_effort, step};
+pub use integrate::{
+    Drive, Integrator, NoDrive, State, StepOptions, UnknownIntegrator, advance, evaluate_state, set_effort, step,
+};
 pub use kinematics::{forward_accelerations, forward_kinematics};
-pub use lanes::{BatchData, LANES, aba_batch, aba_lanes};
+pub use lanes::{BatchData, LANES, aba_batch, aba_lanes, damped_net_lanes, euler_step_lanes};
 pub use mdh::{LinkGeometry, MdhRow, geometric_link};
 pub use model::{Actuation, Joint, JointKind, MAX_BODIES, Model, ModelError, Tool};
 pub use passive::passive_forces;
 pub use regressor::{inertial_parameters, regressor};
 pub use rnea::rnea;
+pub use rollout::{Trajectory, rollout};
 pub use single_joint::SingleJoint;
 pub use spatial::{Force, Motion, Transform};
 

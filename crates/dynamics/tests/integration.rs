@@ -246,7 +246,9 @@ fn exponential_without_damping_keeps_energy_closely() {
 #[test]
 fn integrator_names_round_trip() {
     for name in Integrator::NAMES {
-        assert_eq!(Integrator::from_name(name).unwrap().name(), name);
+        assert_eq!(name.parse::<Integrator>().unwrap().name(), name);
     }
-    assert_eq!(Integrator::from_name("rk5"), None);
+    assert_eq!("semi_implicit_euler".parse::<Integrator>(), Ok(Integrator::SemiImplicitEuler));
+    let err = "rk5".parse::<Integrator>().unwrap_err();
+    assert!(err.to_string().contains("`rk5`") && err.to_string().contains("`euler`"), "{err}");
 }

@@ -1,4 +1,5 @@
-//! The per-row computations behind `aaria.Robot`'s batched methods (see `robot.rs`).
+//! The per-row calls behind `aaria.Robot`'s batched methods (see `robot.rs`): each converts one
+//! row's arguments to an `aaria_dynamics` call and copies its result out.
 
 use aaria_dynamics::{BatchData, Data, DynamicsError, Model};
 use rayon::prelude::*;
@@ -23,58 +24,35 @@ pub(crate) fn tool_kernel(
 }
 
 pub(crate) fn fd_kernel(model: &Model, data: &mut Data, args: &[&[f64]], out: &mut [f64]) -> Result<(), DynamicsError> {
-    let (q, qd, tau) = (args[0], args[1], args[2]);
-    let mut net = [0.0; aaria_dynamics::MAX_BODIES];
-    let net = &mut net[..model.nv()];
-    aaria_dynamics::passive_forces(model, qd, net);
-    for (x, t) in net.iter_mut().zip(tau) {
-        *x += t;
-    }
-    out.copy_from_slice(aaria_dynamics::aba(model, data, q, qd, net)?);
+    out.copy_from_slice(aaria_dynamics::actuated_forward(model, data, args[0], args[1], args[2])?);
     Ok(())
 }
 
 /// Rows per parallel task of the lane path.
 const ROWS_PER_TASK: usize = 64;
 
-/// Batched forward dynamics with passive forces, four rows at a time in SIMD lanes, tasks of
-/// [`ROWS_PER_TASK`] rows spread over the rayon pool.
+/// [`aaria_dynamics::actuated_forward_batch`] over tasks of [`ROWS_PER_TASK`] rows spread over
+/// the rayon pool.
 pub(crate) fn forward_dynamics_lanes(
     model: &Model,
     q: &[f64],
     qd: &[f64],
     tau: &[f64],
 ) -> Result<Vec<f64>, DynamicsError> {
-    let n = model.nv();
     let mut qdd = vec![0.0; q.len()];
-    let chunk = ROWS_PER_TASK * n;
+    let chunk = ROWS_PER_TASK * model.nv();
     qdd.par_chunks_mut(chunk).enumerate().try_for_each_init(
-        || (BatchData::new(model), vec![0.0; chunk]),
-        |(data, net), (c, out)| {
+        || BatchData::new(model),
+        |data, (c, out)| {
             let span = c * chunk..c * chunk + out.len();
-            let (qd_rows, tau_rows) = (&qd[span.clone()], &tau[span.clone()]);
-            let net = &mut net[..out.len()];
-            for ((net_row, qd_row), tau_row) in
-                net.chunks_exact_mut(n).zip(qd_rows.chunks_exact(n)).zip(tau_rows.chunks_exact(n))
-            {
-                aaria_dynamics::passive_forces(model, qd_row, net_row);
-                for (x, t) in net_row.iter_mut().zip(tau_row) {
-                    *x += t;
-                }
-            }
-            aaria_dynamics::aba_batch(model, data, &q[span], qd_rows, net, out)
+            aaria_dynamics::actuated_forward_batch(model, data, &q[span.clone()], &qd[span.clone()], &tau[span], out)
         },
     )?;
     Ok(qdd)
 }
 
 pub(crate) fn id_kernel(model: &Model, data: &mut Data, args: &[&[f64]], out: &mut [f64]) -> Result<(), DynamicsError> {
-    let tau = aaria_dynamics::rnea(model, data, args[0], args[1], args[2])?;
-    out.copy_from_slice(tau);
-    aaria_dynamics::passive_forces(model, args[1], &mut data.qdd);
-    for (o, p) in out.iter_mut().zip(&data.qdd) {
-        *o -= p;
-    }
+    out.copy_from_slice(aaria_dynamics::actuated_inverse(model, data, args[0], args[1], args[2])?);
     Ok(())
 }
 
@@ -94,21 +72,10 @@ pub(crate) fn hybrid_kernel(
     args: &[&[f64]],
     out: &mut [f64],
 ) -> Result<(), DynamicsError> {
-    let (q, qd, u) = (args[0], args[1], args[2]);
     let n = model.nv();
-    let mut net = [0.0; aaria_dynamics::MAX_BODIES];
-    let (net, passive) = net.split_at_mut(n);
-    aaria_dynamics::passive_forces(model, qd, &mut passive[..n]);
-    for (k, j) in model.joints().iter().enumerate().filter_map(|(b, j)| model.dof_of(b).map(|k| (k, j))) {
-        let effort = j.actuation == aaria_dynamics::Actuation::Effort;
-        net[k] = if effort { u[k] + passive[k] } else { u[k] };
-    }
-    aaria_dynamics::hybrid_dynamics(model, data, q, qd, net)?;
+    aaria_dynamics::actuated_hybrid(model, data, args[0], args[1], args[2])?;
     out[..n].copy_from_slice(&data.qdd);
-    for (k, j) in model.joints().iter().enumerate().filter_map(|(b, j)| model.dof_of(b).map(|k| (k, j))) {
-        let effort = j.actuation == aaria_dynamics::Actuation::Effort;
-        out[n + k] = if effort { u[k] } else { data.tau[k] - passive[k] };
-    }
+    out[n..].copy_from_slice(&data.tau);
     Ok(())
 }
 

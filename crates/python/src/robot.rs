@@ -6,7 +6,7 @@ use crate::kernels::{
     crba_kernel, energy_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes, hybrid_kernel, id_kernel,
     regressor_kernel, tool_kernel,
 };
-use aaria_dynamics::{Data, DynamicsError, Integrator, Model, NoDrive, State, StepOptions};
+use aaria_dynamics::{Data, DynamicsError, Integrator, Model, StepOptions};
 use aaria_imu::THESIS_FRACTIONS;
 use aaria_robot::{Placement, default_mounts, ideal_readings};
 use aaria_robot::{RobotDescription, sample_robot};
@@ -283,17 +283,15 @@ impl PyRobot {
                 "q0, qd0 need shape ({n},) and tau ({n},) or ({steps}, {n})"
             )));
         }
-        let name = if integrator == "semi_implicit_euler" { "euler" } else { integrator };
-        let Some(integrator) = Integrator::from_name(name) else {
-            let message = format!("integrator: unknown {integrator:?}, expected one of {:?}", Integrator::NAMES);
-            return Err(classes::ArgumentError::new_err(message));
-        };
+        let integrator = integrator
+            .parse::<Integrator>()
+            .map_err(|e| classes::ArgumentError::new_err(format!("integrator: {e}")))?;
         let opts = StepOptions { dt, substeps, integrator };
         let per_step = tau.batch.is_some();
-        let (q0, qd0, tau) = (q0.values().to_vec(), qd0.values().to_vec(), tau.values().to_vec());
         let model = &self.model;
+        let (q0, qd0, tau) = (q0.values(), qd0.values(), tau.values());
         let traj = py
-            .detach(|| simulate_rows(model, q0, qd0, &tau, per_step, steps, &opts))
+            .detach(|| aaria_dynamics::rollout(model, q0, qd0, tau, per_step, steps, &opts))
             .map_err(|e| dynamics_error(&e))?;
         let dict = PyDict::new(py);
         dict.set_item("t", output(py, traj.t, None, &[steps + 1]))?;
@@ -381,52 +379,4 @@ impl PyRobot {
 /// JSON text from a string, dict or path, by the Python helper `aaria._json.json_text`.
 pub(crate) fn json_text(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<String> {
     py.import("aaria._json")?.call_method1("json_text", (source,))?.extract()
-}
-
-/// Rows of a simulated trajectory, row-major.
-struct Trajectory {
-    t: Vec<f64>,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
-    tau: Vec<f64>,
-}
-
-fn simulate_rows(
-    model: &Model,
-    q0: Vec<f64>,
-    qd0: Vec<f64>,
-    tau: &[f64],
-    per_step: bool,
-    steps: usize,
-    opts: &StepOptions,
-) -> Result<Trajectory, DynamicsError> {
-    let n = model.nv();
-    let mut data = Data::new(model);
-    let mut state = State { t: 0.0, q: q0, qd: qd0 };
-    let rows = steps + 1;
-    let mut traj = Trajectory {
-        t: Vec::with_capacity(rows),
-        q: Vec::with_capacity(rows * n),
-        qd: Vec::with_capacity(rows * n),
-        qdd: Vec::with_capacity(rows * n),
-        tau: Vec::with_capacity(rows * n),
-    };
-    let effort = |k: usize| if per_step { &tau[k * n..(k + 1) * n] } else { tau };
-    aaria_dynamics::set_effort(model, &mut data, effort(0))?;
-    aaria_dynamics::evaluate_state(model, &mut data, &mut state, &NoDrive)?;
-    record(&mut traj, &state, &data);
-    for k in 0..steps {
-        aaria_dynamics::step(model, &mut data, &mut state, effort(k), &NoDrive, opts)?;
-        record(&mut traj, &state, &data);
-    }
-    Ok(traj)
-}
-
-fn record(traj: &mut Trajectory, state: &State, data: &Data) {
-    traj.t.push(state.t);
-    traj.q.extend_from_slice(&state.q);
-    traj.qd.extend_from_slice(&state.qd);
-    traj.qdd.extend_from_slice(&data.qdd);
-    traj.tau.extend_from_slice(&data.tau);
 }

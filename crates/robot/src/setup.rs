@@ -37,7 +37,7 @@ mod integrator_name {
 
     pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Integrator, D::Error> {
         let name = String::deserialize(d)?;
-        Integrator::from_name(&name).ok_or_else(|| {
+        name.parse::<Integrator>().map_err(|_| {
             serde::de::Error::custom(crate::error::unknown_message("integrator", &name, &Integrator::NAMES))
         })
     }

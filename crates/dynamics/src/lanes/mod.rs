@@ -5,10 +5,12 @@
 //! origin. On x86-64 CPUs with AVX2 and FMA the sweep runs in a build for them, chosen at run time.
 
 mod simd;
+mod step;
 
 use crate::error::{DynamicsError, check_len};
 use crate::model::{JointKind, Model};
 use simd::{L, M3, S6, Sym6, V3};
+pub use step::{damped_net_lanes, euler_step_lanes};
 
 /// Number of robots stepped together.
 pub const LANES: usize = 4;

@@ -1,0 +1,114 @@
+//! Dynamics in terms of the actuators: the efforts a joint's actuator applies, with the joints'
+//! passive forces (viscous damping, Coulomb friction; see [`passive_forces`]) acting as well.
+//! The rigid-body algorithms ([`crate::aba`], [`crate::rnea`], [`crate::hybrid_dynamics`]) take
+//! the *net* joint effort; these take and give the *actuator* effort, which is what a robot's
+//! motors apply and what its torque sensors read. Efforts are N·m (revolute) or N (prismatic),
+//! indexed by degree of freedom; nothing here allocates.
+
+use crate::aba::{aba, hybrid_dynamics};
+use crate::data::Data;
+use crate::error::{DynamicsError, check_len};
+use crate::lanes::{BatchData, LANES, aba_batch};
+use crate::model::{Actuation, MAX_BODIES, Model};
+use crate::passive::passive_forces;
+use crate::rnea::rnea;
+
+/// Net joint efforts `net = effort + passive(qd)` of every degree of freedom (`qd`, `effort`,
+/// `net` of length `nv`): what the rigid-body algorithms take.
+pub fn net_efforts(model: &Model, qd: &[f64], effort: &[f64], net: &mut [f64]) {
+    passive_forces(model, qd, net);
+    for (x, e) in net.iter_mut().zip(effort) {
+        *x += e;
+    }
+}
+
+/// Forward dynamics under actuator efforts: `qdd = ABA(q, qd, effort + passive(qd))`, every joint
+/// free (rad/s² or m/s², length `nv`).
+pub fn actuated_forward<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    qd: &[f64],
+    effort: &[f64],
+) -> Result<&'a [f64], DynamicsError> {
+    let n = model.nv();
+    check_len("qd", qd, n)?;
+    check_len("tau", effort, n)?;
+    let mut net = [0.0; MAX_BODIES];
+    net_efforts(model, qd, effort, &mut net[..n]);
+    aba(model, data, q, qd, &net[..n])
+}
+
+/// Inverse dynamics in actuator efforts: the efforts the actuators must apply for `qdd` at
+/// `(q, qd)`, `RNEA(q, qd, qdd) − passive(qd)` (length `nv`, in `data.tau`).
+pub fn actuated_inverse<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<&'a [f64], DynamicsError> {
+    rnea(model, data, q, qd, qdd)?;
+    let mut passive = [0.0; MAX_BODIES];
+    let passive = &mut passive[..model.nv()];
+    passive_forces(model, qd, passive);
+    for (t, p) in data.tau.iter_mut().zip(passive.iter()) {
+        *t -= p;
+    }
+    Ok(&data.tau)
+}
+
+/// Hybrid dynamics in actuator efforts: `u` holds the actuator effort of each effort-controlled
+/// joint and the prescribed acceleration of each motion-controlled one. On return `data.qdd`
+/// holds every joint's acceleration and `data.tau` every joint's actuator effort (the given
+/// ones, and those the motion-controlled joints need against their passive forces).
+pub fn actuated_hybrid(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], u: &[f64]) -> Result<(), DynamicsError> {
+    let n = model.nv();
+    check_len("qd", qd, n)?;
+    check_len("u", u, n)?;
+    let (mut net, mut passive) = ([0.0; MAX_BODIES], [0.0; MAX_BODIES]);
+    passive_forces(model, qd, &mut passive[..n]);
+    let effort_controlled = |k: usize| model.joint_of_dof(k).actuation == Actuation::Effort;
+    for k in 0..n {
+        net[k] = if effort_controlled(k) { u[k] + passive[k] } else { u[k] };
+    }
+    hybrid_dynamics(model, data, q, qd, &net[..n])?;
+    for k in 0..n {
+        data.tau[k] = if effort_controlled(k) { u[k] } else { data.tau[k] - passive[k] };
+    }
+    Ok(())
+}
+
+/// [`actuated_forward`] of `rows` states of one robot on a fixed base, four at a time in the SIMD
+/// lanes of [`aba_batch`]: `q`, `qd`, `effort` and `qdd` are row-major `rows × nv`. Equal to
+/// [`actuated_forward`] row by row up to rounding; a row's result does not depend on the others.
+pub fn actuated_forward_batch(
+    model: &Model,
+    data: &mut BatchData,
+    q: &[f64],
+    qd: &[f64],
+    effort: &[f64],
+    qdd: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let n = model.nv();
+    if n == 0 {
+        return Ok(());
+    }
+    let rows = q.len() / n;
+    for (what, s) in [("q", q), ("qd", qd), ("tau", effort)] {
+        check_len(what, s, rows * n)?;
+    }
+    check_len("qdd", qdd, rows * n)?;
+    let mut net = [0.0; LANES * MAX_BODIES];
+    for first in (0..rows).step_by(LANES) {
+        let span = first * n..(first + LANES).min(rows) * n;
+        let net = &mut net[..span.len()];
+        for ((x, v), e) in
+            net.chunks_exact_mut(n).zip(qd[span.clone()].chunks_exact(n)).zip(effort[span.clone()].chunks_exact(n))
+        {
+            net_efforts(model, v, e, x);
+        }
+        aba_batch(model, data, &q[span.clone()], &qd[span.clone()], net, &mut qdd[span])?;
+    }
+    Ok(())
+}

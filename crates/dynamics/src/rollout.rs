@@ -1,0 +1,78 @@
+//! A trajectory of one robot: [`step`] repeated under given actuator efforts, every state recorded.
+
+use crate::data::Data;
+use crate::error::{DynamicsError, check_len};
+use crate::integrate::{NoDrive, State, StepOptions, evaluate_state, set_effort, step};
+use crate::model::Model;
+
+/// The recorded states of a [`rollout`]: `rows = steps + 1` (the start, then after each step).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trajectory {
+    /// Time of each row, s (`rows`).
+    pub t: Vec<f64>,
+    /// Joint positions, rad or m (`rows × nv`, row-major).
+    pub q: Vec<f64>,
+    /// Joint velocities, rad/s or m/s (`rows × nv`).
+    pub qd: Vec<f64>,
+    /// Joint accelerations, rad/s² or m/s² (`rows × nv`).
+    pub qdd: Vec<f64>,
+    /// Actuator efforts after saturation, N·m or N (`rows × nv`).
+    pub tau: Vec<f64>,
+}
+
+impl Trajectory {
+    /// Room for `rows` rows of `n` joints, or an error when that much memory cannot be had.
+    fn with_rows(rows: usize, n: usize) -> Result<Self, DynamicsError> {
+        let too_long = || DynamicsError::BadOption("steps: the trajectory is too long to hold in memory");
+        let values = rows.checked_mul(n).ok_or_else(too_long)?;
+        let mut traj = Self::default();
+        traj.t.try_reserve_exact(rows).map_err(|_| too_long())?;
+        for v in [&mut traj.q, &mut traj.qd, &mut traj.qdd, &mut traj.tau] {
+            v.try_reserve_exact(values).map_err(|_| too_long())?;
+        }
+        Ok(traj)
+    }
+
+    fn record(&mut self, state: &State, data: &Data) {
+        self.t.push(state.t);
+        self.q.extend_from_slice(&state.q);
+        self.qd.extend_from_slice(&state.qd);
+        self.qdd.extend_from_slice(&data.qdd);
+        self.tau.extend_from_slice(&data.tau);
+    }
+}
+
+/// Simulates `steps` calls of [`step`] (each `opts.substeps × opts.dt`) from `(q0, qd0)` at
+/// `t = 0` on a fixed base, with the actuator efforts `effort` held: one row of `nv` for every
+/// step, or `steps × nv` row-major with `per_step` (row `k` held during step `k`). Records the
+/// start and the state after every step, with the accelerations and the saturated efforts.
+pub fn rollout(
+    model: &Model,
+    q0: &[f64],
+    qd0: &[f64],
+    effort: &[f64],
+    per_step: bool,
+    steps: usize,
+    opts: &StepOptions,
+) -> Result<Trajectory, DynamicsError> {
+    let n = model.nv();
+    check_len("q0", q0, n)?;
+    check_len("qd0", qd0, n)?;
+    let rows = steps.checked_add(1).ok_or(DynamicsError::BadOption("steps: too many"))?;
+    if per_step && steps == 0 {
+        return Err(DynamicsError::BadOption("tau: per-step efforts need steps >= 1"));
+    }
+    check_len("tau", effort, if per_step { steps.saturating_mul(n) } else { n })?;
+    let mut traj = Trajectory::with_rows(rows, n)?;
+    let mut data = Data::new(model);
+    let mut state = State { t: 0.0, q: q0.to_vec(), qd: qd0.to_vec() };
+    let effort_of = |k: usize| if per_step { &effort[k * n..(k + 1) * n] } else { effort };
+    set_effort(model, &mut data, effort_of(0))?;
+    evaluate_state(model, &mut data, &mut state, &NoDrive)?;
+    traj.record(&state, &data);
+    for k in 0..steps {
+        step(model, &mut data, &mut state, effort_of(k), &NoDrive, opts)?;
+        traj.record(&state, &data);
+    }
+    Ok(traj)
+}
