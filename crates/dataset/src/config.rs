@@ -114,9 +114,8 @@ struct Sections {
 
 impl DatasetConfig {
     /// Reads the `excitation` and `sensing` sections; errors name the field.
-    pub fn from_spec(spec: &str) -> Result<Self, SpecError> {
-        let de = &mut serde_json::Deserializer::from_str(spec);
-        let sections: Sections = serde_path_to_error::deserialize(de)?;
+    pub fn from_file(file: &aaria_robot::SpecFile) -> Result<Self, SpecError> {
+        let sections: Sections = file.read()?;
         sections.sensing.validate()?;
         let copies = match sections.excitation {
             None => vec![CopyConfig { name: "random".into(), joints: serde_json::json!({"kind": "random"}) }],

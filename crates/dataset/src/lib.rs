@@ -14,10 +14,10 @@ pub mod layout;
 pub mod sensing;
 
 use aaria_robot::MAX_DOF;
-use aaria_robot::RobotSpec;
 use aaria_robot::SensorSetup;
 use aaria_robot::SpecError;
 use aaria_robot::{ImuConfig, Setup};
+use aaria_robot::{RobotSpec, SpecFile};
 use config::DatasetConfig;
 use episode::{Episode, EpisodeContext};
 use layout::{ChannelLayout, LabelLayout};
@@ -54,9 +54,8 @@ pub struct Generator {
     pub samples: usize,
 }
 
-fn joint_rows(spec: &str) -> Result<usize, SpecError> {
-    let value: Value = serde_json::from_str(spec).map_err(|e| SpecError::invalid(".", e.to_string()))?;
-    let rows = value.pointer("/robot/joints").and_then(Value::as_array).map_or(0, Vec::len);
+fn joint_rows(file: &SpecFile) -> Result<usize, SpecError> {
+    let rows = file.document().pointer("/robot/joints").and_then(Value::as_array).map_or(0, Vec::len);
     if rows == 0 || rows > MAX_DOF {
         return Err(SpecError::invalid("robot.joints", format!("a dataset spec needs 1 to {MAX_DOF} joint rows")));
     }
@@ -67,15 +66,20 @@ impl Generator {
     /// Reads and checks a spec (JSON text): its robot, simulation, actuation, IMU, excitation and
     /// sensing sections; draws one episode to check that the draws are valid.
     pub fn new(spec: &str) -> Result<Self, SpecError> {
-        let setup = Setup::from_spec(spec)?;
-        aaria_robot::check_choices(spec)?;
-        let dataset = DatasetConfig::from_spec(spec)?;
-        let sensors = ImuConfig::from_spec(spec)?.map(|c| SensorSetup::new(&c)).transpose()?;
-        let joints = joint_rows(spec)?;
+        Self::from_file(&SpecFile::parse(spec)?)
+    }
+
+    /// [`Generator::new`] of a parsed spec file.
+    pub fn from_file(file: &SpecFile) -> Result<Self, SpecError> {
+        let setup = Setup::from_file(file)?;
+        aaria_robot::check_choices_of(file.document())?;
+        let dataset = DatasetConfig::from_file(file)?;
+        let sensors = ImuConfig::from_file(file)?.map(|c| SensorSetup::new(&c)).transpose()?;
+        let joints = joint_rows(file)?;
         let imu_slots = sensors.as_ref().map_or(0, |s| s.per_link * joints);
         let names = dataset.copies.iter().map(|c| c.name.clone()).collect();
         let generator = Self {
-            robots: RobotSpec::parse(spec)?,
+            robots: RobotSpec::from_file(file),
             setup,
             channels: ChannelLayout::new(names, joints, imu_slots),
             labels: LabelLayout::new(joints, imu_slots),

@@ -9,9 +9,9 @@ use crate::sim::{InitialState, ObsLayout, Shared, Sim, StepOutcome, action_dim};
 use crate::task::excite::Nominal;
 use crate::task::sysid::Prior;
 use aaria_robot::ImuConfig;
-use aaria_robot::RobotSpec;
 use aaria_robot::SensorSetup;
 use aaria_robot::SpecError;
+use aaria_robot::{RobotSpec, SpecFile};
 use rayon::prelude::*;
 
 /// Why a batch call was refused.
@@ -129,16 +129,18 @@ impl Batch {
 
     fn with_seeds(spec: &str, seeds: Vec<u64>) -> Result<Self, BatchError> {
         let num_envs = seeds.len();
-        let config = EnvConfig::from_spec(spec)?;
-        aaria_robot::check_choices(spec)?;
-        let sensors = ImuConfig::from_spec(spec)?.map(|c| SensorSetup::new(&c)).transpose()?;
-        let prior = matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_spec(spec)).transpose()?;
-        let nominal = matches!(config.task, TaskConfig::Excite { .. }).then(|| Nominal::from_spec(spec)).transpose()?;
+        let file = SpecFile::parse(spec)?;
+        let config = EnvConfig::from_file(&file)?;
+        aaria_robot::check_choices_of(file.document())?;
+        let sensors = ImuConfig::from_file(&file)?.map(|c| SensorSetup::new(&c)).transpose()?;
+        let robots = RobotSpec::from_file(&file);
+        let prior = matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_robots(&robots)).transpose()?;
+        let nominal =
+            matches!(config.task, TaskConfig::Excite { .. }).then(|| Nominal::from_robots(&robots)).transpose()?;
         let per_link = sensors.as_ref().map(|s| s.per_link);
-        let layout = ObsLayout::new(&config.task, per_link, &ObsConfig::from_spec(spec)?)?;
+        let layout = ObsLayout::new(&config.task, per_link, &ObsConfig::from_file(&file)?)?;
         let obs = vec![0.0; num_envs * layout.size];
         let shared = Shared { sensors, prior, nominal, layout };
-        let robots = RobotSpec::parse(spec)?;
         let sims =
             seeds.iter().map(|&seed| Sim::new(&robots, &config, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
         let capacity = config.episode_steps() * action_dim(&config.task);

@@ -8,7 +8,7 @@
 //!  "task": {"kind": "reach", "effort_cost": 0.01}}
 //! ```
 
-use aaria_robot::{ActionConfig, Setup, SimulationConfig, SpecError};
+use aaria_robot::{ActionConfig, Setup, SimulationConfig, SpecError, SpecFile};
 use serde::Deserialize;
 
 /// What the agent is asked to do.
@@ -103,9 +103,12 @@ impl EnvConfig {
     /// Reads the environment settings of a spec file, after checking its sections (see
     /// [`aaria_robot::check_sections`]); errors name the field.
     pub fn from_spec(spec: &str) -> Result<Self, SpecError> {
-        aaria_robot::check_sections(spec)?;
-        let de = &mut serde_json::Deserializer::from_str(spec);
-        let config: Self = serde_path_to_error::deserialize(de)?;
+        Self::from_file(&SpecFile::parse(spec)?)
+    }
+
+    /// Reads the environment settings of a parsed spec file and checks them.
+    pub fn from_file(file: &SpecFile) -> Result<Self, SpecError> {
+        let config: Self = file.read()?;
         config.validate()?;
         Ok(config)
     }

@@ -20,16 +20,16 @@ pub mod task;
 
 pub use task::{excite, sysid};
 
-use aaria_robot::{ImuConfig, SensorSetup, SpecError};
+use aaria_robot::{ImuConfig, SensorSetup, SpecError, SpecFile};
 
-/// Checks the environment part of a spec file (JSON text) as the environments read it: its
+/// Checks the environment part of a parsed spec file as the environments read it: its
 /// sections, the simulation, action and task settings, the IMUs and the observation parts. The
 /// first problem is returned, with the path of the offending field. (The dataset generator's
 /// sections are checked by `aaria_dataset::Generator::new`.)
-pub fn check_env_spec(spec: &str) -> Result<(), SpecError> {
-    let env = config::EnvConfig::from_spec(spec)?;
-    let imu = ImuConfig::from_spec(spec)?;
+pub fn check_env_spec(file: &SpecFile) -> Result<(), SpecError> {
+    let env = config::EnvConfig::from_file(file)?;
+    let imu = ImuConfig::from_file(file)?;
     let per_link = imu.as_ref().map(SensorSetup::new).transpose()?.map(|s| s.per_link);
-    observation::ObsLayout::new(&env.task, per_link, &observation::ObsConfig::from_spec(spec)?)?;
+    observation::ObsLayout::new(&env.task, per_link, &observation::ObsConfig::from_file(file)?)?;
     Ok(())
 }

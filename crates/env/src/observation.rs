@@ -95,10 +95,8 @@ struct ObsSection {
 
 impl ObsConfig {
     /// The `observation` field of a spec file (default when absent); errors name the field.
-    pub fn from_spec(spec: &str) -> Result<Self, SpecError> {
-        let de = &mut serde_json::Deserializer::from_str(spec);
-        let section: ObsSection = serde_path_to_error::deserialize(de)?;
-        Ok(section.observation)
+    pub fn from_file(file: &aaria_robot::SpecFile) -> Result<Self, SpecError> {
+        Ok(file.read::<ObsSection>()?.observation)
     }
 }
 

@@ -22,7 +22,11 @@ impl PyDatasetGenerator {
     fn new(py: Python<'_>, spec: &str) -> PyResult<Self> {
         // A dataset spec is a whole spec file: its task section is checked as the envs read it
         // (the generator itself reads only the robot, simulation, action, IMU and dataset parts).
-        let build = || aaria_env::config::EnvConfig::from_spec(spec).and_then(|_| Generator::new(spec));
+        let build = || {
+            let file = aaria_robot::SpecFile::parse(spec)?;
+            aaria_env::config::EnvConfig::from_file(&file)?;
+            Generator::from_file(&file)
+        };
         let generator = py.detach(build).map_err(|e| spec_error(py, &e))?;
         Ok(Self { generator })
     }

@@ -16,7 +16,11 @@ use pyo3::prelude::*;
 /// the first offending field.
 #[pyfunction]
 fn check_spec(py: Python<'_>, spec: &str) -> PyResult<()> {
-    let check = || aaria_env::check_env_spec(spec).and_then(|()| aaria_dataset::Generator::new(spec).map(|_| ()));
+    let check = || {
+        let file = aaria_robot::SpecFile::parse(spec)?;
+        aaria_env::check_env_spec(&file)?;
+        aaria_dataset::Generator::from_file(&file).map(|_| ())
+    };
     py.detach(check).map_err(|e| errors::spec_error(py, &e))
 }
 

@@ -156,9 +156,12 @@ struct ImuSection {
 impl ImuConfig {
     /// The `imu` field of a spec file, if any; errors name the field.
     pub fn from_spec(spec: &str) -> Result<Option<Self>, SpecError> {
-        let de = &mut serde_json::Deserializer::from_str(spec);
-        let section: ImuSection = serde_path_to_error::deserialize(de)?;
-        Ok(section.imu)
+        Self::from_file(&crate::SpecFile::parse(spec)?)
+    }
+
+    /// The `imu` section of a parsed spec file, if any.
+    pub fn from_file(file: &crate::SpecFile) -> Result<Option<Self>, SpecError> {
+        Ok(file.read::<ImuSection>()?.imu)
     }
 
     /// Where along each link the sensors go.

@@ -10,7 +10,9 @@
 //!   [sampled](RobotSpec::sample) per seed; [`Stream`] names the independent random streams of a
 //!   seed (structure, initial state, excitation, noise, task, estimation).
 //! - [`Setup`]: the `simulation` and `action` sections (step, integrator, duration, effort scales,
-//!   motion control); [`check_sections`] the spec file's top-level keys.
+//!   motion control).
+//! - [`SpecFile`]: a whole spec file parsed once, its top-level sections checked; every reader
+//!   of a section (here, in `aaria-env`, in `aaria-dataset`) reads it from the parsed tree.
 //! - Sensors on a robot: [`ImuConfig`] (the `imu` section), the default mounts along the links
 //!   ([`default_mounts`]), the IMU suite of one episode ([`SensorSetup`], [`SensorSuite`]) and the
 //!   exact ideal readings ([`ideal_readings`]).
@@ -37,6 +39,6 @@ pub use error::{SpecError, closest, unknown_message, with_suggestion};
 pub use export::{to_mjcf, to_urdf};
 pub use imu_suite::{ImuConfig, SensorSetup, SensorSuite};
 pub use mounts::{DEFAULT_SECTION, Placement, body_motion, default_mounts, ideal_readings, link_box};
-pub use sections::{SPEC_SECTIONS, check_sections};
+pub use sections::{SPEC_SECTIONS, SpecFile, check_sections};
 pub use setup::{ActionConfig, MotionTargets, Setup, SimulationConfig};
-pub use spec::{RobotSpec, Stream, check_choices, sample_robot, sample_value};
+pub use spec::{RobotSpec, Stream, check_choices, check_choices_of, sample_robot, sample_value};

@@ -106,12 +106,15 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// Reads the `simulation` and `action` sections of a spec file (JSON text), after checking
-    /// its sections (see [`crate::check_sections`]); errors name the field.
+    /// Reads the `simulation` and `action` sections of a spec file (JSON text); errors name the
+    /// field.
     pub fn from_spec(spec: &str) -> Result<Self, SpecError> {
-        crate::check_sections(spec)?;
-        let de = &mut serde_json::Deserializer::from_str(spec);
-        let setup: Self = serde_path_to_error::deserialize(de)?;
+        Self::from_file(&crate::SpecFile::parse(spec)?)
+    }
+
+    /// Reads the `simulation` and `action` sections of a parsed spec file and checks them.
+    pub fn from_file(file: &crate::SpecFile) -> Result<Self, SpecError> {
+        let setup: Self = file.read()?;
         setup.validate()?;
         Ok(setup)
     }

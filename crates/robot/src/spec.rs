@@ -73,12 +73,18 @@ impl RobotSpec {
         let value: Value =
             serde_json::from_str(spec).map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
         Ok(match value.get("robot") {
-            Some(robot) => {
-                crate::check_sections(spec)?;
-                Self { value: robot.clone(), prefix: "robot" }
-            }
+            Some(_) => Self::from_file(&crate::SpecFile::parse(spec)?),
             None => Self { value, prefix: "" },
         })
+    }
+
+    /// The `robot` section of a parsed spec file (errors name paths under `robot.`), or the
+    /// whole file when it has none (a robot spec).
+    pub fn from_file(file: &crate::SpecFile) -> Self {
+        match file.section("robot") {
+            Some(robot) => Self { value: robot.clone(), prefix: "robot" },
+            None => Self { value: file.document().clone(), prefix: "" },
+        }
     }
 
     /// The concrete robot of `seed` (its structure stream), validated.
@@ -101,8 +107,13 @@ impl RobotSpec {
 pub fn check_choices(spec: &str) -> Result<(), SpecError> {
     let value: Value =
         serde_json::from_str(spec).map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
+    check_choices_of(&value)
+}
+
+/// [`check_choices`] of a parsed spec (a whole spec file's tree, or a robot spec).
+pub fn check_choices_of(value: &Value) -> Result<(), SpecError> {
     let mut alternatives = Vec::new();
-    collect_choices(&value, String::new(), &[], &mut alternatives);
+    collect_choices(value, String::new(), &[], &mut alternatives);
     for fixed in alternatives {
         let mut variant = value.clone();
         for (pointer, i) in &fixed {

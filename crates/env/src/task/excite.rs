@@ -84,11 +84,10 @@ fn kind_slot(kind: JointType) -> usize {
 
 impl Nominal {
     /// Means over [`PRIOR_DRAWS`] robots of the spec (structure seeds 0, 1, …).
-    pub fn from_spec(spec: &str) -> Result<Self, SpecError> {
+    pub fn from_robots(robots: &RobotSpec) -> Result<Self, SpecError> {
         let (mut density, mut damping) = ((0.0, 0usize), [(0.0, 0usize); 2]);
         let mut payload = PayloadDescription { mass: 0.0, com: [0.0; 3], inertia: [[0.0; 3]; 3] };
         let mut explicit: Vec<ExplicitMean> = Vec::new();
-        let robots = RobotSpec::parse(spec)?;
         for seed in 0..PRIOR_DRAWS {
             let robot = robots.sample(seed)?;
             for (i, joint) in robot.joints.iter().enumerate() {

@@ -43,9 +43,8 @@ pub struct Prior {
 impl Prior {
     /// Draws [`PRIOR_DRAWS`] robots (structure seeds 0, 1, …) and takes each quantity's range,
     /// pooled over the links so every link slot has the same range.
-    pub fn from_spec(spec: &str) -> Result<Self, SpecError> {
+    pub fn from_robots(robots: &RobotSpec) -> Result<Self, SpecError> {
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        let robots = RobotSpec::parse(spec)?;
         for seed in 0..PRIOR_DRAWS {
             let robot = robots.sample(seed)?;
             let (value, valid) = truth(&robot, &robot.to_model()?);
