@@ -1,6 +1,6 @@
 //! `aaria._core.DatasetGenerator`: the native dataset generator behind `aaria.datasets`.
 
-use crate::errors::{classes, spec_error};
+use crate::errors::{classes, py_err};
 use aaria_dataset::Generator;
 use aaria_dataset::config::SensingConfig;
 use aaria_dataset::layout::LabelKind;
@@ -27,7 +27,7 @@ impl PyDatasetGenerator {
             aaria_env::config::EnvConfig::from_file(&file)?;
             Generator::from_file(&file)
         };
-        let generator = py.detach(build).map_err(|e| spec_error(py, &e))?;
+        let generator = py.detach(build).map_err(py_err)?;
         Ok(Self { generator })
     }
 
@@ -93,7 +93,7 @@ impl PyDatasetGenerator {
             None => g.generate(seed, first, count),
             Some(pool) => pool.install(|| g.generate(seed, first, count)),
         };
-        let records = py.detach(run).map_err(|e| spec_error(py, &e))?;
+        let records = py.detach(run).map_err(py_err)?;
         let width = g.channels.channels.len();
         let clean = Array3::from_shape_vec((count, g.samples, width), records.clean).expect("record size");
         let ints = Array2::from_shape_vec((count, g.labels.ints), records.ints).expect("label size");
@@ -116,8 +116,8 @@ impl PyDatasetGenerator {
             .map(|s| {
                 let de = &mut serde_json::Deserializer::from_str(s);
                 let config: SensingConfig = serde_path_to_error::deserialize(de)
-                    .map_err(|e| spec_error(py, &aaria_robot::SpecError::from(e).within("sensing")))?;
-                config.validate().map_err(|e| spec_error(py, &e))?;
+                    .map_err(|e| py_err(aaria_robot::SpecError::from(e).within("sensing")))?;
+                config.validate().map_err(py_err)?;
                 Ok::<_, PyErr>(config)
             })
             .transpose()?;
@@ -125,7 +125,7 @@ impl PyDatasetGenerator {
         let (clean, ints) = (clean.as_slice()?, ints.as_slice()?);
         let mut out = vec![0.0_f32; clean.len()];
         let g = &self.generator;
-        py.detach(|| g.measure(sensing.as_ref(), clean, ints, &mut out)).map_err(|e| spec_error(py, &e))?;
+        py.detach(|| g.measure(sensing.as_ref(), clean, ints, &mut out)).map_err(py_err)?;
         Ok(Array3::from_shape_vec((shape[0], shape[1], shape[2]), out).expect("same shape").into_pyarray(py))
     }
 }

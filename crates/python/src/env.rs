@@ -1,8 +1,8 @@
 //! `aaria._core.Batch`: the native batch of environments behind `AariaEnv` / `AariaVectorEnv`.
 
 use crate::arrays::output;
-use crate::errors::{classes, spec_error};
-use aaria_env::batch::{Batch, BatchError, History};
+use crate::errors::{classes, py_err};
+use aaria_env::batch::{Batch, History};
 use aaria_env::observation::OBS_BOUND;
 use aaria_env::sim::InitialState;
 use aaria_robot::MAX_DOF;
@@ -11,15 +11,6 @@ use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArray
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::sync::Mutex;
-
-fn batch_error(py: Python<'_>, e: &BatchError) -> PyErr {
-    match e {
-        BatchError::Spec(s) => spec_error(py, s),
-        BatchError::NonFinite { .. } => classes::NonFiniteError::new_err(e.to_string()),
-        BatchError::ActionShape { .. } => classes::ShapeError::new_err(e.to_string()),
-        _ => classes::ArgumentError::new_err(e.to_string()),
-    }
-}
 
 /// `num_envs` environments of one spec (JSON text), environment `i` seeded `seed + i`.
 #[pyclass(name = "Batch", module = "aaria._core", frozen)]
@@ -46,7 +37,7 @@ impl PyBatch {
 impl PyBatch {
     #[new]
     fn new(py: Python<'_>, spec: &str, num_envs: usize, seed: u64) -> PyResult<Self> {
-        let batch = py.detach(|| Batch::new(spec, num_envs, seed)).map_err(|e| batch_error(py, &e))?;
+        let batch = py.detach(|| Batch::new(spec, num_envs, seed)).map_err(py_err)?;
         Ok(Self { batch: Mutex::new(batch) })
     }
 
@@ -77,7 +68,7 @@ impl PyBatch {
             let initial = initial.map(|(q, qd)| InitialState { q, qd });
             histories.push(History { seed, robot, initial, actions: a.as_slice()?.to_vec() });
         }
-        let batch = py.detach(|| Batch::restore(spec, histories)).map_err(|e| batch_error(py, &e))?;
+        let batch = py.detach(|| Batch::restore(spec, histories)).map_err(py_err)?;
         Ok(Self { batch: Mutex::new(batch) })
     }
 
@@ -107,8 +98,8 @@ impl PyBatch {
 
     /// Control steps per episode of a spec (JSON text), without building any environment.
     #[staticmethod]
-    fn spec_episode_steps(py: Python<'_>, spec: &str) -> PyResult<usize> {
-        let config = aaria_env::config::EnvConfig::from_spec(spec).map_err(|e| spec_error(py, &e))?;
+    fn spec_episode_steps(spec: &str) -> PyResult<usize> {
+        let config = aaria_env::config::EnvConfig::from_spec(spec).map_err(py_err)?;
         Ok(config.episode_steps())
     }
 
@@ -180,17 +171,39 @@ impl PyBatch {
             (Some(q), Some(qd)) => Some(InitialState { q, qd }),
             _ => return Err(classes::ArgumentError::new_err("q and qd: give both or neither")),
         };
-        self.with(|b| py.detach(|| b.reset_with(i, seed, robot.as_deref(), initial.as_ref())))
-            .map_err(|e| batch_error(py, &e))
+        self.with(|b| py.detach(|| b.reset_with(i, seed, robot.as_deref(), initial.as_ref()))).map_err(py_err)
     }
 
     /// Steps the environments whose `active` entry is true (all if None) with `actions`
-    /// `(num_envs, max_dof)` float32, in parallel without the GIL.
+    /// `(num_envs, max_dof)` float32, in parallel without the GIL, and returns everything the
+    /// step gave in one call (EnvPool's `step`): `(observations (num_envs, obs_size) float32,
+    /// reward, terminated, truncated, diverged, reward_task, reward_ctrl, estimate_error)`, each
+    /// but the first `(num_envs,)` (float64 or bool).
     #[pyo3(signature = (actions, active=None))]
-    fn step(&self, py: Python<'_>, actions: PyReadonlyArrayDyn<'_, f32>, active: Option<Vec<bool>>) -> PyResult<()> {
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        actions: PyReadonlyArrayDyn<'_, f32>,
+        active: Option<Vec<bool>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
         let a =
             actions.as_slice().map_err(|_| classes::ShapeError::new_err("actions: must be C-contiguous float32"))?;
-        self.with(|b| py.detach(|| b.step(a, active.as_deref()))).map_err(|e| batch_error(py, &e))
+        self.with(|b| py.detach(|| b.step(a, active.as_deref()))).map_err(py_err)?;
+        let obs = self.observations(py).into_any();
+        let (reward, terminated, truncated, diverged) = self.outcomes(py);
+        let (task, ctrl) = self.reward_terms(py);
+        let errors = self.estimate_errors(py);
+        let items = [
+            obs,
+            reward.into_any(),
+            terminated,
+            truncated,
+            diverged,
+            task.into_any(),
+            ctrl.into_any(),
+            errors.into_any(),
+        ];
+        PyTuple::new(py, items)
     }
 
     /// A fresh copy of the observations, `(num_envs, obs_size)` float32.
@@ -327,7 +340,7 @@ impl PyBatch {
         let image = py.detach(|| {
             self.with(|b| {
                 let shapes = scene_of(b, i, aaria_render::Extras { frames, imus });
-                let camera = camera.unwrap_or_else(|| framing(&shapes));
+                let camera = camera.unwrap_or_else(|| aaria_render::scene::framing(&shapes));
                 aaria_render::draw(&shapes, &camera, width, height)
             })
         });
@@ -342,33 +355,24 @@ impl PyBatch {
     fn tool_camera(&self, i: usize, fov_deg: f64) -> PyResult<String> {
         self.check_index(i)?;
         let camera = self.with(|b| aaria_render::Camera::at_tool(&b.sim(i).data().world_m_tool, fov_deg));
-        Ok(camera_json(&camera))
+        Ok(camera.to_json())
     }
 
     /// The camera that frames environment `i`'s robot at its current pose, as JSON text.
     fn default_camera(&self, i: usize) -> PyResult<String> {
         self.check_index(i)?;
-        let camera = self.with(|b| framing(&scene_of(b, i, aaria_render::Extras::default())));
-        Ok(camera_json(&camera))
+        let camera = self.with(|b| aaria_render::scene::framing(&scene_of(b, i, aaria_render::Extras::default())));
+        Ok(camera.to_json())
     }
 }
 
-/// The shapes of environment `i` (the reach target as a purple ball).
+/// The shapes of environment `i`: its robot, and the reach task's target.
 fn scene_of(b: &Batch, i: usize, extras: aaria_render::Extras) -> Vec<aaria_render::Shape> {
     let sim = b.sim(i);
     let mounts = sim.sensors().map_or(&[][..], |s| s.mounts());
     let mut shapes = aaria_render::scene::robot_shapes(sim.robot(), sim.model(), sim.data(), mounts, extras);
     if matches!(b.config().task, aaria_env::config::TaskConfig::Reach { .. }) {
-        shapes.push(aaria_render::Shape::Ball { centre: sim.target(), radius: 0.035, colour: [150, 60, 200] });
+        shapes.push(aaria_render::scene::target_ball(sim.target()));
     }
     shapes
-}
-
-fn camera_json(c: &aaria_render::Camera) -> String {
-    format!(r#"{{"eye": {:?}, "target": {:?}, "up": {:?}, "fov_deg": {:?}}}"#, c.eye, c.target, c.up, c.fov_deg)
-}
-
-fn framing(shapes: &[aaria_render::Shape]) -> aaria_render::Camera {
-    let (centre, radius) = aaria_render::scene::bounds(shapes);
-    aaria_render::Camera::framing(centre, radius)
 }

@@ -1,8 +1,11 @@
 //! Core errors → the exception classes of `aaria.errors` (defined in Python so that they can
-//! also be `ValueError`s). Every class the binding raises is a Rust type of [`classes`]; each core
-//! error type has one function here that maps all its variants.
+//! also be `ValueError`s), as Polars' `error.rs` does it: one error type, [`CoreError`], with a
+//! `From` for each core crate's error, and one exhaustive mapping, `impl From<CoreError> for
+//! PyErr`. Call sites convert with `?` through [`py_err`]; every class the binding raises is a
+//! Rust type of [`classes`].
 
 use aaria_dynamics::DynamicsError;
+use aaria_env::batch::BatchError;
 use aaria_imu::ImuError;
 use aaria_robot::SpecError;
 use pyo3::prelude::*;
@@ -17,36 +20,90 @@ pub(crate) mod classes {
     pyo3::import_exception!(aaria.errors, SimulationDiverged);
 }
 
+/// Any error of the core crates, on its way to Python.
+#[derive(Debug)]
+pub(crate) enum CoreError {
+    /// A bad spec or robot description.
+    Spec(SpecError),
+    /// A bad IMU spec, option or array (its field path, when the spec is the user's, under `at`).
+    Imu { error: ImuError, at: Option<String> },
+    /// An algorithm failure or a bad array.
+    Dynamics(DynamicsError),
+    /// A bad action, index or spec of the environments.
+    Batch(BatchError),
+}
+
+impl From<SpecError> for CoreError {
+    fn from(e: SpecError) -> Self {
+        Self::Spec(e)
+    }
+}
+
+impl From<ImuError> for CoreError {
+    fn from(error: ImuError) -> Self {
+        Self::Imu { error, at: None }
+    }
+}
+
+impl From<DynamicsError> for CoreError {
+    fn from(e: DynamicsError) -> Self {
+        Self::Dynamics(e)
+    }
+}
+
+impl From<BatchError> for CoreError {
+    fn from(e: BatchError) -> Self {
+        match e {
+            BatchError::Spec(s) => Self::Spec(s),
+            other => Self::Batch(other),
+        }
+    }
+}
+
 /// `aaria.errors.SpecError` with `message` and its `.path` set to `path`.
-fn spec_error_at(py: Python<'_>, message: String, path: &str) -> PyErr {
+fn spec_error_at(message: String, path: &str) -> PyErr {
     let err = classes::SpecError::new_err(message);
-    let _ = err.value(py).setattr("path", path);
+    Python::attach(|py| {
+        let _ = err.value(py).setattr("path", path);
+    });
     err
 }
 
-/// A bad spec or robot description: `aaria.errors.SpecError` (a `ValueError`), with `.path`.
-pub(crate) fn spec_error(py: Python<'_>, e: &SpecError) -> PyErr {
-    spec_error_at(py, e.to_string(), e.path())
-}
-
-/// An IMU error: `ShapeError` for a wrong array length, otherwise `SpecError` (bad spec,
-/// option, preset or mount) with `.path`.
-pub(crate) fn imu_error(py: Python<'_>, e: &ImuError) -> PyErr {
-    match e {
-        ImuError::SizeMismatch { .. } => classes::ShapeError::new_err(e.to_string()),
-        _ => spec_error_at(py, e.to_string(), e.field()),
+/// The one mapping of core errors to exception classes.
+impl From<CoreError> for PyErr {
+    fn from(e: CoreError) -> Self {
+        match e {
+            CoreError::Spec(e) => spec_error_at(e.to_string(), e.path()),
+            CoreError::Imu { error: error @ ImuError::SizeMismatch { .. }, .. } => {
+                classes::ShapeError::new_err(error.to_string())
+            }
+            CoreError::Imu { error, at } => spec_error_at(error.to_string(), at.as_deref().unwrap_or(error.field())),
+            CoreError::Dynamics(e) => {
+                let message = e.to_string();
+                match e {
+                    DynamicsError::SizeMismatch { .. } | DynamicsError::WrongData => {
+                        classes::ShapeError::new_err(message)
+                    }
+                    DynamicsError::BadOption(_) => classes::ArgumentError::new_err(message),
+                    DynamicsError::Diverged { .. } => classes::SimulationDiverged::new_err(message),
+                    DynamicsError::Singular { .. } => classes::SingularError::new_err(message),
+                    // The enum is non-exhaustive: a variant added later is an algorithm failure too.
+                    _ => classes::SingularError::new_err(message),
+                }
+            }
+            CoreError::Batch(e) => {
+                let message = e.to_string();
+                match e {
+                    BatchError::NonFinite { .. } => classes::NonFiniteError::new_err(message),
+                    BatchError::ActionShape { .. } => classes::ShapeError::new_err(message),
+                    _ => classes::ArgumentError::new_err(message),
+                }
+            }
+        }
     }
 }
 
-/// An algorithm failure.
-pub(crate) fn dynamics_error(e: &DynamicsError) -> PyErr {
-    let message = e.to_string();
-    match e {
-        DynamicsError::SizeMismatch { .. } | DynamicsError::WrongData => classes::ShapeError::new_err(message),
-        DynamicsError::BadOption(_) => classes::ArgumentError::new_err(message),
-        DynamicsError::Diverged { .. } => classes::SimulationDiverged::new_err(message),
-        DynamicsError::Singular { .. } => classes::SingularError::new_err(message),
-        // The enum is non-exhaustive: a variant added later is an algorithm failure too.
-        _ => classes::SingularError::new_err(message),
-    }
+/// Any core error as its Python exception: `.map_err(py_err)?`.
+pub(crate) fn py_err(e: impl Into<CoreError>) -> PyErr {
+    PyErr::from(e.into())
 }

@@ -1,7 +1,7 @@
 //! `aaria.Imu`: one simulated IMU turning ideal rates and specific forces into readings.
 
 use crate::arrays::output;
-use crate::errors::{classes, imu_error};
+use crate::errors::{CoreError, classes, py_err};
 use crate::robot::json_text;
 use aaria_imu::glam::DVec3;
 use aaria_imu::{Components, Imu, ImuOptions, ImuSpec, PRESET_NAMES, Progress};
@@ -10,10 +10,9 @@ use pyo3::prelude::*;
 use std::sync::Mutex;
 
 /// Parses JSON `text` into `T`, errors as a `SpecError` whose path is prefixed by `what`.
-pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(py: Python<'_>, text: &str, what: &str) -> PyResult<T> {
+pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> PyResult<T> {
     let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de)
-        .map_err(|e| crate::errors::spec_error(py, &aaria_robot::SpecError::from(e).within(what)))
+    serde_path_to_error::deserialize(de).map_err(|e| py_err(aaria_robot::SpecError::from(e).within(what)))
 }
 
 /// `obj` as a C-contiguous float64 array.
@@ -54,22 +53,19 @@ impl PyImu {
     ) -> PyResult<Self> {
         let custom = spec.is_some();
         let spec = match spec {
-            Some(s) => parse_json(py, &json_text(py, s)?, "spec")?,
-            None => ImuSpec::preset(preset).map_err(|e| imu_error(py, &e))?,
+            Some(s) => parse_json(&json_text(py, s)?, "spec")?,
+            None => ImuSpec::preset(preset).map_err(py_err)?,
         };
         let components = match components {
-            Some(c) => parse_json::<Components>(py, &json_text(py, c)?, "components")?,
+            Some(c) => parse_json::<Components>(&json_text(py, c)?, "components")?,
             None => Components::ALL,
         };
         let options = ImuOptions { rate_hz, decimation, seed, sensor, components };
-        let imu = Imu::from_spec(&spec, &options).map_err(|e| {
-            let spec_field = custom && !matches!(e.field(), "rate_hz" | "decimation");
-            let err = imu_error(py, &e);
-            if spec_field {
-                let path = format!("spec.{}", e.field());
-                let _ = err.value(py).setattr("path", &path);
-            }
-            err
+        let imu = Imu::from_spec(&spec, &options).map_err(|error| {
+            // A field of the user's own spec is named under `spec.`; options keep their names.
+            let at = (custom && !matches!(error.field(), "rate_hz" | "decimation"))
+                .then(|| format!("spec.{}", error.field()));
+            py_err(CoreError::Imu { error, at })
         })?;
         Ok(Self { spec, imu: Mutex::new(imu) })
     }
@@ -82,8 +78,8 @@ impl PyImu {
 
     /// A preset's spec as JSON text (copy it, change it, pass it back as `spec=`).
     #[staticmethod]
-    fn preset_json(py: Python<'_>, name: &str) -> PyResult<String> {
-        let spec = ImuSpec::preset(name).map_err(|e| imu_error(py, &e))?;
+    fn preset_json(name: &str) -> PyResult<String> {
+        let spec = ImuSpec::preset(name).map_err(py_err)?;
         Ok(serde_json::to_string(&spec).expect("a spec always serialises"))
     }
 
@@ -125,12 +121,12 @@ impl PyImu {
         sum_rate: [f64; 3],
         sum_force: [f64; 3],
     ) -> PyResult<Self> {
-        let spec: ImuSpec = parse_json(py, spec, "spec")?;
-        let options: ImuOptions = parse_json(py, options, "options")?;
-        let mut imu = Imu::from_spec(&spec, &options).map_err(|e| imu_error(py, &e))?;
+        let spec: ImuSpec = parse_json(spec, "spec")?;
+        let options: ImuOptions = parse_json(options, "options")?;
+        let mut imu = Imu::from_spec(&spec, &options).map_err(py_err)?;
         let progress =
             Progress { readings, window, sum_rate: DVec3::from(sum_rate), sum_force: DVec3::from(sum_force) };
-        py.detach(|| imu.resume(&progress)).map_err(|e| imu_error(py, &e))?;
+        py.detach(|| imu.resume(&progress)).map_err(py_err)?;
         Ok(Self { spec, imu: Mutex::new(imu) })
     }
 
@@ -178,7 +174,7 @@ impl PyImu {
         let rows = imu.outputs_for(r.len() / 3);
         let (mut gyro, mut accel) = (vec![0.0; 3 * rows], vec![0.0; 3 * rows]);
         let imu_ref: &mut Imu = &mut imu;
-        let written = py.detach(|| imu_ref.measure(r, f, &mut gyro, &mut accel)).map_err(|e| imu_error(py, &e))?;
+        let written = py.detach(|| imu_ref.measure(r, f, &mut gyro, &mut accel)).map_err(py_err)?;
         debug_assert_eq!(written, rows);
         Ok((output(py, gyro, None, &[rows, 3]), output(py, accel, None, &[rows, 3])))
     }

@@ -21,7 +21,7 @@ fn check_spec(py: Python<'_>, spec: &str) -> PyResult<()> {
         aaria_env::check_env_spec(&file)?;
         aaria_dataset::Generator::from_file(&file).map(|_| ())
     };
-    py.detach(check).map_err(|e| errors::spec_error(py, &e))
+    py.detach(check).map_err(errors::py_err)
 }
 
 /// The native module.

@@ -1,7 +1,7 @@
 //! `aaria.Robot`: a concrete robot and its dynamics, batched over a leading axis.
 
 use crate::arrays::{Input, common_batch, output};
-use crate::errors::{classes, dynamics_error, spec_error};
+use crate::errors::{classes, py_err};
 use crate::kernels::{
     crba_kernel, energy_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes, hybrid_kernel, id_kernel,
     regressor_kernel, tool_kernel,
@@ -33,8 +33,8 @@ pub(crate) struct PyRobot {
 }
 
 impl PyRobot {
-    fn build(py: Python<'_>, description: RobotDescription) -> PyResult<Self> {
-        let model = description.to_model().map_err(|e| spec_error(py, &e))?;
+    fn build(description: RobotDescription) -> PyResult<Self> {
+        let model = description.to_model().map_err(py_err)?;
         let data = Mutex::new(Data::new(&model));
         Ok(Self { description, model, data })
     }
@@ -71,7 +71,7 @@ impl PyRobot {
                 )
             }),
         };
-        result.map_err(|e| dynamics_error(&e))?;
+        result.map_err(py_err)?;
         Ok(output(py, out, batch, out_shape))
     }
 }
@@ -93,16 +93,16 @@ fn inputs<'py, const K: usize>(
 impl PyRobot {
     /// Builds a robot from JSON text (the Python `Robot.from_json` also takes dicts and paths).
     #[staticmethod]
-    fn _from_json_text(py: Python<'_>, text: &str) -> PyResult<Self> {
-        let description = RobotDescription::from_json(text).map_err(|e| spec_error(py, &e))?;
-        Self::build(py, description)
+    fn _from_json_text(text: &str) -> PyResult<Self> {
+        let description = RobotDescription::from_json(text).map_err(py_err)?;
+        Self::build(description)
     }
 
     /// Builds a robot from its JSON description: a JSON string, a dict, or a path to a file.
     #[staticmethod]
     fn from_json(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
         let text = json_text(py, source)?;
-        Self::_from_json_text(py, &text)
+        Self::_from_json_text(&text)
     }
 
     /// Draws a robot from a randomised spec (JSON string, dict or path; see `docs/spec.md`)
@@ -111,8 +111,8 @@ impl PyRobot {
     #[pyo3(signature = (spec, seed=0))]
     fn sample(py: Python<'_>, spec: &Bound<'_, PyAny>, seed: u64) -> PyResult<Self> {
         let text = json_text(py, spec)?;
-        let description = sample_robot(&text, seed).map_err(|e| spec_error(py, &e))?;
-        Self::build(py, description)
+        let description = sample_robot(&text, seed).map_err(py_err)?;
+        Self::build(description)
     }
 
     /// The robot as JSON text; `Robot.from_json(robot.to_json())` gives the same robot.
@@ -173,8 +173,7 @@ impl PyRobot {
         match common_batch(&[&q, &qd, &tau])? {
             Some(rows) if rows > 0 && n > 0 => {
                 let (q, qd, tau) = (q.values(), qd.values(), tau.values());
-                let qdd =
-                    py.detach(|| forward_dynamics_lanes(&self.model, q, qd, tau)).map_err(|e| dynamics_error(&e))?;
+                let qdd = py.detach(|| forward_dynamics_lanes(&self.model, q, qd, tau)).map_err(py_err)?;
                 Ok(output(py, qdd, Some(rows), &[n]))
             }
             _ => self.run(py, &[&q, &qd, &tau], &[n], fd_kernel),
@@ -290,9 +289,8 @@ impl PyRobot {
         let per_step = tau.batch.is_some();
         let model = &self.model;
         let (q0, qd0, tau) = (q0.values(), qd0.values(), tau.values());
-        let traj = py
-            .detach(|| aaria_dynamics::rollout(model, q0, qd0, tau, per_step, steps, &opts))
-            .map_err(|e| dynamics_error(&e))?;
+        let traj =
+            py.detach(|| aaria_dynamics::rollout(model, q0, qd0, tau, per_step, steps, &opts)).map_err(py_err)?;
         let dict = PyDict::new(py);
         dict.set_item("t", output(py, traj.t, None, &[steps + 1]))?;
         for (name, v) in [("q", traj.q), ("qd", traj.qd), ("qdd", traj.qdd), ("tau", traj.tau)] {
@@ -325,8 +323,7 @@ impl PyRobot {
                 )));
             }
         };
-        let mounts =
-            default_mounts(&self.description, &placement, misalignment_sigma, seed).map_err(|e| spec_error(py, &e))?;
+        let mounts = default_mounts(&self.description, &placement, misalignment_sigma, seed).map_err(py_err)?;
         crate::sensors::mounts_to_dict(py, &mounts)
     }
 

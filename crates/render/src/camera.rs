@@ -1,10 +1,10 @@
 //! A pinhole camera: world points (m) to pixels, with depth.
 
 use aaria_dynamics::glam::DVec3;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// A perspective camera looking from `eye` at `target`, `up` towards the top of the picture.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Camera {
     /// Camera position, world frame, m.
@@ -38,6 +38,12 @@ impl Camera {
     pub fn at_tool(tool: &aaria_dynamics::Transform, fov_deg: f64) -> Self {
         let (eye, z, x) = (tool.trans, tool.rot.z_axis, tool.rot.x_axis);
         Self { eye: eye.to_array(), target: (eye + z).to_array(), up: x.to_array(), fov_deg }
+    }
+
+    /// The camera as JSON text (`{"eye": [..], "target": [..], "up": [..], "fov_deg": ..}`), as
+    /// `render` reads it back.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("a camera is plain numbers")
     }
 
     /// Checks the camera; an error message names the field.

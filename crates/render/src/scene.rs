@@ -144,6 +144,18 @@ pub fn robot_shapes(
     shapes
 }
 
+/// The reach task's target as the pictures draw it: a purple ball of 3.5 cm radius at `centre`
+/// (world frame, m).
+pub fn target_ball(centre: DVec3) -> Shape {
+    Shape::Ball { centre, radius: 0.035, colour: [150, 60, 200] }
+}
+
+/// The default camera ([`Camera::framing`]) that fits all of `shapes` in the picture.
+pub fn framing(shapes: &[Shape]) -> crate::Camera {
+    let (centre, radius) = bounds(shapes);
+    crate::Camera::framing(centre, radius)
+}
+
 /// Centre and radius of a sphere around every robot shape (the floor grid left out), m.
 pub fn bounds(shapes: &[Shape]) -> (DVec3, f64) {
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));

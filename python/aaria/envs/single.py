@@ -94,12 +94,11 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         a = np.asarray(action, dtype=np.float32)
         if a.shape != self.action_space.shape:
             raise ShapeError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
-        self._batch.step(np.ascontiguousarray(a[None, :]))
-        reward, terminated, truncated, diverged = self._batch.outcomes()
+        obs, reward, terminated, truncated, diverged, task, ctrl, _ = self._batch.step(np.ascontiguousarray(a[None, :]))
         info = self._info()
         info["diverged"] = bool(diverged[0])
-        for name, term in zip(self._reward_terms, self._batch.reward_terms()):
+        for name, term in zip(self._reward_terms, (task, ctrl)):
             info[name] = float(term[0])
         if self.render_mode == "human":
             self.render()
-        return self._batch.observations()[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+        return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info

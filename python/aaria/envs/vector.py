@@ -101,15 +101,16 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._batch.reset(i, seed, **start_options(self._spec, options, seed))
         self._done[i] = False
 
-    def _reward_infos(self, stepped: np.ndarray) -> dict[str, Any]:
-        """The reward terms of the last step as Gymnasium's vector envs report infos: an array
-        per name and a ``_name`` mask of the sub-envs that stepped."""
+    def _reward_infos(self, stepped: np.ndarray, terms: tuple[np.ndarray, np.ndarray], errors: np.ndarray) -> dict[str, Any]:
+        """The reward `terms` (task, ctrl) and estimate `errors` of the last step as Gymnasium's
+        vector envs report infos: an array per name and a ``_name`` mask of the sub-envs that
+        stepped."""
         infos: dict[str, Any] = {}
-        for name, term in zip(self._reward_terms, self._batch.reward_terms()):
+        for name, term in zip(self._reward_terms, terms):
             infos[name] = np.where(stepped, term, 0.0)
             infos[f"_{name}"] = stepped.copy()
         if "reward_estimate" in infos:  # identification and excitation: the normalised estimate error
-            infos["estimate_error"] = np.where(stepped, self._batch.estimate_errors(), 0.0)
+            infos["estimate_error"] = np.where(stepped, errors, 0.0)
             infos["_estimate_error"] = stepped.copy()
         return infos
 
@@ -141,11 +142,9 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise ArgumentError(f"envs {np.flatnonzero(self._done).tolist()} are done: reset them with options={{'reset_mask': ...}}")
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._done.any():
             return self._step_next_step(a)
-        self._batch.step(a)
-        obs = self._batch.observations()
-        reward, terminated, truncated, _ = self._batch.outcomes()
+        obs, reward, terminated, truncated, _, task, ctrl, errors = self._batch.step(a)
         done = terminated | truncated
-        infos = self._reward_infos(np.ones(self.num_envs, dtype=bool))
+        infos = self._reward_infos(np.ones(self.num_envs, dtype=bool), (task, ctrl), errors)
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             final_obs = np.array([None] * self.num_envs, dtype=object)
             for i in np.flatnonzero(done):
@@ -162,9 +161,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         ended = self._done.copy()
         for i in np.flatnonzero(ended):
             self._reset_one(int(i), None)
-        self._batch.step(a, (~ended).tolist())
-        obs = self._batch.observations()
-        reward, terminated, truncated, _ = self._batch.outcomes()
+        obs, reward, terminated, truncated, _, task, ctrl, errors = self._batch.step(a, (~ended).tolist())
         reward[ended], terminated[ended], truncated[ended] = 0.0, False, False
         self._done = terminated | truncated
-        return obs, reward, terminated, truncated, self._reward_infos(~ended)
+        return obs, reward, terminated, truncated, self._reward_infos(~ended, (task, ctrl), errors)
