@@ -23,7 +23,7 @@ use serde_json::Value;
 
 /// One copy of the robot and its excitation, as written in the spec (distributions unsampled).
 #[derive(Clone, Debug, PartialEq)]
-pub struct CopyConfig {
+pub(crate) struct CopyConfig {
     /// Channel-name prefix, unique among the copies.
     pub name: String,
     /// The `joints` value: a profile, or an array of profiles by joint.
@@ -97,7 +97,7 @@ impl SensingConfig {
 
 /// The dataset settings of a spec file.
 #[derive(Clone, Debug, PartialEq)]
-pub struct DatasetConfig {
+pub(crate) struct DatasetConfig {
     /// The copies, in channel order.
     pub copies: Vec<CopyConfig>,
     /// The sensing model.
@@ -114,7 +114,7 @@ struct Sections {
 
 impl DatasetConfig {
     /// Reads the `excitation` and `sensing` sections; errors name the field.
-    pub fn from_file(file: &aaria_robot::SpecFile) -> Result<Self, SpecError> {
+    pub(crate) fn from_file(file: &aaria_robot::SpecFile) -> Result<Self, SpecError> {
         let sections: Sections = file.read()?;
         sections.sensing.validate()?;
         let copies = match sections.excitation {
@@ -156,7 +156,7 @@ fn parse_copies(v: &Value) -> Result<Vec<CopyConfig>, SpecError> {
 impl CopyConfig {
     /// Samples the copy's distributions and returns the profile of each of `n` joints;
     /// `index` is the copy's position (for error paths).
-    pub fn sample(&self, index: usize, n: usize, rng: &mut Pcg64) -> Result<Vec<(String, ProfileSpec)>, SpecError> {
+    pub(crate) fn sample(&self, index: usize, n: usize, rng: &mut Pcg64) -> Result<Vec<(String, ProfileSpec)>, SpecError> {
         let path = format!("excitation.copies[{index}].joints");
         let sampled = sample_value(&self.joints, &path, rng)?;
         let parse = |v: &Value, p: String| -> Result<(String, ProfileSpec), SpecError> {

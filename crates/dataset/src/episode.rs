@@ -50,7 +50,7 @@ impl Drive for ProfileDrive<'_> {
 
 /// What every episode of a dataset shares.
 #[derive(Debug)]
-pub struct EpisodeContext<'a> {
+pub(crate) struct EpisodeContext<'a> {
     /// The spec's robot section, read once.
     pub robots: &'a RobotSpec,
     /// Simulation and actuation.
@@ -61,15 +61,13 @@ pub struct EpisodeContext<'a> {
     pub sensors: Option<&'a SensorSetup>,
     /// Channels.
     pub channels: &'a ChannelLayout,
-    /// Labels.
-    pub labels: &'a LabelLayout,
     /// Output samples per episode.
     pub samples: usize,
 }
 
 /// One episode's robot, realised excitations and sensors.
 #[derive(Debug)]
-pub struct Episode {
+pub(crate) struct Episode {
     /// The concrete robot.
     pub robot: RobotDescription,
     model: Model,
@@ -83,7 +81,7 @@ pub struct Episode {
 
 impl Episode {
     /// Draws robot, excitations and sensor mounts of `seed`.
-    pub fn new(ctx: &EpisodeContext<'_>, seed: u64) -> Result<Self, SpecError> {
+    pub(crate) fn new(ctx: &EpisodeContext<'_>, seed: u64) -> Result<Self, SpecError> {
         let robot = ctx.robots.sample(seed)?;
         let model = robot.to_model()?;
         if model.nv() > ctx.channels.joints {
@@ -122,18 +120,18 @@ impl Episode {
     }
 
     /// The episode's dynamics model.
-    pub fn model(&self) -> &Model {
+    pub(crate) fn model(&self) -> &Model {
         &self.model
     }
 
     /// The realised excitation of joint `k` in copy `c`.
-    pub fn profile(&self, c: usize, k: usize) -> &Profile {
+    pub(crate) fn profile(&self, c: usize, k: usize) -> &Profile {
         &self.profiles[c][k]
     }
 
     /// Simulates every copy into `out` (`samples × channels`, row-major); returns whether any
     /// copy diverged (its later samples are then zero).
-    pub fn record(&self, ctx: &EpisodeContext<'_>, out: &mut [f32]) -> bool {
+    pub(crate) fn record(&self, ctx: &EpisodeContext<'_>, out: &mut [f32]) -> bool {
         let mut data = Data::new(&self.model);
         let mounts = self.sensors.as_ref().map_or(0, |s| s.mounts().len());
         let mut imu_buf = vec![0.0; 6 * mounts];
@@ -227,7 +225,7 @@ impl Episode {
     }
 
     /// Writes the labels (see [`LabelLayout::new`]) into the episode's int and float buffers.
-    pub fn write_labels(&self, labels: &LabelLayout, seed: u64, diverged: bool, ints: &mut [i64], floats: &mut [f64]) {
+    pub(crate) fn write_labels(&self, labels: &LabelLayout, seed: u64, diverged: bool, ints: &mut [i64], floats: &mut [f64]) {
         ints.fill(0);
         floats.fill(0.0);
         let mut int = |name: &str, k: usize, v: i64| ints[labels.get(name).offset + k] = v;

@@ -25,12 +25,12 @@ use rand_pcg::Pcg64;
 use serde::Deserialize;
 
 /// Most sinusoids one profile holds (`fourier` harmonics, `random` components).
-pub const MAX_SINES: usize = 32;
+pub(crate) const MAX_SINES: usize = 32;
 
 /// A profile as the spec states it (after its distributions are sampled).
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
-pub enum ProfileSpec {
+pub(crate) enum ProfileSpec {
     /// Nothing (a torque joint is left free; a motion joint holds its start position).
     Zero,
     /// Rising ramp `peak·min(t/rise, 1)`; `rise` defaults to the episode duration.
@@ -118,7 +118,7 @@ fn default_components() -> usize {
 
 /// One sinusoid `amplitude·sin(omega·t + phase)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Sine {
+pub(crate) struct Sine {
     /// Amplitude (the profile's unit).
     pub amplitude: f64,
     /// Angular frequency, rad/s.
@@ -131,7 +131,7 @@ pub struct Sine {
 // The sums of sinusoids are held inline (no allocation per episode or evaluation).
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Profile {
+pub(crate) enum Profile {
     /// Zero.
     Zero,
     /// See [`ProfileSpec::Ramp`].
@@ -175,14 +175,14 @@ fn count(path: &str, field: &str, n: usize) -> Result<(), SpecError> {
 
 impl ProfileSpec {
     /// True for the profiles a motion-controlled joint can follow (smooth, with exact derivatives).
-    pub fn is_smooth(&self) -> bool {
+    pub(crate) fn is_smooth(&self) -> bool {
         matches!(self, Self::Zero | Self::Sine { .. } | Self::Fourier { .. } | Self::Random { .. })
     }
 
     /// Realises the profile: `default_peak` where the spec gives none, `duration` (s) as the
     /// ramp's default rise, random coefficients from `rng` (the episode's excitation stream).
     /// Errors name fields under `path`.
-    pub fn realise(&self, path: &str, default_peak: f64, duration: f64, rng: &mut Pcg64) -> Result<Profile, SpecError> {
+    pub(crate) fn realise(&self, path: &str, default_peak: f64, duration: f64, rng: &mut Pcg64) -> Result<Profile, SpecError> {
         let peak_of = |peak: Option<f64>| -> Result<f64, SpecError> {
             let p = peak.unwrap_or(default_peak);
             check(&format!("{path}.peak"), p.is_finite(), "must be finite").map(|()| p)
@@ -241,7 +241,7 @@ fn random_sines(peak: f64, n: usize, rng: &mut Pcg64, omega: impl Fn(usize, &mut
 
 impl Profile {
     /// Value at time `t` (s).
-    pub fn value(&self, t: f64) -> f64 {
+    pub(crate) fn value(&self, t: f64) -> f64 {
         match *self {
             Self::Zero => 0.0,
             Self::Ramp { peak, rise } => peak * (t / rise).clamp(0.0, 1.0),
@@ -262,7 +262,7 @@ impl Profile {
     }
 
     /// Value, first and second time derivatives at `t` of a smooth profile (zeros otherwise).
-    pub fn motion(&self, t: f64) -> [f64; 3] {
+    pub(crate) fn motion(&self, t: f64) -> [f64; 3] {
         match *self {
             Self::Sines { terms, count } => terms[..count].iter().fold([0.0; 3], |[x, v, a], s| {
                 let (sin, cos) = (s.omega * t + s.phase).sin_cos();

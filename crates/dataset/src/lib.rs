@@ -3,15 +3,19 @@
 //!
 //! A [`Generator`] is made once from a spec; [`Generator::generate`] fills the records and labels
 //! of a range of episodes (episode `i` of a dataset seeded `s` uses seed `s + i`), and
-//! [`Generator::measure`] turns exact records into measured ones (see [`sensing`]).
+//! [`Generator::measure`] turns exact records into measured ones under a [`SensingConfig`].
+//! The modules are private; the items re-exported here are the crate's surface.
 
-pub mod config;
-pub mod episode;
-pub mod excitation;
+mod config;
+mod episode;
+mod excitation;
 mod labels;
 mod lanes;
-pub mod layout;
-pub mod sensing;
+mod layout;
+mod sensing;
+
+pub use config::{Derivatives, SensingConfig};
+pub use layout::{Channel, ChannelLayout, JOINT_QUANTITIES, Label, LabelKind, LabelLayout};
 
 use aaria_robot::MAX_DOF;
 use aaria_robot::SensorSetup;
@@ -20,7 +24,6 @@ use aaria_robot::{ImuConfig, Setup};
 use aaria_robot::{RobotSpec, SpecFile};
 use config::DatasetConfig;
 use episode::{Episode, EpisodeContext};
-use layout::{ChannelLayout, LabelLayout};
 use rayon::prelude::*;
 use sensing::EpisodeNoise;
 use serde_json::Value;
@@ -98,7 +101,6 @@ impl Generator {
             dataset: &self.dataset,
             sensors: self.sensors.as_ref(),
             channels: &self.channels,
-            labels: &self.labels,
             samples: self.samples,
         }
     }

@@ -17,7 +17,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64;
 
 /// The noise seed of episode `seed` when it has no IMUs (63 bits, as the IMUs' own).
-pub fn noise_seed(seed: u64) -> u64 {
+pub(crate) fn noise_seed(seed: u64) -> u64 {
     let mut noise = Stream::Noise.rng(seed);
     let _mount_seed = noise.next_u64();
     noise.next_u64() >> 1
@@ -30,7 +30,7 @@ fn joint_rng(noise_seed: u64, copy: usize) -> Pcg64 {
 
 /// What one episode's measurement needs besides its exact record.
 #[derive(Clone, Copy, Debug)]
-pub struct EpisodeNoise<'a> {
+pub(crate) struct EpisodeNoise<'a> {
     /// The episode's noise seed.
     pub noise_seed: u64,
     /// Degrees of freedom of its robot (joint slots past it are left at zero).
@@ -40,7 +40,7 @@ pub struct EpisodeNoise<'a> {
 }
 
 /// Writes the measured record of one episode (`samples × channels`) from its exact record.
-pub fn measure(
+pub(crate) fn measure(
     sensing: &SensingConfig,
     layout: &ChannelLayout,
     imu: Option<&SensorSetup>,

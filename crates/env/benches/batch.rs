@@ -2,7 +2,7 @@
 //! IMUs, 5 × 2 ms semi-implicit Euler steps): per env and thread, and for the whole batch on the
 //! global rayon pool.
 
-use aaria_env::batch::Batch;
+use aaria_env::Batch;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 

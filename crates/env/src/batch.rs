@@ -4,8 +4,8 @@
 //! depends on the batch size or the number of threads.
 
 use crate::config::{EnvConfig, TaskConfig};
-use crate::observation::ObsConfig;
-use crate::sim::{InitialState, ObsLayout, Shared, Sim, StepOutcome, action_dim};
+use crate::observation::{ObsConfig, ObsLayout};
+use crate::sim::{InitialState, Shared, Sim, StepOutcome, action_dim};
 use crate::task::excite::Nominal;
 use crate::task::sysid::Prior;
 use aaria_robot::ImuConfig;

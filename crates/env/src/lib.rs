@@ -3,22 +3,31 @@
 //! Aaria's environments: a robot drawn per episode from a spec (see [`aaria_robot`]), its state,
 //! task, reward and observation, and batches of them stepped in parallel.
 //!
-//! - [`config`]: the `task` section, with the simulation and action settings
-//!   ([`config::EnvConfig`]).
-//! - [`sim`]: one environment ([`sim::Sim`]); [`batch`]: many ([`batch::Batch`], rayon).
-//! - [`observation`] and [`memory`]: the observation layout and the episode memory behind it.
-//! - [`motion`]: motion-controlled joints following position targets.
-//! - [`task`]: the identification prior and the excitation task's estimator.
+//! - [`EnvConfig`]: the `task` section ([`TaskConfig`]), with the simulation and action settings.
+//! - [`Sim`]: one environment; [`Batch`]: many, stepped in parallel (rayon), independent of the
+//!   thread count; [`History`] rebuilds an environment bit for bit.
+//! - [`ObsLayout`]: the observation's named parts ([`ObsConfig`]: parts, history, statistics).
+//! - The tasks: reach (in `sim.rs`), identification (`task/sysid.rs`: the prior over the
+//!   [`N_ESTIMATES`] estimated quantities), excitation (`task/excite.rs`: the least-squares
+//!   [`Estimator`]).
+//!
+//! The modules are private; this list is the crate's surface.
 
-pub mod batch;
-pub mod config;
-pub mod memory;
-pub mod motion;
-pub mod observation;
-pub mod sim;
-pub mod task;
+mod batch;
+mod config;
+mod memory;
+mod motion;
+mod observation;
+mod sim;
+mod task;
 
-pub use task::{excite, sysid};
+pub use aaria_robot::MAX_DOF;
+pub use batch::{Batch, BatchError, History};
+pub use config::{EnvConfig, TaskConfig};
+pub use observation::{HistoryConfig, OBS_BOUND, ObsConfig, ObsLayout, PART_NAMES};
+pub use sim::{InitialState, Sim, StepOutcome, action_dim};
+pub use task::excite::{Estimator, INFORMATION_SIZE, KINEMATICS_SIZE, MAX_VALIDATION_STATES};
+pub use task::sysid::N_ESTIMATES;
 
 use aaria_robot::{ImuConfig, SensorSetup, SpecError, SpecFile};
 

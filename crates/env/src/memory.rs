@@ -9,7 +9,7 @@ use crate::observation::MemoryLayout;
 
 /// History ring and running sums of one episode.
 #[derive(Clone, Debug, Default)]
-pub struct EpisodeMemory {
+pub(crate) struct EpisodeMemory {
     layout: MemoryLayout,
     /// Values of one sample of every history part, concatenated.
     history_width: usize,
@@ -26,7 +26,7 @@ pub struct EpisodeMemory {
 
 impl EpisodeMemory {
     /// Empty memory of `layout`.
-    pub fn new(layout: &MemoryLayout) -> Self {
+    pub(crate) fn new(layout: &MemoryLayout) -> Self {
         let history_width = layout.history.iter().map(|p| p.1).sum();
         let stats_width = layout.statistics.iter().map(|p| p.1).sum();
         Self {
@@ -41,13 +41,13 @@ impl EpisodeMemory {
     }
 
     /// Whether there is anything to remember.
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.history_width == 0 && self.sum.is_empty()
     }
 
     /// Records one sample; `instant(part, out)` writes the current values of `part` into `out`
     /// (zeros past the robot's joints).
-    pub fn record(&mut self, mut instant: impl FnMut(&str, &mut [f32])) {
+    pub(crate) fn record(&mut self, mut instant: impl FnMut(&str, &mut [f32])) {
         if self.layout.history_steps > 0 {
             let row = (self.samples % self.layout.history_steps) * self.history_width;
             let mut offset = row;
@@ -75,7 +75,7 @@ impl EpisodeMemory {
 
     /// Writes the entry `entry` of the layout (`history.<part>`, `mean.<part>` or `rms.<part>`)
     /// into `out`; returns false for any other name.
-    pub fn write(&self, entry: &str, out: &mut [f32]) -> bool {
+    pub(crate) fn write(&self, entry: &str, out: &mut [f32]) -> bool {
         if let Some(part) = entry.strip_prefix("history.") {
             self.write_history(part, out);
         } else if let Some(part) = entry.strip_prefix("mean.") {

@@ -17,7 +17,7 @@ use aaria_robot::MAX_DOF;
 
 /// The prescribed motion of the motion-controlled joints over one control step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct JointTargets {
+pub(crate) struct JointTargets {
     /// Which degrees of freedom are motion-controlled.
     pub motion: [bool; MAX_DOF],
     /// Start of the control step, s.
@@ -35,13 +35,13 @@ pub struct JointTargets {
 impl JointTargets {
     /// No joint prescribed yet; `motion` marks the motion-controlled dofs, `omega` (rad/s) the
     /// bandwidth of the approach.
-    pub fn new(motion: [bool; MAX_DOF], omega: f64) -> Self {
+    pub(crate) fn new(motion: [bool; MAX_DOF], omega: f64) -> Self {
         Self { motion, omega, ..Self::default() }
     }
 
     /// Starts a control step at time `t0` from positions `q` and velocities `qd` towards
     /// `target` (entries of non-motion dofs are ignored).
-    pub fn start(&mut self, t0: f64, q: &[f64], qd: &[f64], target: &[f64; MAX_DOF]) {
+    pub(crate) fn start(&mut self, t0: f64, q: &[f64], qd: &[f64], target: &[f64; MAX_DOF]) {
         self.t0 = t0;
         for k in 0..q.len().min(MAX_DOF) {
             self.e0[k] = q[k] - target[k];
@@ -51,14 +51,14 @@ impl JointTargets {
     }
 
     /// Holds every motion-controlled joint still where it is (the start of an episode).
-    pub fn hold(&mut self, t0: f64, q: &[f64]) {
+    pub(crate) fn hold(&mut self, t0: f64, q: &[f64]) {
         let mut target = [0.0; MAX_DOF];
         target[..q.len()].copy_from_slice(q);
         self.start(t0, q, &[0.0; MAX_DOF][..q.len()], &target);
     }
 
     /// Whether any joint is motion-controlled.
-    pub fn any(&self) -> bool {
+    pub(crate) fn any(&self) -> bool {
         self.motion.iter().any(|&m| m)
     }
 }

@@ -40,7 +40,7 @@ pub const PART_NAMES: [&str; 11] =
     ["q", "qd", "qdd", "effort", "mask", "tool", "target", "imu", "imu_mask", "dh", "information"];
 
 /// The parts the episode memory can follow (the masks do not change within an episode).
-pub const MEMORY_PARTS: [&str; 7] = ["q", "qd", "qdd", "effort", "tool", "target", "imu"];
+pub(crate) const MEMORY_PARTS: [&str; 7] = ["q", "qd", "qdd", "effort", "tool", "target", "imu"];
 
 /// Layout names of the memory entries, one per [`MEMORY_PARTS`] entry: history, mean, rms.
 const HISTORY_NAMES: [&str; 7] =
@@ -49,7 +49,7 @@ const MEAN_NAMES: [&str; 7] = ["mean.q", "mean.qd", "mean.qdd", "mean.effort", "
 const RMS_NAMES: [&str; 7] = ["rms.q", "rms.qd", "rms.qdd", "rms.effort", "rms.tool", "rms.target", "rms.imu"];
 
 /// Most control samples a history may keep.
-pub const MAX_HISTORY_STEPS: usize = 256;
+pub(crate) const MAX_HISTORY_STEPS: usize = 256;
 
 /// The `observation` field of a spec.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]

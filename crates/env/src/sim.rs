@@ -8,7 +8,7 @@
 use crate::config::{EnvConfig, TaskConfig};
 use crate::memory::EpisodeMemory;
 use crate::motion::JointTargets;
-pub use crate::observation::{OBS_BOUND, ObsLayout};
+use crate::observation::{OBS_BOUND, ObsLayout};
 use crate::task::excite::{Estimator, EstimatorSettings, Nominal};
 use crate::task::sysid::{N_ESTIMATES, Prior, truth};
 use aaria_dynamics::glam::DVec3;
@@ -20,7 +20,7 @@ use aaria_robot::{RobotSpec, Stream};
 use aaria_robot::{SensorSetup, SensorSuite};
 use rand::RngExt;
 
-pub use aaria_robot::MAX_DOF;
+use aaria_robot::MAX_DOF;
 
 /// Length of the action vector of `task`: [`MAX_DOF`] efforts, then the estimates of `sysid`.
 pub fn action_dim(task: &TaskConfig) -> usize {

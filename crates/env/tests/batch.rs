@@ -1,9 +1,9 @@
 //! The batch of environments: determinism whatever the batch size and thread count, bad actions
 //! refused before anything moves, episodes truncated at the time limit.
 
-use aaria_env::batch::{Batch, BatchError, History};
-use aaria_env::sim::InitialState;
-use aaria_env::sim::MAX_DOF;
+use aaria_env::{Batch, BatchError, History};
+use aaria_env::InitialState;
+use aaria_env::MAX_DOF;
 
 const SPEC: &str = include_str!("../../../python/aaria/specs/aaria-reach-v0.json");
 
@@ -74,7 +74,7 @@ const SYSID: &str = include_str!("../../../python/aaria/specs/aaria-v0.json");
 fn sysid_rewards_the_true_parameters_most() {
     let mut batch = Batch::new(SYSID, 1, 11).unwrap();
     let dim = batch.action_dim();
-    assert_eq!(dim, MAX_DOF + aaria_env::sysid::N_ESTIMATES);
+    assert_eq!(dim, MAX_DOF + aaria_env::N_ESTIMATES);
     let prior = batch.prior().unwrap().clone();
     let (truth, _) = *batch.sim(0).truth();
     let encode = |v: &[f64]| -> Vec<f32> {

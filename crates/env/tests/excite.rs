@@ -2,8 +2,8 @@
 //! estimate finds the true efforts), the prior is the nominal robot, rewards sum to the error's
 //! reduction, and the information part grows.
 
-use aaria_env::batch::Batch;
-use aaria_env::sim::MAX_DOF;
+use aaria_env::Batch;
+use aaria_env::MAX_DOF;
 
 const SPEC: &str = include_str!("../../../python/aaria/specs/aaria-excite-v0.json");
 

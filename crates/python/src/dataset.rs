@@ -2,8 +2,8 @@
 
 use crate::errors::{classes, py_err};
 use aaria_dataset::Generator;
-use aaria_dataset::config::SensingConfig;
-use aaria_dataset::layout::LabelKind;
+use aaria_dataset::SensingConfig;
+use aaria_dataset::LabelKind;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -24,7 +24,7 @@ impl PyDatasetGenerator {
         // (the generator itself reads only the robot, simulation, action, IMU and dataset parts).
         let build = || {
             let file = aaria_robot::SpecFile::parse(spec)?;
-            aaria_env::config::EnvConfig::from_file(&file)?;
+            aaria_env::EnvConfig::from_file(&file)?;
             Generator::from_file(&file)
         };
         let generator = py.detach(build).map_err(py_err)?;

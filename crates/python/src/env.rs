@@ -2,9 +2,9 @@
 
 use crate::arrays::output;
 use crate::errors::{classes, py_err};
-use aaria_env::batch::{Batch, History};
-use aaria_env::observation::OBS_BOUND;
-use aaria_env::sim::InitialState;
+use aaria_env::{Batch, History};
+use aaria_env::OBS_BOUND;
+use aaria_env::InitialState;
 use aaria_robot::MAX_DOF;
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
@@ -99,7 +99,7 @@ impl PyBatch {
     /// Control steps per episode of a spec (JSON text), without building any environment.
     #[staticmethod]
     fn spec_episode_steps(spec: &str) -> PyResult<usize> {
-        let config = aaria_env::config::EnvConfig::from_spec(spec).map_err(py_err)?;
+        let config = aaria_env::EnvConfig::from_spec(spec).map_err(py_err)?;
         Ok(config.episode_steps())
     }
 
@@ -221,7 +221,7 @@ impl PyBatch {
         py: Python<'py>,
     ) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>) {
         let outcomes = self.with(|b| b.outcomes.clone());
-        let flags = |f: fn(&aaria_env::sim::StepOutcome) -> bool| {
+        let flags = |f: fn(&aaria_env::StepOutcome) -> bool| {
             Array1::from_iter(outcomes.iter().map(f)).into_pyarray(py).into_any()
         };
         let reward = output(py, outcomes.iter().map(|o| o.reward).collect(), None, &[outcomes.len()]);
@@ -371,7 +371,7 @@ fn scene_of(b: &Batch, i: usize, extras: aaria_render::Extras) -> Vec<aaria_rend
     let sim = b.sim(i);
     let mounts = sim.sensors().map_or(&[][..], |s| s.mounts());
     let mut shapes = aaria_render::scene::robot_shapes(sim.robot(), sim.model(), sim.data(), mounts, extras);
-    if matches!(b.config().task, aaria_env::config::TaskConfig::Reach { .. }) {
+    if matches!(b.config().task, aaria_env::TaskConfig::Reach { .. }) {
         shapes.push(aaria_render::scene::target_ball(sim.target()));
     }
     shapes

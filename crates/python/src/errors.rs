@@ -5,7 +5,7 @@
 //! Rust type of [`classes`].
 
 use aaria_dynamics::DynamicsError;
-use aaria_env::batch::BatchError;
+use aaria_env::BatchError;
 use aaria_imu::ImuError;
 use aaria_robot::SpecError;
 use pyo3::prelude::*;

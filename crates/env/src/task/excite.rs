@@ -44,7 +44,7 @@ pub const INFORMATION_SIZE: usize = PARAMS_PER_BODY * MAX_DOF + MAX_DOF;
 pub const KINEMATICS_SIZE: usize = 5 * MAX_DOF + 4;
 
 /// Writes the known kinematics of `robot` (see [`KINEMATICS_SIZE`]) into `dst`, rad and m.
-pub fn write_kinematics(robot: &RobotDescription, dst: &mut [f32]) {
+pub(crate) fn write_kinematics(robot: &RobotDescription, dst: &mut [f32]) {
     for (slot, joint) in dst.chunks_exact_mut(5).zip(&robot.joints).take(MAX_DOF) {
         let kind = match joint.kind {
             JointType::Revolute => 1.0,

@@ -2,5 +2,5 @@
 //! ([`sysid`]: the prior over the identified quantities) and excitation for identification
 //! ([`excite`]: the nominal robot and the least-squares estimator).
 
-pub mod excite;
-pub mod sysid;
+pub(crate) mod excite;
+pub(crate) mod sysid;

@@ -12,11 +12,11 @@ use aaria_robot::SpecError;
 pub const N_ESTIMATES: usize = 1 + 2 * MAX_DOF;
 
 /// Robots drawn to find the prior range of each quantity.
-pub const PRIOR_DRAWS: u64 = 512;
+pub(crate) const PRIOR_DRAWS: u64 = 512;
 
 /// The true values of one robot: `[payload kg, link masses kg…, link lengths m…]`, and which
 /// entries exist (links past the robot's joints do not).
-pub fn truth(robot: &RobotDescription, model: &Model) -> ([f64; N_ESTIMATES], [bool; N_ESTIMATES]) {
+pub(crate) fn truth(robot: &RobotDescription, model: &Model) -> ([f64; N_ESTIMATES], [bool; N_ESTIMATES]) {
     let mut value = [0.0; N_ESTIMATES];
     let mut valid = [false; N_ESTIMATES];
     value[0] = robot.payload.map_or(0.0, |p| p.mass);
