@@ -156,7 +156,12 @@ fn parse_copies(v: &Value) -> Result<Vec<CopyConfig>, SpecError> {
 impl CopyConfig {
     /// Samples the copy's distributions and returns the profile of each of `n` joints;
     /// `index` is the copy's position (for error paths).
-    pub(crate) fn sample(&self, index: usize, n: usize, rng: &mut Pcg64) -> Result<Vec<(String, ProfileSpec)>, SpecError> {
+    pub(crate) fn sample(
+        &self,
+        index: usize,
+        n: usize,
+        rng: &mut Pcg64,
+    ) -> Result<Vec<(String, ProfileSpec)>, SpecError> {
         let path = format!("excitation.copies[{index}].joints");
         let sampled = sample_value(&self.joints, &path, rng)?;
         let parse = |v: &Value, p: String| -> Result<(String, ProfileSpec), SpecError> {

@@ -225,7 +225,14 @@ impl Episode {
     }
 
     /// Writes the labels (see [`LabelLayout::new`]) into the episode's int and float buffers.
-    pub(crate) fn write_labels(&self, labels: &LabelLayout, seed: u64, diverged: bool, ints: &mut [i64], floats: &mut [f64]) {
+    pub(crate) fn write_labels(
+        &self,
+        labels: &LabelLayout,
+        seed: u64,
+        diverged: bool,
+        ints: &mut [i64],
+        floats: &mut [f64],
+    ) {
         ints.fill(0);
         floats.fill(0.0);
         let mut int = |name: &str, k: usize, v: i64| ints[labels.get(name).offset + k] = v;

@@ -182,7 +182,13 @@ impl ProfileSpec {
     /// Realises the profile: `default_peak` where the spec gives none, `duration` (s) as the
     /// ramp's default rise, random coefficients from `rng` (the episode's excitation stream).
     /// Errors name fields under `path`.
-    pub(crate) fn realise(&self, path: &str, default_peak: f64, duration: f64, rng: &mut Pcg64) -> Result<Profile, SpecError> {
+    pub(crate) fn realise(
+        &self,
+        path: &str,
+        default_peak: f64,
+        duration: f64,
+        rng: &mut Pcg64,
+    ) -> Result<Profile, SpecError> {
         let peak_of = |peak: Option<f64>| -> Result<f64, SpecError> {
             let p = peak.unwrap_or(default_peak);
             check(&format!("{path}.peak"), p.is_finite(), "must be finite").map(|()| p)

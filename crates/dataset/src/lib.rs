@@ -41,6 +41,17 @@ pub struct Records {
     pub robots: Vec<String>,
 }
 
+/// Why [`Generator::generate_on`] made no records.
+#[derive(Debug, thiserror::Error)]
+pub enum GenerateError {
+    /// An episode's draws are invalid.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// The thread pool could not be made.
+    #[error("threads: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
+}
+
 /// Everything needed to make episodes of one spec.
 #[derive(Debug)]
 pub struct Generator {
@@ -118,6 +129,24 @@ impl Generator {
     /// True when measuring changes the record (some noise is on).
     pub fn has_noise(&self) -> bool {
         !self.dataset.sensing.joints_exact() || (self.sensors.is_some() && self.dataset.sensing.imu_noise)
+    }
+
+    /// [`Generator::generate`] on a pool of its own of `threads` threads (at least one), or on
+    /// the current rayon pool when `None`; the bytes are the same either way.
+    pub fn generate_on(
+        &self,
+        threads: Option<usize>,
+        seed: u64,
+        first: u64,
+        count: usize,
+    ) -> Result<Records, GenerateError> {
+        match threads {
+            None => Ok(self.generate(seed, first, count)?),
+            Some(n) => {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build()?;
+                Ok(pool.install(|| self.generate(seed, first, count))?)
+            }
+        }
     }
 
     /// Records episodes `first .. first + count` of a dataset seeded `seed`, in parallel on the

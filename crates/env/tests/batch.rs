@@ -1,9 +1,9 @@
 //! The batch of environments: determinism whatever the batch size and thread count, bad actions
 //! refused before anything moves, episodes truncated at the time limit.
 
-use aaria_env::{Batch, BatchError, History};
 use aaria_env::InitialState;
 use aaria_env::MAX_DOF;
+use aaria_env::{Batch, BatchError, History};
 
 const SPEC: &str = include_str!("../../../python/aaria/specs/aaria-reach-v0.json");
 

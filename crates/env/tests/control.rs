@@ -1,8 +1,8 @@
 //! Motion control from actions and the choice of observation parts.
 
 use aaria_dynamics::{Data, rnea};
-use aaria_env::{Batch, BatchError};
 use aaria_env::MAX_DOF;
+use aaria_env::{Batch, BatchError};
 use std::f64::consts::PI;
 
 /// Two motion-controlled joints: a base yaw joint (no limits) and a horizontal-axis joint limited

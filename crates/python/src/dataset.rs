@@ -1,9 +1,9 @@
 //! `aaria._core.DatasetGenerator`: the native dataset generator behind `aaria.datasets`.
 
-use crate::errors::{classes, py_err};
+use crate::errors::py_err;
 use aaria_dataset::Generator;
-use aaria_dataset::SensingConfig;
 use aaria_dataset::LabelKind;
+use aaria_dataset::SensingConfig;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -85,15 +85,7 @@ impl PyDatasetGenerator {
         threads: Option<usize>,
     ) -> PyResult<Shard<'py>> {
         let g = &self.generator;
-        let pool = threads
-            .map(|n| rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build())
-            .transpose()
-            .map_err(|e| classes::ArgumentError::new_err(format!("threads: {e}")))?;
-        let run = || match &pool {
-            None => g.generate(seed, first, count),
-            Some(pool) => pool.install(|| g.generate(seed, first, count)),
-        };
-        let records = py.detach(run).map_err(py_err)?;
+        let records = py.detach(|| g.generate_on(threads, seed, first, count)).map_err(py_err)?;
         let width = g.channels.channels.len();
         let clean = Array3::from_shape_vec((count, g.samples, width), records.clean).expect("record size");
         let ints = Array2::from_shape_vec((count, g.labels.ints), records.ints).expect("label size");

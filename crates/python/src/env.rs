@@ -2,9 +2,9 @@
 
 use crate::arrays::output;
 use crate::errors::{classes, py_err};
-use aaria_env::{Batch, History};
-use aaria_env::OBS_BOUND;
 use aaria_env::InitialState;
+use aaria_env::OBS_BOUND;
+use aaria_env::{Batch, History};
 use aaria_robot::MAX_DOF;
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
@@ -178,14 +178,19 @@ impl PyBatch {
     /// `(num_envs, max_dof)` float32, in parallel without the GIL, and returns everything the
     /// step gave in one call (EnvPool's `step`): `(observations (num_envs, obs_size) float32,
     /// reward, terminated, truncated, diverged, reward_task, reward_ctrl, estimate_error)`, each
-    /// but the first `(num_envs,)` (float64 or bool).
-    #[pyo3(signature = (actions, active=None))]
+    /// but the first `(num_envs,)` (float64 or bool), then with `labels_of=i` the labels of
+    /// environment `i` after the step (as `labels(i)`).
+    #[pyo3(signature = (actions, active=None, labels_of=None))]
     fn step<'py>(
         &self,
         py: Python<'py>,
         actions: PyReadonlyArrayDyn<'_, f32>,
         active: Option<Vec<bool>>,
+        labels_of: Option<usize>,
     ) -> PyResult<Bound<'py, PyTuple>> {
+        if let Some(i) = labels_of {
+            self.check_index(i)?;
+        }
         let a =
             actions.as_slice().map_err(|_| classes::ShapeError::new_err("actions: must be C-contiguous float32"))?;
         self.with(|b| py.detach(|| b.step(a, active.as_deref()))).map_err(py_err)?;
@@ -203,7 +208,10 @@ impl PyBatch {
             ctrl.into_any(),
             errors.into_any(),
         ];
-        PyTuple::new(py, items)
+        match labels_of {
+            None => PyTuple::new(py, items),
+            Some(i) => PyTuple::new(py, items.into_iter().chain([self.labels(py, i)?.into_any()]).collect::<Vec<_>>()),
+        }
     }
 
     /// A fresh copy of the observations, `(num_envs, obs_size)` float32.

@@ -31,6 +31,17 @@ pub(crate) enum CoreError {
     Dynamics(DynamicsError),
     /// A bad action, index or spec of the environments.
     Batch(BatchError),
+    /// A thread pool that could not be made.
+    Threads(String),
+}
+
+impl From<aaria_dataset::GenerateError> for CoreError {
+    fn from(e: aaria_dataset::GenerateError) -> Self {
+        match e {
+            aaria_dataset::GenerateError::Spec(s) => Self::Spec(s),
+            other => Self::Threads(other.to_string()),
+        }
+    }
 }
 
 impl From<SpecError> for CoreError {
@@ -91,6 +102,7 @@ impl From<CoreError> for PyErr {
                     _ => classes::SingularError::new_err(message),
                 }
             }
+            CoreError::Threads(message) => classes::ArgumentError::new_err(message),
             CoreError::Batch(e) => {
                 let message = e.to_string();
                 match e {

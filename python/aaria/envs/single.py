@@ -94,8 +94,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         a = np.asarray(action, dtype=np.float32)
         if a.shape != self.action_space.shape:
             raise ShapeError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
-        obs, reward, terminated, truncated, diverged, task, ctrl, _ = self._batch.step(np.ascontiguousarray(a[None, :]))
-        info = self._info()
+        obs, reward, terminated, truncated, diverged, task, ctrl, _, info = self._batch.step(np.ascontiguousarray(a[None, :]), None, 0)
         info["diverged"] = bool(diverged[0])
         for name, term in zip(self._reward_terms, (task, ctrl)):
             info[name] = float(term[0])
