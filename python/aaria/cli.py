@@ -138,7 +138,7 @@ def replay(args: argparse.Namespace) -> int:
     """Replays a teleop recording and reports (or saves) the run."""
     from aaria import teleop as tele
 
-    run = tele.replay(args.file, episode_out=args.episode)
+    run = tele.replay(args.file, episode_out=args.episode, overwrite=args.overwrite)
     print(f"{args.file}: {len(run['actions'])} steps replayed, return {run['rewards'].sum():.2f}")
     if args.episode:
         print(f"episode written to {args.episode}")
@@ -190,6 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("replay", help="replay a teleop recording bit for bit")
     p.add_argument("file", help="a recording from aaria teleop")
     p.add_argument("--episode", default=None, help="also write the run as a one-episode dataset directory (aaria.datasets.load)")
+    p.add_argument("--overwrite", action="store_true", help="replace the dataset already at --episode")
     p.set_defaults(func=replay)
     from aaria.export import add_export_arguments
 

@@ -70,11 +70,14 @@ class Teleop:
         return path
 
 
-def replay(path: str | Path, episode_out: str | Path | None = None) -> dict[str, np.ndarray]:
+def replay(path: str | Path, episode_out: str | Path | None = None, overwrite: bool = False) -> dict[str, np.ndarray]:
     """Runs a recording again: returns ``observations`` (steps + 1, obs), ``actions`` and
     ``rewards``; with `episode_out`, also writes the run as a one-episode dataset directory
     (``aaria.datasets.load(episode_out)``: channels are the observation parts, then the actions
-    and the reward, one sample per step after the reset)."""
+    and the reward, one sample per step after the reset). `episode_out` must be new or empty,
+    or (with `overwrite`) an Aaria dataset, which is then replaced whole."""
+    if episode_out is not None:
+        _check_episode_out(Path(episode_out), overwrite)
     lines = Path(path).read_text().splitlines()
     if not lines:
         raise ArgumentError(f"{path}: empty recording")
@@ -98,9 +101,20 @@ def replay(path: str | Path, episode_out: str | Path | None = None) -> dict[str,
     return run
 
 
+def _check_episode_out(out: Path, overwrite: bool) -> None:
+    """Refuses to write the episode over anything but a new or empty directory, or an Aaria
+    dataset when `overwrite`."""
+    from aaria.datasets.format import check_writable_here
+
+    check_writable_here(out)
+    if out.exists() and any(out.iterdir()) and not overwrite:
+        raise ArgumentError(f"{out}: holds a dataset already; pass overwrite=True (--overwrite) to replace it")
+
+
 def _write_episode(out: Path, session: Teleop, header: dict[str, Any], run: dict[str, np.ndarray]) -> None:
-    """The replayed run as a dataset directory of one episode (see aaria.datasets)."""
-    from aaria.datasets.format import atomic_write
+    """The replayed run as a dataset directory of one episode (see aaria.datasets), replacing
+    whatever dataset was there (no file of it is left behind)."""
+    from aaria.datasets.format import atomic_write, clear_dataset, locked
 
     obs, actions, rewards = run["observations"][1:], run["actions"], run["rewards"]
     names = [f"{part}{k}" for part, (start, end) in session.env.layout.items() for k in range(end - start)]
@@ -123,11 +137,12 @@ def _write_episode(out: Path, session: Teleop, header: dict[str, Any], run: dict
         "source": "aaria replay",
         "versions": {"aaria": aaria.__version__},
     }
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write(out / "data.npy", lambda f: np.save(f, data))
-    atomic_write(out / "labels.npz", lambda f: np.savez(f, **labels))
-    atomic_write(out / "robots.jsonl", lambda f: f.write(session.info["robot"] + "\n"), mode="w")
-    atomic_write(out / "manifest.json", lambda f: f.write(json.dumps(manifest, indent=1)), mode="w")
+    with locked(out):
+        clear_dataset(out)
+        atomic_write(out / "data.npy", lambda f: np.save(f, data))
+        atomic_write(out / "labels.npz", lambda f: np.savez(f, **labels))
+        atomic_write(out / "robots.jsonl", lambda f: f.write(session.info["robot"] + "\n"), mode="w")
+        atomic_write(out / "manifest.json", lambda f: f.write(json.dumps(manifest, indent=1)), mode="w")
 
 
 def keyboard_rates(pressed: Any, joints: int) -> np.ndarray:

@@ -5,6 +5,33 @@ use numpy::ndarray::{ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
+/// `obj` (any array-like of real numbers: bool, integer or float) as a C-contiguous float64
+/// array; complex numbers, strings and objects are a `ShapeError` naming the argument `name`
+/// (numpy would drop an imaginary part or fail with its own error).
+pub(crate) fn real_f64_array<'py>(
+    py: Python<'py>,
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
+    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'py, f64>>() {
+        if a.is_c_contiguous() {
+            return Ok(a);
+        }
+    }
+    let np = py.import("numpy")?;
+    let cannot = |e: PyErr| classes::ShapeError::new_err(format!("{name}: cannot be read as a float64 array ({e})"));
+    let array = np.call_method1("asarray", (obj,)).map_err(cannot)?;
+    let kind: String = array.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "b" | "i" | "u" | "f") {
+        let dtype = array.getattr("dtype")?.str()?.to_string();
+        return Err(classes::ShapeError::new_err(format!("{name}: must be real numbers, got an array of {dtype}")));
+    }
+    np.call_method1("ascontiguousarray", (array, np.getattr("float64")?))
+        .map_err(cannot)?
+        .extract::<PyReadonlyArrayDyn<'py, f64>>()
+        .map_err(cannot)
+}
+
 /// A float64, C-contiguous view of an argument of shape `(n,)` or `(batch, n)`.
 pub(crate) struct Input<'py> {
     array: PyReadonlyArrayDyn<'py, f64>,
@@ -16,16 +43,7 @@ impl<'py> Input<'py> {
     /// Converts `obj` (any array-like) and checks its last axis has length `n` and every value is
     /// finite; errors name the argument.
     pub(crate) fn new(py: Python<'py>, obj: &Bound<'py, PyAny>, name: &str, n: usize) -> PyResult<Self> {
-        let array = match obj.extract::<PyReadonlyArrayDyn<'py, f64>>() {
-            Ok(a) if a.is_c_contiguous() => a,
-            _ => {
-                let np = py.import("numpy")?;
-                let converted = np.call_method1("ascontiguousarray", (obj, np.getattr("float64")?)).map_err(|e| {
-                    classes::ShapeError::new_err(format!("{name}: cannot be read as a float64 array ({e})"))
-                })?;
-                converted.extract::<PyReadonlyArrayDyn<'py, f64>>()?
-            }
-        };
+        let array = real_f64_array(py, obj, name)?;
         let shape = array.shape().to_vec();
         let batch = match shape.as_slice() {
             [m] if *m == n => None,

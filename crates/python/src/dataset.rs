@@ -106,9 +106,7 @@ impl PyDatasetGenerator {
     ) -> PyResult<Bound<'py, PyArray3<f32>>> {
         let sensing: Option<SensingConfig> = sensing
             .map(|s| {
-                let de = &mut serde_json::Deserializer::from_str(s);
-                let config: SensingConfig = serde_path_to_error::deserialize(de)
-                    .map_err(|e| py_err(aaria_robot::SpecError::from(e).within("sensing")))?;
+                let config: SensingConfig = aaria_robot::from_json_text(s).map_err(|e| py_err(e.within("sensing")))?;
                 config.validate().map_err(py_err)?;
                 Ok::<_, PyErr>(config)
             })

@@ -340,9 +340,7 @@ impl PyBatch {
         self.check_index(i)?;
         let camera: Option<aaria_render::Camera> = camera
             .map(|text| {
-                let de = &mut serde_json::Deserializer::from_str(text);
-                serde_path_to_error::deserialize(de)
-                    .map_err(|e| classes::ArgumentError::new_err(format!("camera: {e}")))
+                aaria_robot::from_json_text(text).map_err(|e| classes::ArgumentError::new_err(format!("camera: {e}")))
             })
             .transpose()?;
         let image = py.detach(|| {

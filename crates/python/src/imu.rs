@@ -1,26 +1,17 @@
 //! `aaria.Imu`: one simulated IMU turning ideal rates and specific forces into readings.
 
-use crate::arrays::output;
+use crate::arrays::{output, real_f64_array};
 use crate::errors::{CoreError, classes, py_err};
 use crate::robot::json_text;
 use aaria_imu::glam::DVec3;
 use aaria_imu::{Components, Imu, ImuOptions, ImuSpec, PRESET_NAMES, Progress};
-use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use std::sync::Mutex;
 
 /// Parses JSON `text` into `T`, errors as a `SpecError` whose path is prefixed by `what`.
 pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> PyResult<T> {
-    let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| py_err(aaria_robot::SpecError::from(e).within(what)))
-}
-
-/// `obj` as a C-contiguous float64 array.
-fn contiguous<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, name: &str) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
-    let np = py.import("numpy")?;
-    np.call_method1("ascontiguousarray", (obj, np.getattr("float64")?))
-        .and_then(|a| a.extract::<PyReadonlyArrayDyn<'py, f64>>())
-        .map_err(|e| classes::ShapeError::new_err(format!("{name}: cannot be read as a float64 array ({e})")))
+    aaria_robot::from_json_text(text).map_err(|e| py_err(e.within(what)))
 }
 
 /// `(gyro, accel)` arrays.
@@ -157,7 +148,8 @@ impl PyImu {
         rate: &Bound<'py, PyAny>,
         specific_force: &Bound<'py, PyAny>,
     ) -> PyResult<Readings<'py>> {
-        let (rate, specific_force) = (contiguous(py, rate, "rate")?, contiguous(py, specific_force, "specific_force")?);
+        let (rate, specific_force) =
+            (real_f64_array(py, rate, "rate")?, real_f64_array(py, specific_force, "specific_force")?);
         for (name, a) in [("rate", &rate), ("specific_force", &specific_force)] {
             if a.ndim() != 2 || a.shape()[1] != 3 {
                 return Err(classes::ShapeError::new_err(format!(

@@ -176,9 +176,7 @@ fn finite(path: &str, values: &[f64]) -> Result<(), SpecError> {
 impl RobotDescription {
     /// Parses the JSON text; errors name the offending field.
     pub fn from_json(text: &str) -> Result<Self, SpecError> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let robot: Self = serde_path_to_error::deserialize(de)?;
-        Ok(robot)
+        crate::from_json_text(text)
     }
 
     /// The JSON text (explicit fields only; defaults left out).

@@ -69,6 +69,15 @@ impl From<serde_path_to_error::Error<serde_json::Error>> for SpecError {
     }
 }
 
+/// `T` from JSON `text` that holds one value and nothing after it but whitespace; errors name
+/// the path of the offending field (`.` for text that is not JSON or has more after the value).
+pub fn from_json_text<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, SpecError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    let value: T = serde_path_to_error::deserialize(&mut *de)?;
+    de.end().map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
+    Ok(value)
+}
+
 /// "unknown WHAT `value`, expected one of `a`, `b`; did you mean `a`?" (the suggestion only when
 /// one name is close).
 pub fn unknown_message(what: &str, value: &str, expected: &[&str]) -> String {

@@ -35,10 +35,10 @@ pub const MAX_DOF: usize = 6;
 pub use description::{
     Control, JointDescription, JointType, LinkDescription, PayloadDescription, RobotDescription, ToolDescription,
 };
-pub use error::{SpecError, closest, unknown_message, with_suggestion};
+pub use error::{SpecError, closest, from_json_text, unknown_message, with_suggestion};
 pub use export::{to_mjcf, to_urdf};
 pub use imu_suite::{ImuConfig, SensorSetup, SensorSuite};
 pub use mounts::{DEFAULT_SECTION, Placement, body_motion, default_mounts, ideal_readings, link_box};
 pub use sections::{SPEC_SECTIONS, SpecFile, check_sections};
-pub use setup::{ActionConfig, MotionTargets, Setup, SimulationConfig};
+pub use setup::{ActionConfig, MAX_EPISODE_STEPS, MotionTargets, Setup, SimulationConfig};
 pub use spec::{RobotSpec, Stream, check_choices, check_choices_of, sample_robot, sample_value};

@@ -95,6 +95,10 @@ impl Default for ActionConfig {
     }
 }
 
+/// The most control steps an episode may have (records, histories and observations are sized by
+/// it: a duration of 1e9 s would otherwise ask for terabytes).
+pub const MAX_EPISODE_STEPS: usize = 1_000_000;
+
 /// The `simulation` and `action` sections of a spec file (the rest is ignored here).
 #[derive(Clone, Copy, Debug, PartialEq, Default, Deserialize)]
 #[serde(default)]
@@ -131,6 +135,10 @@ impl Setup {
         }
         if !(s.duration.is_finite() && s.duration >= s.dt * s.substeps as f64) {
             return Err(SpecError::invalid("simulation.duration", "must be finite and at least one control step"));
+        }
+        if self.episode_steps() > MAX_EPISODE_STEPS {
+            let message = format!("at most {MAX_EPISODE_STEPS} control steps (dt · substeps) per episode");
+            return Err(SpecError::invalid("simulation.duration", message));
         }
         for (name, v) in [
             ("action.revolute_effort", self.action.revolute_effort),

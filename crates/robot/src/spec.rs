@@ -192,13 +192,17 @@ fn is_distribution(map: &Map<String, Value>) -> bool {
     ["uniform", "int", "choice"].iter().any(|k| map.contains_key(*k))
 }
 
+/// The largest integer every `f64` below it represents exactly (2^53): the bound of `int` draws.
+const MAX_EXACT_INT: f64 = 9_007_199_254_740_992.0;
+
 fn pair(map: &Map<String, Value>, key: &str, path: &str) -> Result<(f64, f64), SpecError> {
     let p = child(path, key);
     let arr = map.get(key).and_then(Value::as_array).ok_or_else(|| SpecError::invalid(&p, "must be [lo, hi]"))?;
     match arr.as_slice() {
         [a, b] => match (a.as_f64(), b.as_f64()) {
-            (Some(lo), Some(hi)) if lo.is_finite() && hi.is_finite() && lo <= hi => Ok((lo, hi)),
-            _ => Err(SpecError::invalid(p, "must be two finite numbers with lo <= hi")),
+            // A finite width too: a range as wide as [-1e308, 1e308] cannot be sampled.
+            (Some(lo), Some(hi)) if lo <= hi && (hi - lo).is_finite() => Ok((lo, hi)),
+            _ => Err(SpecError::invalid(p, "must be two finite numbers with lo <= hi and a finite width hi - lo")),
         },
         _ => Err(SpecError::invalid(p, "must be [lo, hi]")),
     }
@@ -234,6 +238,9 @@ fn sample_distribution(map: &Map<String, Value>, path: &str, rng: &mut Pcg64) ->
         let (lo, hi) = pair(map, "int", path)?;
         if lo.fract() != 0.0 || hi.fract() != 0.0 {
             return Err(SpecError::invalid(child(path, "int"), "bounds must be integers"));
+        }
+        if lo.abs().max(hi.abs()) > MAX_EXACT_INT {
+            return Err(SpecError::invalid(child(path, "int"), "bounds must be within ±2^53"));
         }
         return Ok(Value::from(rng.random_range(lo as i64..=hi as i64)));
     }

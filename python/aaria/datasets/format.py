@@ -4,16 +4,21 @@ matrices and back. ``aaria teleop`` and ``aaria export`` write through the same 
 
 from __future__ import annotations
 
+import fcntl
 import importlib.metadata
+import json
 import os
+import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from aaria._core import DatasetGenerator
+from aaria.errors import DatasetError
 
 #: Version of the dataset directory format (``manifest.json``'s ``format``).
 FORMAT = 1
@@ -93,3 +98,83 @@ def join_labels(layout: list[dict[str, Any]], labels: dict[str, np.ndarray], n: 
         size = int(np.prod(entry["shape"], dtype=np.int64))
         ints[:, entry["offset"] : entry["offset"] + size] = labels[entry["name"]].reshape(n, size)
     return ints
+
+
+#: The lock file a run holds in its output directory (``fcntl.flock``; released when the run
+#: ends, however it ends).
+LOCK_NAME = ".aaria.lock"
+
+
+def read_manifest(path: Path) -> dict[str, Any]:
+    """The parsed ``manifest.json`` of dataset directory `path`; a corrupt one is a
+    :class:`DatasetError` naming the file."""
+    manifest = path / "manifest.json"
+    try:
+        data = json.loads(manifest.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise DatasetError(f"{manifest}: cannot be read as a dataset manifest ({exc})") from exc
+    if not isinstance(data, dict) or not {"format", "spec", "episodes"} <= data.keys():
+        raise DatasetError(f"{manifest}: is not an Aaria dataset manifest")
+    return data
+
+
+def is_dataset(path: Path) -> bool:
+    """True when `path` is a directory holding an Aaria dataset manifest (complete or not)."""
+    try:
+        read_manifest(path)
+    except DatasetError:
+        return False
+    return path.is_dir()
+
+
+def check_writable_here(out: Path) -> None:
+    """Refuses an output directory that Aaria did not make: `out` may be missing, empty (but for
+    a lock file), or hold an Aaria dataset; anything else is a :class:`DatasetError`, so that
+    nothing Aaria did not write is ever changed or deleted."""
+    if not out.exists():
+        return
+    if not out.is_dir():
+        raise DatasetError(f"{out}: exists and is not a directory")
+    entries = [p.name for p in out.iterdir() if p.name != LOCK_NAME]
+    if entries and not is_dataset(out):
+        shown = ", ".join(sorted(entries)[:3]) + (", ..." if len(entries) > 3 else "")
+        raise DatasetError(f"{out}: holds files that are not an Aaria dataset ({shown}); write to a new or empty directory")
+
+
+def clear_dataset(out: Path) -> None:
+    """Deletes what a dataset directory holds (after :func:`check_writable_here`), but not the
+    lock of the run that replaces it."""
+    check_writable_here(out)
+    for entry in out.iterdir():
+        if entry.name == LOCK_NAME:
+            continue
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
+
+
+@contextmanager
+def locked(out: Path) -> Iterator[None]:
+    """Holds the lock of output directory `out` (made if missing): a second run on the same
+    directory fails at once with a :class:`DatasetError` naming the run that holds it."""
+    lock = out / LOCK_NAME
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, file_mode())
+    except OSError as exc:
+        raise DatasetError(f"{out}: cannot write the dataset there ({exc.strerror or exc})") from exc
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            raise DatasetError(f"{out}: another run (PID {holder}) is writing this dataset; wait for it or use another directory") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, str(os.getpid()).encode(), 0)
+        try:
+            yield
+        finally:
+            lock.unlink(missing_ok=True)  # still held: a run that opened it meanwhile fails as above
+    finally:
+        os.close(fd)

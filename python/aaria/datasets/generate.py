@@ -7,6 +7,7 @@ import importlib.metadata
 import json
 import os
 import shutil
+import sys
 from collections.abc import Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
@@ -16,11 +17,26 @@ import numpy as np
 
 from aaria._core import DatasetGenerator
 from aaria._optional import require
-from aaria.datasets.format import FORMAT, atomic_write, label_layout, shard_path, shard_ranges, split_labels, temp_file, versions
+from aaria.datasets.format import (
+    FORMAT,
+    atomic_write,
+    check_writable_here,
+    clear_dataset,
+    label_layout,
+    locked,
+    read_manifest,
+    shard_path,
+    shard_ranges,
+    split_labels,
+    temp_file,
+    versions,
+)
 from aaria.errors import ArgumentError, DatasetError
 from aaria.specs import spec_text
 
 DEFAULT_SHARD_EPISODES = 1000
+#: The most threads a run may ask for (each is a native thread of its own).
+MAX_THREADS = 256
 
 
 def _plan(spec: dict[str, Any], gen: DatasetGenerator, episodes: int, seed: int, shard_episodes: int) -> dict[str, Any]:
@@ -60,16 +76,19 @@ def _write_shard(path: Path, shard: dict[str, Any]) -> None:
 
 
 def _prepare(out: Path, plan: dict[str, Any], overwrite: bool) -> None:
-    """Creates `out` with its manifest, or checks that the one there is the same dataset."""
+    """Creates `out` with its manifest, or checks that the one there is the same dataset. Only a
+    directory that is new, empty or an Aaria dataset is written to; only an Aaria dataset is
+    replaced (with `overwrite`)."""
+    check_writable_here(out)
     manifest = out / "manifest.json"
     if manifest.exists() and not overwrite:
-        old = json.loads(manifest.read_text())
+        old = read_manifest(out)
         same = {k: old.get(k) for k in plan} == plan
         if not same:
             raise ArgumentError(f"{out}: holds another dataset (different spec, seed, episodes or shard size); pass overwrite=True (--overwrite) to replace it")
         return
-    if overwrite and out.exists():
-        shutil.rmtree(out)
+    if overwrite:
+        clear_dataset(out)
     try:
         (out / "shards").mkdir(parents=True, exist_ok=True)
         text = json.dumps({**plan, "status": "incomplete", "versions": versions()}, indent=1)
@@ -157,9 +176,37 @@ class _Joiner:
 
 def _store(out: Path, joiner: _Joiner, item: Shard) -> int:
     index, first, shard = item
-    _write_shard(shard_path(out, index), shard)
+    _write_shard(shard_path(out, index), {**shard, "first": np.int64(first)})
     joiner.add(index, first, shard)
     return len(shard["data"])
+
+
+def _shard_is_whole(path: Path, first: int, count: int, names: list[str]) -> bool:
+    """True when the shard file at `path` reads back as the shard of episodes `first .. first +
+    count` (its own record of `first`, `count` rows in every array); a truncated, corrupted,
+    misplaced or foreign file is not."""
+    try:
+        with open(path, "rb") as file, np.load(file) as shard:
+            if "first" not in shard.files or int(shard["first"]) != first:
+                return False
+            arrays = [shard[k] for k in ("ints", "floats", "robots", *names)]
+    except Exception:  # noqa: BLE001  (any failure to read it means: compute it again)
+        return False
+    return all(len(a) == count for a in arrays)
+
+
+def _shards_to_compute(out: Path, plan: dict[str, Any], names: list[str]) -> list[tuple[int, int, int]]:
+    """The shards still to compute: missing ones, and any file that is not the whole shard it
+    should be (deleted, with a message, and computed again)."""
+    todo = []
+    for index, (first, count) in enumerate(shard_ranges(plan["episodes"], plan["shard_episodes"])):
+        path = shard_path(out, index)
+        if path.exists() and not _shard_is_whole(path, first, count, names):
+            sys.stderr.write(f"aaria: {path} is damaged or not this dataset's shard {index}; computing it again\n")
+            path.unlink()
+        if not path.exists():
+            todo.append((index, first, count))
+    return todo
 
 
 def _finalise(out: Path, plan: dict[str, Any], joiner: _Joiner) -> None:
@@ -210,20 +257,31 @@ def generate(
         raise ArgumentError(f"seed: must be an integer in [0, 2**63), got {seed!r}")
     if backend not in BACKENDS:
         raise ArgumentError(f"backend: must be one of {sorted(BACKENDS)}, got {backend!r}")
+    if threads is not None and (not isinstance(threads, (int, np.integer)) or not 1 <= threads <= MAX_THREADS):
+        raise ArgumentError(f"threads: must be an integer from 1 to {MAX_THREADS} (or None for all cores), got {threads!r}")
+    if str(out) == "":
+        raise ArgumentError("out: must name a directory")
     text = spec_text(spec)
     gen = DatasetGenerator(text)
     out = Path(out)
     plan = _plan(json.loads(text), gen, int(episodes), int(seed), int(shard_episodes))
-    _prepare(out, plan, overwrite)
-    if json.loads((out / "manifest.json").read_text())["status"] == "complete":
-        return out
-    shards = shard_ranges(plan["episodes"], plan["shard_episodes"])
-    todo = [(i, first, count) for i, (first, count) in enumerate(shards) if not shard_path(out, i).exists()]
-    done = plan["episodes"] - sum(count for *_, count in todo)
+    check_writable_here(out)
+    with locked(out):
+        _prepare(out, plan, overwrite)
+        if read_manifest(out)["status"] != "complete":
+            _run(out, plan, text, backend, threads, progress)
+    return out
+
+
+def _run(out: Path, plan: dict[str, Any], text: str, backend: str, threads: int | None, progress: bool) -> None:
+    """Computes the missing shards of the dataset `out` and joins them into its files."""
     from tqdm import tqdm
 
-    for stale in out.rglob(".*.tmp"):  # from a run killed outright
+    for stale in [*out.glob(".*.tmp"), *(out / "shards").glob(".*.tmp")]:  # our own, from a run killed outright
         stale.unlink()
+    names = ["data", "clean"] if plan["has_noise"] else ["data"]
+    todo = _shards_to_compute(out, plan, names)
+    done = plan["episodes"] - sum(count for *_, count in todo)
     joiner = _Joiner(out, plan)
     try:
         # Shard i is written (and joined) on a second thread while shard i + 1 is computed.
@@ -238,4 +296,3 @@ def generate(
         _finalise(out, plan, joiner)
     finally:
         joiner.discard()
-    return out

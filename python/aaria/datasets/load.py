@@ -13,7 +13,7 @@ import numpy.typing as npt
 
 from aaria._core import DatasetGenerator
 from aaria._optional import require
-from aaria.datasets.format import join_labels
+from aaria.datasets.format import join_labels, read_manifest
 from aaria.errors import ArgumentError, DatasetError
 
 
@@ -94,14 +94,45 @@ class Dataset:
 def load(path: str | Path) -> Dataset:
     """Opens a complete dataset directory (memory-mapped; nothing is read until used)."""
     path = Path(path)
-    manifest_path = path / "manifest.json"
-    if not manifest_path.is_file():
+    if not (path / "manifest.json").is_file():
         raise DatasetError(f"{path}: no dataset here (no manifest.json)")
-    manifest = json.loads(manifest_path.read_text())
+    manifest = read_manifest(path)
     if manifest.get("status") != "complete":
         raise DatasetError(f"{path}: the dataset is incomplete; run the same generate command again to resume it")
-    data = np.load(path / "data.npy", mmap_mode="r")
-    clean = np.load(path / "clean.npy", mmap_mode="r") if manifest["has_noise"] else data
-    with np.load(path / "labels.npz") as npz:
-        labels = {k: npz[k] for k in npz.files}
+    data = _array(path, "data.npy", manifest)
+    clean = _array(path, "clean.npy", manifest) if manifest.get("has_noise") else data
+    labels_path = _inside(path, "labels.npz")
+    try:
+        with open(labels_path, "rb") as file, np.load(file, allow_pickle=False) as npz:
+            labels = {k: npz[k] for k in npz.files}
+    except Exception as exc:  # noqa: BLE001  (zip, pickle-free npz and OS errors alike)
+        raise DatasetError(f"{labels_path}: cannot be read ({exc})") from exc
+    expected = {entry["name"] for entry in manifest.get("labels", [])}
+    if set(labels) != expected or any(len(v) != manifest["episodes"] for v in labels.values()):
+        raise DatasetError(f"{labels_path}: does not hold the {manifest['episodes']} episodes' labels the manifest lists")
+    _inside(path, "robots.jsonl")
     return Dataset(path=path, manifest=manifest, data=data, clean=clean, labels=labels)
+
+
+def _inside(path: Path, name: str) -> Path:
+    """File `name` of dataset `path`: a regular file within the directory (a symlink out of it
+    is refused)."""
+    file = path / name
+    if not file.is_file():
+        raise DatasetError(f"{file}: missing from the dataset")
+    if not file.resolve().is_relative_to(path.resolve()):
+        raise DatasetError(f"{file}: points outside the dataset directory")
+    return file
+
+
+def _array(path: Path, name: str, manifest: dict[str, Any]) -> np.memmap[Any, np.dtype[np.float32]]:
+    """The memory map of the float32 record array `name`, of the shape the manifest states."""
+    file = _inside(path, name)
+    try:
+        array = np.load(file, mmap_mode="r", allow_pickle=False)
+    except Exception as exc:  # noqa: BLE001
+        raise DatasetError(f"{file}: cannot be read as an array ({exc})") from exc
+    shape = (manifest["episodes"], manifest["samples"], len(manifest["channels"]))
+    if array.dtype != np.float32 or array.shape != shape:
+        raise DatasetError(f"{file}: holds {array.dtype} {array.shape}, the manifest states float32 {shape}")
+    return array

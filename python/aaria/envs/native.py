@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+import numbers
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 
 from aaria import _core
+from aaria.errors import ArgumentError
 
 SEED_BOUND = 2**63
 
@@ -28,6 +30,25 @@ def control_fps(batch: _core.Batch) -> int:
 
 def draw_seed(rng: np.random.Generator) -> int:
     return int(rng.integers(0, SEED_BOUND))
+
+
+def checked_seed(seed: Any, name: str = "seed") -> int | None:
+    """`seed` as an int in [0, 2**64) (a Python or numpy integer), or None; anything else is an
+    :class:`aaria.ArgumentError` naming the argument."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= int(seed) < 2**64:
+        raise ArgumentError(f"{name}: must be an integer in [0, 2**64) or None, got {seed!r}")
+    return int(seed)
+
+
+def checked_options(options: Any) -> dict[str, Any]:
+    """`options` of ``reset`` as a dict (None is empty); anything else is an ArgumentError."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise ArgumentError(f"options: expected a dict, got {type(options).__name__}")
+    return options
 
 
 def spec_name(spec: Any) -> str:

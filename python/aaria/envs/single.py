@@ -11,7 +11,7 @@ import numpy as np
 from aaria import _core
 from aaria._render import RENDER_MODES, RenderSettings, available_render_modes
 from aaria.envs import docs
-from aaria.envs.native import control_fps, draw_seed, spaces_of, spec_name
+from aaria.envs.native import checked_options, checked_seed, control_fps, draw_seed, spaces_of, spec_name
 from aaria.envs.options import start_options
 from aaria.errors import ArgumentError, ShapeError
 from aaria.specs import spec_text
@@ -82,6 +82,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         class docstring); returns the first observation and the labels."""
         if "reset_mask" in (options or {}):
             raise ArgumentError("options['reset_mask'] is for the vector env")
+        seed, options = checked_seed(seed), checked_options(options)
         super().reset(seed=seed)
         env_seed = seed if seed is not None else draw_seed(self.np_random)
         self._batch.reset(0, env_seed, **start_options(self._spec, options, env_seed))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 from typing import Any
 
@@ -13,7 +14,7 @@ from gymnasium.vector.utils import batch_space
 from aaria import _core
 from aaria._render import RenderSettings
 from aaria.envs import docs
-from aaria.envs.native import control_fps, draw_seed, spaces_of, spec_name
+from aaria.envs.native import checked_options, checked_seed, control_fps, draw_seed, spaces_of, spec_name
 from aaria.envs.options import start_options
 from aaria.errors import ArgumentError, ShapeError
 from aaria.specs import spec_text
@@ -115,14 +116,20 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         return infos
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
-        if seed is None or isinstance(seed, int):
-            super().reset(seed=seed)
-            seeds: list[int | None] = [None if seed is None else seed + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
+        options = checked_options(options)
+        if seed is None or isinstance(seed, numbers.Integral):
+            first = checked_seed(seed)
+            if first is not None:
+                checked_seed(first + self.num_envs - 1, "seed + num_envs - 1")
+            super().reset(seed=first)
+            seeds: list[int | None] = [None if first is None else first + i for i in range(self.num_envs)]
+        elif isinstance(seed, (list, tuple, np.ndarray)):
+            seeds = [checked_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
             if len(seeds) != self.num_envs:
                 raise ArgumentError(f"seed: expected {self.num_envs} seeds, got {len(seeds)}")
-        mask = (options or {}).get("reset_mask")
+        else:
+            raise ArgumentError(f"seed: expected an integer, a list of {self.num_envs} seeds or None, got {seed!r}")
+        mask = options.get("reset_mask")
         if mask is None:
             mask = np.ones(self.num_envs, dtype=bool)
         elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)):

@@ -37,7 +37,7 @@ def load_spec(name_or_path: str | Path) -> dict[str, Any]:
     path = spec_path(name_or_path)
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         err = SpecError(f".: {path.name} is not JSON: {exc}")
         err.path = "."
         raise err from exc

@@ -1,0 +1,216 @@
+"""Bad input and faults lose nothing (issue 15): Aaria never deletes or writes into what it did
+not make, a damaged shard is computed again instead of trusted, a damaged dataset is refused
+naming the file, and hostile arguments raise ``aaria.AariaError`` subclasses instead of crashing
+or being silently accepted."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import aaria
+from aaria import datasets, teleop
+from aaria.datasets.format import locked
+
+
+def short_swing() -> dict[str, Any]:
+    spec = aaria.load_spec("thesis-swing")
+    spec["simulation"]["duration"] = 0.5
+    return spec
+
+
+def digest(path: Path) -> dict[str, str]:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(path.iterdir()) if p.is_file()}
+
+
+# --- nothing is deleted or written that Aaria did not make -------------------------------------
+
+
+def test_overwrite_and_generate_refuse_a_directory_that_is_not_a_dataset(tmp_path: Path) -> None:
+    home = tmp_path / "thesis"
+    (home / ".git").mkdir(parents=True)
+    (home / ".git" / ".index.tmp").write_text("not ours")
+    (home / "notes.txt").write_text("precious")
+    before = sorted(str(p.relative_to(home)) for p in home.rglob("*"))
+    for overwrite in (False, True):
+        with pytest.raises(aaria.DatasetError, match="not an Aaria dataset"):
+            datasets.generate(short_swing(), 2, home, overwrite=overwrite, progress=False)
+    assert sorted(str(p.relative_to(home)) for p in home.rglob("*")) == before, "nothing changed there"
+    with pytest.raises(aaria.ArgumentError, match="out"):
+        datasets.generate(short_swing(), 2, "", overwrite=True, progress=False)
+
+
+def test_overwrite_replaces_an_aaria_dataset_whole(tmp_path: Path) -> None:
+    out = datasets.generate(short_swing(), 3, tmp_path / "ds", seed=1, progress=False)
+    again = datasets.generate(short_swing(), 2, out, seed=2, overwrite=True, progress=False)
+    assert len(datasets.load(again)) == 2
+    assert sorted(p.name for p in out.iterdir()) == ["data.npy", "labels.npz", "manifest.json", "robots.jsonl"]
+
+
+def test_a_second_run_on_the_same_directory_is_refused_with_the_holders_pid(tmp_path: Path) -> None:
+    out = tmp_path / "ds"
+    with locked(out):
+        with pytest.raises(aaria.DatasetError, match=f"PID {os.getpid()}"):
+            datasets.generate(short_swing(), 2, out, progress=False)
+    datasets.generate(short_swing(), 2, out, progress=False)  # free again once the first run ends
+    assert not (out / ".aaria.lock").exists()
+
+
+def test_replay_writes_an_episode_only_where_it_may(tmp_path: Path) -> None:
+    session = teleop.Teleop("aaria-reach-v0", seed=4, rate=2.0)
+    for _ in range(5):
+        session.step(np.full(6, 0.5))
+    path = session.save(tmp_path / "run.jsonl")
+    noisy = {**short_swing(), "sensing": {"encoder_noise": 1e-4}}
+    target = datasets.generate(noisy, 2, tmp_path / "ds", progress=False)
+    assert (target / "clean.npy").exists()
+    with pytest.raises(aaria.ArgumentError, match="overwrite"):
+        teleop.replay(path, episode_out=target)
+    teleop.replay(path, episode_out=target, overwrite=True)
+    assert not (target / "clean.npy").exists(), "no file of the replaced dataset is left"
+    assert len(datasets.load(target)) == 1
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "keep.txt").write_text("x")
+    with pytest.raises(aaria.DatasetError):
+        teleop.replay(path, episode_out=tmp_path / "mine", overwrite=True)
+    assert (tmp_path / "mine" / "keep.txt").read_text() == "x"
+
+
+# --- resume trusts no shard file, load trusts no dataset file ----------------------------------
+
+
+def interrupted(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A run of 6 episodes in shards of 2 killed after two shards."""
+    real, calls = datasets.compute_shard, []
+
+    def dies_on_the_third(*args: Any, **kwargs: Any) -> dict[str, Any]:
+        calls.append(args)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(datasets, "compute_shard", dies_on_the_third)
+    out = tmp_path / "partial"
+    with pytest.raises(KeyboardInterrupt):
+        datasets.generate(short_swing(), 6, out, shard_episodes=2, progress=False)
+    monkeypatch.setattr(datasets, "compute_shard", real)
+    return out
+
+
+@pytest.mark.parametrize("damage", ["truncate", "flip", "copy"])
+def test_a_damaged_shard_is_computed_again(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, damage: str) -> None:
+    whole = datasets.generate(short_swing(), 6, tmp_path / "whole", shard_episodes=2, progress=False)
+    out = interrupted(tmp_path, monkeypatch)
+    shard = out / "shards" / "shard-000001.npz"
+    data = shard.read_bytes()
+    if damage == "truncate":
+        shard.write_bytes(data[: len(data) // 2])
+    elif damage == "flip":
+        shard.write_bytes(data[:200] + bytes([data[200] ^ 0xFF]) + data[201:])
+    else:  # shard 0 copied over shard 1: a whole file, but another shard's episodes
+        shard.write_bytes((out / "shards" / "shard-000000.npz").read_bytes())
+    datasets.generate(short_swing(), 6, out, shard_episodes=2, progress=False)
+    assert digest(out) == digest(whole)
+
+
+def test_load_refuses_damaged_datasets_naming_the_file(tmp_path: Path) -> None:
+    out = datasets.generate(short_swing(), 3, tmp_path / "ds", progress=False)
+    manifest = (out / "manifest.json").read_text()
+    (out / "manifest.json").write_text(manifest[:50])
+    with pytest.raises(aaria.DatasetError, match="manifest.json"):
+        datasets.load(out)
+    (out / "manifest.json").write_text(manifest)
+    np.save(tmp_path / "other.npy", np.zeros((3, 2, 2), np.float32))
+    data = (out / "data.npy").read_bytes()
+    (out / "data.npy").unlink()
+    (out / "data.npy").symlink_to(tmp_path / "other.npy")
+    with pytest.raises(aaria.DatasetError, match="outside"):
+        datasets.load(out)
+    (out / "data.npy").unlink()
+    np.save(out / "data.npy", np.zeros((2, 2, 2), np.float32))
+    with pytest.raises(aaria.DatasetError, match="data.npy"):
+        datasets.load(out)
+    (out / "data.npy").write_bytes(data)
+    assert len(datasets.load(out)) == 3
+
+
+# --- hostile arguments raise AariaError subclasses ---------------------------------------------
+
+
+@pytest.mark.parametrize("seed", [-1, 2**64, 1.5, "3", True])
+def test_bad_seeds_are_argument_errors(seed: Any) -> None:
+    env = aaria.AariaReachEnv()
+    with pytest.raises(aaria.ArgumentError, match="seed"):
+        env.reset(seed=seed)
+    venv = aaria.AariaVectorEnv(2, "aaria-reach-v0")
+    with pytest.raises(aaria.ArgumentError, match="seed"):
+        venv.reset(seed=seed)
+
+
+def test_numpy_seeds_and_bad_options_on_the_vector_env() -> None:
+    venv = aaria.AariaVectorEnv(2, "aaria-reach-v0")
+    a, _ = venv.reset(seed=np.int64(5))
+    b, _ = venv.reset(seed=[np.uint32(5), np.int64(6)])
+    np.testing.assert_array_equal(a, b)
+    for options in ([1], "robot"):
+        with pytest.raises(aaria.ArgumentError, match="options"):
+            venv.reset(seed=1, options=options)  # type: ignore[arg-type]
+        with pytest.raises(aaria.ArgumentError, match="options"):
+            aaria.AariaReachEnv().reset(seed=1, options=options)  # type: ignore[arg-type]
+    with pytest.raises(aaria.ArgumentError, match="seed"):
+        venv.reset(seed=2**64 - 1)  # the second sub-env's seed would not fit
+
+
+def test_bad_thread_counts_and_binary_specs(tmp_path: Path) -> None:
+    for threads in (-1, 0, 100_000, 2.0):
+        with pytest.raises(aaria.ArgumentError, match="threads"):
+            datasets.generate(short_swing(), 1, tmp_path / "t", threads=threads, progress=False)  # type: ignore[arg-type]
+    binary = tmp_path / "spec.json"
+    binary.write_bytes(b"\x89PNG\r\n\x1a\n\xff\xfe")
+    with pytest.raises(aaria.SpecError):
+        aaria.check_spec(binary)
+    with pytest.raises(aaria.SpecError):
+        aaria.load_spec(binary)
+
+
+def test_impossible_simulations_are_errors_not_crashes() -> None:
+    robot = aaria.Robot.sample(str(aaria.spec_path("aaria-v0")), seed=1)
+    n = robot.dof
+    zeros = np.zeros(n)
+    for steps in (10**13, 2**64 - 1):
+        with pytest.raises(aaria.ArgumentError, match="steps"):
+            robot.simulate(zeros, zeros, zeros, steps)
+    with pytest.raises(aaria.AariaError):
+        robot.simulate(zeros, zeros, np.zeros((0, n)), 0)
+    spec = aaria.load_spec("aaria-reach-v0")
+    spec["simulation"]["duration"] = 1e9
+    with pytest.raises(aaria.SpecError) as err:
+        aaria.AariaReachEnv(spec)
+    assert err.value.path == "simulation.duration"
+
+
+def test_hostile_numbers_and_texts_are_spec_errors() -> None:
+    spec = aaria.load_spec("aaria-v0")
+    spec["robot"]["joints"][0]["a"] = {"uniform": [-1e308, 1e308]}
+    with pytest.raises(aaria.SpecError) as err:
+        aaria.check_spec(spec)
+    assert err.value.path.endswith("uniform")
+    robot = aaria.Robot.sample(str(aaria.spec_path("aaria-v0")), seed=2).to_json()
+    with pytest.raises(aaria.SpecError):
+        aaria.Robot.from_json(robot + " trailing")
+    with pytest.raises(aaria.SpecError):
+        aaria.check_spec(json.dumps(aaria.load_spec("aaria-v0")) + "}")
+
+
+@pytest.mark.parametrize("bad", [np.array([1 + 2j, 0, 0]), np.array(["a", "b", "c"]), [object(), 1, 2]])
+def test_arrays_that_are_not_real_numbers_are_shape_errors(bad: Any) -> None:
+    spec = {"joints": [{"type": "revolute", "a": 0.3, "mass": 1.0, "inertia": [[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01]]}] * 3}
+    robot = aaria.Robot.sample(spec, seed=0)
+    with pytest.raises(aaria.ShapeError):
+        robot.forward_dynamics(bad, np.zeros(3), np.zeros(3))
