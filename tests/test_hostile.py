@@ -214,3 +214,16 @@ def test_arrays_that_are_not_real_numbers_are_shape_errors(bad: Any) -> None:
     robot = aaria.Robot.sample(spec, seed=0)
     with pytest.raises(aaria.ShapeError):
         robot.forward_dynamics(bad, np.zeros(3), np.zeros(3))
+
+
+def test_huge_finite_inputs_and_batch_sizes_are_errors() -> None:
+    robot = aaria.Robot.sample(str(aaria.spec_path("aaria-v0")), seed=4)
+    n = robot.dof
+    huge = np.full(n, 1e300)
+    with pytest.raises(aaria.NonFiniteError, match="too large"):
+        robot.forward_dynamics(np.zeros(n), huge, np.zeros(n))
+    with pytest.raises(aaria.NonFiniteError, match="too large"):
+        robot.forward_dynamics(np.zeros((8, n)), np.tile(huge, (8, 1)), np.zeros((8, n)))
+    assert np.isfinite(robot.forward_dynamics(np.zeros(n), np.ones(n), np.zeros(n))).all()
+    with pytest.raises(aaria.ArgumentError, match="num_envs"):
+        aaria.AariaVectorEnv(10**12, "aaria-reach-v0")

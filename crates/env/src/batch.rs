@@ -47,7 +47,19 @@ pub enum BatchError {
     /// The spec cannot build an environment.
     #[error(transparent)]
     Spec(#[from] SpecError),
+    /// More environments than one batch holds.
+    #[error("num_envs: at most {max} environments in one batch, got {got}")]
+    TooManyEnvs {
+        /// The number asked for.
+        got: usize,
+        /// [`MAX_ENVS`].
+        max: usize,
+    },
 }
+
+/// The most environments one batch holds (each is a robot with its work space; a count past
+/// this is a mistake, not a workload).
+pub const MAX_ENVS: usize = 1 << 20;
 
 /// Batches smaller than this (or any batch on a one-thread pool) step on the calling thread: no
 /// pool wake-up.
@@ -87,6 +99,9 @@ pub struct Batch {
 impl Batch {
     /// Builds `num_envs` environments of `spec` (JSON text), environment `i` seeded `seed + i`.
     pub fn new(spec: &str, num_envs: usize, seed: u64) -> Result<Self, BatchError> {
+        if num_envs > MAX_ENVS {
+            return Err(BatchError::TooManyEnvs { got: num_envs, max: MAX_ENVS });
+        }
         Self::with_seeds(spec, (0..num_envs as u64).map(|i| seed.wrapping_add(i)).collect())
     }
 
@@ -129,6 +144,9 @@ impl Batch {
 
     fn with_seeds(spec: &str, seeds: Vec<u64>) -> Result<Self, BatchError> {
         let num_envs = seeds.len();
+        if num_envs > MAX_ENVS {
+            return Err(BatchError::TooManyEnvs { got: num_envs, max: MAX_ENVS });
+        }
         let file = SpecFile::parse(spec)?;
         let config = EnvConfig::from_file(&file)?;
         aaria_robot::check_choices_of(file.document())?;

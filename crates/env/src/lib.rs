@@ -22,7 +22,7 @@ mod sim;
 mod task;
 
 pub use aaria_robot::MAX_DOF;
-pub use batch::{Batch, BatchError, History};
+pub use batch::{Batch, BatchError, History, MAX_ENVS};
 pub use config::{EnvConfig, TaskConfig};
 pub use observation::{HistoryConfig, OBS_BOUND, ObsConfig, ObsLayout, PART_NAMES};
 pub use sim::{InitialState, Sim, StepOutcome, action_dim};

@@ -72,7 +72,19 @@ impl PyRobot {
             }),
         };
         result.map_err(py_err)?;
+        check_finite_result(&out)?;
         Ok(output(py, out, batch, out_shape))
+    }
+}
+
+/// Finite inputs so large that float64 overflows give a non-finite result: a `NonFiniteError`
+/// rather than NaN or inf handed back as if it were an answer.
+fn check_finite_result(out: &[f64]) -> PyResult<()> {
+    match out.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(classes::NonFiniteError::new_err(format!(
+            "the result is not finite (value {i}): the inputs are too large for float64 arithmetic"
+        ))),
     }
 }
 
@@ -174,6 +186,7 @@ impl PyRobot {
             Some(rows) if rows > 0 && n > 0 => {
                 let (q, qd, tau) = (q.values(), qd.values(), tau.values());
                 let qdd = py.detach(|| forward_dynamics_lanes(&self.model, q, qd, tau)).map_err(py_err)?;
+                check_finite_result(&qdd)?;
                 Ok(output(py, qdd, Some(rows), &[n]))
             }
             _ => self.run(py, &[&q, &qd, &tau], &[n], fd_kernel),

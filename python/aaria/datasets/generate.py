@@ -3,6 +3,7 @@ atomically, joined into the dataset's arrays as they arrive, and resumed after a
 
 from __future__ import annotations
 
+import errno
 import importlib.metadata
 import json
 import os
@@ -148,7 +149,23 @@ class _Joiner:
             os.close(fd)
             self.tmp[name] = tmp
             self.arrays[name] = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.float32, shape=shape)
+            self._reserve(tmp)
         self.joined: set[int] = set()
+
+    def _reserve(self, tmp: str) -> None:
+        """Allocates the whole (sparse) array file on disk now: a disk too small is then an error
+        before any work, not a SIGBUS of the memory map halfway through."""
+        size = os.path.getsize(tmp)
+        if not hasattr(os, "posix_fallocate"):
+            return
+        try:
+            with open(tmp, "r+b") as file:
+                os.posix_fallocate(file.fileno(), 0, size)
+        except OSError as exc:
+            if exc.errno in (errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL):
+                return  # a file system that cannot reserve: the memory map fills it as before
+            self.discard()
+            raise DatasetError(f"{self.out}: not enough room on its disk for the dataset's {size / 1e6:.0f} MB arrays ({exc.strerror or exc})") from exc
 
     def add(self, index: int, first: int, shard: dict[str, Any]) -> None:
         for name in self.names:
