@@ -227,3 +227,36 @@ def test_huge_finite_inputs_and_batch_sizes_are_errors() -> None:
     assert np.isfinite(robot.forward_dynamics(np.zeros(n), np.ones(n), np.zeros(n))).all()
     with pytest.raises(aaria.ArgumentError, match="num_envs"):
         aaria.AariaVectorEnv(10**12, "aaria-reach-v0")
+
+
+def test_envs_step_only_after_reset_and_not_after_close() -> None:
+    env = aaria.AariaReachEnv()
+    action = np.zeros(env.action_space.shape, np.float32)
+    with pytest.raises(aaria.ArgumentError, match="reset"):
+        env.step(action)
+    env.reset(seed=1)
+    env.step(action)
+    env.close()
+    with pytest.raises(aaria.ArgumentError, match="reset"):
+        env.step(action)
+    venv = aaria.AariaVectorEnv(2, "aaria-reach-v0")
+    actions = np.zeros(venv.action_space.shape, np.float32)
+    with pytest.raises(aaria.ArgumentError, match="reset"):
+        venv.step(actions)
+    venv.reset(seed=1)
+    venv.step(actions)
+    venv.close()
+    with pytest.raises(aaria.ArgumentError, match="reset"):
+        venv.step(actions)
+
+
+def test_a_full_disk_while_writing_shards_is_a_dataset_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    def full_disk(file: Any, **arrays: Any) -> None:
+        file.write(b"PK half a shard")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(np, "savez", full_disk)
+    with pytest.raises(aaria.DatasetError, match="resume"):
+        datasets.generate(short_swing(), 2, tmp_path / "d", progress=False)
+    assert list((tmp_path / "d" / "shards").iterdir()) == [], "no half-written shard"
+    assert not list((tmp_path / "d").glob(".*.tmp")), "no temporary array left behind"

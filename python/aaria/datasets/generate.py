@@ -311,5 +311,10 @@ def _run(out: Path, plan: dict[str, Any], text: str, backend: str, threads: int 
             if pending is not None:
                 bar.update(pending.result())
         _finalise(out, plan, joiner)
+    except OSError as exc:
+        if isinstance(exc, DatasetError):
+            raise
+        message = f"{out}: writing the dataset failed ({exc.strerror or exc}); the whole shards written so far are kept: free space, then run the same command again to resume"
+        raise DatasetError(message) from exc
     finally:
         joiner.discard()

@@ -27,6 +27,7 @@ fields set to the given values and every other value exactly as drawn; the label
 `"robot"` and `"parameters"` cannot be combined, another key raises `aaria.ArgumentError`, and the
 robot has at most 6 joints. The other draws (target, sensor mounts and noise) still come from the
 seed; the prior of the identification task stays the spec's. Options apply to that episode only.
+`step()` before the first `reset()`, or after `close()`, raises `aaria.ArgumentError`.
 """
 
 PICKLING = r"""

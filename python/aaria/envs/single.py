@@ -41,6 +41,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._reward_terms = tuple(self._batch.reward_term_names)
         self.observation_space, self.action_space = spaces_of(self._batch)
         self.layout = self._batch.layout()
+        self._needs_reset = True
         # The class lists every mode (so gym.make passes "human" on, and a headless machine gets a
         # clear NoDisplayError); an instance lists the modes that work here.
         self.metadata = {**self.metadata, "render_modes": available_render_modes(), "render_fps": control_fps(self._batch)}
@@ -68,6 +69,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
 
     def close(self) -> None:
         self._render.close()
+        self._needs_reset = True
 
     def __repr__(self) -> str:
         dof = self._batch.labels(0)["dof"]
@@ -87,12 +89,15 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         env_seed = seed if seed is not None else draw_seed(self.np_random)
         self._batch.reset(0, env_seed, **start_options(self._spec, options, env_seed))
         self._render.new_episode(0)
+        self._needs_reset = False
         if self.render_mode == "human":
             self.render()
         return self._batch.observations()[0], self._info()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.asarray(action, dtype=np.float32)
+        if self._needs_reset:
+            raise ArgumentError("step() before reset(): call reset() first (and again after close())")
         if a.shape != self.action_space.shape:
             raise ShapeError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
         obs, reward, terminated, truncated, diverged, task, ctrl, _, info = self._batch.step(np.ascontiguousarray(a[None, :]), None, 0)

@@ -51,6 +51,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
         self._done = np.zeros(self.num_envs, dtype=bool)
+        self._needs_reset = True
 
     @property
     def native(self) -> _core.Batch:
@@ -139,10 +140,17 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         start_options(self._spec, options, 0)  # bad options fail before any env is reset
         for i in np.flatnonzero(mask):
             self._reset_one(int(i), seeds[i], options)
+        self._needs_reset = False
         return self._batch.observations(), {}
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """After ``close()`` the envs must be reset before they step again."""
+        self._needs_reset = True
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         a = np.ascontiguousarray(actions, dtype=np.float32)
+        if self._needs_reset:
+            raise ArgumentError("step() before reset(): call reset() first (and again after close())")
         if a.shape != self.action_space.shape:
             raise ShapeError(f"actions: expected shape {self.action_space.shape}, got {a.shape}")
         if self.autoreset_mode == AutoresetMode.DISABLED and self._done.any():
