@@ -299,21 +299,38 @@ impl RobotDescription {
     }
 }
 
-/// A joint that moves no mass makes the mass matrix singular; refuse such a robot up front.
+/// Smallest Cholesky pivot of the mass matrix relative to its largest diagonal entry: below it
+/// a joint moves (almost) nothing compared with the rest, and its accelerations are noise.
+const MIN_RELATIVE_PIVOT: f64 = 1e-12;
+
+/// Smallest Cholesky pivot of the mass matrix, kg·m² or kg: a millimetre-scale link of a gram
+/// has about 1e-9.
+const MIN_PIVOT: f64 = 1e-15;
+
+/// A joint that moves no mass makes the mass matrix singular, one that moves almost none (a link
+/// of length 1e-300) makes it so ill-conditioned that its accelerations overflow; refuse such a
+/// robot up front.
 fn check_not_singular(model: &Model) -> Result<(), SpecError> {
     let mut data = aaria_dynamics::Data::new(model);
     let q = vec![0.0; model.nv()];
     let n = model.nv();
     let mut m =
         aaria_dynamics::crba(model, &mut data, &q).map_err(|e| SpecError::invalid("joints", e.to_string()))?.to_vec();
+    let largest = (0..n).map(|k| m[k * n + k]).fold(0.0, f64::max);
+    let joint_of = |dof: usize| (0..model.n_bodies()).find(|&b| model.dof_of(b) == Some(dof)).unwrap_or(dof);
+    let singular = |dof: usize| {
+        let message = "this joint moves no mass or inertia (or next to none): the mass matrix is singular";
+        SpecError::invalid(format!("joints[{}]", joint_of(dof)), message)
+    };
     aaria_dynamics::cholesky_in_place(&mut m, n).map_err(|e| match e {
-        aaria_dynamics::DynamicsError::Singular { dof, .. } => {
-            let body = (0..model.n_bodies()).find(|&b| model.dof_of(b) == Some(dof)).unwrap_or(dof);
-            SpecError::invalid(
-                format!("joints[{body}]"),
-                "this joint moves no mass or inertia: the mass matrix is singular",
-            )
-        }
+        aaria_dynamics::DynamicsError::Singular { dof, .. } => singular(dof),
         other => SpecError::invalid("joints", other.to_string()),
-    })
+    })?;
+    match (0..n).find(|&k| {
+        let pivot = m[k * n + k] * m[k * n + k];
+        pivot < MIN_PIVOT || pivot < MIN_RELATIVE_PIVOT * largest
+    }) {
+        Some(dof) => Err(singular(dof)),
+        None => Ok(()),
+    }
 }

@@ -275,7 +275,7 @@ mod tests {
     const SPEC: &str = r#"{"joints": [
         {"type": {"choice": ["revolute", "prismatic", "none"]}, "a": {"uniform": [0, 1], "resolution": 0.1},
          "link": {"density": 2700, "width": 0.04, "height": 0.04, "radius": 0.02}},
-        {"type": "revolute", "d": {"uniform": [0.1, 0.5]}, "mass": 1.0, "inertia": [[0.01,0,0],[0,0.01,0],[0,0,0.01]]}
+        {"type": "revolute", "a": 0.3, "d": {"uniform": [0.1, 0.5]}, "mass": 1.0, "inertia": [[0.01,0,0],[0,0.01,0],[0,0,0.01]]}
     ], "tool": {"a": 0.2}}"#;
 
     #[test]

@@ -57,3 +57,21 @@ fn a_spec_file_that_is_not_an_object_names_the_document() {
         assert_eq!(caught(|| SpecFile::parse(text)).path(), ".", "{text:?}");
     }
 }
+
+#[test]
+fn a_link_that_moves_next_to_nothing_is_refused() {
+    let two = |d: &str| {
+        format!(
+            r#"{{"joints": [{{"type": "revolute", "a": 0.5, "mass": 1.0, "inertia": [[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01]]}},
+            {{"type": "revolute", "a": 0.3, "link": {{"density": 2700, "width": 0.04, "height": 0.04, "radius": 0.02}}}}],
+            "tool": {{"a": {d}}}}}"#
+        )
+    };
+    let robot = RobotDescription::from_json(&two("0.3")).unwrap();
+    if let Err(e) = robot.to_model() {
+        panic!("a normal link is fine: {e}");
+    }
+    let tiny = RobotDescription::from_json(&two("1e-300")).unwrap();
+    let e = caught(|| tiny.to_model());
+    assert_eq!(e.path(), "joints[1]", "{e}");
+}
