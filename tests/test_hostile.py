@@ -260,3 +260,20 @@ def test_a_full_disk_while_writing_shards_is_a_dataset_error(tmp_path: Path, mon
         datasets.generate(short_swing(), 2, tmp_path / "d", progress=False)
     assert list((tmp_path / "d" / "shards").iterdir()) == [], "no half-written shard"
     assert not list((tmp_path / "d").glob(".*.tmp")), "no temporary array left behind"
+
+
+def test_a_finished_dataset_is_returned_without_writing_to_it(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """So that a read-only copy of a finished dataset can be "generated" (found) again."""
+    import aaria.datasets.generate as generation
+
+    out = datasets.generate(short_swing(), 2, tmp_path / "ds", progress=False)
+    before = digest(out)
+
+    def no_writes(path: Path) -> Any:
+        raise AssertionError(f"took the write lock of the finished dataset {path}")
+
+    monkeypatch.setattr(generation, "locked", no_writes)
+    assert datasets.generate(short_swing(), 2, out, progress=False) == out
+    assert digest(out) == before
+    with pytest.raises(AssertionError, match="write lock"):
+        datasets.generate(short_swing(), 3, tmp_path / "other", progress=False)

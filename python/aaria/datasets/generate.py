@@ -283,11 +283,21 @@ def generate(
     out = Path(out)
     plan = _plan(json.loads(text), gen, int(episodes), int(seed), int(shard_episodes))
     check_writable_here(out)
+    if not overwrite and _is_complete(out, plan):
+        return out  # nothing to write: a read-only copy of a finished dataset is fine
     with locked(out):
         _prepare(out, plan, overwrite)
         if read_manifest(out)["status"] != "complete":
             _run(out, plan, text, backend, threads, progress)
     return out
+
+
+def _is_complete(out: Path, plan: dict[str, Any]) -> bool:
+    """True when `out` holds this very dataset, complete."""
+    if not (out / "manifest.json").is_file():
+        return False
+    old = read_manifest(out)
+    return old.get("status") == "complete" and {k: old.get(k) for k in plan} == plan
 
 
 def _run(out: Path, plan: dict[str, Any], text: str, backend: str, threads: int | None, progress: bool) -> None:
