@@ -264,7 +264,7 @@ def test_a_full_disk_while_writing_shards_is_a_dataset_error(tmp_path: Path, mon
 
 def test_a_finished_dataset_is_returned_without_writing_to_it(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """So that a read-only copy of a finished dataset can be "generated" (found) again."""
-    import aaria.datasets.generate as generation
+    import aaria.datasets.generation as generation
 
     out = datasets.generate(short_swing(), 2, tmp_path / "ds", progress=False)
     before = digest(out)

@@ -1,8 +1,8 @@
 """Synthetic datasets: ``generate`` writes a dataset directory, ``load`` opens one.
 
-``generate`` (module ``generate``: sharded, resumable, local cores or Ray), ``format`` (the files
+``generate`` (module ``generation``: sharded, resumable, local cores or Ray), ``format`` (the files
 and their atomic writes, the manifest's versions, label packing; shared with ``aaria teleop``),
-``load`` (``Dataset``, memory-mapped).
+``load`` (module ``loading``: ``Dataset``, memory-mapped, checked against the manifest).
 
 A dataset directory holds, once complete::
 
@@ -21,7 +21,7 @@ the bytes do not depend on the number of threads, the shard size, or the backend
 from __future__ import annotations
 
 from aaria.datasets.format import FORMAT
-from aaria.datasets.generate import BACKENDS, DEFAULT_SHARD_EPISODES, compute_shard, generate
-from aaria.datasets.load import Dataset, load
+from aaria.datasets.generation import BACKENDS, DEFAULT_SHARD_EPISODES, compute_shard, generate
+from aaria.datasets.loading import Dataset, load
 
 __all__ = ["BACKENDS", "DEFAULT_SHARD_EPISODES", "FORMAT", "Dataset", "compute_shard", "generate", "load"]
