@@ -193,20 +193,25 @@ impl PyBatch {
         }
         let a =
             actions.as_slice().map_err(|_| classes::ShapeError::new_err("actions: must be C-contiguous float32"))?;
-        self.with(|b| py.detach(|| b.step(a, active.as_deref()))).map_err(py_err)?;
-        let obs = self.observations(py).into_any();
-        let (reward, terminated, truncated, diverged) = self.outcomes(py);
-        let (task, ctrl) = self.reward_terms(py);
-        let errors = self.estimate_errors(py);
+        // One lock for the step and everything it gave.
+        let (obs, outcomes, errors) = self
+            .with(|b| {
+                py.detach(|| b.step(a, active.as_deref()))?;
+                Ok::<_, aaria_env::BatchError>((obs_array_parts(b), b.outcomes.clone(), estimate_errors_of(b)))
+            })
+            .map_err(py_err)?;
+        let (reward, terminated, truncated, diverged) = outcome_arrays(py, &outcomes);
+        let (task, ctrl) = reward_term_arrays(py, &outcomes);
+        let n = errors.len();
         let items = [
-            obs,
+            obs_array(py, obs).into_any(),
             reward.into_any(),
             terminated,
             truncated,
             diverged,
             task.into_any(),
             ctrl.into_any(),
-            errors.into_any(),
+            output(py, errors, None, &[n]).into_any(),
         ];
         match labels_of {
             None => PyTuple::new(py, items),
@@ -216,10 +221,7 @@ impl PyBatch {
 
     /// A fresh copy of the observations, `(num_envs, obs_size)` float32.
     fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f32>> {
-        let (obs, rows, size) = self.with(|b| (b.obs.clone(), b.num_envs(), b.layout().size));
-        numpy::ndarray::ArrayD::from_shape_vec(numpy::ndarray::IxDyn(&[rows, size]), obs)
-            .expect("obs shape")
-            .into_pyarray(py)
+        obs_array(py, self.with(|b| obs_array_parts(b)))
     }
 
     /// `(reward float64, terminated bool, truncated bool, diverged bool)`, each `(num_envs,)`.
@@ -228,12 +230,7 @@ impl PyBatch {
         &self,
         py: Python<'py>,
     ) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>) {
-        let outcomes = self.with(|b| b.outcomes.clone());
-        let flags = |f: fn(&aaria_env::StepOutcome) -> bool| {
-            Array1::from_iter(outcomes.iter().map(f)).into_pyarray(py).into_any()
-        };
-        let reward = output(py, outcomes.iter().map(|o| o.reward).collect(), None, &[outcomes.len()]);
-        (reward, flags(|o| o.terminated), flags(|o| o.truncated), flags(|o| o.diverged))
+        outcome_arrays(py, &self.with(|b| b.outcomes.clone()))
     }
 
     /// Names of the reward's two terms (`reward_dist` or `reward_estimate`, then `reward_ctrl`).
@@ -245,16 +242,13 @@ impl PyBatch {
     /// The last step's reward terms `(task, ctrl)`, each `(num_envs,)` float64; their sum is the
     /// reward.
     fn reward_terms<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>) {
-        let (task, ctrl): (Vec<f64>, Vec<f64>) =
-            self.with(|b| b.outcomes.iter().map(|o| (o.reward_task, o.reward_ctrl)).unzip());
-        let n = task.len();
-        (output(py, task, None, &[n]), output(py, ctrl, None, &[n]))
+        reward_term_arrays(py, &self.with(|b| b.outcomes.clone()))
     }
 
     /// The normalised estimate error of every environment, `(num_envs,)` float64: the last step's
     /// (identification) or the current least-squares estimate's (excitation); 0 for other tasks.
     fn estimate_errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        let errors: Vec<f64> = self.with(|b| (0..b.num_envs()).map(|i| b.sim(i).estimate_error).collect());
+        let errors = self.with(|b| estimate_errors_of(b));
         let n = errors.len();
         output(py, errors, None, &[n])
     }
@@ -370,6 +364,41 @@ impl PyBatch {
         let camera = self.with(|b| aaria_render::scene::framing(&scene_of(b, i, aaria_render::Extras::default())));
         Ok(camera.to_json())
     }
+}
+
+/// A copy of the observations with their shape `(num_envs, obs_size)`.
+fn obs_array_parts(b: &Batch) -> (Vec<f32>, [usize; 2]) {
+    (b.obs.clone(), [b.num_envs(), b.layout().size])
+}
+
+fn obs_array<'py>(py: Python<'py>, (obs, shape): (Vec<f32>, [usize; 2])) -> Bound<'py, PyArrayDyn<f32>> {
+    numpy::ndarray::ArrayD::from_shape_vec(numpy::ndarray::IxDyn(&shape), obs).expect("obs shape").into_pyarray(py)
+}
+
+/// Every environment's normalised estimate error (0 for tasks without one).
+fn estimate_errors_of(b: &Batch) -> Vec<f64> {
+    (0..b.num_envs()).map(|i| b.sim(i).estimate_error).collect()
+}
+
+/// `(reward float64, terminated, truncated, diverged bool)` arrays of the step's outcomes.
+fn outcome_arrays<'py>(
+    py: Python<'py>,
+    outcomes: &[aaria_env::StepOutcome],
+) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>) {
+    let flags =
+        |f: fn(&aaria_env::StepOutcome) -> bool| Array1::from_iter(outcomes.iter().map(f)).into_pyarray(py).into_any();
+    let reward = output(py, outcomes.iter().map(|o| o.reward).collect(), None, &[outcomes.len()]);
+    (reward, flags(|o| o.terminated), flags(|o| o.truncated), flags(|o| o.diverged))
+}
+
+/// `(task, ctrl)` reward-term arrays of the step's outcomes.
+fn reward_term_arrays<'py>(
+    py: Python<'py>,
+    outcomes: &[aaria_env::StepOutcome],
+) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>) {
+    let (task, ctrl): (Vec<f64>, Vec<f64>) = outcomes.iter().map(|o| (o.reward_task, o.reward_ctrl)).unzip();
+    let n = task.len();
+    (output(py, task, None, &[n]), output(py, ctrl, None, &[n]))
 }
 
 /// The shapes of environment `i`: its robot, and the reach task's target.

@@ -42,6 +42,12 @@ impl SpecFile {
     /// top-level key is one of [`SPEC_SECTIONS`].
     pub fn parse(spec: &str) -> Result<Self, SpecError> {
         let document: Value = serde_json::from_str(spec).map_err(|e| not_an_object(spec, Some(e)))?;
+        Self::from_document(document, spec)
+    }
+
+    /// [`SpecFile::parse`] of text already parsed into `document` (`spec` is the text, for the
+    /// path of an error).
+    pub(crate) fn from_document(document: Value, spec: &str) -> Result<Self, SpecError> {
         let Some(sections) = document.as_object() else {
             return Err(not_an_object(spec, None));
         };

@@ -72,10 +72,10 @@ impl RobotSpec {
     pub fn parse(spec: &str) -> Result<Self, SpecError> {
         let value: Value =
             serde_json::from_str(spec).map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
-        Ok(match value.get("robot") {
-            Some(_) => Self::from_file(&crate::SpecFile::parse(spec)?),
-            None => Self { value, prefix: "" },
-        })
+        if value.get("robot").is_some() {
+            return Ok(Self::from_file(&crate::SpecFile::from_document(value, spec)?));
+        }
+        Ok(Self { value, prefix: "" })
     }
 
     /// The `robot` section of a parsed spec file (errors name paths under `robot.`), or the

@@ -83,9 +83,7 @@ def _prepare(out: Path, plan: dict[str, Any], overwrite: bool) -> None:
     check_writable_here(out)
     manifest = out / "manifest.json"
     if manifest.exists() and not overwrite:
-        old = read_manifest(out)
-        same = {k: old.get(k) for k in plan} == plan
-        if not same:
+        if not _same_plan(read_manifest(out), plan):
             raise ArgumentError(f"{out}: holds another dataset (different spec, seed, episodes or shard size); pass overwrite=True (--overwrite) to replace it")
         return
     if overwrite:
@@ -297,7 +295,12 @@ def _is_complete(out: Path, plan: dict[str, Any]) -> bool:
     if not (out / "manifest.json").is_file():
         return False
     old = read_manifest(out)
-    return old.get("status") == "complete" and {k: old.get(k) for k in plan} == plan
+    return old.get("status") == "complete" and _same_plan(old, plan)
+
+
+def _same_plan(manifest: dict[str, Any], plan: dict[str, Any]) -> bool:
+    """True when `manifest` is of the dataset `plan` describes (spec, seed, episodes, shards, ...)."""
+    return {k: manifest.get(k) for k in plan} == plan
 
 
 def _run(out: Path, plan: dict[str, Any], text: str, backend: str, threads: int | None, progress: bool) -> None:
