@@ -88,7 +88,11 @@ def test_resume_after_a_killed_run_gives_the_same_bytes(tmp_path: Path, monkeypa
     out = tmp_path / "partial"
     with pytest.raises(KeyboardInterrupt):
         datasets.generate(spec, 9, out, shard_episodes=2, progress=False)
-    assert sorted(p.name for p in (out / "shards").iterdir()) == ["shard-000000.npz", "shard-000001.npz"]
+    names = sorted(p.name for p in (out / "shards").iterdir())
+    assert names == ["shard-000000.json", "shard-000000.npz", "shard-000001.json", "shard-000001.npz"]
+    record = json.loads((out / "shards" / "shard-000001.json").read_text())
+    assert record["episodes"] == [2, 4] and record["rows"] == 2 and record["episode_seeds"] == [2, 3]
+    assert record["sha256"] == hashlib.sha256((out / "shards" / "shard-000001.npz").read_bytes()).hexdigest()
     assert not list(out.rglob("*.tmp")), "no half-written file is left"
     with pytest.raises(aaria.DatasetError, match="incomplete"):
         datasets.load(out)

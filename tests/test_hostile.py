@@ -103,19 +103,42 @@ def interrupted(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     return out
 
 
-@pytest.mark.parametrize("damage", ["truncate", "flip", "copy"])
-def test_a_damaged_shard_is_computed_again(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, damage: str) -> None:
+DAMAGES = {
+    "truncate": "checksum",
+    "flip": "checksum",
+    "copy": "checksum",
+    "no record": "no readable record",
+    "record of another shard": "not of shard 1",
+    "record and shard of another shard": "not of shard 1",
+}
+
+
+@pytest.mark.parametrize("damage", list(DAMAGES))
+def test_a_damaged_shard_is_computed_again(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], damage: str
+) -> None:
     whole = datasets.generate(short_swing(), 6, tmp_path / "whole", shard_episodes=2, progress=False)
     out = interrupted(tmp_path, monkeypatch)
-    shard = out / "shards" / "shard-000001.npz"
+    shard, record = out / "shards" / "shard-000001.npz", out / "shards" / "shard-000001.json"
+    other, other_record = out / "shards" / "shard-000000.npz", out / "shards" / "shard-000000.json"
     data = shard.read_bytes()
     if damage == "truncate":
         shard.write_bytes(data[: len(data) // 2])
     elif damage == "flip":
         shard.write_bytes(data[:200] + bytes([data[200] ^ 0xFF]) + data[201:])
-    else:  # shard 0 copied over shard 1: a whole file, but another shard's episodes
-        shard.write_bytes((out / "shards" / "shard-000000.npz").read_bytes())
+    elif damage == "copy":  # shard 0 copied over shard 1: a whole file, but another shard's episodes
+        shard.write_bytes(other.read_bytes())
+    elif damage == "no record":  # a run killed between writing the shard and its record
+        record.unlink()
+    elif damage == "record of another shard":
+        record.write_bytes(other_record.read_bytes())
+    else:  # both files of shard 0 copied over shard 1's: consistent with each other, not with the plan
+        shard.write_bytes(other.read_bytes())
+        record.write_bytes(other_record.read_bytes())
+    capsys.readouterr()
     datasets.generate(short_swing(), 6, out, shard_episodes=2, progress=False)
+    message = capsys.readouterr().err
+    assert "shard-000001.npz" in message and DAMAGES[damage] in message and "shard-000000" not in message
     assert digest(out) == digest(whole)
 
 

@@ -5,6 +5,7 @@ matrices and back. ``aaria teleop`` and ``aaria export`` write through the same 
 from __future__ import annotations
 
 import fcntl
+import hashlib
 import importlib.metadata
 import json
 import os
@@ -76,6 +77,18 @@ def shard_ranges(episodes: int, size: int) -> list[tuple[int, int]]:
 def shard_path(out: Path, index: int) -> Path:
     """The file of shard `index` while dataset `out` is being made."""
     return out / "shards" / f"shard-{index:06d}.npz"
+
+
+def shard_record_path(out: Path, index: int) -> Path:
+    """The record of shard `index` (its episode range, rows, seeds and checksum), written after
+    the shard itself: a shard without its record is one a killed run did not finish."""
+    return out / "shards" / f"shard-{index:06d}.json"
+
+
+def sha256_of(path: Path) -> str:
+    """The SHA-256 of the file at `path`, hex."""
+    with open(path, "rb") as file:
+        return hashlib.file_digest(file, "sha256").hexdigest()
 
 
 

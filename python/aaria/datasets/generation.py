@@ -26,8 +26,10 @@ from aaria.datasets.format import (
     label_layout,
     locked,
     read_manifest,
+    sha256_of,
     shard_path,
     shard_ranges,
+    shard_record_path,
     split_labels,
     temp_file,
     versions,
@@ -189,17 +191,48 @@ class _Joiner:
             Path(tmp).unlink(missing_ok=True)
 
 
-def _store(out: Path, joiner: _Joiner, item: Shard) -> int:
+def _shard_record(plan: dict[str, Any], index: int, first: int, count: int) -> dict[str, Any]:
+    """What shard `index` must be: its episode range, rows and the seeds of its episodes (the
+    dataset's seed + episode index, the same rule the generator draws by)."""
+    seed = plan["seed"]
+    return {"shard": index, "episodes": [first, first + count], "rows": count, "seed": seed, "episode_seeds": [seed + first, seed + first + count - 1]}
+
+
+def _store(out: Path, plan: dict[str, Any], joiner: _Joiner, item: Shard) -> int:
+    """Writes shard `item` and then its record (with the shard file's checksum), and joins it."""
     index, first, shard = item
-    _write_shard(shard_path(out, index), {**shard, "first": np.int64(first)})
+    count = len(shard["data"])
+    path = shard_path(out, index)
+    _write_shard(path, {**shard, "first": np.int64(first)})
+    record = {**_shard_record(plan, index, first, count), "sha256": sha256_of(path)}
+    atomic_write(shard_record_path(out, index), lambda f: f.write(json.dumps(record)), mode="w")
     joiner.add(index, first, shard)
-    return len(shard["data"])
+    return count
+
+
+def _shard_problem(out: Path, plan: dict[str, Any], index: int, first: int, count: int, names: list[str]) -> str | None:
+    """Why the shard file of shard `index` is not the whole shard of episodes `first .. first +
+    count` (None when it is): no record (a run killed while writing it), a record of another
+    shard, range, row count or seed, a checksum that does not match (truncated, bit-flipped or
+    replaced), or arrays of the wrong length."""
+    try:
+        record = json.loads(shard_record_path(out, index).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return "it has no readable record (a run stopped while writing it)"
+    expected = _shard_record(plan, index, first, count)
+    if not isinstance(record, dict) or {k: record.get(k) for k in expected} != expected:
+        return f"its record is not of shard {index} (episodes {first}..{first + count}, seed {plan['seed']})"
+    path = shard_path(out, index)
+    if record.get("sha256") != sha256_of(path):
+        return "its checksum does not match its record (truncated, corrupted or replaced)"
+    if not _shard_is_whole(path, first, count, names):
+        return f"it does not hold the {count} rows of episodes {first}..{first + count}"
+    return None
 
 
 def _shard_is_whole(path: Path, first: int, count: int, names: list[str]) -> bool:
     """True when the shard file at `path` reads back as the shard of episodes `first .. first +
-    count` (its own record of `first`, `count` rows in every array); a truncated, corrupted,
-    misplaced or foreign file is not."""
+    count` (its own record of `first`, `count` rows in every array)."""
     try:
         with open(path, "rb") as file, np.load(file) as shard:
             if "first" not in shard.files or int(shard["first"]) != first:
@@ -212,14 +245,15 @@ def _shard_is_whole(path: Path, first: int, count: int, names: list[str]) -> boo
 
 def _shards_to_compute(out: Path, plan: dict[str, Any], names: list[str]) -> list[tuple[int, int, int]]:
     """The shards still to compute: missing ones, and any file that is not the whole shard it
-    should be (deleted, with a message, and computed again)."""
+    should be (deleted, with a message saying which and why, and computed again)."""
     todo = []
     for index, (first, count) in enumerate(shard_ranges(plan["episodes"], plan["shard_episodes"])):
         path = shard_path(out, index)
-        if path.exists() and not _shard_is_whole(path, first, count, names):
-            sys.stderr.write(f"aaria: {path} is damaged or not this dataset's shard {index}; computing it again\n")
+        if path.exists() and (problem := _shard_problem(out, plan, index, first, count, names)):
+            sys.stderr.write(f"aaria: {path}: {problem}; computing shard {index} again\n")
             path.unlink()
         if not path.exists():
+            shard_record_path(out, index).unlink(missing_ok=True)
             todo.append((index, first, count))
     return todo
 
@@ -320,7 +354,7 @@ def _run(out: Path, plan: dict[str, Any], text: str, backend: str, threads: int 
             for item in BACKENDS[backend](text, plan["seed"], todo, threads):
                 if pending is not None:
                     bar.update(pending.result())
-                pending = writer.submit(_store, out, joiner, item)
+                pending = writer.submit(_store, out, plan, joiner, item)
             if pending is not None:
                 bar.update(pending.result())
         _finalise(out, plan, joiner)
