@@ -16,6 +16,9 @@ _Source = str | PathLike[str] | dict[str, Any]
 def check_spec(spec: str) -> None:
     """Checks a whole spec (JSON text) as every consumer reads it; raises SpecError."""
 
+def _panic_for_tests(message: str, held_gil: bool) -> None:
+    """Panics inside the boundary's net (with or without the GIL held): raises InternalError."""
+
 @final
 class Robot:
     """A robot built from a concrete MDH description (see docs/spec.md)."""

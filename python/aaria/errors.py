@@ -37,10 +37,17 @@ class SimulationDiverged(AariaError, RuntimeError):
     """The simulated state stopped being finite; the run is ended instead of emitting NaN."""
 
 
+class InternalError(AariaError, RuntimeError):
+    """A bug in Aaria: its native code failed where it never should (a Rust panic, caught at the
+    boundary instead of crossing into Python). The message says what failed; please report it.
+    The object it happened in may be inconsistent afterwards: make a new one."""
+
+
 __all__ = [
     "AariaError",
     "ArgumentError",
     "DatasetError",
+    "InternalError",
     "MissingDependencyError",
     "NoDisplayError",
     "NonFiniteError",

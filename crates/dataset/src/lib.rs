@@ -27,6 +27,7 @@ use episode::{Episode, EpisodeContext};
 use rayon::prelude::*;
 use sensing::EpisodeNoise;
 use serde_json::Value;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The output of [`Generator::generate`] for `n` episodes.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -50,6 +51,9 @@ pub enum GenerateError {
     /// The thread pool could not be made.
     #[error("threads: {0}")]
     Threads(#[from] rayon::ThreadPoolBuildError),
+    /// The caller's stop flag was raised (an interrupt) before every episode was recorded.
+    #[error("stopped before all episodes were recorded")]
+    Stopped,
 }
 
 /// Everything needed to make episodes of one spec.
@@ -139,20 +143,31 @@ impl Generator {
         seed: u64,
         first: u64,
         count: usize,
+        stop: &AtomicBool,
     ) -> Result<Records, GenerateError> {
+        let run = || self.generate_until(seed, first, count, stop);
         match threads {
-            None => Ok(self.generate(seed, first, count)?),
-            Some(n) => {
-                let pool = rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build()?;
-                Ok(pool.install(|| self.generate(seed, first, count))?)
-            }
+            None => run(),
+            Some(n) => rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build()?.install(run),
         }
     }
 
     /// Records episodes `first .. first + count` of a dataset seeded `seed`, in parallel on the
     /// current rayon pool; the bytes do not depend on the pool's size or on `first`/`count`
     /// (episodes that qualify run four at a time in SIMD lanes, which do not interact).
-    pub fn generate(&self, seed: u64, first: u64, count: usize) -> Result<Records, SpecError> {
+    pub fn generate(&self, seed: u64, first: u64, count: usize) -> Result<Records, GenerateError> {
+        self.generate_until(seed, first, count, &AtomicBool::new(false))
+    }
+
+    /// [`Generator::generate`], checking `stop` before each group of episodes: once it is raised
+    /// the groups not begun are skipped and the result is [`GenerateError::Stopped`].
+    pub fn generate_until(
+        &self,
+        seed: u64,
+        first: u64,
+        count: usize,
+        stop: &AtomicBool,
+    ) -> Result<Records, GenerateError> {
         let ctx = self.context();
         let (len, ni, nf) = (self.record_len(), self.labels.ints, self.labels.floats);
         let seeds: Vec<u64> = (0..count).map(|i| seed.wrapping_add(first).wrapping_add(i as u64)).collect();
@@ -169,9 +184,14 @@ impl Generator {
         let diverged: Vec<(usize, bool)> = tasks
             .into_par_iter()
             .flat_map_iter(|(group, mut outs)| {
-                record(&ctx, &episodes, &group, &mut outs).into_iter().zip(group).map(|(d, i)| (i, d))
+                let diverged =
+                    if stop.load(Ordering::Relaxed) { Vec::new() } else { record(&ctx, &episodes, &group, &mut outs) };
+                diverged.into_iter().zip(group).map(|(d, i)| (i, d))
             })
             .collect();
+        if stop.load(Ordering::Relaxed) {
+            return Err(GenerateError::Stopped);
+        }
         let mut out = Records {
             clean,
             ints: vec![0; count * ni],

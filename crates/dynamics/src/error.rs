@@ -34,6 +34,12 @@ pub enum DynamicsError {
     /// A step option is out of range.
     #[error("{0}")]
     BadOption(&'static str),
+    /// The caller's stop flag was raised (an interrupt) at simulated time `t`.
+    #[error("stopped on request at t = {t} s")]
+    Stopped {
+        /// Simulated time when the run stopped, s.
+        t: f64,
+    },
 }
 
 /// Checks the length of an input slice.

@@ -64,7 +64,7 @@ pub use model::{Actuation, Joint, JointKind, MAX_BODIES, Model, ModelError, Tool
 pub use passive::passive_forces;
 pub use regressor::{inertial_parameters, regressor};
 pub use rnea::rnea;
-pub use rollout::{Trajectory, rollout};
+pub use rollout::{Trajectory, rollout, rollout_until};
 pub use single_joint::SingleJoint;
 pub use spatial::{Force, Motion, Transform};
 

@@ -4,6 +4,7 @@ use crate::data::Data;
 use crate::error::{DynamicsError, check_len};
 use crate::integrate::{NoDrive, State, StepOptions, evaluate_state, set_effort, step};
 use crate::model::Model;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The recorded states of a [`rollout`]: `rows = steps + 1` (the start, then after each step).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -55,6 +56,25 @@ pub fn rollout(
     steps: usize,
     opts: &StepOptions,
 ) -> Result<Trajectory, DynamicsError> {
+    rollout_until(model, q0, qd0, effort, per_step, steps, opts, &AtomicBool::new(false))
+}
+
+/// Steps between two looks at the stop flag of [`rollout_until`].
+const STOP_CHECK_STEPS: usize = 256;
+
+/// [`rollout`], looking at `stop` every [`STOP_CHECK_STEPS`] steps: once it is raised the run
+/// ends with [`DynamicsError::Stopped`] (how a caller interrupts a long simulation).
+#[allow(clippy::too_many_arguments)]
+pub fn rollout_until(
+    model: &Model,
+    q0: &[f64],
+    qd0: &[f64],
+    effort: &[f64],
+    per_step: bool,
+    steps: usize,
+    opts: &StepOptions,
+    stop: &AtomicBool,
+) -> Result<Trajectory, DynamicsError> {
     let n = model.nv();
     check_len("q0", q0, n)?;
     check_len("qd0", qd0, n)?;
@@ -71,6 +91,9 @@ pub fn rollout(
     evaluate_state(model, &mut data, &mut state, &NoDrive)?;
     traj.record(&state, &data);
     for k in 0..steps {
+        if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
+            return Err(DynamicsError::Stopped { t: state.t });
+        }
         step(model, &mut data, &mut state, effort_of(k), &NoDrive, opts)?;
         traj.record(&state, &data);
     }

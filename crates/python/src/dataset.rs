@@ -1,6 +1,7 @@
 //! `aaria._core.DatasetGenerator`: the native dataset generator behind `aaria.datasets`.
 
 use crate::errors::py_err;
+use crate::guard::{detached, interruptible};
 use aaria_dataset::Generator;
 use aaria_dataset::LabelKind;
 use aaria_dataset::SensingConfig;
@@ -27,7 +28,7 @@ impl PyDatasetGenerator {
             aaria_env::EnvConfig::from_file(&file)?;
             Generator::from_file(&file)
         };
-        let generator = py.detach(build).map_err(py_err)?;
+        let generator = detached(py, build)?.map_err(py_err)?;
         Ok(Self { generator })
     }
 
@@ -85,7 +86,7 @@ impl PyDatasetGenerator {
         threads: Option<usize>,
     ) -> PyResult<Shard<'py>> {
         let g = &self.generator;
-        let records = py.detach(|| g.generate_on(threads, seed, first, count)).map_err(py_err)?;
+        let records = interruptible(py, |stop| g.generate_on(threads, seed, first, count, stop))?.map_err(py_err)?;
         let width = g.channels.channels.len();
         let clean = Array3::from_shape_vec((count, g.samples, width), records.clean).expect("record size");
         let ints = Array2::from_shape_vec((count, g.labels.ints), records.ints).expect("label size");
@@ -115,7 +116,7 @@ impl PyDatasetGenerator {
         let (clean, ints) = (clean.as_slice()?, ints.as_slice()?);
         let mut out = vec![0.0_f32; clean.len()];
         let g = &self.generator;
-        py.detach(|| g.measure(sensing.as_ref(), clean, ints, &mut out)).map_err(py_err)?;
+        detached(py, || g.measure(sensing.as_ref(), clean, ints, &mut out))?.map_err(py_err)?;
         Ok(Array3::from_shape_vec((shape[0], shape[1], shape[2]), out).expect("same shape").into_pyarray(py))
     }
 }

@@ -2,6 +2,7 @@
 
 use crate::arrays::output;
 use crate::errors::{classes, py_err};
+use crate::guard::detached;
 use aaria_env::InitialState;
 use aaria_env::OBS_BOUND;
 use aaria_env::{Batch, History};
@@ -10,7 +11,7 @@ use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use std::sync::Mutex;
+use std::sync::{Mutex, PoisonError};
 
 /// `num_envs` environments of one spec (JSON text), environment `i` seeded `seed + i`.
 #[pyclass(name = "Batch", module = "aaria._core", frozen)]
@@ -20,7 +21,9 @@ pub(crate) struct PyBatch {
 
 impl PyBatch {
     fn with<T>(&self, f: impl FnOnce(&mut Batch) -> T) -> T {
-        f(&mut self.batch.lock().expect("batch lock"))
+        // A panic caught while the lock was held leaves it poisoned; the batch is still used
+        // (the caller was told by an `InternalError` that it may be inconsistent).
+        f(&mut self.batch.lock().unwrap_or_else(PoisonError::into_inner))
     }
 
     /// An `ArgumentError` unless `i` names an environment of the batch.
@@ -37,7 +40,7 @@ impl PyBatch {
 impl PyBatch {
     #[new]
     fn new(py: Python<'_>, spec: &str, num_envs: usize, seed: u64) -> PyResult<Self> {
-        let batch = py.detach(|| Batch::new(spec, num_envs, seed)).map_err(py_err)?;
+        let batch = detached(py, || Batch::new(spec, num_envs, seed))?.map_err(py_err)?;
         Ok(Self { batch: Mutex::new(batch) })
     }
 
@@ -68,7 +71,7 @@ impl PyBatch {
             let initial = initial.map(|(q, qd)| InitialState { q, qd });
             histories.push(History { seed, robot, initial, actions: a.as_slice()?.to_vec() });
         }
-        let batch = py.detach(|| Batch::restore(spec, histories)).map_err(py_err)?;
+        let batch = detached(py, || Batch::restore(spec, histories))?.map_err(py_err)?;
         Ok(Self { batch: Mutex::new(batch) })
     }
 
@@ -171,7 +174,7 @@ impl PyBatch {
             (Some(q), Some(qd)) => Some(InitialState { q, qd }),
             _ => return Err(classes::ArgumentError::new_err("q and qd: give both or neither")),
         };
-        self.with(|b| py.detach(|| b.reset_with(i, seed, robot.as_deref(), initial.as_ref()))).map_err(py_err)
+        self.with(|b| detached(py, || b.reset_with(i, seed, robot.as_deref(), initial.as_ref())))?.map_err(py_err)
     }
 
     /// Steps the environments whose `active` entry is true (all if None) with `actions`
@@ -194,12 +197,10 @@ impl PyBatch {
         let a =
             actions.as_slice().map_err(|_| classes::ShapeError::new_err("actions: must be C-contiguous float32"))?;
         // One lock for the step and everything it gave.
-        let (obs, outcomes, errors) = self
-            .with(|b| {
-                py.detach(|| b.step(a, active.as_deref()))?;
-                Ok::<_, aaria_env::BatchError>((obs_array_parts(b), b.outcomes.clone(), estimate_errors_of(b)))
-            })
-            .map_err(py_err)?;
+        let (obs, outcomes, errors) = self.with(|b| {
+            detached(py, || b.step(a, active.as_deref()))?.map_err(py_err)?;
+            Ok::<_, PyErr>((obs_array_parts(b), b.outcomes.clone(), estimate_errors_of(b)))
+        })?;
         let (reward, terminated, truncated, diverged) = outcome_arrays(py, &outcomes);
         let (task, ctrl) = reward_term_arrays(py, &outcomes);
         let n = errors.len();
@@ -337,13 +338,13 @@ impl PyBatch {
                 aaria_robot::from_json_text(text).map_err(|e| classes::ArgumentError::new_err(format!("camera: {e}")))
             })
             .transpose()?;
-        let image = py.detach(|| {
+        let image = detached(py, || {
             self.with(|b| {
                 let shapes = scene_of(b, i, aaria_render::Extras { frames, imus });
                 let camera = camera.unwrap_or_else(|| aaria_render::scene::framing(&shapes));
                 aaria_render::draw(&shapes, &camera, width, height)
             })
-        });
+        })?;
         let image = image.map_err(|e| classes::ArgumentError::new_err(e.to_string()))?;
         let array = numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), image.rgb)
             .expect("image size");

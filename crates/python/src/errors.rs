@@ -18,6 +18,7 @@ pub(crate) mod classes {
     pyo3::import_exception!(aaria.errors, ArgumentError);
     pyo3::import_exception!(aaria.errors, SingularError);
     pyo3::import_exception!(aaria.errors, SimulationDiverged);
+    pyo3::import_exception!(aaria.errors, InternalError);
 }
 
 /// Any error of the core crates, on its way to Python.
@@ -33,12 +34,15 @@ pub(crate) enum CoreError {
     Batch(BatchError),
     /// A thread pool that could not be made.
     Threads(String),
+    /// Work stopped on request (the interrupt is raised by whoever asked it to stop).
+    Stopped,
 }
 
 impl From<aaria_dataset::GenerateError> for CoreError {
     fn from(e: aaria_dataset::GenerateError) -> Self {
         match e {
             aaria_dataset::GenerateError::Spec(s) => Self::Spec(s),
+            aaria_dataset::GenerateError::Stopped => Self::Stopped,
             other => Self::Threads(other.to_string()),
         }
     }
@@ -98,11 +102,13 @@ impl From<CoreError> for PyErr {
                     DynamicsError::BadOption(_) => classes::ArgumentError::new_err(message),
                     DynamicsError::Diverged { .. } => classes::SimulationDiverged::new_err(message),
                     DynamicsError::Singular { .. } => classes::SingularError::new_err(message),
+                    DynamicsError::Stopped { .. } => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
                     // The enum is non-exhaustive: a variant added later is an algorithm failure too.
                     _ => classes::SingularError::new_err(message),
                 }
             }
             CoreError::Threads(message) => classes::ArgumentError::new_err(message),
+            CoreError::Stopped => pyo3::exceptions::PyKeyboardInterrupt::new_err("stopped on request"),
             CoreError::Batch(e) => {
                 let message = e.to_string();
                 match e {

@@ -2,6 +2,7 @@
 
 use crate::arrays::{output, real_f64_array};
 use crate::errors::{CoreError, classes, py_err};
+use crate::guard::detached;
 use crate::robot::json_text;
 use aaria_imu::glam::DVec3;
 use aaria_imu::{Components, Imu, ImuOptions, ImuSpec, PRESET_NAMES, Progress};
@@ -117,7 +118,7 @@ impl PyImu {
         let mut imu = Imu::from_spec(&spec, &options).map_err(py_err)?;
         let progress =
             Progress { readings, window, sum_rate: DVec3::from(sum_rate), sum_force: DVec3::from(sum_force) };
-        py.detach(|| imu.resume(&progress)).map_err(py_err)?;
+        detached(py, || imu.resume(&progress))?.map_err(py_err)?;
         Ok(Self { spec, imu: Mutex::new(imu) })
     }
 
@@ -166,7 +167,7 @@ impl PyImu {
         let rows = imu.outputs_for(r.len() / 3);
         let (mut gyro, mut accel) = (vec![0.0; 3 * rows], vec![0.0; 3 * rows]);
         let imu_ref: &mut Imu = &mut imu;
-        let written = py.detach(|| imu_ref.measure(r, f, &mut gyro, &mut accel)).map_err(py_err)?;
+        let written = detached(py, || imu_ref.measure(r, f, &mut gyro, &mut accel))?.map_err(py_err)?;
         debug_assert_eq!(written, rows);
         Ok((output(py, gyro, None, &[rows, 3]), output(py, accel, None, &[rows, 3])))
     }

@@ -5,6 +5,7 @@ mod arrays;
 mod dataset;
 mod env;
 mod errors;
+mod guard;
 mod imu;
 mod kernels;
 mod robot;
@@ -21,7 +22,7 @@ fn check_spec(py: Python<'_>, spec: &str) -> PyResult<()> {
         aaria_env::check_env_spec(&file)?;
         aaria_dataset::Generator::from_file(&file).map(|_| ())
     };
-    py.detach(check).map_err(errors::py_err)
+    guard::detached(py, check)?.map_err(errors::py_err)
 }
 
 /// The native module.
@@ -33,5 +34,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::PyBatch>()?;
     m.add_class::<dataset::PyDatasetGenerator>()?;
     m.add_function(wrap_pyfunction!(check_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(guard::_panic_for_tests, m)?)?;
     Ok(())
 }

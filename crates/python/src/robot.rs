@@ -2,6 +2,7 @@
 
 use crate::arrays::{Input, common_batch, output};
 use crate::errors::{classes, py_err};
+use crate::guard::{caught, detached, interruptible};
 use crate::kernels::{
     crba_kernel, energy_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes, hybrid_kernel, id_kernel,
     regressor_kernel, tool_kernel,
@@ -15,6 +16,11 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySlice};
 use rayon::prelude::*;
 use std::sync::Mutex;
+use std::sync::atomic::AtomicBool;
+
+/// Below this many integration steps `simulate` runs in place (milliseconds at most); above, on
+/// a thread of its own so that Ctrl-C can stop it.
+const INLINE_STEPS: usize = 100_000;
 
 /// Per-row computation: `(model, data, inputs of one row, output of one row)`.
 pub(crate) trait Kernel:
@@ -54,11 +60,13 @@ impl PyRobot {
         let slices: Vec<&[f64]> = inputs.iter().map(|i| i.values()).collect();
         let mut out = vec![0.0; batch.unwrap_or(1) * per_row];
         let result = match batch {
-            None => match self.data.try_lock() {
-                Ok(mut data) => kernel(&self.model, &mut data, &slices, &mut out),
-                Err(_) => kernel(&self.model, &mut Data::new(&self.model), &slices, &mut out),
-            },
-            Some(_) => py.detach(|| {
+            None => caught(|| {
+                Ok(match self.data.try_lock() {
+                    Ok(mut data) => kernel(&self.model, &mut data, &slices, &mut out),
+                    Err(_) => kernel(&self.model, &mut Data::new(&self.model), &slices, &mut out),
+                })
+            })?,
+            Some(_) => detached(py, || {
                 out.par_chunks_mut(per_row.max(1)).enumerate().try_for_each_init(
                     || Data::new(&self.model),
                     |data, (r, o)| {
@@ -69,7 +77,7 @@ impl PyRobot {
                         kernel(&self.model, data, &rows[..slices.len()], o)
                     },
                 )
-            }),
+            })?,
         };
         result.map_err(py_err)?;
         check_finite_result(&out)?;
@@ -185,7 +193,7 @@ impl PyRobot {
         match common_batch(&[&q, &qd, &tau])? {
             Some(rows) if rows > 0 && n > 0 => {
                 let (q, qd, tau) = (q.values(), qd.values(), tau.values());
-                let qdd = py.detach(|| forward_dynamics_lanes(&self.model, q, qd, tau)).map_err(py_err)?;
+                let qdd = detached(py, || forward_dynamics_lanes(&self.model, q, qd, tau))?.map_err(py_err)?;
                 check_finite_result(&qdd)?;
                 Ok(output(py, qdd, Some(rows), &[n]))
             }
@@ -302,8 +310,14 @@ impl PyRobot {
         let per_step = tau.batch.is_some();
         let model = &self.model;
         let (q0, qd0, tau) = (q0.values(), qd0.values(), tau.values());
-        let traj =
-            py.detach(|| aaria_dynamics::rollout(model, q0, qd0, tau, per_step, steps, &opts)).map_err(py_err)?;
+        // On its own thread when long, so that Ctrl-C stops it (every 256 steps it looks).
+        let run = |stop: &AtomicBool| aaria_dynamics::rollout_until(model, q0, qd0, tau, per_step, steps, &opts, stop);
+        let traj = if steps.saturating_mul(substeps) < INLINE_STEPS {
+            detached(py, || run(&AtomicBool::new(false)))?
+        } else {
+            interruptible(py, run)?
+        }
+        .map_err(py_err)?;
         let dict = PyDict::new(py);
         dict.set_item("t", output(py, traj.t, None, &[steps + 1]))?;
         for (name, v) in [("q", traj.q), ("qd", traj.qd), ("qdd", traj.qdd), ("tau", traj.tau)] {
