@@ -205,6 +205,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except aaria.AariaError as exc:
         print(f"aaria: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        resumes = " (run the same command again to resume)" if args.command == "generate" else ""
+        print(f"aaria: interrupted{resumes}", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

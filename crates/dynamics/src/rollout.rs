@@ -59,10 +59,11 @@ pub fn rollout(
     rollout_until(model, q0, qd0, effort, per_step, steps, opts, &AtomicBool::new(false))
 }
 
-/// Steps between two looks at the stop flag of [`rollout_until`].
+/// Integration steps (substeps) between two looks at the stop flag of [`rollout_until`].
 const STOP_CHECK_STEPS: usize = 256;
 
-/// [`rollout`], looking at `stop` every [`STOP_CHECK_STEPS`] steps: once it is raised the run
+/// [`rollout`], looking at `stop` every [`STOP_CHECK_STEPS`] substeps (or every step when a step
+/// has more substeps than that): once it is raised the run
 /// ends with [`DynamicsError::Stopped`] (how a caller interrupts a long simulation).
 #[allow(clippy::too_many_arguments)]
 pub fn rollout_until(
@@ -90,8 +91,9 @@ pub fn rollout_until(
     set_effort(model, &mut data, effort_of(0))?;
     evaluate_state(model, &mut data, &mut state, &NoDrive)?;
     traj.record(&state, &data);
+    let check_every = (STOP_CHECK_STEPS / opts.substeps.max(1)).max(1);
     for k in 0..steps {
-        if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
+        if k % check_every == 0 && stop.load(Ordering::Relaxed) {
             return Err(DynamicsError::Stopped { t: state.t });
         }
         step(model, &mut data, &mut state, effort_of(k), &NoDrive, opts)?;

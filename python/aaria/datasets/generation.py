@@ -144,28 +144,32 @@ class _Joiner:
         shape = (plan["episodes"], plan["samples"], len(plan["channels"]))
         self.tmp: dict[str, str] = {}
         self.arrays: dict[str, Any] = {}
-        for name in self.names:
-            fd, tmp = temp_file(out, f".{name}.npy.")
-            os.close(fd)
-            self.tmp[name] = tmp
-            self.arrays[name] = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.float32, shape=shape)
-            self._reserve(tmp)
         self.joined: set[int] = set()
+        try:
+            for name in self.names:
+                fd, tmp = temp_file(out, f".{name}.npy.")
+                os.close(fd)
+                self.tmp[name] = tmp
+                self.arrays[name] = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.float32, shape=shape)
+                self._reserve(tmp)
+        except OSError as exc:
+            self.discard()
+            megabytes = len(self.names) * np.prod(shape, dtype=np.float64) * 4 / 1e6
+            raise DatasetError(f"{out}: not enough room on its disk for the dataset's {megabytes:.0f} MB arrays ({exc.strerror or exc})") from exc
 
-    def _reserve(self, tmp: str) -> None:
+    @staticmethod
+    def _reserve(tmp: str) -> None:
         """Allocates the whole (sparse) array file on disk now: a disk too small is then an error
         before any work, not a SIGBUS of the memory map halfway through."""
-        size = os.path.getsize(tmp)
         if not hasattr(os, "posix_fallocate"):
             return
         try:
             with open(tmp, "r+b") as file:
-                os.posix_fallocate(file.fileno(), 0, size)
+                os.posix_fallocate(file.fileno(), 0, os.path.getsize(tmp))
         except OSError as exc:
-            if exc.errno in (errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL):
-                return  # a file system that cannot reserve: the memory map fills it as before
-            self.discard()
-            raise DatasetError(f"{self.out}: not enough room on its disk for the dataset's {size / 1e6:.0f} MB arrays ({exc.strerror or exc})") from exc
+            if exc.errno not in (errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL):
+                raise
+            # a file system that cannot reserve: the memory map fills it as before
 
     def add(self, index: int, first: int, shard: dict[str, Any]) -> None:
         for name in self.names:
@@ -316,6 +320,9 @@ def generate(
     plan = _plan(json.loads(text), gen, int(episodes), int(seed), int(shard_episodes))
     check_writable_here(out)
     if not overwrite and _is_complete(out, plan):
+        if (out / "shards").is_dir():  # a run killed after marking it complete, before tidying
+            with locked(out):
+                shutil.rmtree(out / "shards", ignore_errors=True)
         return out  # nothing to write: a read-only copy of a finished dataset is fine
     with locked(out):
         _prepare(out, plan, overwrite)
