@@ -47,7 +47,9 @@ def json_text(source: Any) -> str:
         try:
             return path.read_text(encoding="utf-8")
         except OSError as exc:
-            raise _error(".", f"cannot read {str(path)!r}: {exc.strerror}") from exc
+            raise _error(".", f"cannot read {str(path)!r}: {exc.strerror or exc}") from exc
+        except ValueError as exc:  # a NUL character: neither JSON text nor a path
+            raise _error(".", f"{str(path)[:40]!r} is neither JSON text (which starts with '{{') nor a file path ({exc})") from exc
         except UnicodeDecodeError as exc:
             raise _error(".", f"{str(path)!r} is not UTF-8 text (a JSON spec is): {exc.reason} at byte {exc.start}") from exc
     raise _error(".", f"expected JSON text, a dict or a path, got {type(source).__name__}")

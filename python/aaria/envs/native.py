@@ -10,7 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from aaria import _core
-from aaria.errors import ArgumentError
+from aaria.errors import ArgumentError, NonFiniteError, ShapeError
 
 SEED_BOUND = 2**63
 
@@ -21,6 +21,24 @@ def spaces_of(batch: _core.Batch) -> tuple[spaces.Box, spaces.Box]:
     obs = spaces.Box(low, high, dtype=np.float32)
     act = spaces.Box(np.float32(-1.0), np.float32(1.0), (batch.action_dim,), dtype=np.float32)
     return obs, act
+
+
+def checked_actions(actions: Any, shape: tuple[int, ...], name: str) -> np.ndarray:
+    """`actions` as the C-contiguous float32 array of `shape` the native step reads, clipped to
+    the action space [-1, 1] (which the native step does too, so values beyond float32's range
+    are clipped, not turned into infinity). What is not an array of real numbers of that shape is
+    a :class:`ShapeError` (complex, text, ragged, object); NaN or infinity a :class:`NonFiniteError`."""
+    try:
+        a = np.asarray(actions)
+    except (ValueError, TypeError) as exc:
+        raise ShapeError(f"{name}: cannot be read as an array of shape {shape} ({exc})") from None
+    if a.dtype.kind not in "biuf":
+        raise ShapeError(f"{name}: must hold real numbers, got dtype {a.dtype}")
+    if a.shape != shape:
+        raise ShapeError(f"{name}: expected shape {shape}, got {a.shape}")
+    if a.dtype.kind == "f" and not (finite := np.isfinite(a)).all():
+        raise NonFiniteError(f"{name}: value {int(np.argmin(finite.reshape(-1)))} is not finite")
+    return np.ascontiguousarray(np.clip(a, -1.0, 1.0), dtype=np.float32)
 
 
 def control_fps(batch: _core.Batch) -> int:

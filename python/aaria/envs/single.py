@@ -11,9 +11,9 @@ import numpy as np
 from aaria import _core
 from aaria._render import RENDER_MODES, RenderSettings, available_render_modes
 from aaria.envs import docs
-from aaria.envs.native import checked_options, checked_seed, control_fps, draw_seed, spaces_of, spec_name
+from aaria.envs.native import checked_actions, checked_options, checked_seed, control_fps, draw_seed, spaces_of, spec_name
 from aaria.envs.options import start_options
-from aaria.errors import ArgumentError, ShapeError
+from aaria.errors import ArgumentError
 from aaria.specs import spec_text
 
 
@@ -95,12 +95,10 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         return self._batch.observations()[0], self._info()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = np.asarray(action, dtype=np.float32)
         if self._needs_reset:
             raise ArgumentError("step() before reset(): call reset() first (and again after close())")
-        if a.shape != self.action_space.shape:
-            raise ShapeError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
-        obs, reward, terminated, truncated, diverged, task, ctrl, _, info = self._batch.step(np.ascontiguousarray(a[None, :]), None, 0)
+        a = checked_actions(action, self.action_space.shape, "action")
+        obs, reward, terminated, truncated, diverged, task, ctrl, _, info = self._batch.step(a[None, :], None, 0)
         info["diverged"] = bool(diverged[0])
         for name, term in zip(self._reward_terms, (task, ctrl)):
             info[name] = float(term[0])

@@ -14,9 +14,9 @@ from gymnasium.vector.utils import batch_space
 from aaria import _core
 from aaria._render import RenderSettings
 from aaria.envs import docs
-from aaria.envs.native import checked_options, checked_seed, control_fps, draw_seed, spaces_of, spec_name
+from aaria.envs.native import checked_actions, checked_options, checked_seed, control_fps, draw_seed, spaces_of, spec_name
 from aaria.envs.options import start_options
-from aaria.errors import ArgumentError, ShapeError
+from aaria.errors import ArgumentError
 from aaria.specs import spec_text
 
 
@@ -148,11 +148,9 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._needs_reset = True
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        a = np.ascontiguousarray(actions, dtype=np.float32)
         if self._needs_reset:
             raise ArgumentError("step() before reset(): call reset() first (and again after close())")
-        if a.shape != self.action_space.shape:
-            raise ShapeError(f"actions: expected shape {self.action_space.shape}, got {a.shape}")
+        a = checked_actions(actions, self.action_space.shape, "actions")
         if self.autoreset_mode == AutoresetMode.DISABLED and self._done.any():
             raise ArgumentError(f"envs {np.flatnonzero(self._done).tolist()} are done: reset them with options={{'reset_mask': ...}}")
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._done.any():
