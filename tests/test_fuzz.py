@@ -5,7 +5,8 @@ same everywhere: Aaria either works (and its outputs are finite) or raises an ``
 (a refused spec naming its field) — never another exception, a panic, a hang or a crash.
 
 Bounded for CI (``AARIA_FUZZ_EXAMPLES`` per property, default 60, derandomized so a run is
-reproducible); ``AARIA_FUZZ_EXAMPLES=2000`` gives the campaign of docs/reliability.md."""
+reproducible); ``AARIA_FUZZ_EXAMPLES=3000 AARIA_FUZZ_RANDOM=1`` runs a campaign of fresh cases as
+docs/reliability.md reports."""
 
 from __future__ import annotations
 
@@ -26,7 +27,7 @@ import aaria
 
 EXAMPLES = int(os.environ.get("AARIA_FUZZ_EXAMPLES", "60"))
 settings.register_profile(
-    "aaria", max_examples=EXAMPLES, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large]
+    "aaria", max_examples=EXAMPLES, deadline=None, derandomize="AARIA_FUZZ_RANDOM" not in os.environ, database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large]
 )
 FUZZ = settings.get_profile("aaria")
 

@@ -6,7 +6,7 @@ from typing import Any, Literal, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Batch", "DatasetGenerator", "Imu", "Robot", "__version__", "check_spec"]
+__all__ = ["Batch", "DatasetGenerator", "Imu", "Robot", "__version__", "_panic_for_tests", "check_spec"]
 __version__: str
 
 _Array = npt.ArrayLike

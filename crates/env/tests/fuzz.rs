@@ -39,7 +39,7 @@ fn values() -> impl Strategy<Value = Value> {
     leaf.prop_recursive(3, 12, 4, |inner| {
         prop_oneof![
             prop::collection::vec(inner.clone(), 0..4).prop_map(Value::Array),
-            prop::collection::vec(("[a-z_]{1,8}", inner.clone()), 0..4)
+            prop::collection::vec(("[a-z_. \\[\"]{0,8}", inner.clone()), 0..4)
                 .prop_map(|kv| Value::Object(kv.into_iter().collect::<Map<_, _>>())),
             (numbers(), numbers()).prop_map(|(a, b)| json!({"uniform": [a, b]})),
             prop::collection::vec(inner, 0..3).prop_map(|c| json!({"choice": c})),
@@ -95,7 +95,7 @@ fn apply(doc: &mut Value, (pick, op, value, key): Edit) {
 }
 
 fn edits() -> impl Strategy<Value = Vec<Edit>> {
-    prop::collection::vec((any::<usize>(), any::<u8>(), values(), "[a-z_]{1,8}"), 1..4)
+    prop::collection::vec((any::<usize>(), any::<u8>(), values(), "[a-z_. \\[\"]{0,8}"), 1..4)
 }
 
 fn mutated(text: &str, edits: Vec<Edit>) -> String {
@@ -142,7 +142,8 @@ fn sampled_robot() -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+    // 256 cases each (proptest's default); PROPTEST_CASES=5000 for a campaign.
+    #![proptest_config(ProptestConfig { failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn arbitrary_text_is_refused_with_a_path(text in ".{0,200}") {

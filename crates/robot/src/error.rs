@@ -32,8 +32,7 @@ impl SpecError {
     /// `key` under `parent` (`""` for the document) is not one of `expected`: the error names the
     /// expected names and suggests the closest.
     pub fn unknown_field(parent: &str, key: &str, expected: &[&str]) -> Self {
-        let path = if parent.is_empty() { key.to_string() } else { format!("{parent}.{key}") };
-        Self::Parse { path, message: unknown_message("field", key, expected) }
+        Self::Parse { path: field_path(parent, key), message: unknown_message("field", key, expected) }
     }
 
     /// The value `value` at `path` is not one of `expected` names.
@@ -43,7 +42,11 @@ impl SpecError {
 
     /// The same error with `prefix.` in front of its path.
     pub fn within(self, prefix: &str) -> Self {
-        let join = |p: String| if p == "." { prefix.to_string() } else { format!("{prefix}.{p}") };
+        let join = |p: String| match p.as_str() {
+            "." => prefix.to_string(),
+            _ if p.starts_with('[') => format!("{prefix}{p}"),
+            _ => format!("{prefix}.{p}"),
+        };
         match self {
             Self::Parse { path, message } => Self::Parse { path: join(path), message },
             Self::Invalid { path, message } => Self::Invalid { path: join(path), message },
@@ -58,9 +61,37 @@ impl SpecError {
     }
 }
 
+/// The path of field `key` under `parent` (`""` for the document): `parent.key`, or
+/// `parent["key"]` (JSON-quoted) when the key is empty or holds a character of the path syntax,
+/// so that every path is non-empty and reads back unambiguously.
+pub(crate) fn field_path(parent: &str, key: &str) -> String {
+    let plain = !key.is_empty() && key.chars().all(|c| c.is_alphanumeric() || c == '_' || c == '-');
+    match (parent.is_empty(), plain) {
+        (true, true) => key.to_string(),
+        (false, true) => format!("{parent}.{key}"),
+        (_, false) => format!("{parent}[{}]", serde_json::Value::from(key)),
+    }
+}
+
+/// The path serde_path_to_error found, written as [`field_path`] writes paths (`.` for the
+/// document itself).
+fn parsed_path(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for segment in path.iter() {
+        out = match segment {
+            Segment::Seq { index } => format!("{out}[{index}]"),
+            Segment::Map { key } => field_path(&out, key),
+            Segment::Enum { variant } => field_path(&out, variant),
+            Segment::Unknown => format!("{out}[?]"),
+        };
+    }
+    if out.is_empty() { ".".to_string() } else { out }
+}
+
 impl From<serde_path_to_error::Error<serde_json::Error>> for SpecError {
     fn from(e: serde_path_to_error::Error<serde_json::Error>) -> Self {
-        let path = e.path().to_string();
+        let path = parsed_path(e.path());
         let inner = e.into_inner();
         // serde_json appends " at line L column C"; the path says where already.
         let message = inner.to_string();

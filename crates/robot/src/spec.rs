@@ -163,7 +163,7 @@ fn collect_choices(v: &Value, at: String, fixed: &[(String, usize)], out: &mut V
 }
 
 fn child(path: &str, key: &str) -> String {
-    if path.is_empty() { key.to_string() } else { format!("{path}.{key}") }
+    crate::error::field_path(path, key)
 }
 
 /// One value of a spec drawn with `rng`: a distribution object (`{"uniform": [lo, hi]}`, ...) is

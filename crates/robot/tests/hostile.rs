@@ -75,3 +75,15 @@ fn a_link_that_moves_next_to_nothing_is_refused() {
     let e = caught(|| tiny.to_model());
     assert_eq!(e.path(), "joints[1]", "{e}");
 }
+
+#[test]
+fn every_path_is_non_empty_whatever_the_keys() {
+    for (text, path) in
+        [(r#"{"": 1}"#, r#"[""]"#), (r#"{"a.b": 1}"#, r#"["a.b"]"#), (r#"{"joints": [{"": 1}]}"#, r#"joints[0][""]"#)]
+    {
+        let e = caught(|| RobotDescription::from_json(text));
+        assert_eq!(e.path(), path, "{e}");
+        let e = caught(|| sample_robot(text, 0));
+        assert_eq!(e.path(), path, "{e}");
+    }
+}
