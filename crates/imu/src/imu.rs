@@ -8,6 +8,7 @@ use crate::spec::ImuSpec;
 use crate::stream::Channel;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// How a sensor is sampled and which noise it draws.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -94,38 +95,53 @@ pub struct Imu {
     dt: f64,
     gyro: ChannelNoise,
     accel: ChannelNoise,
-    initial: Box<(ChannelNoise, ChannelNoise)>,
+    /// The realised model the channels were drawn from (shared).
+    model: Arc<NoiseModel>,
     sum_rate: DVec3,
     sum_force: DVec3,
     count: usize,
     k: u64,
 }
 
+/// The gyro and accelerometer noise of `model` at t = 0 for the sensor `options` seed and name:
+/// a pure function of the two (the same arguments give the same draws bit for bit).
+fn start_channels(model: &NoiseModel, options: &ImuOptions) -> (ChannelNoise, ChannelNoise) {
+    let dt = 1.0 / options.rate_hz;
+    let setup = |channel, spec, model, g_sensitivity| ChannelSetup {
+        spec,
+        model,
+        channel,
+        g_sensitivity,
+        dt,
+        seed: options.seed,
+        sensor: options.sensor as u64,
+        on: options.components,
+    };
+    let s = &model.spec;
+    let gyro = ChannelNoise::new(&setup(Channel::Gyro, &s.gyro, &model.gyro, s.g_sensitivity));
+    let accel = ChannelNoise::new(&setup(Channel::Accel, &s.accel, &model.accel, 0.0));
+    (gyro, accel)
+}
+
 impl Imu {
     /// A sensor of the realised `model`, sampled and seeded by `options`.
     pub fn new(model: &NoiseModel, options: &ImuOptions) -> Result<Self, ImuError> {
+        Imu::shared(Arc::new(model.clone()), options)
+    }
+
+    /// A sensor of `model`, shared with other sensors (a rig, an environment batch), sampled and
+    /// seeded by `options`. The sensor keeps only the model's handle besides its noise state: its
+    /// start is rebuilt from the two on [`Imu::reset`], not stored.
+    pub fn shared(model: Arc<NoiseModel>, options: &ImuOptions) -> Result<Self, ImuError> {
         options.validate()?;
         let dt = 1.0 / options.rate_hz;
-        let setup = |channel, spec, model, g_sensitivity| ChannelSetup {
-            spec,
-            model,
-            channel,
-            g_sensitivity,
-            dt,
-            seed: options.seed,
-            sensor: options.sensor as u64,
-            on: options.components,
-        };
-        let s = &model.spec;
-        let gyro = ChannelNoise::new(&setup(Channel::Gyro, &s.gyro, &model.gyro, s.g_sensitivity));
-        let accel = ChannelNoise::new(&setup(Channel::Accel, &s.accel, &model.accel, 0.0));
-        let initial = Box::new((gyro.clone(), accel.clone()));
+        let (gyro, accel) = start_channels(&model, options);
         Ok(Imu {
             options: *options,
             dt,
             gyro,
             accel,
-            initial,
+            model,
             sum_rate: DVec3::ZERO,
             sum_force: DVec3::ZERO,
             count: 0,
@@ -182,7 +198,7 @@ impl Imu {
 
     /// Back to t = 0 with the same draws: the next readings repeat the first ones bit for bit.
     pub fn reset(&mut self) {
-        (self.gyro, self.accel) = (self.initial.0.clone(), self.initial.1.clone());
+        (self.gyro, self.accel) = start_channels(&self.model, &self.options);
         (self.sum_rate, self.sum_force, self.count, self.k) = (DVec3::ZERO, DVec3::ZERO, 0, 0);
     }
 

@@ -7,6 +7,7 @@ use crate::kinematics::{BodyMotion, IdealReading, ideal_reading};
 use crate::model::NoiseModel;
 use crate::mount::Mount;
 use glam::DVec3;
+use std::sync::Arc;
 
 /// Mounts plus one [`Imu`] per mount; sensor `i` uses stream index `options.sensor + i`.
 #[derive(Clone, Debug)]
@@ -22,13 +23,14 @@ impl Rig {
         for (i, m) in mounts.iter().enumerate() {
             m.validate().map_err(|e| e.within(&format!("mounts[{i}]")))?;
         }
+        let model = Arc::new(model.clone());
         let imus = (0..mounts.len())
             .map(|i| {
                 let sensor = options
                     .sensor
                     .checked_add(i as u32)
                     .ok_or_else(|| ImuError::invalid("sensor", "index overflow"))?;
-                Imu::new(model, &ImuOptions { sensor, ..*options })
+                Imu::shared(Arc::clone(&model), &ImuOptions { sensor, ..*options })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let bodies_needed = mounts.iter().map(|m| m.body + 1).max().unwrap_or(0);

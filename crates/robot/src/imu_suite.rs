@@ -39,7 +39,7 @@ impl SensorSetup {
     /// One sensor of the preset reading at `rate_hz`, its noise from stream `sensor` of `seed`.
     pub fn imu(&self, rate_hz: f64, seed: u64, sensor: u32) -> Result<Imu, SpecError> {
         let options = ImuOptions { rate_hz, decimation: 1, seed, sensor, components: Components::ALL };
-        Imu::new(&self.model, &options).map_err(|e| SpecError::invalid("imu", e.to_string()))
+        Imu::shared(Arc::clone(&self.model), &options).map_err(|e| SpecError::invalid("imu", e.to_string()))
     }
 }
 

@@ -28,6 +28,9 @@ def checked_actions(actions: Any, shape: tuple[int, ...], name: str) -> np.ndarr
     the action space [-1, 1] (which the native step does too, so values beyond float32's range
     are clipped, not turned into infinity). What is not an array of real numbers of that shape is
     a :class:`ShapeError` (complex, text, ragged, object); NaN or infinity a :class:`NonFiniteError`."""
+    if type(actions) is np.ndarray and actions.dtype == np.float32 and actions.shape == shape:
+        # What a policy gives: the native step checks finiteness (naming the entry) and clips.
+        return actions if actions.flags.c_contiguous else np.ascontiguousarray(actions)
     try:
         a = np.asarray(actions)
     except (ValueError, TypeError) as exc:
