@@ -11,8 +11,13 @@ Measures, with the same random actions drawn up front:
 - gymnasium.make_vec("Aaria-v0", 64, vectorization_mode="sync") on the same benchmark variant,
   which the native vector env must beat (async is left out: 64 worker processes on 2 cores);
 - gymnasium.make("Aaria-v0") (the shipped spec, one env);
+- the shipped Aaria-v0 as users get it (its spec: random 1-6 joints, 4 IMUs per link, 4 × 2.5 ms
+  exponential-integrator steps per control step) as the native vector env, N = 64 and 1024, and
+  its memory per env;
 - mujoco.rollout on a 6-hinge arm with 12 IMU sites (gyro + accelerometer: 72 sensor values),
-  semi-implicit Euler at 2 ms, 64 rollouts on 2 threads.
+  semi-implicit Euler at 2 ms, 64 rollouts on 2 threads;
+- MuJoCo's own native batch, mujoco.batch.Batch (C++ thread pool), on the same arm: per env-step
+  new controls, 5 × 2 ms, the 72 sensor values read, N = 64 and 1024 on 2 threads.
 Prints every figure and the ratios the issue sets targets for; see docs/benchmarks.md.
 """
 
@@ -31,7 +36,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-import aaria
+import aaria  # noqa: F401  (registers the Aaria env ids with Gymnasium)
 from aaria.envs import AariaVectorEnv
 
 SIZES = [1, 4, 16, 64, 256, 1024, 4096]
@@ -51,9 +56,10 @@ def rss_bytes() -> int:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
-def vector_env_rate(num_envs: int, seconds: float) -> float:
-    """Env-steps per second of the native vector env (NEXT_STEP autoreset, random actions)."""
-    venv = AariaVectorEnv(num_envs=num_envs, spec=bench_spec())
+def vector_env_rate(num_envs: int, seconds: float, spec: Any = None) -> float:
+    """Env-steps per second of the native vector env (NEXT_STEP autoreset, random actions) of
+    `spec` (default the benchmark variant)."""
+    venv = AariaVectorEnv(num_envs=num_envs, spec=bench_spec() if spec is None else spec)
     venv.reset(seed=0)
     actions = np.random.default_rng(0).uniform(-1, 1, (16, num_envs, venv.single_action_space.shape[0])).astype(np.float32)
     steps, start = 0, time.perf_counter()
@@ -66,14 +72,28 @@ def vector_env_rate(num_envs: int, seconds: float) -> float:
 def worker(seconds: float) -> None:
     """Child process: memory per env (measured first, before the allocator holds freed memory),
     then the scaling row of this thread count, as JSON."""
-    AariaVectorEnv(num_envs=1, spec=bench_spec())
+    per_env = memory_per_env(bench_spec())
+    rates = {n: vector_env_rate(n, seconds) for n in SIZES}
+    shipped = {n: vector_env_rate(n, seconds, "aaria-v0") for n in (64, 1024)}
+    print(json.dumps({"rates": rates, "shipped": shipped, "bytes_per_env": per_env}))
+
+
+def shipped_memory_per_env() -> float:
+    """`memory_per_env` of the shipped Aaria-v0, in a fresh process of its own."""
+    command = [sys.executable, "-c", f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); from envs_vs_mujoco import memory_per_env; print(memory_per_env('aaria-v0'))"]
+    return float(subprocess.run(command, capture_output=True, text=True, check=True).stdout.strip().splitlines()[-1])
+
+
+def memory_per_env(spec: Any) -> float:
+    """RSS growth per env of 4096 envs of `spec` made and reset (after one env, so that the
+    module, the spec's realised sensor model and the thread pool are already there)."""
+    AariaVectorEnv(num_envs=1, spec=spec).reset(seed=0)
     base = rss_bytes()
-    venv = AariaVectorEnv(num_envs=4096, spec=bench_spec())
+    venv = AariaVectorEnv(num_envs=4096, spec=spec)
     venv.reset(seed=0)
     per_env = (rss_bytes() - base) / 4096
     del venv
-    rates = {n: vector_env_rate(n, seconds) for n in SIZES}
-    print(json.dumps({"rates": rates, "bytes_per_env": per_env}))
+    return per_env
 
 
 def scaling(threads: int, seconds: float) -> dict[str, Any]:
@@ -147,6 +167,25 @@ def mujoco_rollout_rate(nbatch: int, nstep: int, threads: int) -> float:
     return nbatch * nstep / best
 
 
+def mujoco_batch_rate(nsim: int, seconds: float, threads: int = 2) -> float:
+    """Env-steps per second of mujoco.batch.Batch on the arm: each env-step writes new controls,
+    steps 5 × 2 ms and reads the 72 sensor values, as an env's step does."""
+    import mujoco
+    from mujoco.batch import Batch
+
+    model = mujoco.MjModel.from_xml_string(arm_mjcf())
+    batch = Batch(model, nsim=nsim, nthread=threads)
+    ctrl, sensors = batch.bind("ctrl"), batch.bind("sensordata")
+    controls = np.random.default_rng(0).uniform(-1, 1, (16, nsim, model.nu))
+    steps, start = 0, time.perf_counter()
+    while (elapsed := time.perf_counter() - start) < seconds or steps < 4:
+        ctrl[:] = controls[steps % 16]
+        batch.step(nstep=SUBSTEPS)
+        np.array(sensors)  # the observation a learner gets
+        steps += 1
+    return steps * nsim / elapsed
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="shorter timings (noisier)")
@@ -163,17 +202,24 @@ def main() -> None:
     reacher_one = gym_single_rate("Reacher-v5", 2 * seconds)
     aaria_one = gym_single_rate("Aaria-v0", 2 * seconds)
     mujoco_rate = mujoco_rollout_rate(64, 500 if args.quick else 2000, threads=2)
+    mujoco_batch = {n: mujoco_batch_rate(n, 2 * seconds) for n in (64, 1024)}
 
     print("\nAaria-v0 benchmark variant, native vector env, env-steps/s (physics steps/s = 5x):")
     print(f"{'N':>6} " + " ".join(f"{f'{t} thread' + ('s' if t > 1 else ''):>14}" for t in rows))
     for n in SIZES:
         print(f"{n:>6} " + " ".join(f"{rows[t]['rates'][str(n)]:>14,.0f}" for t in rows))
     print(f"memory per env: {rows[2]['bytes_per_env'] / 1024:.1f} KiB (RSS growth over 4096 envs)")
+    shipped = rows[2]["shipped"]
+    print(f"\nshipped Aaria-v0, native vector env, 2 threads: N=64 {shipped['64']:,.0f}, N=1024 {shipped['1024']:,.0f} env-steps/s")
+    print(f"memory per env, shipped Aaria-v0: {shipped_memory_per_env() / 1024:.1f} KiB (target <= 16 KiB)")
     aaria64 = rows[2]["rates"]["64"]
     best_physics = max(rows[2]["rates"].values()) * SUBSTEPS
     print(f"\nReacher-v5 make_vec sync N=64   {reacher_vec:>12,.0f} env-steps/s")
     print(f"Aaria-v0 variant native N=64     {aaria64:>12,.0f} env-steps/s   ratio {aaria64 / reacher_vec:6.1f}x (target >= 30x)")
     print(f"Aaria-v0 variant make_vec sync   {aaria_sync:>12,.0f} env-steps/s   native/sync {aaria64 / aaria_sync:6.1f}x (must be >= 1)")
+    print(f"shipped Aaria-v0 native N=64     {shipped['64']:>12,.0f} env-steps/s   ratio {shipped['64'] / reacher_vec:6.1f}x (target >= 30x)")
+    for n in (64, 1024):
+        print(f"mujoco.batch.Batch N={n:<5} 2 thr {mujoco_batch[n]:>11,.0f} env-steps/s   variant {rows[2]['rates'][str(n)] / mujoco_batch[n]:5.2f}x, shipped {shipped[str(n)] / mujoco_batch[n]:5.2f}x (target >= 10x)")
     print(f"mujoco.rollout 6-hinge, 2 thr    {mujoco_rate:>12,.0f} physics steps/s")
     print(f"Aaria best N, 2 threads          {best_physics:>12,.0f} physics steps/s ratio {best_physics / mujoco_rate:6.1f}x (target >= 10x)")
     print(f"Reacher-v5 gym.make              {reacher_one:>12,.0f} steps/s")

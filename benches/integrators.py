@@ -7,7 +7,10 @@ worst error of q, qd and qdd over the three excitations (ramp, filtered step, si
 100 Hz), as a fraction of each channel's range, against scipy's Radau at rtol 1e-10 with
 `Robot.forward_dynamics` as the right-hand side (the helpers of tests/test_trajectory_oracle.py).
 Then the same for random 6-joint `aaria-v0` robots (limits and friction off, 5 s of random
-torques held over each 10 ms control step).
+torques held over each 10 ms control step). Then the step the shipped env specs use, chosen by
+accuracy: the error of one 10 ms control step from the exact state under the envs' own efforts
+(uniform actions times the effort limits, 20 N·m and 100 N) on `aaria-v0` robots of every shape
+(`python benches/integrators.py --env` runs only this table).
 """
 
 from __future__ import annotations
@@ -80,7 +83,47 @@ def random_robot_table(count: int = 3) -> None:
         print(f"| {count} random 6-joint | {integrator} | {dt * 1e3:g} ms | {worst['q']:.1e} | {worst['qd']:.1e} | {worst['qdd']:.1e} |", flush=True)
 
 
+ENV_SCHEMES = [("exponential", 1e-2), ("exponential", 5e-3), ("exponential", 2.5e-3), ("exponential", 2e-3), ("exponential", 1e-3), ("rk4", 1e-3)]
+
+
+def env_effort_cases(count: int, steps: int = 300) -> list[tuple[aaria.Robot, np.ndarray, dict[str, np.ndarray]]]:
+    """`count` aaria-v0 robots (seeds from 100; limits and friction off) with `steps` control
+    steps of the envs' efforts, uniform actions times the effort limits, and their exact states."""
+    spec, rng, cases, seed = aaria.load_spec("aaria-v0"), np.random.default_rng(0), [], 100
+    effort = {"revolute": spec["action"]["revolute_effort"], "prismatic": spec["action"]["prismatic_effort"]}
+    while len(cases) < count:
+        desc = json.loads(aaria.Robot.sample(spec["robot"], seed=seed).to_json())
+        seed += 1
+        for joint in desc["joints"]:
+            joint.pop("limits", None)
+            joint["friction"] = 0.0
+        robot = aaria.Robot.from_json(desc)
+        torques = rng.uniform(-1, 1, (steps, robot.dof)) * np.array([effort[j["type"]] for j in desc["joints"]])
+        cases.append((robot, torques, piecewise_radau(robot, torques, np.arange(steps + 1) * 0.01)))
+    return cases
+
+
+def env_effort_table(count: int = 8) -> None:
+    """Worst error of one control step from the exact state, as a fraction of each channel's range
+    over the run, per scheme."""
+    print("\n| robots | integrator | dt | q | q̇ |\n|---|---|---|---|---|")
+    cases = env_effort_cases(count)
+    for integrator, dt in ENV_SCHEMES:
+        worst = {"q": 0.0, "qd": 0.0}
+        for robot, torques, ref in cases:
+            ranges = {name: np.ptp(ref[name], axis=0) for name in worst}
+            for k in range(len(torques)):
+                run = robot.simulate(ref["q"][k], ref["qd"][k], torques[k], 1, dt=dt, substeps=int(round(0.01 / dt)), integrator=integrator)
+                for name, r in ranges.items():
+                    err = np.abs(run[name][1] - ref[name][k + 1]) / np.maximum(r, 1e-6 * r.max())
+                    worst[name] = max(worst[name], float(err.max()))
+        print(f"| {count} aaria-v0 robots, env efforts | {integrator} | {dt * 1e3:g} ms | {worst['q']:.1e} | {worst['qd']:.1e} |", flush=True)
+
+
 def main() -> None:
+    if "--env" in sys.argv:
+        env_effort_table()
+        return
     print("| beam | integrator | dt | q | q̇ | q̈ |\n|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for k, (beam, density, length) in enumerate(BEAMS):
@@ -88,6 +131,7 @@ def main() -> None:
                 w = worst_errors(density, length, integrator, dt, Path(tmp) / f"{k}-{j}")
                 print(f"| {beam} | {integrator} | {dt * 1e3:g} ms | {w['q']:.1e} | {w['qd']:.1e} | {w['qdd']:.1e} |", flush=True)
     random_robot_table()
+    env_effort_table()
 
 
 if __name__ == "__main__":

@@ -202,7 +202,9 @@ steps of 0.05 (`d` = 0 for a prismatic joint, whose variable it is), `theta` = 0
 N·m·s/rad (revolute) or 1–10 N·s/m (prismatic). Each link is a 0.04 × 0.04 m rod along the next
 row's `a` and a cylinder of radius 0.02 m along its `d`, of density 1000–8000 kg/m³; the tool row has
 `a` ∈ 0.1–0.3 m; a payload of 0–2 kg sits at the tool; gravity is −9.81 m/s² along z. The dynamics
-are exact: 10 exponential-integrator steps of 1 ms per control step of 0.01 s.
+are exact: 4 exponential-integrator steps of 2.5 ms per control step of 0.01 s (the step chosen
+by accuracy: one control step is within 6e-5 of each channel's range of an exact integration
+under the largest efforts; docs/dynamics.md).
 """
 
 IMU_NOTES = r"""Readings are taken once per control step (100 Hz) from the exact ideal signals, with
@@ -280,7 +282,7 @@ parameters or the initial state.
 ### Termination
 The environment never terminates (reaching the target does not end the episode).
 ### Truncation
-After `simulation.duration` = 2 s: 200 steps (control steps of 0.01 s, 10 × 1 ms exponential
+After `simulation.duration` = 2 s: 200 steps (control steps of 0.01 s, 4 × 2.5 ms exponential
 integrator steps each).
 A step whose simulation diverges is truncated with `info["diverged"] = True` and the last finite
 state; no NaN is ever emitted.

@@ -91,7 +91,7 @@ its parameters or the initial state.
 ### Termination
 The environment never terminates.
 ### Truncation
-After `simulation.duration` = 2 s: 200 steps (control steps of 0.01 s, 10 × 1 ms exponential
+After `simulation.duration` = 2 s: 200 steps (control steps of 0.01 s, 4 × 2.5 ms exponential
 integrator steps each).
 A step whose simulation diverges is truncated with `info["diverged"] = True` and the last finite
 state; no NaN is ever emitted.

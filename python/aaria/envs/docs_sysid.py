@@ -79,7 +79,7 @@ episode seed. `info["target"]` is drawn as in `AariaReach-v0` but plays no part 
 ### Termination
 The environment never terminates.
 ### Truncation
-After `simulation.duration` = 5 s: 500 steps (control steps of 0.01 s, 10 × 1 ms exponential
+After `simulation.duration` = 5 s: 500 steps (control steps of 0.01 s, 4 × 2.5 ms exponential
 integrator steps each).
 A step whose simulation diverges is truncated with `info["diverged"] = True` and the last finite
 state; no NaN is ever emitted.
