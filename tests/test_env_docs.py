@@ -116,8 +116,8 @@ def check_arguments(doc: str, params: dict[str, Any]) -> None:
         assert row["Default"] == default_text(default), row["Parameter"]
 
 
-def make(env_id: str) -> aaria.AariaEnv:
-    return gym.make(env_id).unwrapped
+def make(env_id: str, **kwargs: Any) -> aaria.AariaEnv:
+    return gym.make(env_id, **kwargs).unwrapped
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -230,6 +230,10 @@ def test_the_info_table_lists_exactly_the_keys(env_id: str) -> None:
     *_, step_info = env.step(env.action_space.sample())
     assert {k for k, row in documented.items() if row["Reset"] == "yes"} == set(reset_info)
     assert {k for k, row in documented.items() if row["Step"] == "yes"} == set(step_info)
+    labelled = make(env_id, step_labels=True)
+    labelled.reset(seed=2)
+    *_, step_info = labelled.step(labelled.action_space.sample())
+    assert {k for k, row in documented.items() if row["Step"] in ("yes", "`step_labels`")} == set(step_info)
     if "imu_mask" not in env.layout:  # no IMUs: no mounts either
         assert "imu_mounts" not in reset_info and "imu_mounts" not in section(IDS[env_id][2], "Info")
         return
@@ -246,7 +250,7 @@ def test_the_reward_is_the_sum_of_the_documented_terms(env_id: str) -> None:
     text = section(doc, "Rewards")
     assert f"***reward*** *=* *{term} + reward_ctrl*" in text
     effort_cost = aaria.load_spec(spec_name)["task"]["effort_cost"]
-    env = make(env_id)
+    env = make(env_id, step_labels=True)
     _, info = env.reset(seed=3)
     rng = np.random.default_rng(0)
     for _ in range(5):
@@ -395,7 +399,7 @@ def test_the_vector_infos_hold_the_reward_terms_with_masks(env_id: str) -> None:
 @pytest.mark.parametrize("how", ["pickle", "deepcopy"])
 @pytest.mark.parametrize("given_robot", [False, True])
 def test_pickling_restores_the_exact_state(spec: str, how: str, given_robot: bool) -> None:
-    env = aaria.AariaEnv(spec)
+    env = aaria.AariaEnv(spec, step_labels=True)  # (which the copy keeps: its steps have labels)
     robot = aaria.Robot.sample(aaria.spec_path(spec), seed=13)
     env.reset(seed=9, options={"robot": robot, "q": [0.05] * robot.dof} if given_robot else None)
     rng = np.random.default_rng(1)

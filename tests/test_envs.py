@@ -147,9 +147,9 @@ def test_imu_channels_read_gravity_at_rest_and_follow_the_mask(preset: str, rtol
 
 def test_aaria_v0_scores_parameter_estimates() -> None:
     env = gym.make("Aaria-v0").unwrapped
-    _, info = env.reset(seed=4)
+    _, labels = env.reset(seed=4)
     assert env.action_space.shape == (19,)
-    lo, hi, truth = info["prior_low"], info["prior_high"], info["parameters"]
+    lo, hi, truth = labels["prior_low"], labels["prior_high"], labels["parameters"]
     exact = np.zeros(19, np.float32)
     exact[6:] = 2 * (truth - lo) / (hi - lo) - 1
     _, reward_exact, *_ = env.step(exact)
@@ -158,8 +158,8 @@ def test_aaria_v0_scores_parameter_estimates() -> None:
     _, reward_wrong, *_, info = env.step(wrong)
     assert reward_exact == pytest.approx(0.0, abs=1e-6)
     assert reward_wrong < -0.1 and info["estimate_error"] == pytest.approx(-reward_wrong)
-    mask = info["parameters_mask"]
-    assert mask[0] and mask[1 : 1 + info["dof"]].all() and not mask[1 + info["dof"] : 7].any()
+    mask = labels["parameters_mask"]
+    assert mask[0] and mask[1 : 1 + labels["dof"]].all() and not mask[1 + labels["dof"] : 7].any()
 
 
 def test_labels_record_the_noise_seed_and_every_mount() -> None:

@@ -17,10 +17,10 @@ import aaria.excite as ex
 
 def run(policy: ex.Policy, seed: int, steps: int) -> tuple[dict, dict]:
     env = gym.make("AariaExcite-v0").unwrapped
-    obs, info = env.reset(seed=seed)
+    obs, labels = env.reset(seed=seed)
     for _ in range(steps):
         obs, _, _, _, info = env.step(policy(obs[None, :])[0])
-    return env.estimator(), info
+    return env.estimator(), {**labels, **info}
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

@@ -45,7 +45,7 @@ def fresh_rollouts(env_id: str, episodes: int, seed: int, policy: Any = None) ->
         while True:
             action = np.asarray(space.sample() if policy is None else policy(obs), dtype=np.float32)
             obs, reward, terminated, truncated, info = env.step(action)
-            for key, value in zip(["obs", "act", "rew", "term", "trunc", "diverged", "dof"], [obs, action, reward, terminated, truncated, info["diverged"], info["dof"]]):
+            for key, value in zip(["obs", "act", "rew", "term", "trunc", "diverged", "dof"], [obs, action, reward, terminated, truncated, info["diverged"], run["dof"][0]]):
                 run[key].append(value)
             if terminated or truncated:
                 break

@@ -190,6 +190,7 @@ def _rollout(env: gymnasium.Env[Any, Any], policy: Policy | None, seed: int) -> 
     robot = info.get("robot")
     observations, actions, rewards, terminations, truncations = [obs], [], [], [], []
     infos = [_info_leaves({"diverged": False, **info})]  # not diverged at the start
+    labels = {k: v for k, v in info.items() if k not in {"estimate_error"}}
     done = False
     while not done:
         action = np.asarray(act(obs), dtype=env.action_space.dtype)
@@ -199,7 +200,7 @@ def _rollout(env: gymnasium.Env[Any, Any], policy: Policy | None, seed: int) -> 
         rewards.append(float(reward))
         terminations.append(bool(terminated))
         truncations.append(bool(truncated))
-        infos.append(_info_leaves(info))
+        infos.append(_info_leaves({**labels, **info}))  # the episode's labels at every step
         done = bool(terminated or truncated)
     buffer = minari.data_collector.EpisodeBuffer(
         seed=seed,

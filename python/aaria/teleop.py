@@ -44,7 +44,7 @@ class Teleop:
     def __post_init__(self) -> None:
         if not (np.isfinite(self.rate) and self.rate > 0):
             raise ArgumentError(f"rate: must be finite and > 0, got {self.rate!r}")
-        self.env = aaria.AariaEnv(self.spec, render_mode=self.render_mode)
+        self.env = aaria.AariaEnv(self.spec, render_mode=self.render_mode, step_labels=True)
         self.dt = float(self.env.native.control_dt)
         self.observation, self.info = self.env.reset(seed=self.seed)
         self.target = np.zeros(self.env.action_space.shape, np.float32)

@@ -54,6 +54,7 @@ ENV_ARGUMENTS = r"""
 | `camera`        | **dict or None**      | `None`         | `eye`, `target`, `up` (world, m) and `fov_deg` |
 | `render_frames` | **bool**              | `False`        | draw each joint's MDH frame |
 | `render_imus`   | **bool**              | `False`        | draw the IMUs |
+| `step_labels`   | **bool**              | `False`        | every `step`'s `info` holds the labels too |
 
 The shipped spec names are `aaria.spec_names()`; docs/spec.md describes the format.
 `"rgb_array"` renders `(render_height, render_width, 3)` uint8 frames in Rust, with no display;
@@ -69,11 +70,11 @@ one the view frames the robot at the first picture of each episode and keeps it.
 INFO_COMMON = r"""
 | Key            | Type           | Content | Reset | Step |
 |----------------|----------------|---------|-------|------|
-| `"robot"`      | str            | the concrete robot as JSON text: the labels | yes | yes |
-| `"dof"`        | int            | number of joints of the robot | yes | yes |
-| `"target"`     | float64 `(3,)` | the target position, world frame, m | yes | yes |
-| `"imu_mounts"` | dict of arrays | the sensor mounts, one row per sensor slot | yes | yes |
-| `"noise_seed"` | int            | master seed of the sensor noise | yes | yes |
+| `"robot"`      | str            | the concrete robot as JSON text: the labels | yes | `step_labels` |
+| `"dof"`        | int            | number of joints of the robot | yes | `step_labels` |
+| `"target"`     | float64 `(3,)` | the target position, world frame, m | yes | `step_labels` |
+| `"imu_mounts"` | dict of arrays | the sensor mounts, one row per sensor slot | yes | `step_labels` |
+| `"noise_seed"` | int            | master seed of the sensor noise | yes | `step_labels` |
 | `"diverged"`   | bool           | the step diverged (see *Episode End*) | no | yes |
 """
 
@@ -165,7 +166,9 @@ state stops being finite, or the mass matrix becomes singular) is truncated with
 `info["diverged"] = True`, and the state is the last finite one: no NaN is ever emitted.
 
 ## Info
-`reset` and `step` return the episode's labels; `step` adds `"diverged"` and the reward terms.
+`reset` returns the episode's labels; `step` returns `"diverged"` and the reward terms (and the
+estimate's error), and the labels too with `step_labels=True` (`gymnasium.make(id,
+step_labels=True)`); building them every step costs about a tenth of a step.
 """
     + INFO_COMMON
     + INFO_NOTES

@@ -87,10 +87,10 @@ state; no NaN is ever emitted.
 ## Info
 """
     + INFO_COMMON
-    + r"""| `"parameters"`      | float64 `(13,)` | the true values, as action entries 6–18 | yes | yes |
-| `"parameters_mask"` | bool `(13,)`    | which of them the robot has | yes | yes |
-| `"prior_low"`       | float64 `(13,)` | the low end of each estimate's prior range | yes | yes |
-| `"prior_high"`      | float64 `(13,)` | the high end of each estimate's prior range | yes | yes |
+    + r"""| `"parameters"`      | float64 `(13,)` | the true values, as action entries 6–18 | yes | `step_labels` |
+| `"parameters_mask"` | bool `(13,)`    | which of them the robot has | yes | `step_labels` |
+| `"prior_low"`       | float64 `(13,)` | the low end of each estimate's prior range | yes | `step_labels` |
+| `"prior_high"`      | float64 `(13,)` | the high end of each estimate's prior range | yes | `step_labels` |
 | `"estimate_error"`  | float           | the last step's normalised estimate error | yes | yes |
 | `"reward_estimate"` | float           | the task's reward term | no | yes |
 | `"reward_ctrl"`     | float           | the control cost term | no | yes |
@@ -167,10 +167,18 @@ AARIA_V1 = (
         "* v0: initial version (aaria 0.1.0, spec `aaria-v0`).",
         """* v1: the observation adds the running mean and root mean square of `q`, `qd`, `effort`, `tool`
   and `imu` over the episode (297 values; spec `aaria-v1`): with them an `MlpPolicy` identifies
-  (docs/envs.md, the leaderboard). Robots, actions, reward and episodes are v0's.
+  (docs/envs.md, the leaderboard). Robots, actions, reward and episodes are v0's (its physics
+  step stays the 1 ms of before 2026-12-17, with which its leaderboard was measured).
 * v0: initial version (aaria 0.1.0, spec `aaria-v0`): the observation of one instant (111 values),
   from which PPO learns only to state the prior's middle. Still registered, unchanged.""",
     )
     .replace('| `spec`          | **str, Path or dict** | `"aaria-v0"`', '| `spec`          | **str, Path or dict** | `"aaria-v1"`')
+    # Its leaderboard and learning test were measured at the 1 ms step; choosing its step by
+    # accuracy as v0's (docs/dynamics.md) waits for the leaderboard to be run again.
+    .replace(
+        "are exact: 4 exponential-integrator steps of 2.5 ms per control step of 0.01 s (the step chosen\nby accuracy",
+        "are exact: 10 exponential-integrator steps of 1 ms per control step of 0.01 s (v0 steps 2.5 ms,\nchosen by accuracy",
+    )
+    .replace("4 × 2.5 ms exponential\nintegrator steps each)", "10 × 1 ms exponential\nintegrator steps each, the step its leaderboard was measured with)")
     .replace("\n## Info\n", _V1_BASELINES + "\n## Info\n", 1)
 )

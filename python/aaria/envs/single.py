@@ -32,6 +32,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         camera: dict[str, Any] | None = None,
         render_frames: bool = False,
         render_imus: bool = False,
+        step_labels: bool = False,
     ) -> None:
         self._render = RenderSettings(render_mode, render_width, render_height, camera, render_frames, render_imus)
         self.render_mode = render_mode
@@ -39,6 +40,9 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._spec = spec_text(spec, observation)
         self._batch = _core.Batch(self._spec, 1, 0)
         self._reward_terms = tuple(self._batch.reward_term_names)
+        #: Whether `step`'s info holds the episode's labels too (they are in `reset`'s always).
+        self.step_labels = bool(step_labels)
+        self._estimates = self._reward_terms[0] == "reward_estimate"
         self.observation_space, self.action_space = spaces_of(self._batch)
         self.layout = self._batch.layout()
         self._needs_reset = True
@@ -98,7 +102,11 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         if self._needs_reset:
             raise ArgumentError("step() before reset(): call reset() first (and again after close())")
         a = checked_actions(action, self.action_space.shape, "action")
-        obs, reward, terminated, truncated, diverged, task, ctrl, _, info = self._batch.step(a[None, :], None, 0)
+        if self.step_labels:
+            obs, reward, terminated, truncated, diverged, task, ctrl, errors, info = self._batch.step(a[None, :], None, 0)
+        else:
+            obs, reward, terminated, truncated, diverged, task, ctrl, errors = self._batch.step(a[None, :])
+            info = {"estimate_error": float(errors[0])} if self._estimates else {}
         info["diverged"] = bool(diverged[0])
         for name, term in zip(self._reward_terms, (task, ctrl)):
             info[name] = float(term[0])
