@@ -315,6 +315,9 @@ env = gym.make("AariaReach-v0", observation=["q", "qd", "mask", "tool", "target"
 * v0: initial version (aaria 0.1.0, spec `aaria-reach-v0`). While at v0 in this repository the
   task changed once: it was torque-controlled (20 N·m at action 1, 5 s episodes), which PPO did not
   learn, and became motion-controlled with a base yaw joint and 2 s episodes.
+  Then its physics step became 4 × 2.5 ms (from 10 × 1 ms, 2026-12-17), chosen by accuracy: each
+  control step within 6e-5 of the exact motion's range (docs/dynamics.md); and `step`'s info holds
+  the labels only with `step_labels=True`.
 """
 )
 

@@ -131,5 +131,8 @@ env = gym.make("AariaExcite-v0")
     + r"""
 ## Version History
 * v0: initial version (aaria 0.1.0, spec `aaria-excite-v0`).
+  While at v0 its physics step became 4 × 2.5 ms (from 10 × 1 ms, 2026-12-17), chosen by accuracy:
+  each control step within 6e-5 of the exact motion's range (docs/dynamics.md); and `step`'s info
+  holds the labels only with `step_labels=True`.
 """
 )

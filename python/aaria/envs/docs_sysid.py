@@ -112,6 +112,9 @@ env = gym.make("Aaria-v0", observation=["imu", "imu_mask", "mask"], render_mode=
     + r"""
 ## Version History
 * v0: initial version (aaria 0.1.0, spec `aaria-v0`).
+  While at v0 its physics step became 4 × 2.5 ms (from 10 × 1 ms, 2026-12-17), chosen by accuracy:
+  each control step within 6e-5 of the exact motion's range (docs/dynamics.md); and `step`'s info
+  holds the labels only with `step_labels=True`.
 """
 )
 
@@ -170,7 +173,7 @@ AARIA_V1 = (
   (docs/envs.md, the leaderboard). Robots, actions, reward and episodes are v0's (its physics
   step stays the 1 ms of before 2026-12-17, with which its leaderboard was measured).
 * v0: initial version (aaria 0.1.0, spec `aaria-v0`): the observation of one instant (111 values),
-  from which PPO learns only to state the prior's middle. Still registered, unchanged.""",
+  from which PPO learns only to state the prior's middle. Still registered.""",
     )
     .replace('| `spec`          | **str, Path or dict** | `"aaria-v0"`', '| `spec`          | **str, Path or dict** | `"aaria-v1"`')
     # Its leaderboard and learning test were measured at the 1 ms step; choosing its step by
