@@ -30,6 +30,10 @@ fn nearly_noiseless_measurements_identify_the_efforts() {
     let start: Vec<f64> = (0..6).map(|i| batch.sim(i).estimate_error).collect();
     for t in 0..200 {
         batch.step(&swing(6, t), None).unwrap();
+        for i in 0..6 {
+            let (e, reward) = (batch.sim(i).estimate_error, batch.outcomes[i].reward);
+            assert!(e.is_finite() && e >= 0.0 && reward.is_finite(), "env {i}, step {t}: error {e}, reward {reward}");
+        }
     }
     for (i, e0) in start.iter().enumerate() {
         let e = batch.sim(i).estimate_error;

@@ -354,7 +354,10 @@ impl Estimator {
         for ((d, e), t) in self.row.iter_mut().zip(&self.estimate).zip(&self.truth) {
             *d = e - t;
         }
-        (quadratic_form(&self.validation_gram, &self.row) / self.truth_energy.max(f64::MIN_POSITIVE)).sqrt()
+        // The Gram matrix is positive semi-definite, but for an estimate within ~1e-8 of the
+        // truth the rounded form can come out a hair below zero: its square root was NaN.
+        let energy = quadratic_form(&self.validation_gram, &self.row).max(0.0);
+        (energy / self.truth_energy.max(f64::MIN_POSITIVE)).sqrt()
     }
 
     /// Writes `ln(A_jj · s_j²)` — how much the data have narrowed each parameter's prior, 0 before
