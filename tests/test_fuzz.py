@@ -113,6 +113,16 @@ def refused_properly(exc: BaseException) -> None:
         assert isinstance(exc.path, str) and exc.path, f"SpecError without a path: {exc}"
 
 
+def sampled_or_refused(spec: Json, seed: int) -> None:
+    """A robot spec samples a robot that works, or is refused properly."""
+    try:
+        robot = aaria.Robot.sample(spec, seed)
+    except Exception as exc:  # noqa: BLE001  (the property: only AariaErrors)
+        refused_properly(exc)
+        return
+    check_robot_works(robot)
+
+
 def check_robot_works(robot: aaria.Robot) -> None:
     """An accepted robot computes finite dynamics at rest, or raises an AariaError."""
     zeros = np.zeros(robot.dof)
@@ -142,12 +152,7 @@ def test_mutated_robot_json_works_or_is_refused_with_a_path(doc: Json) -> None:
 @FUZZ
 @given(st.sampled_from(sorted(SPECS)).flatmap(lambda name: mutated(SPECS[name]["robot"])), st.integers(0, 2**64 - 1))
 def test_mutated_robot_specs_sample_or_are_refused_with_a_path(doc: Json, seed: int) -> None:
-    try:
-        robot = aaria.Robot.sample(doc, seed)
-    except Exception as exc:  # noqa: BLE001
-        refused_properly(exc)
-        return
-    check_robot_works(robot)
+    sampled_or_refused(doc, seed)
 
 
 @FUZZ
@@ -155,12 +160,7 @@ def test_mutated_robot_specs_sample_or_are_refused_with_a_path(doc: Json, seed: 
 def test_any_distribution_in_any_field_samples_or_is_refused(distribution: Json, field: str, seed: int) -> None:
     spec = copy.deepcopy(SPECS["aaria-v0"]["robot"])
     spec["joints"][0][field] = distribution
-    try:
-        robot = aaria.Robot.sample(spec, seed)
-    except Exception as exc:  # noqa: BLE001
-        refused_properly(exc)
-        return
-    check_robot_works(robot)
+    sampled_or_refused(spec, seed)
 
 
 @FUZZ

@@ -253,24 +253,15 @@ def test_huge_finite_inputs_and_batch_sizes_are_errors() -> None:
 
 
 def test_envs_step_only_after_reset_and_not_after_close() -> None:
-    env = aaria.AariaReachEnv()
-    action = np.zeros(env.action_space.shape, np.float32)
-    with pytest.raises(aaria.ArgumentError, match="reset"):
+    for env in (aaria.AariaReachEnv(), aaria.AariaVectorEnv(2, "aaria-reach-v0")):
+        action = np.zeros(env.action_space.shape, np.float32)
+        with pytest.raises(aaria.ArgumentError, match="reset"):
+            env.step(action)
+        env.reset(seed=1)
         env.step(action)
-    env.reset(seed=1)
-    env.step(action)
-    env.close()
-    with pytest.raises(aaria.ArgumentError, match="reset"):
-        env.step(action)
-    venv = aaria.AariaVectorEnv(2, "aaria-reach-v0")
-    actions = np.zeros(venv.action_space.shape, np.float32)
-    with pytest.raises(aaria.ArgumentError, match="reset"):
-        venv.step(actions)
-    venv.reset(seed=1)
-    venv.step(actions)
-    venv.close()
-    with pytest.raises(aaria.ArgumentError, match="reset"):
-        venv.step(actions)
+        env.close()
+        with pytest.raises(aaria.ArgumentError, match="reset"):
+            env.step(action)
 
 
 def test_a_full_disk_while_writing_shards_is_a_dataset_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -103,10 +103,10 @@ pub struct Imu {
     k: u64,
 }
 
-/// The gyro and accelerometer noise of `model` at t = 0 for the sensor `options` seed and name:
-/// a pure function of the two (the same arguments give the same draws bit for bit).
-fn start_channels(model: &NoiseModel, options: &ImuOptions) -> (ChannelNoise, ChannelNoise) {
-    let dt = 1.0 / options.rate_hz;
+/// The gyro and accelerometer noise of `model` at t = 0 for the sensor `options` seed and name,
+/// output step `dt` (s): a pure function of its arguments (the same give the same draws bit for
+/// bit).
+fn start_channels(model: &NoiseModel, options: &ImuOptions, dt: f64) -> (ChannelNoise, ChannelNoise) {
     let setup = |channel, spec, model, g_sensitivity| ChannelSetup {
         spec,
         model,
@@ -135,7 +135,7 @@ impl Imu {
     pub fn shared(model: Arc<NoiseModel>, options: &ImuOptions) -> Result<Self, ImuError> {
         options.validate()?;
         let dt = 1.0 / options.rate_hz;
-        let (gyro, accel) = start_channels(&model, options);
+        let (gyro, accel) = start_channels(&model, options, dt);
         Ok(Imu {
             options: *options,
             dt,
@@ -198,7 +198,7 @@ impl Imu {
 
     /// Back to t = 0 with the same draws: the next readings repeat the first ones bit for bit.
     pub fn reset(&mut self) {
-        (self.gyro, self.accel) = start_channels(&self.model, &self.options);
+        (self.gyro, self.accel) = start_channels(&self.model, &self.options, self.dt);
         (self.sum_rate, self.sum_force, self.count, self.k) = (DVec3::ZERO, DVec3::ZERO, 0, 0);
     }
 

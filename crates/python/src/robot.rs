@@ -310,7 +310,7 @@ impl PyRobot {
         let per_step = tau.batch.is_some();
         let model = &self.model;
         let (q0, qd0, tau) = (q0.values(), qd0.values(), tau.values());
-        // On its own thread when long, so that Ctrl-C stops it (every 256 steps it looks).
+        // On its own thread when long, so that Ctrl-C stops it (it looks every 256 substeps).
         let run = |stop: &AtomicBool| aaria_dynamics::rollout_until(model, q0, qd0, tau, per_step, steps, &opts, stop);
         let traj = if steps.saturating_mul(substeps) < INLINE_STEPS {
             detached(py, || run(&AtomicBool::new(false)))?

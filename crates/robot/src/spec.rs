@@ -11,7 +11,7 @@
 //! so a spec and a seed always give the same robot.
 
 use crate::description::RobotDescription;
-use crate::error::SpecError;
+use crate::error::{SpecError, field_path};
 use rand::RngExt;
 use rand_pcg::Pcg64;
 use serde_json::{Map, Value};
@@ -162,10 +162,6 @@ fn collect_choices(v: &Value, at: String, fixed: &[(String, usize)], out: &mut V
     }
 }
 
-fn child(path: &str, key: &str) -> String {
-    crate::error::field_path(path, key)
-}
-
 /// One value of a spec drawn with `rng`: a distribution object (`{"uniform": [lo, hi]}`, ...) is
 /// sampled, objects and arrays recursively, anything else kept; errors name `path`.
 pub fn sample_value(v: &Value, path: &str, rng: &mut Pcg64) -> Result<Value, SpecError> {
@@ -174,7 +170,7 @@ pub fn sample_value(v: &Value, path: &str, rng: &mut Pcg64) -> Result<Value, Spe
         Value::Object(map) => {
             let mut out = Map::new();
             for (k, x) in map {
-                out.insert(k.clone(), sample_value(x, &child(path, k), rng)?);
+                out.insert(k.clone(), sample_value(x, &field_path(path, k), rng)?);
             }
             Ok(Value::Object(out))
         }
@@ -196,7 +192,7 @@ fn is_distribution(map: &Map<String, Value>) -> bool {
 const MAX_EXACT_INT: f64 = 9_007_199_254_740_992.0;
 
 fn pair(map: &Map<String, Value>, key: &str, path: &str) -> Result<(f64, f64), SpecError> {
-    let p = child(path, key);
+    let p = field_path(path, key);
     let arr = map.get(key).and_then(Value::as_array).ok_or_else(|| SpecError::invalid(&p, "must be [lo, hi]"))?;
     match arr.as_slice() {
         [a, b] => match (a.as_f64(), b.as_f64()) {
@@ -227,7 +223,7 @@ fn sample_distribution(map: &Map<String, Value>, path: &str, rng: &mut Pcg64) ->
                 let r = r
                     .as_f64()
                     .filter(|r| r.is_finite() && *r > 0.0)
-                    .ok_or_else(|| SpecError::invalid(child(path, "resolution"), "must be a number > 0"))?;
+                    .ok_or_else(|| SpecError::invalid(field_path(path, "resolution"), "must be a number > 0"))?;
                 let steps = ((hi - lo) / r + 1e-9).floor() as u64;
                 lo + r * rng.random_range(0..=steps) as f64
             }
@@ -237,10 +233,10 @@ fn sample_distribution(map: &Map<String, Value>, path: &str, rng: &mut Pcg64) ->
     if map.contains_key("int") {
         let (lo, hi) = pair(map, "int", path)?;
         if lo.fract() != 0.0 || hi.fract() != 0.0 {
-            return Err(SpecError::invalid(child(path, "int"), "bounds must be integers"));
+            return Err(SpecError::invalid(field_path(path, "int"), "bounds must be integers"));
         }
         if lo.abs().max(hi.abs()) > MAX_EXACT_INT {
-            return Err(SpecError::invalid(child(path, "int"), "bounds must be within ±2^53"));
+            return Err(SpecError::invalid(field_path(path, "int"), "bounds must be within ±2^53"));
         }
         return Ok(Value::from(rng.random_range(lo as i64..=hi as i64)));
     }
@@ -248,9 +244,9 @@ fn sample_distribution(map: &Map<String, Value>, path: &str, rng: &mut Pcg64) ->
         .get("choice")
         .and_then(Value::as_array)
         .filter(|a| !a.is_empty())
-        .ok_or_else(|| SpecError::invalid(child(path, "choice"), "must be a non-empty array"))?;
+        .ok_or_else(|| SpecError::invalid(field_path(path, "choice"), "must be a non-empty array"))?;
     let i = rng.random_range(0..options.len());
-    sample_value(&options[i], &format!("{}[{i}]", child(path, "choice")), rng)
+    sample_value(&options[i], &format!("{}[{i}]", field_path(path, "choice")), rng)
 }
 
 /// Removes the joints of type `none` (an empty row shortens the chain). The other fields of such

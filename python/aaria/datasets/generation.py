@@ -214,11 +214,11 @@ def _store(out: Path, plan: dict[str, Any], joiner: _Joiner, item: Shard) -> int
     return count
 
 
-def _shard_problem(out: Path, plan: dict[str, Any], index: int, first: int, count: int, names: list[str]) -> str | None:
+def _shard_problem(out: Path, plan: dict[str, Any], index: int, first: int, count: int) -> str | None:
     """Why the shard file of shard `index` is not the whole shard of episodes `first .. first +
     count` (None when it is): no record (a run killed while writing it), a record of another
-    shard, range, row count or seed, a checksum that does not match (truncated, bit-flipped or
-    replaced), or arrays of the wrong length."""
+    shard, range, row count or seed, or a checksum that does not match (truncated, bit-flipped or
+    replaced). A file with this shard's record and checksum is the one written for it, whole."""
     try:
         record = json.loads(shard_record_path(out, index).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
@@ -226,34 +226,18 @@ def _shard_problem(out: Path, plan: dict[str, Any], index: int, first: int, coun
     expected = _shard_record(plan, index, first, count)
     if not isinstance(record, dict) or {k: record.get(k) for k in expected} != expected:
         return f"its record is not of shard {index} (episodes {first}..{first + count}, seed {plan['seed']})"
-    path = shard_path(out, index)
-    if record.get("sha256") != sha256_of(path):
+    if record.get("sha256") != sha256_of(shard_path(out, index)):
         return "its checksum does not match its record (truncated, corrupted or replaced)"
-    if not _shard_is_whole(path, first, count, names):
-        return f"it does not hold the {count} rows of episodes {first}..{first + count}"
     return None
 
 
-def _shard_is_whole(path: Path, first: int, count: int, names: list[str]) -> bool:
-    """True when the shard file at `path` reads back as the shard of episodes `first .. first +
-    count` (its own record of `first`, `count` rows in every array)."""
-    try:
-        with open(path, "rb") as file, np.load(file) as shard:
-            if "first" not in shard.files or int(shard["first"]) != first:
-                return False
-            arrays = [shard[k] for k in ("ints", "floats", "robots", *names)]
-    except Exception:  # noqa: BLE001  (any failure to read it means: compute it again)
-        return False
-    return all(len(a) == count for a in arrays)
-
-
-def _shards_to_compute(out: Path, plan: dict[str, Any], names: list[str]) -> list[tuple[int, int, int]]:
+def _shards_to_compute(out: Path, plan: dict[str, Any]) -> list[tuple[int, int, int]]:
     """The shards still to compute: missing ones, and any file that is not the whole shard it
     should be (deleted, with a message saying which and why, and computed again)."""
     todo = []
     for index, (first, count) in enumerate(shard_ranges(plan["episodes"], plan["shard_episodes"])):
         path = shard_path(out, index)
-        if path.exists() and (problem := _shard_problem(out, plan, index, first, count, names)):
+        if path.exists() and (problem := _shard_problem(out, plan, index, first, count)):
             sys.stderr.write(f"aaria: {path}: {problem}; computing shard {index} again\n")
             path.unlink()
         if not path.exists():
@@ -350,8 +334,7 @@ def _run(out: Path, plan: dict[str, Any], text: str, backend: str, threads: int 
 
     for stale in [*out.glob(".*.tmp"), *(out / "shards").glob(".*.tmp")]:  # our own, from a run killed outright
         stale.unlink()
-    names = ["data", "clean"] if plan["has_noise"] else ["data"]
-    todo = _shards_to_compute(out, plan, names)
+    todo = _shards_to_compute(out, plan)
     done = plan["episodes"] - sum(count for *_, count in todo)
     joiner = _Joiner(out, plan)
     try:
