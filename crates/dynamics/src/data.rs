@@ -65,7 +65,8 @@ pub struct Data {
     pub tau: Vec<f64>,
     /// Joint-space mass matrix, row-major `nv × nv` (from [`crate::crba`]).
     pub mass_matrix: Vec<f64>,
-    /// Inertial-parameter regressor, row-major `nv × (10·n_bodies)` (from [`crate::regressor`]).
+    /// Inertial-parameter regressor, row-major `nv × (10·n_bodies)` (from [`crate::regressor`];
+    /// empty until its first call).
     pub regressor: Vec<f64>,
     pub(crate) ia: Vec<SymMat6>,
     /// Per body, world coordinates (ABA): joint axis, velocity, acceleration.
@@ -113,7 +114,7 @@ impl Data {
             qdd: z(),
             tau: z(),
             mass_matrix: vec![0.0; nv * nv],
-            regressor: vec![0.0; nv * crate::inertia::PARAMS_PER_BODY * nb],
+            regressor: Vec::new(),
             ia: vec![SymMat6::ZERO; nb],
             axis: vec![Motion::ZERO; nb],
             ov: vec![Motion::ZERO; nb],

@@ -64,6 +64,8 @@ pub fn regressor<'a>(
 /// Body force per unit parameter, projected on every joint between the body and the base.
 fn fill_regressor(model: &Model, data: &mut Data) {
     let cols = PARAMS_PER_BODY * model.n_bodies();
+    // Sized at the first call (most work spaces never hold a regressor), reused after.
+    data.regressor.resize(model.nv() * cols, 0.0);
     data.regressor.fill(0.0);
     for j in 0..model.n_bodies() {
         let (v, a) = (data.v[j], data.a[j]);

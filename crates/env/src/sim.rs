@@ -76,8 +76,6 @@ pub struct InitialState {
 pub struct Sim {
     config: EnvConfig,
     robot: RobotDescription,
-    /// `robot` as JSON text, made once per episode for the labels.
-    robot_json: String,
     model: Model,
     data: Data,
     state: State,
@@ -96,7 +94,7 @@ pub struct Sim {
     memory: EpisodeMemory,
     truth: ([f64; N_ESTIMATES], [bool; N_ESTIMATES]),
     /// The least-squares estimate of the excitation task.
-    estimator: Option<Estimator>,
+    estimator: Option<Box<Estimator>>,
     /// Normalised estimate error of the last step (identification task) or of the current
     /// least-squares estimate (excitation task).
     pub estimate_error: f64,
@@ -141,7 +139,6 @@ impl Sim {
         let targets = JointTargets::new(motion, config.action.motion_bandwidth);
         let mut sim = Self {
             config: *config,
-            robot_json: robot.to_json(),
             robot,
             model,
             data,
@@ -182,7 +179,7 @@ impl Sim {
         let settings = EstimatorSettings { effort_noise, validation_states, effort_scale };
         let estimator = Estimator::new(&self.model, &nominal_model, &settings, seed)?;
         self.estimate_error = estimator.error;
-        self.estimator = Some(estimator);
+        self.estimator = Some(Box::new(estimator));
         Ok(())
     }
 
@@ -201,7 +198,7 @@ impl Sim {
 
     /// The excitation task's estimator, when the task is `excite`.
     pub fn estimator(&self) -> Option<&Estimator> {
-        self.estimator.as_ref()
+        self.estimator.as_deref()
     }
 
     fn set_initial_state(&mut self, start: &InitialState) -> Result<(), SpecError> {
@@ -325,9 +322,9 @@ impl Sim {
         &self.robot
     }
 
-    /// The concrete robot of this episode as JSON text (made once per episode).
-    pub fn robot_json(&self) -> &str {
-        &self.robot_json
+    /// The concrete robot of this episode as JSON text (made at each call, for the labels).
+    pub fn robot_json(&self) -> String {
+        self.robot.to_json()
     }
 
     /// The dynamics model of this episode's robot.

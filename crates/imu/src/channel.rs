@@ -2,9 +2,9 @@
 
 use crate::components::Components;
 use crate::model::ChannelModel;
-use crate::slow::KnotBank;
+use crate::slow::{BankPlan, KnotBank};
 use crate::spec::ChannelSpec;
-use crate::stream::{Channel, Term, axis_rngs, normal};
+use crate::stream::{Channel, Term, axis_rngs, normal, normal3, term_rng};
 use glam::{DMat3, DVec3};
 use rand_pcg::Pcg64;
 
@@ -19,7 +19,27 @@ pub struct ChannelConstants {
     pub cross_axis: DMat3,
 }
 
-/// A channel's coefficients with disabled terms already zeroed, plus its random state.
+/// What every sensor of one model and output step shares for one channel: the knot-stepped
+/// banks' constants.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct ChannelPlan {
+    gm: BankPlan,
+    rrw: BankPlan,
+}
+
+impl ChannelPlan {
+    /// The banks of `model` (realised from `spec`) at output step `dt` (s).
+    pub(crate) fn new(spec: &ChannelSpec, model: &ChannelModel, dt: f64) -> Self {
+        let gm = match model.gm_sigma > 0.0 {
+            true => BankPlan::gauss_markov(model.gm_sigma, &model.gm_time_constants, dt),
+            false => BankPlan::gauss_markov(0.0, &[], dt),
+        };
+        ChannelPlan { gm, rrw: BankPlan::random_walk(spec.rate_random_walk, spec.noise_density, dt) }
+    }
+}
+
+/// A channel's coefficients with disabled terms already zeroed, plus its random state (the
+/// per-run constants are not kept: [`ChannelConstants::draw`] makes them again).
 #[derive(Clone, Debug)]
 pub(crate) struct ChannelNoise {
     use_matrix: bool,
@@ -30,19 +50,18 @@ pub(crate) struct ChannelNoise {
     bias: DVec3,
     drift: f64,
     white_sigma: f64,
-    white: [Pcg64; 3],
+    white: Pcg64,
     rrw: KnotBank,
     gm: KnotBank,
     lsb: f64,
     inv_lsb: f64,
     range: f64,
-    pub(crate) constants: ChannelConstants,
 }
 
 /// Which channel is being built and how.
 pub(crate) struct ChannelSetup<'a> {
     pub(crate) spec: &'a ChannelSpec,
-    pub(crate) model: &'a ChannelModel,
+    pub(crate) plan: &'a ChannelPlan,
     pub(crate) channel: Channel,
     pub(crate) g_sensitivity: f64,
     pub(crate) dt: f64,
@@ -57,7 +76,8 @@ fn draw3(rng: &mut [Pcg64; 3], sigma: f64) -> DVec3 {
 }
 
 impl ChannelConstants {
-    fn draw(s: &ChannelSetup<'_>) -> Self {
+    /// The constants of the channel `s` builds, from their per-axis streams.
+    pub(crate) fn draw(s: &ChannelSetup<'_>) -> Self {
         let rngs = |term| axis_rngs(s.seed, s.sensor, s.channel, term, 0);
         let turn_on_bias = draw3(&mut rngs(Term::TurnOnBias), s.spec.turn_on_bias_sigma);
         let scale_factor = draw3(&mut rngs(Term::ScaleFactor), s.spec.scale_factor_sigma);
@@ -87,15 +107,9 @@ impl ChannelNoise {
         if on.cross_axis {
             matrix += constants.cross_axis;
         }
-        let (model, dt, seed, sensor, channel) = (s.model, s.dt, s.seed, s.sensor, s.channel);
-        let gm = match on.bias_instability && model.gm_sigma > 0.0 {
-            true => KnotBank::gauss_markov(model.gm_sigma, &model.gm_time_constants, dt, seed, sensor, channel),
-            false => KnotBank::empty(),
-        };
-        let rrw = match on.rate_random_walk {
-            true => KnotBank::random_walk(spec.rate_random_walk, spec.noise_density, dt, seed, sensor, channel),
-            false => KnotBank::empty(),
-        };
+        let (dt, seed, sensor, channel) = (s.dt, s.seed, s.sensor, s.channel);
+        let gm = KnotBank::start(&s.plan.gm, on.bias_instability, seed, sensor, channel);
+        let rrw = KnotBank::start(&s.plan.rrw, on.rate_random_walk, seed, sensor, channel);
         let lsb = if on.quantisation { spec.resolution } else { 0.0 };
         let use_bias = on.turn_on_bias && constants.turn_on_bias != DVec3::ZERO;
         let drift = if on.bias_drift { spec.bias_drift_rate } else { 0.0 };
@@ -109,22 +123,22 @@ impl ChannelNoise {
             bias: constants.turn_on_bias,
             drift,
             white_sigma,
-            white: axis_rngs(seed, sensor, channel, Term::White, 0),
+            white: term_rng(seed, sensor, channel, Term::White),
             rrw,
             gm,
             lsb,
             inv_lsb: if lsb > 0.0 { 1.0 / lsb } else { 0.0 },
             range: if on.saturation { spec.range } else { f64::INFINITY },
-            constants,
         }
     }
 
-    /// The reading of output sample `k` (time k·`dt`) for the averaged ideal input `x`; `force` is
+    /// The reading of output sample `k` (time k·`dt`) of the channel of `plan` (the plan it was
+    /// built with) for the averaged ideal input `x`; `force` is
     /// the averaged ideal specific force (for the g-sensitivity term). The additive error terms are
     /// summed among themselves first, as (turn-on + drift + GM) + (rate random walk + white), then
     /// added to the (scaled) signal: short dependency chains keep the sample cheap.
     #[inline(always)]
-    pub(crate) fn apply(&mut self, x: DVec3, force: DVec3, k: u64, dt: f64) -> DVec3 {
+    pub(crate) fn apply(&mut self, x: DVec3, force: DVec3, k: u64, dt: f64, plan: &ChannelPlan) -> DVec3 {
         let mut y = if self.use_matrix { self.matrix * x } else { x };
         if self.g_sensitivity != 0.0 {
             y += self.g_sensitivity * force;
@@ -135,11 +149,11 @@ impl ChannelNoise {
                 slow += DVec3::splat(self.drift * (k as f64 * dt));
             }
             if !self.gm.is_empty() {
-                slow += self.gm.step(k);
+                slow += self.gm.step(k, &plan.gm);
             }
-            let mut fast = if self.rrw.is_empty() { DVec3::ZERO } else { self.rrw.step(k) };
+            let mut fast = if self.rrw.is_empty() { DVec3::ZERO } else { self.rrw.step(k, &plan.rrw) };
             if self.white_sigma != 0.0 {
-                fast += draw3(&mut self.white, self.white_sigma);
+                fast += normal3(&mut self.white) * self.white_sigma;
             }
             y += slow + fast;
         }

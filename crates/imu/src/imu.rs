@@ -4,6 +4,7 @@ use crate::channel::{ChannelConstants, ChannelNoise, ChannelSetup};
 use crate::components::Components;
 use crate::error::{ImuError, check_len};
 use crate::model::NoiseModel;
+use crate::plan::NoisePlan;
 use crate::spec::ImuSpec;
 use crate::stream::Channel;
 use glam::DVec3;
@@ -95,31 +96,38 @@ pub struct Imu {
     dt: f64,
     gyro: ChannelNoise,
     accel: ChannelNoise,
-    /// The realised model the channels were drawn from (shared).
-    model: Arc<NoiseModel>,
+    /// The realised model at this sensor's rate, which the channels were drawn from (shared).
+    plan: Arc<NoisePlan>,
     sum_rate: DVec3,
     sum_force: DVec3,
     count: usize,
     k: u64,
 }
 
-/// The gyro and accelerometer noise of `model` at t = 0 for the sensor `options` seed and name,
-/// output step `dt` (s): a pure function of its arguments (the same give the same draws bit for
-/// bit).
-fn start_channels(model: &NoiseModel, options: &ImuOptions, dt: f64) -> (ChannelNoise, ChannelNoise) {
-    let setup = |channel, spec, model, g_sensitivity| ChannelSetup {
+/// How channel `channel` of the sensor `options` under `plan` is built.
+fn channel_setup<'a>(plan: &'a NoisePlan, options: &ImuOptions, channel: Channel) -> ChannelSetup<'a> {
+    let s = &plan.model().spec;
+    let (spec, plan_of, g_sensitivity) = match channel {
+        Channel::Gyro => (&s.gyro, &plan.gyro, s.g_sensitivity),
+        _ => (&s.accel, &plan.accel, 0.0),
+    };
+    ChannelSetup {
         spec,
-        model,
+        plan: plan_of,
         channel,
         g_sensitivity,
-        dt,
+        dt: plan.dt(),
         seed: options.seed,
         sensor: options.sensor as u64,
         on: options.components,
-    };
-    let s = &model.spec;
-    let gyro = ChannelNoise::new(&setup(Channel::Gyro, &s.gyro, &model.gyro, s.g_sensitivity));
-    let accel = ChannelNoise::new(&setup(Channel::Accel, &s.accel, &model.accel, 0.0));
+    }
+}
+
+/// The gyro and accelerometer noise of `plan` at t = 0 for the sensor `options` seed and name:
+/// a pure function of its arguments (the same give the same draws bit for bit).
+fn start_channels(plan: &NoisePlan, options: &ImuOptions) -> (ChannelNoise, ChannelNoise) {
+    let gyro = ChannelNoise::new(&channel_setup(plan, options, Channel::Gyro));
+    let accel = ChannelNoise::new(&channel_setup(plan, options, Channel::Accel));
     (gyro, accel)
 }
 
@@ -129,19 +137,30 @@ impl Imu {
         Imu::shared(Arc::new(model.clone()), options)
     }
 
-    /// A sensor of `model`, shared with other sensors (a rig, an environment batch), sampled and
-    /// seeded by `options`. The sensor keeps only the model's handle besides its noise state: its
-    /// start is rebuilt from the two on [`Imu::reset`], not stored.
+    /// A sensor of `model`, shared with other sensors, sampled and seeded by `options` (it
+    /// makes the model's plan at `options.rate_hz`; [`Imu::planned`] shares one).
     pub fn shared(model: Arc<NoiseModel>, options: &ImuOptions) -> Result<Self, ImuError> {
         options.validate()?;
-        let dt = 1.0 / options.rate_hz;
-        let (gyro, accel) = start_channels(&model, options, dt);
+        Imu::planned(NoisePlan::new(model, options.rate_hz)?, options)
+    }
+
+    /// A sensor of the model and rate of `plan` (shared with other sensors: a rig, an
+    /// environment batch), seeded by `options`, whose `rate_hz` must be the plan's. The sensor
+    /// keeps only the plan's handle besides its noise draws: its start is rebuilt from the two on
+    /// [`Imu::reset`], not stored.
+    pub fn planned(plan: Arc<NoisePlan>, options: &ImuOptions) -> Result<Self, ImuError> {
+        options.validate()?;
+        if options.rate_hz != plan.rate_hz() {
+            let reason = format!("must be the noise plan's rate {} Hz, got {}", plan.rate_hz(), options.rate_hz);
+            return Err(ImuError::invalid("rate_hz", reason));
+        }
+        let (gyro, accel) = start_channels(&plan, options);
         Ok(Imu {
             options: *options,
-            dt,
+            dt: plan.dt(),
             gyro,
             accel,
-            model,
+            plan,
             sum_rate: DVec3::ZERO,
             sum_force: DVec3::ZERO,
             count: 0,
@@ -171,7 +190,8 @@ impl Imu {
 
     /// The drawn per-run constants (turn-on biases, scale factors, cross-axis matrices).
     pub fn constants(&self) -> SensorConstants {
-        SensorConstants { gyro: self.gyro.constants, accel: self.accel.constants }
+        let channel = |c| ChannelConstants::draw(&channel_setup(&self.plan, &self.options, c));
+        SensorConstants { gyro: channel(Channel::Gyro), accel: channel(Channel::Accel) }
     }
 
     /// How far the sensor is into its run (see [`Imu::resume`]).
@@ -198,7 +218,7 @@ impl Imu {
 
     /// Back to t = 0 with the same draws: the next readings repeat the first ones bit for bit.
     pub fn reset(&mut self) {
-        (self.gyro, self.accel) = start_channels(&self.model, &self.options, self.dt);
+        (self.gyro, self.accel) = start_channels(&self.plan, &self.options);
         (self.sum_rate, self.sum_force, self.count, self.k) = (DVec3::ZERO, DVec3::ZERO, 0, 0);
     }
 
@@ -226,8 +246,8 @@ impl Imu {
     pub fn sample(&mut self, rate: DVec3, specific_force: DVec3) -> Reading {
         let (k, dt) = (self.k, self.dt);
         self.k += 1;
-        let gyro = self.gyro.apply(rate, specific_force, k, dt);
-        let accel = self.accel.apply(specific_force, specific_force, k, dt);
+        let gyro = self.gyro.apply(rate, specific_force, k, dt, &self.plan.gyro);
+        let accel = self.accel.apply(specific_force, specific_force, k, dt, &self.plan.accel);
         Reading { gyro, accel }
     }
 

@@ -8,6 +8,7 @@ mod imu;
 mod kinematics;
 mod model;
 mod mount;
+mod plan;
 mod presets;
 mod rig;
 mod slow;
@@ -27,6 +28,7 @@ pub use model::{
 pub use mount::{
     LinkBox, Mount, THESIS_FRACTIONS, misalignment, mounts_at_distances, mounts_at_fractions, thesis_mounts,
 };
+pub use plan::NoisePlan;
 pub use presets::PRESET_NAMES;
 pub use rig::Rig;
 pub use slow::{GM_STEPS_PER_TIME_CONSTANT, RRW_KNOT_FACTOR};

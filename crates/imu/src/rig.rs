@@ -6,6 +6,7 @@ use crate::imu::{Imu, ImuOptions, Reading};
 use crate::kinematics::{BodyMotion, IdealReading, ideal_reading};
 use crate::model::NoiseModel;
 use crate::mount::Mount;
+use crate::plan::NoisePlan;
 use glam::DVec3;
 use std::sync::Arc;
 
@@ -23,14 +24,15 @@ impl Rig {
         for (i, m) in mounts.iter().enumerate() {
             m.validate().map_err(|e| e.within(&format!("mounts[{i}]")))?;
         }
-        let model = Arc::new(model.clone());
+        options.validate()?;
+        let plan = NoisePlan::new(Arc::new(model.clone()), options.rate_hz)?;
         let imus = (0..mounts.len())
             .map(|i| {
                 let sensor = options
                     .sensor
                     .checked_add(i as u32)
                     .ok_or_else(|| ImuError::invalid("sensor", "index overflow"))?;
-                Imu::shared(Arc::clone(&model), &ImuOptions { sensor, ..*options })
+                Imu::planned(Arc::clone(&plan), &ImuOptions { sensor, ..*options })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let bodies_needed = mounts.iter().map(|m| m.body + 1).max().unwrap_or(0);

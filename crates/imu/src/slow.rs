@@ -14,8 +14,16 @@
 //! given its knots); the values at the knots are exact. A slow process thus costs one normal draw
 //! per `n` output samples instead of one per sample, and between knots the bank only adds a
 //! precomputed slope: a compare and an add per sample.
+//!
+//! **Compact state.** What every sensor of one model and output rate shares — each process's φ,
+//! drive and knot period — is a [`BankPlan`], built once and passed in; a sensor's [`KnotBank`]
+//! holds only its draws: one stream for the whole bank (at each knot, the processes that step
+//! draw their x, y, z normals in process order) and per process its last and next knot values as
+//! `f32` (the processes' own relative rounding, ~6·10⁻⁸, is far below any sensor's resolution)
+//! and the index of its next knot. 32 bytes per process, where three streams and `f64` values
+//! took 192.
 
-use crate::stream::{Channel, Term, axis_rngs, normal};
+use crate::stream::{Channel, Term, normal3, term_rng};
 use glam::DVec3;
 use rand_pcg::Pcg64;
 
@@ -24,118 +32,57 @@ pub const GM_STEPS_PER_TIME_CONSTANT: f64 = 30.0;
 /// Rate-random-walk knot step, in units of N/K (s): √(3·10⁻⁴), so that K·√(h/3) = 0.01·N/√h.
 pub const RRW_KNOT_FACTOR: f64 = 0.017_320_508_075_688_773;
 
-/// One process on three axes.
-#[derive(Clone, Debug)]
-struct Process {
+/// The shared constants of one process on three axes: `b ← phi·b + drive·w` every `period`
+/// output samples.
+#[derive(Clone, Debug, PartialEq)]
+struct ProcessPlan {
     phi: f64,
     drive: f64,
     period: u64,
     inv_period: f64,
-    last_knot: u64,
-    next_knot: u64,
-    prev: DVec3,
-    next: DVec3,
-    rng: [Pcg64; 3],
 }
 
-impl Process {
-    /// A process stepping every `period` samples with `b ← phi·b + drive·w`, starting (before the
-    /// first knot at k = 0 sets it) from `start`.
-    fn new(phi: f64, drive: f64, period: u64, start: DVec3, rng: [Pcg64; 3]) -> Self {
-        let inv_period = 1.0 / period as f64;
-        Process { phi, drive, period, inv_period, last_knot: 0, next_knot: 0, prev: start, next: start, rng }
-    }
-
-    fn advance(&mut self, k: u64) {
-        let w = DVec3::new(normal(&mut self.rng[0]), normal(&mut self.rng[1]), normal(&mut self.rng[2]));
-        self.prev = self.next;
-        self.next = self.phi * self.next + self.drive * w;
-        self.last_knot = k;
-        self.next_knot = k + self.period;
+impl ProcessPlan {
+    fn new(phi: f64, drive: f64, period: u64) -> Self {
+        ProcessPlan { phi, drive, period, inv_period: 1.0 / period as f64 }
     }
 }
 
-/// A sum of knot-stepped processes, sampled at consecutive output indices 0, 1, 2, …
-#[derive(Clone, Debug)]
-pub(crate) struct KnotBank {
-    procs: Vec<Process>,
-    value: DVec3,
-    slope: DVec3,
-    next_event: u64,
+/// The constants of one bank of knot-stepped processes at one output step, shared by every
+/// sensor of the same model and rate.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct BankPlan {
+    procs: Vec<ProcessPlan>,
+    /// Stationary 1σ each process starts from (0: every process starts at 0).
+    start_sigma: f64,
+    /// The stream term the bank draws from.
+    term: Term,
 }
 
-impl KnotBank {
-    fn from_procs(procs: Vec<Process>) -> Self {
-        KnotBank { procs, value: DVec3::ZERO, slope: DVec3::ZERO, next_event: 0 }
-    }
-
-    /// GM processes with stationary std `sigma` and correlation times `taus` (s), output step
-    /// `dt` (s), streams of (`seed`, `sensor`, `channel`). Each starts in its stationary state.
-    pub(crate) fn gauss_markov(sigma: f64, taus: &[f64], dt: f64, seed: u64, sensor: u64, channel: Channel) -> Self {
+impl BankPlan {
+    /// GM processes with stationary std `sigma` and correlation times `taus` (s) at output step
+    /// `dt` (s); each starts in its stationary state.
+    pub(crate) fn gauss_markov(sigma: f64, taus: &[f64], dt: f64) -> Self {
         let procs = taus
             .iter()
-            .enumerate()
-            .map(|(i, &t)| {
-                let mut rng = axis_rngs(seed, sensor, channel, Term::BiasInstability, i as u8);
+            .map(|&t| {
                 let period = ((t / (GM_STEPS_PER_TIME_CONSTANT * dt)).floor() as u64).max(1);
                 let h = period as f64 * dt;
-                let start = DVec3::new(normal(&mut rng[0]), normal(&mut rng[1]), normal(&mut rng[2])) * sigma;
-                Process::new((-h / t).exp(), sigma * (-(-2.0 * h / t).exp_m1()).sqrt(), period, start, rng)
+                ProcessPlan::new((-h / t).exp(), sigma * (-(-2.0 * h / t).exp_m1()).sqrt(), period)
             })
             .collect();
-        KnotBank::from_procs(procs)
+        BankPlan { procs, start_sigma: sigma, term: Term::BiasInstability }
     }
 
     /// A rate random walk of coefficient `k` [u/√s] starting at 0, with knots set by the white
     /// noise density `n` (see the module docs); empty if k = 0.
-    pub(crate) fn random_walk(k: f64, n: f64, dt: f64, seed: u64, sensor: u64, channel: Channel) -> Self {
-        if k <= 0.0 {
-            return KnotBank::from_procs(Vec::new());
+    pub(crate) fn random_walk(k: f64, n: f64, dt: f64) -> Self {
+        let mut procs = Vec::new();
+        if k > 0.0 {
+            let period = ((RRW_KNOT_FACTOR * n / (k * dt)).floor() as u64).max(1);
+            procs.push(ProcessPlan::new(1.0, k * (period as f64 * dt).sqrt(), period));
         }
-        let period = ((RRW_KNOT_FACTOR * n / (k * dt)).floor() as u64).max(1);
-        let h = period as f64 * dt;
-        let rng = axis_rngs(seed, sensor, channel, Term::RateRandomWalk, 0);
-        KnotBank::from_procs(vec![Process::new(1.0, k * h.sqrt(), period, DVec3::ZERO, rng)])
-    }
-
-    /// An empty bank (the term is off).
-    pub(crate) fn empty() -> Self {
-        KnotBank::from_procs(Vec::new())
-    }
-
-    /// True if the bank has no process.
-    pub(crate) fn is_empty(&self) -> bool {
-        self.procs.is_empty()
-    }
-
-    /// Value at output index `k`; must be called with k = 0, 1, 2, … in order.
-    #[inline(always)]
-    pub(crate) fn step(&mut self, k: u64) -> DVec3 {
-        if k == self.next_event {
-            self.event(k);
-        } else {
-            self.value += self.slope;
-        }
-        self.value
-    }
-
-    /// Advances every process whose knot is `k`, then recomputes value and slope exactly.
-    #[cold]
-    #[inline(never)]
-    fn event(&mut self, k: u64) {
-        let (mut value, mut slope, mut next_event) = (DVec3::ZERO, DVec3::ZERO, u64::MAX);
-        for p in &mut self.procs {
-            if p.next_knot == k {
-                p.advance(k);
-            }
-            let s = (p.next - p.prev) * p.inv_period;
-            value += p.prev + s * (k - p.last_knot) as f64;
-            slope += s;
-            next_event = next_event.min(p.next_knot);
-        }
-        self.value = value;
-        self.slope = slope;
-        self.next_event = next_event;
+        BankPlan { procs, start_sigma: 0.0, term: Term::RateRandomWalk }
     }
 
     /// Knot periods of the processes [samples] (for tests).
@@ -145,17 +92,104 @@ impl KnotBank {
     }
 }
 
+/// One process's draws on three axes: its values at the last and the next knot, and the index of
+/// the next knot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Knots {
+    prev: [f32; 3],
+    next: [f32; 3],
+    next_knot: u64,
+}
+
+fn to_f32(v: DVec3) -> [f32; 3] {
+    v.as_vec3().to_array()
+}
+
+fn to_f64(v: [f32; 3]) -> DVec3 {
+    DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))
+}
+
+/// One sensor channel's draws of a [`BankPlan`], sampled at consecutive output indices 0, 1, 2, …
+#[derive(Clone, Debug)]
+pub(crate) struct KnotBank {
+    knots: Vec<Knots>,
+    rng: Pcg64,
+    value: DVec3,
+    slope: DVec3,
+    next_event: u64,
+}
+
+impl KnotBank {
+    /// The draws of `plan` for the streams of (`seed`, `sensor`, `channel`); empty (the term off)
+    /// unless `on`.
+    pub(crate) fn start(plan: &BankPlan, on: bool, seed: u64, sensor: u64, channel: Channel) -> Self {
+        let mut rng = term_rng(seed, sensor, channel, plan.term);
+        let procs = if on { plan.procs.as_slice() } else { &[] };
+        let knots = procs
+            .iter()
+            .map(|_| {
+                let start = if plan.start_sigma > 0.0 { normal3(&mut rng) * plan.start_sigma } else { DVec3::ZERO };
+                Knots { prev: to_f32(start), next: to_f32(start), next_knot: 0 }
+            })
+            .collect();
+        KnotBank { knots, rng, value: DVec3::ZERO, slope: DVec3::ZERO, next_event: 0 }
+    }
+
+    /// True if the bank has no process.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.knots.is_empty()
+    }
+
+    /// Value at output index `k` of the bank of `plan` (the plan it started from); must be called
+    /// with k = 0, 1, 2, … in order.
+    #[inline(always)]
+    pub(crate) fn step(&mut self, k: u64, plan: &BankPlan) -> DVec3 {
+        if k == self.next_event {
+            self.event(k, plan);
+        } else {
+            self.value += self.slope;
+        }
+        self.value
+    }
+
+    /// Advances every process whose knot is `k` (in process order, each drawing x, y, z), then
+    /// recomputes value and slope exactly.
+    #[cold]
+    #[inline(never)]
+    fn event(&mut self, k: u64, plan: &BankPlan) {
+        let (mut value, mut slope, mut next_event) = (DVec3::ZERO, DVec3::ZERO, u64::MAX);
+        for (p, c) in self.knots.iter_mut().zip(&plan.procs) {
+            if p.next_knot == k {
+                let next = to_f64(p.next);
+                p.prev = p.next;
+                p.next = to_f32(c.phi * next + c.drive * normal3(&mut self.rng));
+                p.next_knot = k + c.period;
+            }
+            let (prev, last_knot) = (to_f64(p.prev), p.next_knot - c.period);
+            let s = (to_f64(p.next) - prev) * c.inv_period;
+            value += prev + s * (k - last_knot) as f64;
+            slope += s;
+            next_event = next_event.min(p.next_knot);
+        }
+        self.value = value;
+        self.slope = slope;
+        self.next_event = next_event;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::allan::allan_deviation;
     use crate::model::gauss_markov_allan_variance;
+    use crate::stream::normal3;
 
     fn run(sigma: f64, t_c: f64, dt: f64, n: usize, seed: u64) -> [Vec<f64>; 3] {
-        let mut bank = KnotBank::gauss_markov(sigma, &[t_c], dt, seed, 0, Channel::Gyro);
+        let plan = BankPlan::gauss_markov(sigma, &[t_c], dt);
+        let mut bank = KnotBank::start(&plan, true, seed, 0, Channel::Gyro);
         let mut out = [Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n)];
         for k in 0..n as u64 {
-            let v = bank.step(k);
+            let v = bank.step(k, &plan);
             for a in 0..3 {
                 out[a].push(v[a]);
             }
@@ -174,6 +208,31 @@ mod tests {
         c / variance(x)
     }
 
+    /// The compact bank is the f64 recursion of its processes, drawn from the bank's one stream
+    /// in process order at each knot and interpolated between, to the f32 rounding of its state.
+    #[test]
+    fn bank_is_the_recursion_of_its_stream() {
+        let (sigma, taus, dt) = (1e-3, [0.05, 0.7, 9.0], 0.01);
+        let plan = BankPlan::gauss_markov(sigma, &taus, dt);
+        assert_eq!(plan.periods(), vec![1, 2, 30]);
+        let mut bank = KnotBank::start(&plan, true, 5, 2, Channel::Accel);
+        let mut rng = term_rng(5, 2, Channel::Accel, Term::BiasInstability);
+        let mut knots: Vec<(DVec3, DVec3)> = taus.iter().map(|_| normal3(&mut rng) * sigma).map(|s| (s, s)).collect();
+        for k in 0..2000u64 {
+            let mut expected = DVec3::ZERO;
+            for ((prev, next), c) in knots.iter_mut().zip(&plan.procs) {
+                if k % c.period == 0 {
+                    *prev = *next;
+                    *next = c.phi * *next + c.drive * normal3(&mut rng);
+                }
+                expected += *prev + (*next - *prev) * ((k % c.period) as f64 / c.period as f64);
+            }
+            let got = bank.step(k, &plan);
+            assert!((got - expected).abs().max_element() < 1e-6 * sigma, "k {k}: {got} vs {expected}");
+        }
+        assert_eq!(std::mem::size_of::<Knots>(), 32);
+    }
+
     /// The reference's test 3: T_c = 10 s over 2000·T_c, at 1 Hz (a knot every sample), 10 Hz
     /// (every 3) and 200 Hz (every 66, interpolated between).
     #[test]
@@ -181,8 +240,7 @@ mod tests {
         let (sigma, t_c) = (2.0, 10.0);
         for &(dt, knots) in &[(1.0, 1u64), (0.1, 3), (0.005, 66)] {
             let n = (2000.0 * t_c / dt) as usize;
-            let bank = KnotBank::gauss_markov(sigma, &[t_c], dt, 1, 0, Channel::Gyro);
-            assert_eq!(bank.periods(), vec![knots]);
+            assert_eq!(BankPlan::gauss_markov(sigma, &[t_c], dt).periods(), vec![knots]);
             let axes = run(sigma, t_c, dt, n, 11);
             let var = axes.iter().map(|a| variance(a)).sum::<f64>() / 3.0;
             assert!((var / (sigma * sigma) - 1.0).abs() < 0.10, "dt {dt}: variance {var}");

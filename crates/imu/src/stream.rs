@@ -1,6 +1,11 @@
 //! Named random streams: one `Pcg64` per (sensor, channel, axis, component, index), all derived
 //! from one `u64` seed, so that any component can be regenerated, changed or dropped alone.
 //!
+//! The per-run constants and the mount draw one stream per axis; the running terms (white noise,
+//! rate random walk, the bias-instability bank) draw one stream per (sensor, channel, term), its
+//! three axes in turn (x, y, z), addressed with axis [`ALL_AXES`]: a sensor keeps four running
+//! streams instead of twelve.
+//!
 //! Stream id (u128): `sensor << 32 | channel << 24 | axis << 16 | component << 8 | index`. The
 //! generator is `Pcg64::new(mix(seed, id), id)`: the id selects the PCG stream and also enters the
 //! state, so neighbouring ids do not start from related states. Normals come from
@@ -72,6 +77,22 @@ fn splitmix64(x: u64) -> u64 {
 #[inline(always)]
 pub(crate) fn normal(rng: &mut Pcg64) -> f64 {
     StandardNormal.sample(rng)
+}
+
+/// The axis field of a stream that draws for all three axes in turn.
+pub(crate) const ALL_AXES: u8 = 3;
+
+/// The generator of a running term of one (sensor, channel), drawing x, y, z in turn.
+pub(crate) fn term_rng(seed: u64, sensor: u64, channel: Channel, term: Term) -> Pcg64 {
+    StreamId::new(sensor, channel, ALL_AXES, term, 0).rng(seed)
+}
+
+/// Three standard normals from one stream, x then y then z.
+#[inline(always)]
+pub(crate) fn normal3(rng: &mut Pcg64) -> glam::DVec3 {
+    let x = normal(rng);
+    let y = normal(rng);
+    glam::DVec3::new(x, y, normal(rng))
 }
 
 /// Three generators, one per axis, for one (sensor, channel, term).

@@ -295,7 +295,7 @@ impl PyBatch {
             let prior = b.prior().map(|p| (p.lo.to_vec(), p.hi.to_vec()));
             let sensors = s.sensors().map(|x| (x.mounts().to_vec(), x.slots().to_vec(), x.mask.len(), x.noise_seed));
             let error = s.estimate_error;
-            (s.robot_json().to_string(), s.dof(), s.target().to_array(), *s.truth(), error, prior, sensors, excite)
+            (s.robot_json(), s.dof(), s.target().to_array(), *s.truth(), error, prior, sensors, excite)
         });
         let dict = PyDict::new(py);
         if let Some((mounts, slots, n_slots, noise_seed)) = sensors {

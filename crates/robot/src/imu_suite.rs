@@ -7,15 +7,18 @@ use crate::error::SpecError;
 use crate::mounts::{Placement, default_mounts, ideal_readings};
 use crate::spec::Stream;
 use aaria_dynamics::{Data, DynamicsError, Model};
-use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel};
+use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel, NoisePlan};
 use rand::Rng;
 use serde::Deserialize;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// What every environment of a batch shares: the realised noise model and the placement.
 #[derive(Clone, Debug)]
 pub struct SensorSetup {
     model: Arc<NoiseModel>,
+    /// The model's plan at the first output rate asked for (every sensor of a batch or dataset
+    /// runs at one rate, so they all share it).
+    plan: OnceLock<Arc<NoisePlan>>,
     placement: Placement,
     misalignment: f64,
     /// Sensors per link.
@@ -33,13 +36,31 @@ impl SensorSetup {
         let per_link = match &placement {
             Placement::Fractions(v) | Placement::Distances(v) => v.len(),
         };
-        Ok(Self { model: Arc::new(model), placement, misalignment: spec.mount_misalignment_sigma, per_link })
+        Ok(Self {
+            model: Arc::new(model),
+            plan: OnceLock::new(),
+            placement,
+            misalignment: spec.mount_misalignment_sigma,
+            per_link,
+        })
     }
 
     /// One sensor of the preset reading at `rate_hz`, its noise from stream `sensor` of `seed`.
     pub fn imu(&self, rate_hz: f64, seed: u64, sensor: u32) -> Result<Imu, SpecError> {
         let options = ImuOptions { rate_hz, decimation: 1, seed, sensor, components: Components::ALL };
-        Imu::shared(Arc::clone(&self.model), &options).map_err(|e| SpecError::invalid("imu", e.to_string()))
+        let invalid = |e: aaria_imu::ImuError| SpecError::invalid("imu", e.to_string());
+        Imu::planned(self.plan_at(rate_hz).map_err(invalid)?, &options).map_err(invalid)
+    }
+
+    /// The noise plan at `rate_hz` (Hz): the cached one when it has that rate.
+    fn plan_at(&self, rate_hz: f64) -> Result<Arc<NoisePlan>, aaria_imu::ImuError> {
+        match self.plan.get() {
+            Some(plan) if plan.rate_hz() == rate_hz => return Ok(Arc::clone(plan)),
+            _ => {}
+        }
+        let plan = NoisePlan::new(Arc::clone(&self.model), rate_hz)?;
+        let _ = self.plan.set(Arc::clone(&plan));
+        Ok(plan)
     }
 }
 
