@@ -13,7 +13,7 @@ Measures, with the same random actions drawn up front:
 - gymnasium.make("Aaria-v0") (the shipped spec, one env);
 - the shipped Aaria-v0 as users get it (its spec: random 1-6 joints, 4 IMUs per link, 4 × 2.5 ms
   exponential-integrator steps per control step) as the native vector env, N = 64 and 1024, and
-  its memory per env;
+  its memory per env after reset and at the end of a 500-step episode;
 - mujoco.rollout on a 6-hinge arm with 12 IMU sites (gyro + accelerometer: 72 sensor values),
   semi-implicit Euler at 2 ms, 64 rollouts on 2 threads;
 - MuJoCo's own native batch, mujoco.batch.Batch (C++ thread pool), on the same arm: per env-step
@@ -78,20 +78,27 @@ def worker(seconds: float) -> None:
     print(json.dumps({"rates": rates, "shipped": shipped, "bytes_per_env": per_env}))
 
 
-def shipped_memory_per_env() -> float:
-    """`memory_per_env` of the shipped Aaria-v0, in a fresh process of its own."""
-    command = [sys.executable, "-c", f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); from envs_vs_mujoco import memory_per_env; print(memory_per_env('aaria-v0'))"]
+def shipped_memory_per_env(steps: int = 0) -> float:
+    """`memory_per_env` of the shipped Aaria-v0 (after `steps` steps), in a fresh process of its
+    own."""
+    code = f"from envs_vs_mujoco import memory_per_env; print(memory_per_env('aaria-v0', {steps}))"
+    command = [sys.executable, "-c", f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); {code}"]
     return float(subprocess.run(command, capture_output=True, text=True, check=True).stdout.strip().splitlines()[-1])
 
 
-def memory_per_env(spec: Any) -> float:
+def memory_per_env(spec: Any, steps: int = 0) -> float:
     """RSS growth per env of 4096 envs of `spec` made and reset (after one env, so that the
-    module, the spec's realised sensor model and the thread pool are already there)."""
+    module, the spec's realised sensor model and the thread pool are already there), then
+    stepped `steps` times with random actions (1024 envs when stepped, to keep it short)."""
     AariaVectorEnv(num_envs=1, spec=spec).reset(seed=0)
+    num_envs = 1024 if steps else 4096
     base = rss_bytes()
-    venv = AariaVectorEnv(num_envs=4096, spec=spec)
+    venv = AariaVectorEnv(num_envs=num_envs, spec=spec)
     venv.reset(seed=0)
-    per_env = (rss_bytes() - base) / 4096
+    actions = np.random.default_rng(0).uniform(-1, 1, (16, num_envs, venv.single_action_space.shape[0])).astype(np.float32)
+    for k in range(steps):
+        venv.step(actions[k % 16])
+    per_env = (rss_bytes() - base) / num_envs
     del venv
     return per_env
 
@@ -211,7 +218,7 @@ def main() -> None:
     print(f"memory per env: {rows[2]['bytes_per_env'] / 1024:.1f} KiB (RSS growth over 4096 envs)")
     shipped = rows[2]["shipped"]
     print(f"\nshipped Aaria-v0, native vector env, 2 threads: N=64 {shipped['64']:,.0f}, N=1024 {shipped['1024']:,.0f} env-steps/s")
-    print(f"memory per env, shipped Aaria-v0: {shipped_memory_per_env() / 1024:.1f} KiB (target <= 16 KiB)")
+    print(f"memory per env, shipped Aaria-v0: {shipped_memory_per_env() / 1024:.1f} KiB after reset, {shipped_memory_per_env(499) / 1024:.1f} KiB at the end of the episode (target <= 16 KiB)")
     aaria64 = rows[2]["rates"]["64"]
     best_physics = max(rows[2]["rates"].values()) * SUBSTEPS
     print(f"\nReacher-v5 make_vec sync N=64   {reacher_vec:>12,.0f} env-steps/s")
