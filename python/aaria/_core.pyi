@@ -28,6 +28,11 @@ class Robot:
         """Builds a robot from JSON text, a dict, or a path to a JSON file."""
 
     @staticmethod
+    def from_urdf(source: str | PathLike[str], base: str | None = None, tip: str | None = None) -> Robot:
+        """Imports the serial chain of a URDF (XML text or a path) from link ``base`` to link
+        ``tip`` as exact MDH rows (docs/urdf.md); raises SpecError naming the element at fault."""
+
+    @staticmethod
     def sample(spec: _Source, seed: int = 0) -> Robot:
         """Draws a robot from a randomised spec's robot part with ``seed``."""
 

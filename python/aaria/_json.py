@@ -53,3 +53,20 @@ def json_text(source: Any) -> str:
         except UnicodeDecodeError as exc:
             raise _error(".", f"{str(path)!r} is not UTF-8 text (a JSON spec is): {exc.reason} at byte {exc.start}") from exc
     raise _error(".", f"expected JSON text, a dict or a path, got {type(source).__name__}")
+
+
+def urdf_text(source: Any) -> str:
+    """URDF text of ``source``: XML text (starting with ``<``) or a path (str or PathLike) to a file."""
+    if isinstance(source, str) and source.lstrip().startswith("<"):
+        return source
+    if isinstance(source, (str, os.PathLike)):
+        path = Path(source)
+        try:
+            return path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise _error("urdf", f"cannot read {str(path)!r}: {exc.strerror or exc}") from exc
+        except ValueError as exc:  # a NUL character: neither XML text nor a path
+            raise _error("urdf", f"{str(path)[:40]!r} is neither URDF text (which starts with '<') nor a file path ({exc})") from exc
+        except UnicodeDecodeError as exc:
+            raise _error("urdf", f"{str(path)!r} is not UTF-8 text: {exc.reason} at byte {exc.start}") from exc
+    raise _error("urdf", f"expected URDF text or a path, got {type(source).__name__}")

@@ -125,6 +125,17 @@ impl PyRobot {
         Self::_from_json_text(&text)
     }
 
+    /// Imports the serial chain of a URDF (XML text or a path) from link `base` (default: the
+    /// root) to link `tip` (default: the end of the longest chain of movable joints), as MDH rows
+    /// that reproduce it exactly (see `docs/urdf.md`).
+    #[staticmethod]
+    #[pyo3(signature = (source, base=None, tip=None))]
+    fn from_urdf(py: Python<'_>, source: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
+        let text: String = py.import("aaria._json")?.call_method1("urdf_text", (source,))?.extract()?;
+        let description = aaria_robot::from_urdf(&text, base, tip).map_err(py_err)?;
+        Self::build(description)
+    }
+
     /// Draws a robot from a randomised spec (JSON string, dict or path; see `docs/spec.md`)
     /// with `seed`.
     #[staticmethod]

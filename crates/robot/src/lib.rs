@@ -28,6 +28,7 @@ mod mounts;
 mod sections;
 mod setup;
 mod spec;
+mod urdf;
 
 /// The most joints a robot has; observations, actions and dataset rows are padded to it.
 pub const MAX_DOF: usize = 6;
@@ -42,3 +43,4 @@ pub use mounts::{DEFAULT_SECTION, Placement, body_motion, default_mounts, ideal_
 pub use sections::{SPEC_SECTIONS, SpecFile, check_sections};
 pub use setup::{ActionConfig, MAX_EPISODE_STEPS, MotionTargets, Setup, SimulationConfig};
 pub use spec::{RobotSpec, Stream, check_choices, check_choices_of, sample_robot, sample_value};
+pub use urdf::from_urdf;

@@ -1,0 +1,156 @@
+//! The link tree of a URDF: roots, leaves, the path between two links, poses at q = 0, and
+//! which links make up each body of a chain.
+
+use super::frames::Frame;
+use super::{is_movable, origin};
+use crate::error::SpecError;
+use std::collections::HashMap;
+use urdf_rs::{Joint, JointType, Link, Robot};
+
+/// Links by name, and the joints between them.
+pub(super) struct Tree<'a> {
+    links: HashMap<&'a str, &'a Link>,
+    /// Per link, the joint whose child it is.
+    parent: HashMap<&'a str, &'a Joint>,
+    /// Per link, the joints whose parent it is, in file order.
+    children: HashMap<&'a str, Vec<&'a Joint>>,
+    /// Link names in file order.
+    order: Vec<&'a str>,
+}
+
+impl<'a> Tree<'a> {
+    pub(super) fn new(robot: &'a Robot) -> Result<Self, SpecError> {
+        let links: HashMap<&str, &Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+        let (mut parent, mut children) = (HashMap::new(), HashMap::<&str, Vec<&Joint>>::new());
+        for j in &robot.joints {
+            for end in [&j.parent.link, &j.child.link] {
+                if !links.contains_key(end.as_str()) {
+                    return Err(SpecError::invalid(super::joint_path(j), format!("link {end:?} is not in the URDF")));
+                }
+            }
+            if parent.insert(j.child.link.as_str(), j).is_some() {
+                let reason = format!("link {:?} is the child of two joints (not a tree)", j.child.link);
+                return Err(SpecError::invalid(super::joint_path(j), reason));
+            }
+            children.entry(j.parent.link.as_str()).or_default().push(j);
+        }
+        let order = robot.links.iter().map(|l| l.name.as_str()).collect();
+        Ok(Tree { links, parent, children, order })
+    }
+
+    /// The link `name`, or an error naming the argument `what` and the links there are.
+    pub(super) fn link(&self, name: &str, what: &str) -> Result<&'a Link, SpecError> {
+        self.links
+            .get(name)
+            .copied()
+            .ok_or_else(|| SpecError::invalid(what, crate::error::unknown_message("link", name, &self.order)))
+    }
+
+    /// The only link that is no joint's child.
+    pub(super) fn root(&self) -> Result<&'a str, SpecError> {
+        let roots: Vec<&str> = self.order.iter().copied().filter(|l| !self.parent.contains_key(l)).collect();
+        match roots.as_slice() {
+            [one] => Ok(one),
+            _ if self.order.is_empty() => Err(SpecError::invalid("urdf", "the URDF has no links")),
+            _ => Err(SpecError::invalid(
+                "base",
+                format!("the URDF has {} root links {roots:?}: pass base=", roots.len()),
+            )),
+        }
+    }
+
+    fn kids(&self, link: &str) -> &[&'a Joint] {
+        self.children.get(link).map_or(&[], Vec::as_slice)
+    }
+
+    /// The joints from `base` down to `link`, or None if `link` is not below `base`.
+    fn joints_to(&self, base: &str, link: &'a str) -> Option<Vec<&'a Joint>> {
+        let (mut path, mut at) = (Vec::new(), link);
+        while at != base {
+            let j = self.parent.get(at)?;
+            path.push(*j);
+            at = j.parent.link.as_str();
+        }
+        path.reverse();
+        Some(path)
+    }
+
+    /// The joints from `base` to `tip`.
+    pub(super) fn path(&self, base: &str, tip: &'a str) -> Result<Vec<&'a Joint>, SpecError> {
+        self.joints_to(base, tip)
+            .ok_or_else(|| SpecError::invalid("tip", format!("link {tip:?} is not below the base link {base:?}")))
+    }
+
+    /// The default tip: among the leaves below `base`, those whose chains have the most movable
+    /// joints; if they all share those joints (they differ in fixed links only), the child of the
+    /// last movable joint.
+    pub(super) fn default_tip(&self, base: &str) -> Result<&'a str, SpecError> {
+        let leaves: Vec<&str> = self
+            .order
+            .iter()
+            .copied()
+            .filter(|l| self.kids(l).is_empty() && self.joints_to(base, l).is_some())
+            .collect();
+        let movable = |l: &str| -> Vec<&str> {
+            let path = self.joints_to(base, self.links[l].name.as_str()).unwrap_or_default();
+            path.into_iter().filter(|j| is_movable(j)).map(|j| j.name.as_str()).collect()
+        };
+        let most = leaves.iter().map(|l| movable(l).len()).max().unwrap_or(0);
+        if most == 0 {
+            return Err(SpecError::invalid("urdf", format!("no movable joint below link {base:?}")));
+        }
+        let ends: Vec<&str> = leaves.iter().copied().filter(|l| movable(l).len() == most).collect();
+        let chains: Vec<Vec<&str>> = ends.iter().map(|l| movable(l)).collect();
+        if chains.iter().all(|c| *c == chains[0]) {
+            if ends.len() == 1 {
+                return Ok(ends[0]);
+            }
+            let last = chains[0].last().expect("most > 0 movable joints");
+            let joint = self.parent.values().find(|j| j.name == *last).expect("a joint of the tree");
+            return Ok(joint.child.link.as_str());
+        }
+        Err(SpecError::invalid("tip", format!("the tree below {base:?} ends in {ends:?}: pass tip= one of them")))
+    }
+
+    /// Every link's pose at q = 0 below `base`, in `base`'s frame.
+    pub(super) fn poses(&self, base: &'a str) -> HashMap<&'a str, Frame> {
+        let mut poses = HashMap::from([(base, Frame::IDENTITY)]);
+        let mut stack = vec![base];
+        while let Some(link) = stack.pop() {
+            let frame = poses[link];
+            for j in self.kids(link) {
+                poses.insert(j.child.link.as_str(), frame.compose(&origin(&j.origin)));
+                stack.push(j.child.link.as_str());
+            }
+        }
+        poses
+    }
+
+    /// The links of each body along `path` (one body per movable joint): the chain links from
+    /// the joint's child up to the next movable joint, with the links hanging off them by fixed
+    /// joints only; the tip's own subtree is left out.
+    pub(super) fn bodies(&self, path: &[&'a Joint], tip: &str) -> Vec<Vec<&'a Link>> {
+        let on_path: Vec<&str> = path.iter().map(|j| j.name.as_str()).collect();
+        let mut bodies: Vec<Vec<&Link>> = Vec::new();
+        for j in path {
+            if is_movable(j) {
+                bodies.push(Vec::new());
+            }
+            let Some(body) = bodies.last_mut() else { continue };
+            let link = j.child.link.as_str();
+            body.push(self.links[link]);
+            if link == tip {
+                continue;
+            }
+            let mut stack: Vec<&Joint> =
+                self.kids(link).iter().copied().filter(|k| !on_path.contains(&k.name.as_str())).collect();
+            while let Some(k) = stack.pop() {
+                if k.joint_type == JointType::Fixed {
+                    body.push(self.links[k.child.link.as_str()]);
+                    stack.extend(self.kids(&k.child.link).iter().copied());
+                }
+            }
+        }
+        bodies
+    }
+}
