@@ -177,9 +177,11 @@ def test_joint_properties_come_from_the_urdf() -> None:
 
 def test_the_docs_example_runs() -> None:
     text = (Path(__file__).resolve().parents[1] / "docs" / "urdf.md").read_text(encoding="utf-8")
-    block = text.split("```python\n", 1)[1].split("```", 1)[0]
+    blocks = [part.split("```", 1)[0] for part in text.split("```python\n")[1:]]
     namespace: dict[str, object] = {}
-    exec(compile(block, "docs/urdf.md", "exec"), namespace)
+    for block in blocks:
+        exec(compile(block, "docs/urdf.md", "exec"), namespace)
+    assert len(blocks) == 2
     assert namespace["panda"].dof == 7 and namespace["arm"].dof == 7  # type: ignore[attr-defined]
 
 

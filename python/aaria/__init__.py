@@ -28,6 +28,7 @@ from aaria.envs import register as _register
 _register()
 
 from aaria import datasets  # noqa: E402
+from aaria import presets  # noqa: E402
 
 __all__ = [
     "AariaEnv",
@@ -53,6 +54,7 @@ __all__ = [
     "check_spec",
     "datasets",
     "load_spec",
+    "presets",
     "spec_names",
     "spec_path",
 ]

@@ -33,6 +33,14 @@ class Robot:
         ``tip`` as exact MDH rows (docs/urdf.md); raises SpecError naming the element at fault."""
 
     @staticmethod
+    def preset(name: str) -> Robot:
+        """A published arm (``Robot.presets()``), sources in ``aaria.presets.preset(name)``."""
+
+    @staticmethod
+    def presets() -> list[str]:
+        """Names of the presets: ``["panda", "puma560", "ur5"]``."""
+
+    @staticmethod
     def sample(spec: _Source, seed: int = 0) -> Robot:
         """Draws a robot from a randomised spec's robot part with ``seed``."""
 

@@ -136,6 +136,20 @@ impl PyRobot {
         Self::build(description)
     }
 
+    /// A published arm (`Robot.presets()`: `panda`, `puma560`, `ur5`), its sources cited in
+    /// `aaria.presets.preset(name)["description"]`.
+    #[staticmethod]
+    fn preset(py: Python<'_>, name: &str) -> PyResult<Self> {
+        let text: String = py.import("aaria.presets")?.call_method1("robot_json", (name,))?.extract()?;
+        Self::_from_json_text(&text)
+    }
+
+    /// Names of the presets.
+    #[staticmethod]
+    fn presets(py: Python<'_>) -> PyResult<Vec<String>> {
+        py.import("aaria.presets")?.call_method0("preset_names")?.extract()
+    }
+
     /// Draws a robot from a randomised spec (JSON string, dict or path; see `docs/spec.md`)
     /// with `seed`.
     #[staticmethod]
