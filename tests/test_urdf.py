@@ -181,7 +181,7 @@ def test_the_docs_example_runs() -> None:
     namespace: dict[str, object] = {}
     for block in blocks:
         exec(compile(block, "docs/urdf.md", "exec"), namespace)
-    assert len(blocks) == 2
+    assert len(blocks) == 3
     assert namespace["panda"].dof == 7 and namespace["arm"].dof == 7  # type: ignore[attr-defined]
 
 

@@ -73,7 +73,9 @@ pub struct Generator {
 }
 
 fn joint_rows(file: &SpecFile) -> Result<usize, SpecError> {
-    let rows = file.document().pointer("/robot/joints").and_then(Value::as_array).map_or(0, Vec::len);
+    let doc = file.document();
+    let joints = doc.pointer("/robot/joints").or_else(|| doc.pointer("/robot/nominal/joints"));
+    let rows = joints.and_then(Value::as_array).map_or(0, Vec::len);
     if rows == 0 || rows > MAX_DOF {
         return Err(SpecError::invalid("robot.joints", format!("a dataset spec needs 1 to {MAX_DOF} joint rows")));
     }
@@ -97,7 +99,7 @@ impl Generator {
         let imu_slots = sensors.as_ref().map_or(0, |s| s.per_link * joints);
         let names = dataset.copies.iter().map(|c| c.name.clone()).collect();
         let generator = Self {
-            robots: RobotSpec::from_file(file),
+            robots: RobotSpec::from_file(file)?,
             setup,
             channels: ChannelLayout::new(names, joints, imu_slots),
             labels: LabelLayout::new(joints, imu_slots),

@@ -151,7 +151,7 @@ impl Batch {
         let config = EnvConfig::from_file(&file)?;
         aaria_robot::check_choices_of(file.document())?;
         let sensors = ImuConfig::from_file(&file)?.map(|c| SensorSetup::new(&c)).transpose()?;
-        let robots = RobotSpec::from_file(&file);
+        let robots = RobotSpec::from_file(&file)?;
         let prior = matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_robots(&robots)).transpose()?;
         let nominal =
             matches!(config.task, TaskConfig::Excite { .. }).then(|| Nominal::from_robots(&robots)).transpose()?;

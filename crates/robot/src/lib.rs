@@ -25,6 +25,7 @@ mod error;
 mod export;
 mod imu_suite;
 mod mounts;
+mod nominal;
 mod sections;
 mod setup;
 mod spec;

@@ -12,6 +12,7 @@
 
 use crate::description::RobotDescription;
 use crate::error::{SpecError, field_path};
+use crate::nominal::Nominal;
 use rand::RngExt;
 use rand_pcg::Pcg64;
 use serde_json::{Map, Value};
@@ -65,6 +66,8 @@ pub struct RobotSpec {
     value: Value,
     /// `"robot"` when read from a whole spec file (errors then name paths under it), else `""`.
     prefix: &'static str,
+    /// The nominal robot and its spreads, when the robot is randomised around one.
+    nominal: Option<Nominal>,
 }
 
 impl RobotSpec {
@@ -73,24 +76,38 @@ impl RobotSpec {
         let value: Value =
             serde_json::from_str(spec).map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
         if value.get("robot").is_some() {
-            return Ok(Self::from_file(&crate::SpecFile::from_document(value, spec)?));
+            return Self::from_file(&crate::SpecFile::from_document(value, spec)?);
         }
-        Ok(Self { value, prefix: "" })
+        Self::new(value, "")
+    }
+
+    fn new(value: Value, prefix: &'static str) -> Result<Self, SpecError> {
+        let nominal = Nominal::parse(&value, prefix)?;
+        Ok(Self { value, prefix, nominal })
     }
 
     /// The `robot` section of a parsed spec file (errors name paths under `robot.`), or the
     /// whole file when it has none (a robot spec).
-    pub fn from_file(file: &crate::SpecFile) -> Self {
+    pub fn from_file(file: &crate::SpecFile) -> Result<Self, SpecError> {
         match file.section("robot") {
-            Some(robot) => Self { value: robot.clone(), prefix: "robot" },
-            None => Self { value: file.document().clone(), prefix: "" },
+            Some(robot) => Self::new(robot.clone(), "robot"),
+            None => Self::new(file.document().clone(), ""),
         }
+    }
+
+    /// The nominal robot, when the spec randomises around one (`{"nominal": ..., "randomise":
+    /// ...}`).
+    pub fn nominal(&self) -> Option<&RobotDescription> {
+        self.nominal.as_ref().map(Nominal::robot)
     }
 
     /// The concrete robot of `seed` (its structure stream), validated.
     pub fn sample(&self, seed: u64) -> Result<RobotDescription, SpecError> {
         let prefix = self.prefix;
         let mut rng = Stream::Structure.rng(seed);
+        if let Some(nominal) = &self.nominal {
+            return nominal.sample(&mut rng, prefix);
+        }
         let mut sampled = sample_value(&self.value, prefix, &mut rng)?;
         let under = |e: SpecError| if prefix.is_empty() { e } else { e.within(prefix) };
         drop_empty_joints(&mut sampled).map_err(under)?;

@@ -55,6 +55,7 @@ ENV_ARGUMENTS = r"""
 | `render_frames` | **bool**              | `False`        | draw each joint's MDH frame |
 | `render_imus`   | **bool**              | `False`        | draw the IMUs |
 | `step_labels`   | **bool**              | `False`        | every `step`'s `info` holds the labels too |
+| `robot`         | **str, dict or None** | `None`         | a preset, or robots drawn around one (below) |
 
 The shipped spec names are `aaria.spec_names()`; docs/spec.md describes the format.
 `"rgb_array"` renders `(render_height, render_width, 3)` uint8 frames in Rust, with no display;
@@ -64,7 +65,10 @@ frame, m), the world direction up in the picture and the vertical field of view,
 one the view frames the robot at the first picture of each episode and keeps it.
 `observation=None` keeps the spec's parts; a list of part names replaces them (the spec's
 `history` and `statistics` stay); a dict replaces the spec's whole `observation` section
-(`parts`, `history`, `statistics`: docs/spec.md).
+(`parts`, `history`, `statistics`: docs/spec.md). `robot` replaces the spec's robot: a preset
+name (`aaria.Robot.presets()`), an `aaria.Robot`, a robot section, or a real robot randomised
+per episode, `{"preset": "ur5", "randomise": {"mass": 0.1, "com": 0.005}}` (or `"urdf": path`
+with `base`, `tip`; docs/urdf.md); the labels are the drawn robot's exact parameters.
 """
 
 INFO_COMMON = r"""
@@ -393,6 +397,7 @@ venv = aaria.AariaVectorEnv(64, "aaria-v0", autoreset_mode="SameStep")
 | `render_mode`       | **str or None**          | `None`                    | `None` or `"rgb_array"` |
 | `autoreset_mode`    | **AutoresetMode or str** | `AutoresetMode.NEXT_STEP` | see *Autoreset* |
 | `observation`       | **list[str] or None**    | `None`                    | the parts, as for `AariaEnv` |
+| `robot`             | **str, dict or None**    | `None`                    | the robot, as for `AariaEnv` |
 
 `max_episode_steps` is what `make_vec` passes: given, it must equal the spec's episode length (it
 cannot change it). `autoreset_mode` takes the mode or its value (`"NextStep"`, `"SameStep"`,

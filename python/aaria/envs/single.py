@@ -33,11 +33,12 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         render_frames: bool = False,
         render_imus: bool = False,
         step_labels: bool = False,
+        robot: Any = None,
     ) -> None:
         self._render = RenderSettings(render_mode, render_width, render_height, camera, render_frames, render_imus)
         self.render_mode = render_mode
         self._spec_name = spec_name(spec)
-        self._spec = spec_text(spec, observation)
+        self._spec = spec_text(spec, observation, robot)
         self._batch = _core.Batch(self._spec, 1, 0)
         self._reward_terms = tuple(self._batch.reward_term_names)
         #: Whether `step`'s info holds the episode's labels too (they are in `reset`'s always).

@@ -31,6 +31,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         observation: Sequence[str] | dict[str, Any] | None = None,
+        robot: Any = None,
     ) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ArgumentError(f"render_mode: the vector env renders 'rgb_array' (a tuple of frames) or nothing, got {render_mode!r}")
@@ -39,7 +40,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.num_envs = int(num_envs)
         self._spec_name = spec_name(spec)
-        self._spec = spec_text(spec, observation)
+        self._spec = spec_text(spec, observation, robot)
         self._batch = _core.Batch(self._spec, self.num_envs, 0)
         self._reward_terms = tuple(self._batch.reward_term_names)
         self.metadata = {"render_modes": ["rgb_array"], "render_fps": control_fps(self._batch), "autoreset_mode": self.autoreset_mode}

@@ -48,18 +48,30 @@ def load_spec(name_or_path: str | Path) -> dict[str, Any]:
     return data
 
 
-def spec_text(spec: str | Path | dict[str, Any], observation: Sequence[str] | dict[str, Any] | None = None) -> str:
+def spec_text(
+    spec: str | Path | dict[str, Any],
+    observation: Sequence[str] | dict[str, Any] | None = None,
+    robot: Any = None,
+) -> str:
     """JSON text of a spec given as a shipped name, a path, JSON text or a dict: the one place a
     spec argument is resolved. ``observation`` as a sequence of part names replaces the spec's
     observation parts (its history and statistics stay); as a dict it replaces the whole
-    ``observation`` section (``parts``, ``history``, ``statistics``)."""
+    ``observation`` section (``parts``, ``history``, ``statistics``). ``robot`` replaces the
+    spec's robot section (see :func:`robot_section`); a robot section that names a ``preset`` or
+    a ``urdf`` is resolved into the ``nominal`` robot the native code reads."""
     if isinstance(spec, dict) or (isinstance(spec, str) and spec.lstrip().startswith("{")):
         text = json_text(spec)
     else:
         text = json_text(spec_path(spec))
-    if observation is None:
+    if observation is None and robot is None and '"preset"' not in text and '"urdf"' not in text:
         return text
     document = json.loads(text)
+    if robot is not None:
+        document["robot"] = robot_section(robot)
+    elif isinstance(document.get("robot"), dict):
+        document["robot"] = robot_section(document["robot"])
+    if observation is None:
+        return json.dumps(document)
     if isinstance(observation, dict):
         document["observation"] = dict(observation)
     elif isinstance(observation, str) or not all(isinstance(p, str) for p in observation):
@@ -67,6 +79,38 @@ def spec_text(spec: str | Path | dict[str, Any], observation: Sequence[str] | di
     else:
         document["observation"] = {**document.get("observation", {}), "parts": list(observation)}
     return json.dumps(document)
+
+
+def robot_section(robot: Any) -> dict[str, Any]:
+    """A spec's robot section from what a user passes as ``robot``: a preset name (``"panda"``,
+    see ``aaria.Robot.presets()``), an :class:`aaria.Robot`, a robot section (a dict with
+    ``joints``, numbers or distributions), or a robot randomised around a nominal one:
+    ``{"preset": "panda" | "urdf": path, "base": link, "tip": link, "randomise": {...}}``
+    (docs/urdf.md) — the preset or URDF becomes its ``nominal`` robot."""
+    from aaria import _core, presets
+
+    if isinstance(robot, str):
+        return {"nominal": presets.preset(robot)["robot"]}
+    if isinstance(robot, _core.Robot):
+        return {"nominal": json.loads(robot.to_json())}
+    if not isinstance(robot, dict):
+        raise ArgumentError(f"robot: expected a preset name, an aaria.Robot or a robot section (dict), got {type(robot).__name__}")
+    if "preset" in robot and "urdf" in robot:
+        raise _spec_error("robot", "give either preset or urdf, not both")
+    if "preset" in robot:
+        rest = {k: v for k, v in robot.items() if k != "preset"}
+        return {"nominal": presets.preset(robot["preset"])["robot"], **rest}
+    if "urdf" in robot:
+        chain = {k: robot.get(k) for k in ("base", "tip")}
+        rest = {k: v for k, v in robot.items() if k not in ("urdf", "base", "tip")}
+        return {"nominal": json.loads(_core.Robot.from_urdf(robot["urdf"], **chain).to_json()), **rest}
+    return dict(robot)
+
+
+def _spec_error(path: str, message: str) -> SpecError:
+    err = SpecError(f"{path}: {message}")
+    err.path = path
+    return err
 
 
 def check_spec(spec: str | Path | dict[str, Any]) -> None:

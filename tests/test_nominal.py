@@ -1,0 +1,92 @@
+"""Randomisation around a nominal robot (a preset, a URDF, a Robot): the environments' `robot=`
+argument and the spec's `preset` / `urdf` / `nominal` robot forms."""
+
+from __future__ import annotations
+
+import json
+import pickle
+from importlib.metadata import distribution
+from pathlib import Path
+
+import gymnasium as gym
+import jsonschema
+import numpy as np
+import pytest
+
+import aaria
+from aaria.errors import SpecError
+
+REPO = Path(__file__).resolve().parents[1]
+SCHEMA = json.loads((REPO / "docs" / "spec.schema.json").read_text())
+ROBOTS = Path(str(distribution("example-robot-data").locate_file("cmeel.prefix/share/example-robot-data/robots")))
+RANDOMISE = {"mass": 0.1, "com": 0.005, "inertia": 0.05, "damping": 0.2, "payload": {"mass": {"uniform": [0.0, 3.0]}}}
+
+
+def masses(info: dict) -> list[float]:
+    return [j["mass"] for j in json.loads(info["robot"])["joints"]]
+
+
+def test_env_draws_robots_around_the_preset() -> None:
+    nominal = [j["mass"] for j in aaria.presets.preset("ur5")["robot"]["joints"]]
+    env = gym.make("Aaria-v0", robot={"preset": "ur5", "randomise": RANDOMISE})
+    drawn = []
+    for seed in range(20):
+        _, info = env.reset(seed=seed)
+        m = masses(info)
+        assert info["dof"] == 6
+        assert all(0.9 * n <= x <= 1.1 * n for x, n in zip(m, nominal)), (m, nominal)
+        payload = json.loads(info["robot"])["payload"]["mass"]
+        assert 0.0 <= payload <= 3.0 and info["parameters"][0] == pytest.approx(payload)
+        drawn.append(m)
+    assert len({tuple(m) for m in drawn}) == 20, "every seed its own robot"
+    _, again = env.reset(seed=3)
+    assert masses(again) == drawn[3], "same seed, same robot"
+    for _ in range(5):
+        obs, reward, *_ = env.step(env.action_space.sample())
+    assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+
+
+def test_the_identification_prior_is_the_randomisation() -> None:
+    """The sysid task's prior over the payload is the drawn range, not a degenerate one."""
+    env = aaria.AariaEnv(spec="aaria-v0", robot={"preset": "ur5", "randomise": RANDOMISE})
+    _, info = env.reset(seed=0)
+    lo, hi = info["prior_low"][0], info["prior_high"][0]
+    assert 0.0 <= lo < 0.2 and 2.8 < hi <= 3.0
+
+
+def test_robot_argument_forms() -> None:
+    robot = aaria.Robot.preset("ur5")
+    forms = ["ur5", robot, {"nominal": json.loads(robot.to_json())}, {"urdf": str(ROBOTS / "ur_description/urdf/ur5_robot.urdf"), "tip": "tool0"}]
+    for form in forms:
+        env = aaria.AariaEnv(spec="aaria-v0", robot=form)
+        _, info = env.reset(seed=0)
+        assert json.loads(info["robot"]) == json.loads(robot.to_json()), form
+    twin = pickle.loads(pickle.dumps(env))
+    assert twin.spec_text == env.spec_text
+
+
+def test_spec_files_name_presets_and_urdfs() -> None:
+    spec = aaria.load_spec("aaria-v0")
+    for robot in ({"preset": "ur5", "randomise": RANDOMISE}, {"urdf": "arm.urdf", "tip": "tool0"}, {"nominal": aaria.presets.preset("ur5")["robot"]}):
+        jsonschema.validate({**spec, "robot": robot}, SCHEMA)
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate({**spec, "robot": {"preset": "ur5", "randomise": {"mass": 2.0}}}, SCHEMA)
+    aaria.check_spec({**spec, "robot": {"preset": "ur5", "randomise": RANDOMISE}})
+    env = aaria.AariaEnv(spec={**spec, "robot": {"preset": "ur5"}})
+    assert env.reset(seed=0)[1]["dof"] == 6
+
+
+@pytest.mark.parametrize(
+    ("robot", "path"),
+    [
+        ({"preset": "nope"}, "robot"),
+        ({"preset": "ur5", "randomise": {"mass": 1.5}}, "robot.randomise.mass"),
+        ({"preset": "ur5", "randomise": {"masses": 0.1}}, "robot.randomise.masses"),
+        ({"preset": "ur5", "urdf": "x.urdf"}, "robot"),
+        ("panda", "robot.joints"),  # seven joints: the environments hold six (issue 17)
+    ],
+)
+def test_bad_robot_arguments_name_the_field(robot: object, path: str) -> None:
+    with pytest.raises(SpecError) as err:
+        aaria.AariaEnv(spec="aaria-v0", robot=robot).reset(seed=0)
+    assert err.value.path == path, err.value
