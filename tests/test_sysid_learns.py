@@ -1,8 +1,11 @@
 """SB3 PPO (MlpPolicy, the recipe of examples/ppo_sysid.py) learns to identify on Aaria-v1 in a
 short run: on 128 held-out robots of the leaderboard (seeds 50 000–50 127) its last-step estimates
 of the link masses beat the prior's middle robot by robot by more than 4 standard errors. The
-link masses are what PPO identifies first (docs/envs.md, the leaderboard: at 300k steps their
-error falls from 0.265 to 0.227 while the payload and the lengths are still at the prior)."""
+link masses are what PPO identifies first (docs/envs.md, the leaderboard: at 2 M steps their error
+falls from 0.265 to 0.196–0.200 while the payload and the lengths barely move). The run is 600 k
+steps: at 300 k the gain sat on the steep part of the learning curve and moved with any change of
+the observation's bits (0.227, 0.247 and 0.259 in three runs of seeds 0, 0 after the compact IMU
+noise, and 1), down to 2–3 standard errors."""
 
 from __future__ import annotations
 
@@ -17,7 +20,7 @@ import ppo_sysid  # noqa: E402
 import aaria.sb3  # noqa: E402
 import aaria.sysid  # noqa: E402
 
-TIMESTEPS = 300_000
+TIMESTEPS = 600_000
 
 
 def test_ppo_identifies_link_masses_better_than_the_prior_middle() -> None:
@@ -27,6 +30,7 @@ def test_ppo_identifies_link_masses_better_than_the_prior_middle() -> None:
     gain = prior["link masses"] - trained["link masses"]
     stderr = gain.std(ddof=1) / np.sqrt(gain.size)
     message = f"link masses: PPO {trained['link masses'].mean():.3f} vs prior middle {prior['link masses'].mean():.3f}"
+    print(message + f" (gain {gain.mean():.3f} ± {stderr:.3f})")  # shown with -s, and in a failure's report
     assert gain.mean() > 4 * stderr, message + f" (gain {gain.mean():.3f} ± {stderr:.3f})"
     assert np.isfinite(trained["overall"]).all() and (trained["overall"] < 1).all()
 
