@@ -90,3 +90,16 @@ def test_bad_robot_arguments_name_the_field(robot: object, path: str) -> None:
     with pytest.raises(SpecError) as err:
         aaria.AariaEnv(spec="aaria-v0", robot=robot).reset(seed=0)
     assert err.value.path == path, err.value
+
+
+def test_generate_on_a_preset(tmp_path: Path) -> None:
+    """`aaria generate ur5` is the default spec on the preset; --robot takes a randomised one."""
+    from aaria.cli import main
+
+    assert main(["generate", "ur5", "--episodes", "2", "--out", str(tmp_path / "a"), "--quiet"]) == 0
+    randomised = json.dumps({"preset": "ur5", "randomise": {"mass": 0.1}})
+    assert main(["generate", "aaria-v0", "--robot", randomised, "--episodes", "2", "--out", str(tmp_path / "b"), "--quiet"]) == 0
+    nominal = aaria.datasets.load(tmp_path / "a")
+    drawn = aaria.datasets.load(tmp_path / "b")
+    assert list(nominal.labels["dof"]) == [6, 6] == list(drawn.labels["dof"])
+    assert not np.array_equal(nominal.labels["mass"], drawn.labels["mass"])

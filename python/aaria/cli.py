@@ -3,18 +3,19 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
 import aaria
+from aaria.errors import ArgumentError
 
 
 def _dh_table(robot: aaria.Robot) -> str:
-    import json
-
     desc = json.loads(robot.to_json())
     lines = [f"{'#':>2} {'type':<9} {'control':<7} {'alpha':>7} {'a':>6} {'theta':>7} {'d':>6} {'damping':>8}"]
     for i, j in enumerate(desc["joints"], start=1):
@@ -63,11 +64,24 @@ def demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _robot_argument(text: str | None) -> Any:
+    """`--robot`: a preset name, or a JSON robot section (``{"preset": ..., "randomise": ...}``)."""
+    if text is None or not text.lstrip().startswith("{"):
+        return text
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ArgumentError(f"--robot: not JSON: {exc}") from exc
+
+
 def generate(args: argparse.Namespace) -> int:
     """Generates (or resumes) a dataset directory and prints what it holds."""
     start = time.perf_counter()
+    spec, robot = args.spec, _robot_argument(args.robot)
+    if robot is None and spec in aaria.presets.preset_names() and spec not in aaria.spec_names():
+        spec, robot = "aaria-v0", spec  # `aaria generate ur5`: the default spec on the preset
     out = aaria.datasets.generate(
-        args.spec,
+        spec,
         args.episodes,
         args.out,
         seed=args.seed,
@@ -76,6 +90,7 @@ def generate(args: argparse.Namespace) -> int:
         threads=args.threads,
         overwrite=args.overwrite,
         progress=not args.quiet,
+        robot=robot,
     )
     elapsed = time.perf_counter() - start
     ds = aaria.datasets.load(out)
@@ -164,6 +179,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=int, default=None, help="threads (default: all cores)")
     p.add_argument("--overwrite", action="store_true", help="replace a different dataset in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--robot", default=None, help='a preset (aaria.Robot.presets()) or a JSON robot section, e.g. \'{"preset": "ur5", "randomise": {"mass": 0.1}}\'')
     p.set_defaults(func=generate)
     p = sub.add_parser("view", help="print and draw robots drawn from a spec, with their DH tables")
     p.add_argument("spec", nargs="?", default="aaria-v0", help="shipped spec name or path (default aaria-v0)")

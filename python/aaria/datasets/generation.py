@@ -277,9 +277,12 @@ def generate(
     threads: int | None = None,
     overwrite: bool = False,
     progress: bool = True,
+    robot: Any = None,
 ) -> Path:
     """Generates (or resumes) the dataset of `episodes` episodes of `spec` (a shipped spec name,
-    a path or a dict) seeded `seed` into the directory `out`, and returns its path.
+    a path or a dict) seeded `seed` into the directory `out`, and returns its path. `robot`
+    replaces the spec's robot as for the environments: a preset name, an ``aaria.Robot``, or
+    ``{"preset": name, "randomise": {...}}`` (docs/urdf.md).
 
     Shards of `shard_episodes` episodes are computed on all cores (`threads` to choose), or as
     tasks of a Ray cluster with ``backend="ray"`` (the output is the same). A directory that holds
@@ -298,7 +301,7 @@ def generate(
         raise ArgumentError(f"threads: must be an integer from 1 to {MAX_THREADS} (or None for all cores), got {threads!r}")
     if str(out) == "":
         raise ArgumentError("out: must name a directory")
-    text = spec_text(spec)
+    text = spec_text(spec, robot=robot)
     gen = DatasetGenerator(text)
     out = Path(out)
     plan = _plan(json.loads(text), gen, int(episodes), int(seed), int(shard_episodes))
