@@ -103,3 +103,21 @@ def test_generate_on_a_preset(tmp_path: Path) -> None:
     drawn = aaria.datasets.load(tmp_path / "b")
     assert list(nominal.labels["dof"]) == [6, 6] == list(drawn.labels["dof"])
     assert not np.array_equal(nominal.labels["mass"], drawn.labels["mass"])
+
+
+@pytest.mark.parametrize("env_id", ["Aaria-v0", "Aaria-v1", "AariaExcite-v0", "AariaReach-v0"])
+def test_every_task_runs_on_randomised_real_arms(env_id: str) -> None:
+    """The PUMA 560's link 3 lies on the triangle-inequality boundary (a flat body): scaled by the
+    mass draw it must stay valid (it did not, before the inertia check's tolerance scaled with
+    the body), and every task runs on it and on the UR5."""
+    robots = [{"preset": "ur5", "randomise": RANDOMISE}, {"preset": "puma560", "randomise": {"mass": 0.1, "inertia": 0.05}}]
+    for robot in robots:
+        if env_id in ("Aaria-v0", "Aaria-v1") and robot["preset"] == "puma560":
+            continue  # their IMUs at 5 and 10 cm do not fit the PUMA's 2 cm link 3 (a SpecError)
+        env = gym.make(env_id, robot=robot)
+        env.action_space.seed(0)
+        for seed in range(3):
+            env.reset(seed=seed)
+            for _ in range(10):
+                obs, reward, *_ = env.step(env.action_space.sample())
+            assert np.all(np.isfinite(obs)) and np.isfinite(reward)

@@ -61,17 +61,21 @@ pub enum InertiaError {
 
 /// True when a symmetric 3×3 matrix is positive semi-definite within `tol`
 /// (every principal minor non-negative).
-fn is_psd(m: DMat3, tol: f64) -> bool {
+/// Whether the symmetric `m`, whose entries are of size up to `scale`, is positive
+/// semi-definite to `tol` on its eigenvalues: the principal minors of order k may be as negative
+/// as a perturbation of `tol` in one eigenvalue makes them (`tol·scale^(k−1)`), so a body on the
+/// boundary (a thin rod, a flat disc) passes whatever the rounding of its entries.
+fn is_psd(m: DMat3, tol: f64, scale: f64) -> bool {
     let (a, b, c) = (m.x_axis.x, m.y_axis.y, m.z_axis.z);
     let (ab, ac, bc) = (m.y_axis.x, m.z_axis.x, m.z_axis.y);
-    let tol2 = tol * tol;
+    let tol2 = tol * scale.max(tol);
     a >= -tol
         && b >= -tol
         && c >= -tol
         && a * b - ab * ab >= -tol2
         && a * c - ac * ac >= -tol2
         && b * c - bc * bc >= -tol2
-        && m.determinant() >= -tol2 * tol
+        && m.determinant() >= -tol2 * scale.max(tol)
 }
 
 impl BodyInertia {
@@ -127,12 +131,12 @@ impl BodyInertia {
         if asym > tol.max(1e-12) {
             return Err(InertiaError::NotSymmetric(asym));
         }
-        if !is_psd(i, tol) {
+        if !is_psd(i, tol, scale) {
             return Err(InertiaError::NotPositive);
         }
         // Σ = ½·tr(I)·1 − I has eigenvalues (Ij + Ik − Ii)/2: PSD ⇔ triangle inequalities.
         let sigma = DMat3::from_diagonal(DVec3::splat(0.5 * scale)) - i;
-        if !is_psd(sigma, tol) {
+        if !is_psd(sigma, tol, scale) {
             return Err(InertiaError::Triangle);
         }
         Ok(())
@@ -317,5 +321,27 @@ mod tests {
         asym.inertia.y_axis.x = 0.1;
         assert!(matches!(asym.validate(), Err(InertiaError::NotSymmetric(_))));
         assert_eq!(diag(1.0, 1.0, 2.0).validate(), Ok(()));
+    }
+}
+
+#[cfg(test)]
+mod boundary_tests {
+    use super::*;
+
+    /// A flat disc (`Izz = Ixx + Iyy`, on the triangle boundary) stays valid however it is turned
+    /// and scaled, whatever the rounding; a body a part in 10⁶ past the boundary does not.
+    #[test]
+    fn bodies_on_the_boundary_pass_at_every_scale_and_turn() {
+        let disc = DMat3::from_diagonal(DVec3::new(0.0735, 0.0125, 0.086));
+        let past = DMat3::from_diagonal(DVec3::new(0.0735, 0.0125, 0.086 * (1.0 + 1e-6)));
+        for k in 0..2000 {
+            let (f, angle) = (0.9 + 0.2 * (k as f64 * 0.618_034).fract(), k as f64 * 0.37);
+            let r = DMat3::from_rotation_x(angle)
+                * DMat3::from_rotation_z(1.3 * angle)
+                * DMat3::from_rotation_y(0.7 * angle);
+            let body = |i: DMat3| BodyInertia::new(f, DVec3::ZERO, r * (i * f) * r.transpose());
+            assert_eq!(body(disc).validate(), Ok(()), "k {k}");
+            assert_eq!(body(past).validate(), Err(InertiaError::Triangle), "k {k}");
+        }
     }
 }
