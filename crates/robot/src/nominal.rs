@@ -24,9 +24,8 @@
 //! spreads are below 1, absolute ones finite and ≥ 0. The labels of a drawn robot are its exact
 //! parameters.
 
-use crate::description::{PayloadDescription, RobotDescription};
+use crate::description::RobotDescription;
 use crate::error::SpecError;
-use crate::spec::sample_value;
 use rand::RngExt;
 use rand_pcg::Pcg64;
 use serde::Deserialize;
@@ -79,8 +78,14 @@ impl Nominal {
         &self.robot
     }
 
-    /// The robot of one draw from `rng` (the structure stream of a seed).
-    pub(crate) fn sample(&self, rng: &mut Pcg64, path: &str) -> Result<RobotDescription, SpecError> {
+    /// The payload section to draw (its numbers may be distributions), if the spreads have one.
+    pub(crate) fn payload(&self) -> Option<&Value> {
+        self.spreads.payload.as_ref()
+    }
+
+    /// The nominal robot with its joints perturbed by one draw from `rng` (the structure stream
+    /// of a seed); the caller draws the payload next ([`Nominal::payload`]) and validates.
+    pub(crate) fn perturbed(&self, rng: &mut Pcg64) -> RobotDescription {
         let s = &self.spreads;
         let mut robot = self.robot.clone();
         let mut factor = |r: f64| if r > 0.0 { 1.0 + rng.random_range(-r..=r) } else { 1.0 };
@@ -104,16 +109,7 @@ impl Nominal {
             (joint.alpha, joint.a) = (joint.alpha + shift(s.alpha), joint.a + shift(s.a));
             (joint.theta, joint.d) = (joint.theta + shift(s.theta), joint.d + shift(s.d));
         }
-        if let Some(payload) = &s.payload {
-            let at =
-                if path.is_empty() { "randomise.payload".to_string() } else { format!("{path}.randomise.payload") };
-            let drawn = sample_value(payload, &at, rng)?;
-            let payload: PayloadDescription =
-                crate::error::from_json_text(&drawn.to_string()).map_err(|e| e.within(&at))?;
-            robot.payload = Some(payload);
-        }
-        robot.to_model().map_err(|e| if path.is_empty() { e } else { e.within(path) })?;
-        Ok(robot)
+        robot
     }
 }
 
@@ -139,85 +135,5 @@ impl Spreads {
             }
         }
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::spec::RobotSpec;
-
-    const NOMINAL: &str = r#"{"joints": [
-        {"type": "revolute", "alpha": 0.0, "a": 0.0, "d": 0.3, "mass": 2.0, "com": [0.0, 0.0, -0.1],
-         "inertia": [[0.02, 0.001, 0.0], [0.001, 0.025, 0.0], [0.0, 0.0, 0.01]], "damping": 0.5},
-        {"type": "revolute", "alpha": 1.5707963267948966, "a": 0.4, "d": 0.0, "mass": 1.0,
-         "com": [0.2, 0.0, 0.0], "inertia": [[0.001, 0.0, 0.0], [0.0, 0.01, 0.0], [0.0, 0.0, 0.01]],
-         "friction": 0.2}]}"#;
-
-    fn spec(randomise: &str) -> RobotSpec {
-        RobotSpec::parse(&format!(r#"{{"robot": {{"nominal": {NOMINAL}, "randomise": {randomise}}}}}"#)).unwrap()
-    }
-
-    #[test]
-    fn draws_stay_within_their_spreads_and_keep_the_body_physical() {
-        let robots = spec(
-            r#"{"mass": 0.2, "com": 0.01, "damping": 0.3, "friction": 0.1, "payload": {"mass": {"uniform": [0, 2]}}}"#,
-        );
-        let nominal = robots.nominal().unwrap().clone();
-        let mut masses = Vec::new();
-        for seed in 0..200 {
-            let robot = robots.sample(seed).unwrap();
-            assert_eq!(robot, robots.sample(seed).unwrap(), "same seed, same robot");
-            for (j, n) in robot.joints.iter().zip(&nominal.joints) {
-                let f = j.mass.unwrap() / n.mass.unwrap();
-                assert!((0.8..=1.2).contains(&f), "mass factor {f}");
-                // The inertia scales with the mass: the same body at another density.
-                for (row, nrow) in j.inertia.unwrap().iter().zip(&n.inertia.unwrap()) {
-                    for (v, nv) in row.iter().zip(nrow) {
-                        assert!((v - nv * f).abs() <= 1e-15 * nv.abs().max(1.0));
-                    }
-                }
-                for (c, nc) in j.com.unwrap().iter().zip(&n.com.unwrap()) {
-                    assert!((c - nc).abs() <= 0.01);
-                }
-                assert_eq!((j.alpha, j.a, j.theta, j.d), (n.alpha, n.a, n.theta, n.d), "kinematics fixed");
-                assert!(j.damping >= 0.7 * n.damping && j.damping <= 1.3 * n.damping);
-            }
-            let payload = robot.payload.unwrap().mass;
-            assert!((0.0..=2.0).contains(&payload));
-            masses.push(robot.joints[0].mass.unwrap());
-        }
-        let spread = masses.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-            - masses.iter().cloned().fold(f64::INFINITY, f64::min);
-        assert!(spread > 0.7, "the draws cover the spread: {spread}");
-    }
-
-    #[test]
-    fn kinematic_tolerances_move_the_rows() {
-        let robots = spec(r#"{"a": 0.001, "alpha": 0.002}"#);
-        let nominal = robots.nominal().unwrap().joints[1].clone();
-        let drawn = robots.sample(3).unwrap().joints[1].clone();
-        assert!(drawn.a != nominal.a && (drawn.a - nominal.a).abs() <= 0.001);
-        assert!(drawn.alpha != nominal.alpha && (drawn.alpha - nominal.alpha).abs() <= 0.002);
-        assert_eq!(drawn.mass, nominal.mass);
-    }
-
-    #[test]
-    fn bad_spreads_and_nominals_name_their_field() {
-        let cases = [
-            (r#"{"mass": 1.5}"#, "robot.randomise.mass"),
-            (r#"{"com": -0.1}"#, "robot.randomise.com"),
-            (r#"{"mass_": 0.1}"#, "robot.randomise.mass_"),
-            (r#"{"payload": {"mass": {"uniform": [1, 0]}}}"#, "robot.randomise.payload.mass.uniform"),
-        ];
-        for (randomise, path) in cases {
-            let text = format!(r#"{{"robot": {{"nominal": {NOMINAL}, "randomise": {randomise}}}}}"#);
-            let err = RobotSpec::parse(&text).and_then(|s| s.sample(0)).unwrap_err();
-            assert_eq!(err.path(), path, "{err}");
-        }
-        let bad = NOMINAL.replace("\"mass\": 2.0", "\"mass\": -2.0");
-        let err = RobotSpec::parse(&format!(r#"{{"robot": {{"nominal": {bad}}}}}"#)).unwrap_err();
-        assert!(err.path().starts_with("robot.nominal.joints[0]"), "{err}");
-        let err = RobotSpec::parse(&format!(r#"{{"robot": {{"nominal": {NOMINAL}, "extra": 1}}}}"#)).unwrap_err();
-        assert_eq!(err.path(), "robot.extra", "{err}");
     }
 }

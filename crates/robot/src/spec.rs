@@ -106,12 +106,27 @@ impl RobotSpec {
         let prefix = self.prefix;
         let mut rng = Stream::Structure.rng(seed);
         if let Some(nominal) = &self.nominal {
-            return nominal.sample(&mut rng, prefix);
+            return Self::sample_around(nominal, &mut rng, prefix);
         }
         let mut sampled = sample_value(&self.value, prefix, &mut rng)?;
         let under = |e: SpecError| if prefix.is_empty() { e } else { e.within(prefix) };
         drop_empty_joints(&mut sampled).map_err(under)?;
         let robot = RobotDescription::from_json(&sampled.to_string()).map_err(under)?;
+        robot.to_model().map_err(under)?;
+        Ok(robot)
+    }
+}
+
+impl RobotSpec {
+    /// One robot drawn around `nominal`: its joints perturbed, then its payload drawn.
+    fn sample_around(nominal: &Nominal, rng: &mut Pcg64, prefix: &str) -> Result<RobotDescription, SpecError> {
+        let under = |e: SpecError| if prefix.is_empty() { e } else { e.within(prefix) };
+        let mut robot = nominal.perturbed(rng);
+        if let Some(payload) = nominal.payload() {
+            let path = "randomise.payload";
+            let drawn = sample_value(payload, path, rng).map_err(under)?;
+            robot.payload = Some(crate::error::from_json_text(&drawn.to_string()).map_err(|e| under(e.within(path)))?);
+        }
         robot.to_model().map_err(under)?;
         Ok(robot)
     }

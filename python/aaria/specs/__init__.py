@@ -63,7 +63,7 @@ def spec_text(
         text = json_text(spec)
     else:
         text = json_text(spec_path(spec))
-    if observation is None and robot is None and '"preset"' not in text and '"urdf"' not in text:
+    if observation is None and robot is None and not _names_a_robot(text):
         return text
     document = json.loads(text)
     if robot is not None:
@@ -79,6 +79,19 @@ def spec_text(
     else:
         document["observation"] = {**document.get("observation", {}), "parts": list(observation)}
     return json.dumps(document)
+
+
+def _names_a_robot(text: str) -> bool:
+    """Whether the spec `text` is JSON whose robot section names a ``preset`` or a ``urdf`` (text
+    that is not JSON is left to the native parser, whose error names the place)."""
+    if '"preset"' not in text and '"urdf"' not in text:
+        return False
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError:
+        return False
+    robot = document.get("robot") if isinstance(document, dict) else None
+    return isinstance(robot, dict) and ("preset" in robot or "urdf" in robot)
 
 
 def robot_section(robot: Any) -> dict[str, Any]:
