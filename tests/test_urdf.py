@@ -233,3 +233,42 @@ def test_bad_arguments_are_refused() -> None:
     with pytest.raises(SpecError, match="cannot read"):
         aaria.Robot.from_urdf("/no/such/file.urdf")
     assert aaria.Robot.from_urdf(text).dof == 2
+
+
+LINK = '<link name="{0}"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>'
+
+
+def test_loops_and_duplicate_names_are_refused() -> None:
+    """A loop of joints below the root (each link with one parent) once made the chain search
+    run forever; duplicate names made the result depend on hash order."""
+    links = "".join(LINK.format(n) for n in "RABC")
+    joint = '<joint name="{0}" type="revolute"><parent link="{1}"/><child link="{2}"/><axis xyz="0 0 1"/></joint>'
+    loop = f'<robot name="r">{links}{joint.format("ab", "A", "B")}{joint.format("ba", "B", "A")}{joint.format("ac", "A", "C")}</robot>'
+    with pytest.raises(SpecError, match="loop") as err:
+        aaria.Robot.from_urdf(loop)
+    assert err.value.path == "urdf"
+    twice = f'<robot name="r">{links}{LINK.format("A")}{joint.format("ra", "R", "A")}</robot>'
+    with pytest.raises(SpecError, match="same name"):
+        aaria.Robot.from_urdf(twice)
+
+
+def test_nearly_parallel_axes_of_a_rounded_pi_are_made_parallel() -> None:
+    """`rpy="3.14159265 0 0"` turns the second axis 3.6e-9 rad off anti-parallel: the common
+    normal was NaN (or kilometres away); the axes are now made exactly anti-parallel, which moves
+    the dynamics by the URDF's own rounding."""
+    links = "".join(LINK.format(n) for n in "abc")
+    text = (
+        f'<robot name="r">{links}'
+        '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
+        '<limit lower="-3" upper="3" effort="10" velocity="1"/></joint>'
+        '<joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.3 0 0" rpy="3.14159265 0 0"/>'
+        '<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint></robot>'
+    )
+    robot = aaria.Robot.from_urdf(text)
+    rows = json.loads(robot.to_json())["joints"]
+    assert all(np.isfinite([j[k] for k in ("alpha", "a", "theta", "d")]).all() for j in rows)
+    assert abs(rows[1]["a"] - 0.3) < 1e-6 and abs(abs(rows[1]["alpha"]) - np.pi) < 1e-6
+    model = pin.buildModelFromXML(text)
+    q = np.array([0.4, -0.7])
+    m = pin.crba(model, model.createData(), q)
+    np.testing.assert_allclose(robot.mass_matrix(q), np.triu(m) + np.triu(m, 1).T, rtol=1e-6, atol=1e-8)

@@ -70,6 +70,18 @@ impl Nominal {
             None => Spreads::default(),
         };
         spreads.check(&at("randomise"))?;
+        let mut robot = robot;
+        if spreads.mass > 0.0 || spreads.inertia > 0.0 || spreads.com > 0.0 {
+            for (k, joint) in robot.joints.iter_mut().enumerate() {
+                if joint.mass.is_none() || joint.inertia.is_none() {
+                    let reason = format!(
+                        "the nominal's joints[{k}] has no explicit mass and inertia (link geometry?): give mass, com and inertia to randomise them"
+                    );
+                    return Err(SpecError::invalid(at("randomise"), reason));
+                }
+                joint.com.get_or_insert([0.0; 3]);
+            }
+        }
         Ok(Some(Self { robot, spreads }))
     }
 

@@ -77,3 +77,14 @@ fn bad_spreads_and_nominals_name_their_field() {
     let err = RobotSpec::parse(&format!(r#"{{"robot": {{"nominal": {NOMINAL}, "extra": 1}}}}"#)).unwrap_err();
     assert_eq!(err.path(), "robot.extra", "{err}");
 }
+
+#[test]
+fn spreads_need_explicit_bodies() {
+    let geometric = r#"{"joints": [{"type": "revolute", "d": 0.1,
+        "link": {"density": 2700, "width": 0.04, "height": 0.04, "radius": 0.02}}], "tool": {"a": 0.3}}"#;
+    let text = format!(r#"{{"robot": {{"nominal": {geometric}, "randomise": {{"mass": 0.1}}}}}}"#);
+    let err = RobotSpec::parse(&text).unwrap_err();
+    assert_eq!(err.path(), "robot.randomise", "{err}");
+    let only_damping = format!(r#"{{"robot": {{"nominal": {geometric}, "randomise": {{"damping": 0.1}}}}}}"#);
+    assert!(RobotSpec::parse(&only_damping).unwrap().sample(0).is_ok());
+}

@@ -65,7 +65,12 @@ def spec_text(
         text = json_text(spec_path(spec))
     if observation is None and robot is None and not _names_a_robot(text):
         return text
-    document = json.loads(text)
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError:
+        return text  # not JSON: the native parser's SpecError names the place
+    if not isinstance(document, dict):
+        return text
     if robot is not None:
         document["robot"] = robot_section(robot)
     elif isinstance(document.get("robot"), dict):
@@ -108,8 +113,8 @@ def robot_section(robot: Any) -> dict[str, Any]:
         return {"nominal": json.loads(robot.to_json())}
     if not isinstance(robot, dict):
         raise ArgumentError(f"robot: expected a preset name, an aaria.Robot or a robot section (dict), got {type(robot).__name__}")
-    if "preset" in robot and "urdf" in robot:
-        raise _spec_error("robot", "give either preset or urdf, not both")
+    if sum(key in robot for key in ("preset", "urdf", "nominal")) > 1:
+        raise _spec_error("robot", "give one of preset, urdf and nominal, not several")
     if "preset" in robot:
         rest = {k: v for k, v in robot.items() if k != "preset"}
         return {"nominal": presets.preset(robot["preset"])["robot"], **rest}

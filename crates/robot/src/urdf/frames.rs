@@ -15,6 +15,16 @@ use aaria_dynamics::glam::{DMat3, DVec3};
 /// Lengths and sines below this count as zero (m, or dimensionless).
 pub(super) const EPS: f64 = 1e-9;
 
+/// Axes whose directions differ by less than this (rad) are made exactly parallel (or
+/// anti-parallel): a URDF's rounded π (`rpy="3.14159265 0 0"`) meant parallel axes, and the common
+/// normal of axes that nearly are is ill-conditioned (kilometres away, or NaN).
+pub(super) const PARALLEL_RAD: f64 = 1e-6;
+
+/// `dir` replaced by `±reference` when it is within [`PARALLEL_RAD`] of parallel to it.
+pub(super) fn snapped(dir: DVec3, reference: DVec3) -> DVec3 {
+    if dir.cross(reference).length() < PARALLEL_RAD { reference * dir.dot(reference).signum() } else { dir }
+}
+
 /// A rigid frame in base coordinates: `rot` columns are its axes, `origin` its origin (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Frame {

@@ -116,6 +116,8 @@ struct MdhChain {
 
 /// Frames on the axes `lines` (of the joints `movable`) and the tool row to `tip`.
 fn mdh_frames(movable: &[&Joint], lines: &[Line], tip: &Frame) -> Result<MdhChain, SpecError> {
+    let lines = &snapped_lines(lines);
+    let tip = &snapped_tip(tip, lines[lines.len() - 1].dir);
     let tip_line = Line { point: tip.origin, dir: tip.rot.z_axis };
     // The first normal's foot: the point of the first axis nearest the base x axis.
     let (first, x0) = (lines[0], Line { point: DVec3::ZERO, dir: DVec3::X });
@@ -140,7 +142,34 @@ fn mdh_frames(movable: &[&Joint], lines: &[Line], tip: &Frame) -> Result<MdhChai
         (prev, foot) = (frame, next_foot);
     }
     let tool = row_between(&prev, tip).map_err(|e| SpecError::invalid("urdf.tip", e.0))?;
+    let values = rows.iter().chain(&base).chain([&tool]).flat_map(|r| [r.alpha, r.a, r.theta, r.d]);
+    if !values.into_iter().all(f64::is_finite) {
+        return Err(SpecError::invalid("urdf", "the joint axes give no finite MDH rows (degenerate geometry)"));
+    }
     Ok(MdhChain { base, frames: out, rows, tool })
+}
+
+/// The axes with each one made exactly parallel to the one before when it nearly is
+/// ([`frames::PARALLEL_RAD`]), and to the base z axis for the first.
+fn snapped_lines(lines: &[Line]) -> Vec<Line> {
+    let mut out: Vec<Line> = Vec::with_capacity(lines.len());
+    for line in lines {
+        let reference = out.last().map_or(DVec3::Z, |l| l.dir);
+        out.push(Line { point: line.point, dir: frames::snapped(line.dir, reference) });
+    }
+    out
+}
+
+/// The tip frame turned by at most [`frames::PARALLEL_RAD`] so that its z axis is exactly
+/// parallel to the last axis when it nearly is.
+fn snapped_tip(tip: &Frame, last: DVec3) -> Frame {
+    let z = frames::snapped(tip.rot.z_axis, last);
+    if z == tip.rot.z_axis {
+        return *tip;
+    }
+    // x kept as near as it can be, perpendicular to the new z.
+    let x = (tip.rot.x_axis - z * tip.rot.x_axis.dot(z)).normalize();
+    Frame { rot: DMat3::from_cols(x, z.cross(x), z), origin: tip.origin }
 }
 
 /// A massless fixed joint of `row` (placing the first axis).

@@ -21,6 +21,13 @@ pub(super) struct Tree<'a> {
 impl<'a> Tree<'a> {
     pub(super) fn new(robot: &'a Robot) -> Result<Self, SpecError> {
         let links: HashMap<&str, &Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+        if links.len() < robot.links.len() {
+            return Err(SpecError::invalid("urdf", "two links have the same name"));
+        }
+        let names: std::collections::HashSet<&str> = robot.joints.iter().map(|j| j.name.as_str()).collect();
+        if names.len() < robot.joints.len() {
+            return Err(SpecError::invalid("urdf", "two joints have the same name"));
+        }
         let (mut parent, mut children) = (HashMap::new(), HashMap::<&str, Vec<&Joint>>::new());
         for j in &robot.joints {
             for end in [&j.parent.link, &j.child.link] {
@@ -35,7 +42,30 @@ impl<'a> Tree<'a> {
             children.entry(j.parent.link.as_str()).or_default().push(j);
         }
         let order = robot.links.iter().map(|l| l.name.as_str()).collect();
-        Ok(Tree { links, parent, children, order })
+        let tree = Tree { links, parent, children, order };
+        tree.check_acyclic()?;
+        Ok(tree)
+    }
+
+    /// Refuses joints that form a loop (every link reaches a root within as many steps as there
+    /// are joints).
+    fn check_acyclic(&self) -> Result<(), SpecError> {
+        for &link in &self.order {
+            let mut at = link;
+            for _ in 0..=self.parent.len() {
+                match self.parent.get(at) {
+                    Some(j) => at = j.parent.link.as_str(),
+                    None => break,
+                }
+            }
+            if self.parent.contains_key(at) {
+                return Err(SpecError::invalid(
+                    "urdf",
+                    format!("the joints form a loop through link {at:?} (not a tree)"),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The link `name`, or an error naming the argument `what` and the links there are.
