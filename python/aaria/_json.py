@@ -33,6 +33,19 @@ def _error(path: str, message: str) -> SpecError:
     return err
 
 
+def _read_text(path: Path, field: str, text_kind: str, utf8_note: str) -> str:
+    """The UTF-8 text of the file `path`; errors are SpecErrors at `field` (`text_kind` names what
+    a string that is not a path should have been)."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise _error(field, f"cannot read {str(path)!r}: {exc.strerror or exc}") from exc
+    except ValueError as exc:  # a NUL character: neither text nor a path
+        raise _error(field, f"{str(path)[:40]!r} is neither {text_kind} nor a file path ({exc})") from exc
+    except UnicodeDecodeError as exc:
+        raise _error(field, f"{str(path)!r} is not UTF-8 text{utf8_note}: {exc.reason} at byte {exc.start}") from exc
+
+
 def json_text(source: Any) -> str:
     """JSON text of ``source``: a JSON string, a mapping, or a path (str or PathLike) to a file."""
     if isinstance(source, dict):
@@ -43,15 +56,7 @@ def json_text(source: Any) -> str:
     if isinstance(source, str) and source.lstrip().startswith("{"):
         return source
     if isinstance(source, (str, os.PathLike)):
-        path = Path(source)
-        try:
-            return path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise _error(".", f"cannot read {str(path)!r}: {exc.strerror or exc}") from exc
-        except ValueError as exc:  # a NUL character: neither JSON text nor a path
-            raise _error(".", f"{str(path)[:40]!r} is neither JSON text (which starts with '{{') nor a file path ({exc})") from exc
-        except UnicodeDecodeError as exc:
-            raise _error(".", f"{str(path)!r} is not UTF-8 text (a JSON spec is): {exc.reason} at byte {exc.start}") from exc
+        return _read_text(Path(source), ".", "JSON text (which starts with '{')", " (a JSON spec is)")
     raise _error(".", f"expected JSON text, a dict or a path, got {type(source).__name__}")
 
 
@@ -60,13 +65,5 @@ def urdf_text(source: Any) -> str:
     if isinstance(source, str) and source.lstrip().startswith("<"):
         return source
     if isinstance(source, (str, os.PathLike)):
-        path = Path(source)
-        try:
-            return path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise _error("urdf", f"cannot read {str(path)!r}: {exc.strerror or exc}") from exc
-        except ValueError as exc:  # a NUL character: neither XML text nor a path
-            raise _error("urdf", f"{str(path)[:40]!r} is neither URDF text (which starts with '<') nor a file path ({exc})") from exc
-        except UnicodeDecodeError as exc:
-            raise _error("urdf", f"{str(path)!r} is not UTF-8 text: {exc.reason} at byte {exc.start}") from exc
+        return _read_text(Path(source), "urdf", "URDF text (which starts with '<')", "")
     raise _error("urdf", f"expected URDF text or a path, got {type(source).__name__}")

@@ -63,8 +63,8 @@ def spec_text(
         text = json_text(spec)
     else:
         text = json_text(spec_path(spec))
-    if observation is None and robot is None and not _names_a_robot(text):
-        return text
+    if observation is None and robot is None and '"preset"' not in text and '"urdf"' not in text:
+        return text  # nothing to change: no need to parse it here
     try:
         document = json.loads(text)
     except json.JSONDecodeError:
@@ -73,8 +73,10 @@ def spec_text(
         return text
     if robot is not None:
         document["robot"] = robot_section(robot)
-    elif isinstance(document.get("robot"), dict):
+    elif _names_a_robot(document.get("robot")):
         document["robot"] = robot_section(document["robot"])
+    elif observation is None:
+        return text  # an IMU preset, not a robot's: the text as it was
     if observation is None:
         return json.dumps(document)
     if isinstance(observation, dict):
@@ -86,16 +88,8 @@ def spec_text(
     return json.dumps(document)
 
 
-def _names_a_robot(text: str) -> bool:
-    """Whether the spec `text` is JSON whose robot section names a ``preset`` or a ``urdf`` (text
-    that is not JSON is left to the native parser, whose error names the place)."""
-    if '"preset"' not in text and '"urdf"' not in text:
-        return False
-    try:
-        document = json.loads(text)
-    except json.JSONDecodeError:
-        return False
-    robot = document.get("robot") if isinstance(document, dict) else None
+def _names_a_robot(robot: Any) -> bool:
+    """Whether a spec's robot section names a ``preset`` or a ``urdf`` to resolve."""
     return isinstance(robot, dict) and ("preset" in robot or "urdf" in robot)
 
 
