@@ -83,7 +83,6 @@ def test_spec_files_name_presets_and_urdfs() -> None:
         ({"preset": "ur5", "randomise": {"mass": 1.5}}, "robot.randomise.mass"),
         ({"preset": "ur5", "randomise": {"masses": 0.1}}, "robot.randomise.masses"),
         ({"preset": "ur5", "urdf": "x.urdf"}, "robot"),
-        ("panda", "robot.joints"),  # seven joints: the environments hold six (issue 17)
     ],
 )
 def test_bad_robot_arguments_name_the_field(robot: object, path: str) -> None:
@@ -109,11 +108,10 @@ def test_generate_on_a_preset(tmp_path: Path) -> None:
 def test_every_task_runs_on_randomised_real_arms(env_id: str) -> None:
     """The PUMA 560's link 3 lies on the triangle-inequality boundary (a flat body): scaled by the
     mass draw it must stay valid (it did not, before the inertia check's tolerance scaled with
-    the body), and every task runs on it and on the UR5."""
+    the body), and every task runs on it and on the UR5 (Aaria-v0's IMUs at 5 and 10 cm did not
+    fit its 2 cm link 3: on a real arm they are placed at fractions of each link)."""
     robots = [{"preset": "ur5", "randomise": RANDOMISE}, {"preset": "puma560", "randomise": {"mass": 0.1, "inertia": 0.05}}]
     for robot in robots:
-        if env_id in ("Aaria-v0", "Aaria-v1") and robot["preset"] == "puma560":
-            continue  # their IMUs at 5 and 10 cm do not fit the PUMA's 2 cm link 3 (a SpecError)
         env = gym.make(env_id, robot=robot)
         env.action_space.seed(0)
         for seed in range(3):

@@ -36,10 +36,11 @@ PARAMS_PER_BODY = 10
 Policy = Callable[[np.ndarray], np.ndarray]
 
 
-def random_policy(seed: int = 0) -> Policy:
-    """Every effort uniform in [-1, 1], independently at every control step, seeded."""
+def random_policy(seed: int = 0, joints: int = 6) -> Policy:
+    """Every effort uniform in [-1, 1], independently at every control step, seeded; `joints`
+    efforts (the env's joint slots: 6 for the shipped specs, 7 for ``robot="panda"``)."""
     rng = np.random.default_rng(seed)
-    return lambda obs: rng.uniform(-1.0, 1.0, (obs.shape[0], 6)).astype(np.float32)
+    return lambda obs: rng.uniform(-1.0, 1.0, (obs.shape[0], joints)).astype(np.float32)
 
 
 class FourierExcitation:
@@ -47,13 +48,16 @@ class FourierExcitation:
     joint k, ``a_k(t) = s · Σ_{h=1..H} (A_kh sin(2π h f t) + B_kh cos(2π h f t))`` with the base
     frequency `f` = 1 / `period`, coefficients drawn once from `seed` and ``s`` such that the
     largest |a_k| over a period is `peak`. Call it once per control step of a run that starts
-    at step 0 (:meth:`reset` starts again)."""
+    at step 0 (:meth:`reset` starts again). `joints` efforts: the env's joint slots (6 for the
+    shipped specs, 7 for ``robot="panda"``)."""
 
-    def __init__(self, harmonics: int = 5, period: float = 2.0, peak: float = 1.0, control_dt: float = 0.01, seed: int = 0) -> None:
-        if harmonics < 1 or not period > 0 or not 0 < peak <= 1:
-            raise ArgumentError("FourierExcitation: need harmonics >= 1, period > 0 and 0 < peak <= 1")
+    def __init__(
+        self, harmonics: int = 5, period: float = 2.0, peak: float = 1.0, control_dt: float = 0.01, seed: int = 0, joints: int = 6
+    ) -> None:
+        if harmonics < 1 or not period > 0 or not 0 < peak <= 1 or joints < 1:
+            raise ArgumentError("FourierExcitation: need harmonics >= 1, period > 0, 0 < peak <= 1 and joints >= 1")
         rng = np.random.default_rng(seed)
-        self.coefficients = rng.normal(size=(2, 6, harmonics)) / np.arange(1, harmonics + 1)
+        self.coefficients = rng.normal(size=(2, joints, harmonics)) / np.arange(1, harmonics + 1)
         self.frequency, self.control_dt = 1.0 / period, control_dt
         grid = np.arange(0.0, period, control_dt / 4)
         self.scale = peak / np.abs(self._raw(grid)).max(axis=1)
@@ -72,9 +76,9 @@ class FourierExcitation:
         return np.tile(a, (obs.shape[0], 1))
 
 
-def zero_policy(obs: np.ndarray) -> np.ndarray:
-    """No effort: the robot moves under gravity and its damping only."""
-    return np.zeros((obs.shape[0], 6), np.float32)
+def zero_policy(obs: np.ndarray, joints: int = 6) -> np.ndarray:
+    """No effort: the robot moves under gravity and its damping only (`joints` zero efforts)."""
+    return np.zeros((obs.shape[0], joints), np.float32)
 
 
 def pseudo_inertia(pi: np.ndarray) -> np.ndarray:
@@ -167,7 +171,7 @@ def score(policy: Policy, env_id: str = ENV_ID, seed: int = HELD_OUT_SEED, episo
     obs, _ = venv.reset(seed=seed)
     dof = np.array([venv.labels(i)["dof"] for i in range(episodes)])
     start = np.array([venv.labels(i)["estimate_error"] for i in range(episodes)])
-    mask = np.arange(6)[None, :] < dof[:, None]
+    mask = np.arange(venv.single_action_space.shape[0])[None, :] < dof[:, None]
     effort, steps = np.zeros(episodes), np.zeros(episodes)
     estimators: list[dict[str, Any] | None] = [None] * episodes
     while any(e is None for e in estimators):

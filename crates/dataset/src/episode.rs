@@ -110,8 +110,9 @@ impl Episode {
             }
             profiles.push(realised);
         }
+        let rate_hz = 1.0 / ctx.setup.control_dt();
         let sensors =
-            ctx.sensors.map(|s| SensorSuite::new(s, &robot, seed, 1.0 / ctx.setup.control_dt())).transpose()?;
+            ctx.sensors.map(|s| SensorSuite::new(s, &robot, seed, rate_hz, ctx.channels.joints)).transpose()?;
         let noise_seed = match &sensors {
             Some(s) => s.noise_seed,
             None => super::sensing::noise_seed(seed),

@@ -26,7 +26,6 @@ use config::DatasetConfig;
 use episode::{Episode, EpisodeContext};
 use rayon::prelude::*;
 use sensing::EpisodeNoise;
-use serde_json::Value;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The output of [`Generator::generate`] for `n` episodes.
@@ -72,10 +71,9 @@ pub struct Generator {
     pub samples: usize,
 }
 
-fn joint_rows(file: &SpecFile) -> Result<usize, SpecError> {
-    let doc = file.document();
-    let joints = doc.pointer("/robot/joints").or_else(|| doc.pointer("/robot/nominal/joints"));
-    let rows = joints.and_then(Value::as_array).map_or(0, Vec::len);
+/// Joint rows of the dataset's channels: the most rows a robot of the spec has (no padding).
+fn joint_rows(robots: &RobotSpec) -> Result<usize, SpecError> {
+    let rows = robots.max_rows();
     if rows == 0 || rows > MAX_DOF {
         return Err(SpecError::invalid("robot.joints", format!("a dataset spec needs 1 to {MAX_DOF} joint rows")));
     }
@@ -95,11 +93,12 @@ impl Generator {
         aaria_robot::check_choices_of(file.document())?;
         let dataset = DatasetConfig::from_file(file)?;
         let sensors = ImuConfig::from_file(file)?.map(|c| SensorSetup::new(&c)).transpose()?;
-        let joints = joint_rows(file)?;
+        let robots = RobotSpec::from_file(file)?;
+        let joints = joint_rows(&robots)?;
         let imu_slots = sensors.as_ref().map_or(0, |s| s.per_link * joints);
         let names = dataset.copies.iter().map(|c| c.name.clone()).collect();
         let generator = Self {
-            robots: RobotSpec::from_file(file)?,
+            robots,
             setup,
             channels: ChannelLayout::new(names, joints, imu_slots),
             labels: LabelLayout::new(joints, imu_slots),

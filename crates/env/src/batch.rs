@@ -152,16 +152,18 @@ impl Batch {
         aaria_robot::check_choices_of(file.document())?;
         let sensors = ImuConfig::from_file(&file)?.map(|c| SensorSetup::new(&c)).transpose()?;
         let robots = RobotSpec::from_file(&file)?;
-        let prior = matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_robots(&robots)).transpose()?;
+        let slots = robots.joint_slots()?;
+        let prior =
+            matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_robots(&robots, slots)).transpose()?;
         let nominal =
             matches!(config.task, TaskConfig::Excite { .. }).then(|| Nominal::from_robots(&robots)).transpose()?;
         let per_link = sensors.as_ref().map(|s| s.per_link);
-        let layout = ObsLayout::new(&config.task, per_link, &ObsConfig::from_file(&file)?)?;
+        let layout = ObsLayout::new(&config.task, per_link, slots, &ObsConfig::from_file(&file)?)?;
         let obs = vec![0.0; num_envs * layout.size];
         let shared = Shared { sensors, prior, nominal, layout };
         let sims =
             seeds.iter().map(|&seed| Sim::new(&robots, &config, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
-        let capacity = config.episode_steps() * action_dim(&config.task);
+        let capacity = config.episode_steps() * action_dim(&config.task, slots);
         let histories = seeds
             .iter()
             .map(|&seed| History { seed, actions: Vec::with_capacity(capacity), ..History::default() })
@@ -239,7 +241,7 @@ impl Batch {
 
     /// Length of one action row.
     pub fn action_dim(&self) -> usize {
-        action_dim(&self.config.task)
+        action_dim(&self.config.task, self.shared.layout.slots)
     }
 
     /// The parameter prior of the identification task.

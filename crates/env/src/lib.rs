@@ -26,8 +26,8 @@ pub use batch::{Batch, BatchError, History, MAX_ENVS};
 pub use config::{EnvConfig, TaskConfig};
 pub use observation::{HistoryConfig, OBS_BOUND, ObsConfig, ObsLayout, PART_NAMES};
 pub use sim::{InitialState, Sim, StepOutcome, action_dim};
-pub use task::excite::{Estimator, INFORMATION_SIZE, KINEMATICS_SIZE, MAX_VALIDATION_STATES};
-pub use task::sysid::N_ESTIMATES;
+pub use task::excite::{Estimator, MAX_VALIDATION_STATES, information_size, kinematics_size};
+pub use task::sysid::{N_ESTIMATES, n_estimates};
 
 use aaria_robot::{ImuConfig, SensorSetup, SpecError, SpecFile};
 
@@ -39,6 +39,7 @@ pub fn check_env_spec(file: &SpecFile) -> Result<(), SpecError> {
     let env = config::EnvConfig::from_file(file)?;
     let imu = ImuConfig::from_file(file)?;
     let per_link = imu.as_ref().map(SensorSetup::new).transpose()?.map(|s| s.per_link);
-    observation::ObsLayout::new(&env.task, per_link, &observation::ObsConfig::from_file(file)?)?;
+    let slots = aaria_robot::RobotSpec::from_file(file)?.joint_slots()?;
+    observation::ObsLayout::new(&env.task, per_link, slots, &observation::ObsConfig::from_file(file)?)?;
     Ok(())
 }

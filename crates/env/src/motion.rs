@@ -89,7 +89,7 @@ mod tests {
     /// differences) and reaches the target.
     #[test]
     fn critically_damped_approach() {
-        let mut targets = JointTargets::new([true, false, false, false, false, false], 8.0);
+        let mut targets = JointTargets::new(std::array::from_fn(|k| k == 0), 8.0);
         let mut goal = [0.0; MAX_DOF];
         goal[0] = 1.2;
         targets.start(2.0, &[0.3, 5.0], &[-0.7, 9.0], &goal);

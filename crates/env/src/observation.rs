@@ -1,6 +1,7 @@
 //! Which parts the flat observation vector has, and where each part lies.
 //!
-//! Parts, always in this order when present (joint parts padded to [`MAX_DOF`]):
+//! Parts, always in this order when present (joint parts padded to the spec's joint slots,
+//! [`aaria_robot::RobotSpec::joint_slots`]: six for every spec of up to six joint rows):
 //!
 //! | part | size | content |
 //! |---|---|---|
@@ -27,7 +28,6 @@
 //! every sample since the reset, in the part's own units.
 
 use crate::config::TaskConfig;
-use aaria_robot::MAX_DOF;
 use aaria_robot::SpecError;
 use serde::Deserialize;
 
@@ -107,6 +107,9 @@ pub struct ObsLayout {
     pub parts: Vec<(&'static str, usize, usize)>,
     /// Total length.
     pub size: usize,
+    /// Joint slots every joint part is padded to (the spec's
+    /// [`joint_slots`](aaria_robot::RobotSpec::joint_slots)).
+    pub slots: usize,
     /// What the episode memory behind the `history.*`, `mean.*` and `rms.*` entries keeps.
     pub memory: MemoryLayout,
 }
@@ -128,9 +131,14 @@ impl ObsLayout {
         (low, high)
     }
 
-    /// The layout of `task` with `imu_per_link` sensors on each of the [`MAX_DOF`] link slots
+    /// The layout of `task` with `slots` joint slots, `imu_per_link` sensors on each link slot
     /// (`None`: no IMUs) and the parts and memory `config` asks for.
-    pub fn new(task: &TaskConfig, imu_per_link: Option<usize>, config: &ObsConfig) -> Result<Self, SpecError> {
+    pub fn new(
+        task: &TaskConfig,
+        imu_per_link: Option<usize>,
+        slots: usize,
+        config: &ObsConfig,
+    ) -> Result<Self, SpecError> {
         let available = |name: &str| match name {
             "target" => matches!(task, TaskConfig::Reach { .. }),
             "dh" | "information" => matches!(task, TaskConfig::Excite { .. }),
@@ -141,7 +149,7 @@ impl ObsLayout {
             None => PART_NAMES.iter().filter(|&&n| n != "qdd" && available(n)).copied().collect(),
             Some(names) => chosen_parts(names, "observation.parts", &PART_NAMES, &available)?,
         };
-        let size = |name: &str| part_size(name, imu_per_link.unwrap_or(0));
+        let size = |name: &str| part_size(name, imu_per_link.unwrap_or(0), slots);
         let mut parts = Vec::with_capacity(chosen.len());
         let mut start = 0;
         let mut push = |name: &'static str, len: usize| {
@@ -160,7 +168,7 @@ impl ObsLayout {
                 push(memory_name(names, name), len);
             }
         }
-        Ok(Self { parts, size: start, memory })
+        Ok(Self { parts, size: start, slots, memory })
     }
 
     /// Start of part `name`, if the layout has it.
@@ -169,15 +177,15 @@ impl ObsLayout {
     }
 }
 
-/// Values in part `name` with `per_link` IMU slots per link.
-fn part_size(name: &str, per_link: usize) -> usize {
+/// Values in part `name` with `per_link` IMU slots per link and `slots` joint slots.
+fn part_size(name: &str, per_link: usize, slots: usize) -> usize {
     match name {
         "tool" | "target" => 3,
-        "imu" => 6 * MAX_DOF * per_link,
-        "imu_mask" => MAX_DOF * per_link,
-        "dh" => crate::task::excite::KINEMATICS_SIZE,
-        "information" => crate::task::excite::INFORMATION_SIZE,
-        _ => MAX_DOF,
+        "imu" => 6 * slots * per_link,
+        "imu_mask" => slots * per_link,
+        "dh" => crate::task::excite::kinematics_size(slots),
+        "information" => crate::task::excite::information_size(slots),
+        _ => slots,
     }
 }
 
@@ -254,27 +262,30 @@ mod tests {
     #[test]
     fn default_layout_has_every_available_part_but_qdd() {
         let reach = TaskConfig::Reach { effort_cost: 0.0 };
-        let layout = ObsLayout::new(&reach, Some(4), &ObsConfig::default()).unwrap();
+        let layout = ObsLayout::new(&reach, Some(4), 6, &ObsConfig::default()).unwrap();
         let names: Vec<_> = layout.parts.iter().map(|p| p.0).collect();
         assert_eq!(names, ["q", "qd", "effort", "mask", "tool", "target", "imu", "imu_mask"]);
         assert_eq!(layout.size, 4 * 6 + 3 + 3 + 144 + 24);
         let sysid = TaskConfig::Sysid { effort_cost: 0.0 };
-        let layout = ObsLayout::new(&sysid, None, &ObsConfig::default()).unwrap();
+        let layout = ObsLayout::new(&sysid, None, 6, &ObsConfig::default()).unwrap();
         assert_eq!(layout.start("target"), None);
         assert_eq!(layout.size, 27);
+        let seven = ObsLayout::new(&reach, Some(4), 7, &ObsConfig::default()).unwrap();
+        assert_eq!(seven.size, 4 * 7 + 3 + 3 + 6 * 7 * 4 + 7 * 4, "every joint part follows the slots");
+        assert_eq!(seven.slots, 7);
     }
 
     #[test]
     fn chosen_parts_keep_layout_order_and_contiguous_slices() {
         let reach = TaskConfig::Reach { effort_cost: 0.0 };
-        let layout = ObsLayout::new(&reach, Some(2), &parts(&["imu_mask", "qdd", "imu"])).unwrap();
+        let layout = ObsLayout::new(&reach, Some(2), 6, &parts(&["imu_mask", "qdd", "imu"])).unwrap();
         assert_eq!(layout.parts, vec![("qdd", 0, 6), ("imu", 6, 78), ("imu_mask", 78, 90)]);
     }
 
     #[test]
     fn bad_parts_name_the_entry() {
         let sysid = TaskConfig::Sysid { effort_cost: 0.0 };
-        let err = |names: &[&str]| ObsLayout::new(&sysid, None, &parts(names)).unwrap_err();
+        let err = |names: &[&str]| ObsLayout::new(&sysid, None, 6, &parts(names)).unwrap_err();
         assert_eq!(err(&["q", "joints"]).path(), "observation.parts[1]");
         assert!(err(&["target"]).to_string().contains("reach"));
         assert!(err(&["q", "imu"]).to_string().contains("no imu"));
@@ -289,7 +300,7 @@ mod tests {
             r#"{"parts": ["q"], "history": {"steps": 4, "parts": ["effort", "q"]}, "statistics": ["imu", "qd"]}"#,
         )
         .unwrap();
-        let layout = ObsLayout::new(&sysid, Some(2), &config).unwrap();
+        let layout = ObsLayout::new(&sysid, Some(2), 6, &config).unwrap();
         let expected = vec![
             ("q", 0, 6),
             ("history.q", 6, 30),
@@ -308,7 +319,7 @@ mod tests {
     #[test]
     fn bad_memory_names_the_field() {
         let sysid = TaskConfig::Sysid { effort_cost: 0.0 };
-        let err = |json: &str| ObsLayout::new(&sysid, None, &serde_json::from_str(json).unwrap()).unwrap_err();
+        let err = |json: &str| ObsLayout::new(&sysid, None, 6, &serde_json::from_str(json).unwrap()).unwrap_err();
         assert_eq!(err(r#"{"history": {"steps": 0, "parts": ["q"]}}"#).path(), "observation.history.steps");
         assert_eq!(err(r#"{"history": {"steps": 300, "parts": ["q"]}}"#).path(), "observation.history.steps");
         assert_eq!(err(r#"{"history": {"steps": 2, "parts": ["mask"]}}"#).path(), "observation.history.parts[0]");

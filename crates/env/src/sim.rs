@@ -1,6 +1,6 @@
 //! One environment: a robot drawn from the spec, its state, the task, and the observation.
 //!
-//! The observation is float32, padded to [`MAX_DOF`] joints whatever the robot has, laid out by
+//! The observation is float32, padded to the spec's joint slots whatever the robot has, laid out by
 //! [`ObsLayout`] (see [`crate::observation`]). Actions of torque-controlled joints are efforts over
 //! the action scale; actions of motion-controlled joints are position targets (see
 //! [`crate::motion`]).
@@ -10,7 +10,7 @@ use crate::memory::EpisodeMemory;
 use crate::motion::JointTargets;
 use crate::observation::{OBS_BOUND, ObsLayout};
 use crate::task::excite::{Estimator, EstimatorSettings, Nominal};
-use crate::task::sysid::{N_ESTIMATES, Prior, truth};
+use crate::task::sysid::{N_ESTIMATES, Prior, n_estimates, truth};
 use aaria_dynamics::glam::DVec3;
 use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, StepOptions, rnea, step};
 use aaria_robot::MotionTargets;
@@ -22,11 +22,12 @@ use rand::RngExt;
 
 use aaria_robot::MAX_DOF;
 
-/// Length of the action vector of `task`: [`MAX_DOF`] efforts, then the estimates of `sysid`.
-pub fn action_dim(task: &TaskConfig) -> usize {
+/// Length of the action vector of `task` with `slots` joint slots: `slots` efforts, then the
+/// [`n_estimates`] of `sysid`.
+pub fn action_dim(task: &TaskConfig, slots: usize) -> usize {
     match task {
-        TaskConfig::Reach { .. } | TaskConfig::Excite { .. } => MAX_DOF,
-        TaskConfig::Sysid { .. } => MAX_DOF + N_ESTIMATES,
+        TaskConfig::Reach { .. } | TaskConfig::Excite { .. } => slots,
+        TaskConfig::Sysid { .. } => slots + n_estimates(slots),
     }
 }
 
@@ -39,7 +40,7 @@ pub struct Shared {
     pub prior: Option<Prior>,
     /// The spec's mean unknowns, for the excitation task.
     pub nominal: Option<Nominal>,
-    /// The observation layout.
+    /// The observation layout (and the spec's joint slots, `layout.slots`).
     pub layout: ObsLayout,
 }
 
@@ -88,6 +89,8 @@ pub struct Sim {
     tool: DVec3,
     target: DVec3,
     steps: usize,
+    /// Joint slots of the spec's layouts.
+    slots: usize,
     sensors: Option<SensorSuite>,
     prior: Option<Prior>,
     /// The history and running statistics the observation shows.
@@ -119,17 +122,13 @@ impl Sim {
         let sensors = shared.sensors.as_ref();
         let robot = robots.sample(seed)?;
         let model = robot.to_model()?;
-        if model.nv() > MAX_DOF {
-            return Err(SpecError::invalid(
-                "robot.joints",
-                format!("an environment's robot has at most {MAX_DOF} joints"),
-            ));
-        }
-        if sensors.is_some() && model.n_bodies() > MAX_DOF {
-            return Err(SpecError::invalid("robot.joints", format!("IMUs need at most {MAX_DOF} bodies")));
+        let slots = shared.layout.slots;
+        if model.n_bodies() > slots.min(MAX_DOF) {
+            let message = format!("an environment's robot has at most {} joint rows", slots.min(MAX_DOF));
+            return Err(SpecError::invalid("robot.joints", message));
         }
         let rate_hz = 1.0 / config.control_dt();
-        let suite = sensors.map(|s| SensorSuite::new(s, &robot, seed, rate_hz)).transpose()?;
+        let suite = sensors.map(|s| SensorSuite::new(s, &robot, seed, rate_hz, slots)).transpose()?;
         let data = Data::new(&model);
         let state = State::zeros(&model);
         let mut motion = [false; MAX_DOF];
@@ -149,6 +148,7 @@ impl Sim {
             tool: DVec3::ZERO,
             target: DVec3::ZERO,
             steps: 0,
+            slots,
             sensors: suite,
             prior: shared.prior.clone(),
             memory: EpisodeMemory::new(&shared.layout.memory),
@@ -156,7 +156,7 @@ impl Sim {
             estimator: None,
             estimate_error: 0.0,
         };
-        sim.truth = truth(&sim.robot, &sim.model);
+        sim.truth = truth(&sim.robot, &sim.model, slots);
         sim.start_estimator(shared, seed)?;
         sim.draw_episode(seed).map_err(|e| SpecError::invalid("robot", e.to_string()))?;
         if let Some(start) = initial {
@@ -396,7 +396,7 @@ impl Sim {
         match (&self.config.task, &self.prior) {
             (TaskConfig::Excite { .. }, _) => log_reduction,
             (TaskConfig::Sysid { .. }, Some(prior)) => {
-                let estimate = prior.decode(&action[MAX_DOF..]);
+                let estimate = prior.decode(&action[self.slots..]);
                 self.estimate_error = prior.normalised_error(&estimate, &self.truth.0, &self.truth.1);
                 -self.estimate_error
             }
@@ -409,9 +409,11 @@ impl Sim {
         self.sensors.as_ref()
     }
 
-    /// True values of the identified quantities and which exist (see [`crate::task::sysid::truth`]).
-    pub fn truth(&self) -> &([f64; N_ESTIMATES], [bool; N_ESTIMATES]) {
-        &self.truth
+    /// True values of the identified quantities and which exist (see
+    /// [`crate::task::sysid::truth`]), the [`n_estimates`] of the spec's joint slots.
+    pub fn truth(&self) -> (&[f64], &[bool]) {
+        let n = n_estimates(self.slots);
+        (&self.truth.0[..n], &self.truth.1[..n])
     }
 
     /// Forward kinematics at the current state, once per step: the tool position the reward and

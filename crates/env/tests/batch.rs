@@ -2,13 +2,14 @@
 //! refused before anything moves, episodes truncated at the time limit.
 
 use aaria_env::InitialState;
-use aaria_env::MAX_DOF;
+/// Joint slots of the shipped specs (six, as for every spec of up to six joint rows).
+const SLOTS: usize = aaria_robot::MIN_JOINT_SLOTS;
 use aaria_env::{Batch, BatchError, History};
 
 const SPEC: &str = include_str!("../../../python/aaria/specs/aaria-reach-v0.json");
 
 fn actions(num_envs: usize, step: usize) -> Vec<f32> {
-    (0..num_envs * MAX_DOF).map(|i| (((i * 7 + step * 13) % 17) as f32 / 8.0 - 1.0) * 0.9).collect()
+    (0..num_envs * SLOTS).map(|i| (((i * 7 + step * 13) % 17) as f32 / 8.0 - 1.0) * 0.9).collect()
 }
 
 #[test]
@@ -19,7 +20,7 @@ fn env_i_of_a_batch_equals_a_batch_of_one_seeded_s_plus_i() {
         let a = actions(3, t);
         batch.step(&a, None).unwrap();
         for (i, single) in singles.iter_mut().enumerate() {
-            single.step(&a[i * MAX_DOF..(i + 1) * MAX_DOF], None).unwrap();
+            single.step(&a[i * SLOTS..(i + 1) * SLOTS], None).unwrap();
             let d = single.layout().size;
             assert_eq!(&batch.obs[i * d..(i + 1) * d], &single.obs[..], "env {i} at step {t}");
             assert_eq!(batch.outcomes[i], single.outcomes[0]);
@@ -74,11 +75,12 @@ const SYSID: &str = include_str!("../../../python/aaria/specs/aaria-v0.json");
 fn sysid_rewards_the_true_parameters_most() {
     let mut batch = Batch::new(SYSID, 1, 11).unwrap();
     let dim = batch.action_dim();
-    assert_eq!(dim, MAX_DOF + aaria_env::N_ESTIMATES);
+    assert_eq!(dim, SLOTS + aaria_env::n_estimates(SLOTS));
+    assert_eq!(dim, 19, "the shipped identification action");
     let prior = batch.prior().unwrap().clone();
-    let (truth, _) = *batch.sim(0).truth();
+    let truth = batch.sim(0).truth().0.to_vec();
     let encode = |v: &[f64]| -> Vec<f32> {
-        let mut a = vec![0.0f32; MAX_DOF];
+        let mut a = vec![0.0f32; SLOTS];
         a.extend((0..v.len()).map(|k| (2.0 * (v[k] - prior.lo[k]) / (prior.hi[k] - prior.lo[k]) - 1.0) as f32));
         a
     };
@@ -88,7 +90,7 @@ fn sysid_rewards_the_true_parameters_most() {
     let off: Vec<f64> = truth.iter().zip(&prior.hi).map(|(t, h)| 0.5 * (t + h)).collect();
     batch.step(&encode(&off), None).unwrap();
     assert!(batch.outcomes[0].reward < exact - 0.01);
-    assert!(matches!(batch.step(&[0.0; MAX_DOF], None), Err(BatchError::ActionShape { .. })));
+    assert!(matches!(batch.step(&[0.0; SLOTS], None), Err(BatchError::ActionShape { .. })));
 }
 
 /// A spec whose step is far too coarse for its light, fast links: the simulation must blow up.
@@ -136,7 +138,7 @@ fn a_batch_restored_from_its_histories_continues_bit_for_bit() {
     let histories: Vec<History> = batch.histories().to_vec();
     assert_eq!(histories[1].seed, 42);
     assert_eq!(histories[1].initial.as_ref(), Some(&initial));
-    assert_eq!(histories[2].actions.len(), 15 * MAX_DOF, "an inactive env records nothing");
+    assert_eq!(histories[2].actions.len(), 15 * SLOTS, "an inactive env records nothing");
     let mut restored = Batch::restore(SPEC, histories).unwrap();
     assert_eq!(restored.obs, batch.obs);
     assert_eq!(restored.outcomes, batch.outcomes);
@@ -150,8 +152,8 @@ fn a_batch_restored_from_its_histories_continues_bit_for_bit() {
 
 #[test]
 fn a_bad_history_is_refused() {
-    let bad = vec![History { seed: 0, actions: vec![0.0; MAX_DOF + 1], ..History::default() }];
+    let bad = vec![History { seed: 0, actions: vec![0.0; SLOTS + 1], ..History::default() }];
     assert!(matches!(Batch::restore(SPEC, bad), Err(BatchError::ActionShape { .. })));
-    let nan = vec![History { seed: 0, actions: vec![f32::NAN; MAX_DOF], ..History::default() }];
+    let nan = vec![History { seed: 0, actions: vec![f32::NAN; SLOTS], ..History::default() }];
     assert!(matches!(Batch::restore(SPEC, nan), Err(BatchError::NonFinite { .. })));
 }

@@ -1,7 +1,8 @@
 //! Motion control from actions and the choice of observation parts.
 
 use aaria_dynamics::{Data, rnea};
-use aaria_env::MAX_DOF;
+/// Joint slots of the shipped specs (six, as for every spec of up to six joint rows).
+const SLOTS: usize = aaria_robot::MIN_JOINT_SLOTS;
 use aaria_env::{Batch, BatchError};
 use std::f64::consts::PI;
 
@@ -21,7 +22,7 @@ const MOTION: &str = r#"{
 
 fn column(batch: &Batch, part: &str) -> Vec<f64> {
     let start = batch.layout().start(part).unwrap();
-    batch.obs[start..start + MAX_DOF].iter().map(|&v| f64::from(v)).collect()
+    batch.obs[start..start + SLOTS].iter().map(|&v| f64::from(v)).collect()
 }
 
 #[test]
@@ -95,7 +96,7 @@ fn relative_targets_hold_at_zero_and_move_by_at_most_the_step() {
     let mut batch = Batch::new(&spec, 1, 3).unwrap();
     let q0 = column(&batch, "q");
     for _ in 0..50 {
-        batch.step(&[0.0; MAX_DOF], None).unwrap();
+        batch.step(&[0.0; SLOTS], None).unwrap();
     }
     assert_eq!(column(&batch, "q"), q0, "action 0 holds a joint at rest");
     let mut previous = q0[1];

@@ -3,7 +3,8 @@
 //! reduction, and the information part grows.
 
 use aaria_env::Batch;
-use aaria_env::MAX_DOF;
+/// Joint slots of the shipped specs (six, as for every spec of up to six joint rows).
+const SLOTS: usize = aaria_robot::MIN_JOINT_SLOTS;
 
 const SPEC: &str = include_str!("../../../python/aaria/specs/aaria-excite-v0.json");
 
@@ -15,9 +16,9 @@ fn with_task(fields: &str) -> String {
 
 /// Deterministic swinging torques, different per joint.
 fn swing(num_envs: usize, t: usize) -> Vec<f32> {
-    (0..num_envs * MAX_DOF)
+    (0..num_envs * SLOTS)
         .map(|i| {
-            let k = (i % MAX_DOF) as f32;
+            let k = (i % SLOTS) as f32;
             (0.9 * (0.07 * t as f32 * (1.0 + 0.3 * k) + k).sin()).clamp(-1.0, 1.0)
         })
         .collect()

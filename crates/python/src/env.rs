@@ -106,10 +106,18 @@ impl PyBatch {
         Ok(config.episode_steps())
     }
 
-    /// Padded joint count of actions and observations.
+    /// Most joint rows of a robot in an environment (the capacity of the engine's per-joint
+    /// arrays); a spec's layouts have `joint_slots` of them.
     #[classattr]
     fn max_dof() -> usize {
         MAX_DOF
+    }
+
+    /// Joint slots the actions and the observation's joint parts are padded to: the spec's most
+    /// joint rows, at least 6.
+    #[getter]
+    fn joint_slots(&self) -> usize {
+        self.with(|b| b.layout().slots)
     }
 
     /// Bound of every observation entry.
@@ -292,10 +300,11 @@ impl PyBatch {
         let (robot, dof, target, truth, error, prior, sensors, excite) = self.with(|b| {
             let s = b.sim(i);
             let excite = s.estimator().is_some();
-            let prior = b.prior().map(|p| (p.lo.to_vec(), p.hi.to_vec()));
+            let prior = b.prior().map(|p| (p.lo[..p.len()].to_vec(), p.hi[..p.len()].to_vec()));
             let sensors = s.sensors().map(|x| (x.mounts().to_vec(), x.slots().to_vec(), x.mask.len(), x.noise_seed));
             let error = s.estimate_error;
-            (s.robot_json(), s.dof(), s.target().to_array(), *s.truth(), error, prior, sensors, excite)
+            let truth = (s.truth().0.to_vec(), s.truth().1.to_vec());
+            (s.robot_json(), s.dof(), s.target().to_array(), truth, error, prior, sensors, excite)
         });
         let dict = PyDict::new(py);
         if let Some((mounts, slots, n_slots, noise_seed)) = sensors {
@@ -307,7 +316,7 @@ impl PyBatch {
         dict.set_item("target", output(py, target.to_vec(), None, &[3]))?;
         if let Some((lo, hi)) = prior {
             let n = truth.0.len();
-            dict.set_item("parameters", output(py, truth.0.to_vec(), None, &[n]))?;
+            dict.set_item("parameters", output(py, truth.0, None, &[n]))?;
             dict.set_item("parameters_mask", Array1::from_iter(truth.1).into_pyarray(py))?;
             dict.set_item("prior_low", output(py, lo, None, &[n]))?;
             dict.set_item("prior_high", output(py, hi, None, &[n]))?;

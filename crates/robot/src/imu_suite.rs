@@ -1,5 +1,5 @@
 //! The IMUs of one environment: mounts on the episode's robot, one sensor each, read once per
-//! control step into fixed slots (`MAX_DOF` links × sensors per link × 6 channels).
+//! control step into fixed slots (link slots × sensors per link × 6 channels).
 
 use crate::MAX_DOF;
 use crate::description::RobotDescription;
@@ -83,13 +83,25 @@ pub struct SensorSuite {
 
 impl SensorSuite {
     /// Mounts on `robot` and sensors reading at `rate_hz`, with noise and misalignment drawn
-    /// from the noise stream of `seed`.
-    pub fn new(setup: &SensorSetup, robot: &RobotDescription, seed: u64, rate_hz: f64) -> Result<Self, SpecError> {
+    /// from the noise stream of `seed`; the readings have `link_slots` link slots (at least the
+    /// robot's bodies, at most [`MAX_DOF`]).
+    pub fn new(
+        setup: &SensorSetup,
+        robot: &RobotDescription,
+        seed: u64,
+        rate_hz: f64,
+        link_slots: usize,
+    ) -> Result<Self, SpecError> {
+        if link_slots > MAX_DOF || robot.joints.len() > link_slots {
+            let message =
+                format!("IMUs need at most {} bodies (this robot has {})", link_slots.min(MAX_DOF), robot.joints.len());
+            return Err(SpecError::invalid("robot.joints", message));
+        }
         let mut noise = Stream::Noise.rng(seed);
         // 63 bits, so the seed fits a numpy int64 in the labels.
         let (mount_seed, noise_seed) = (noise.next_u64(), noise.next_u64() >> 1);
         let mounts = default_mounts(robot, &setup.placement, setup.misalignment, mount_seed)?;
-        let slots_total = MAX_DOF * setup.per_link;
+        let slots_total = link_slots * setup.per_link;
         let mut slots = Vec::with_capacity(mounts.len());
         let mut per_body = [0usize; MAX_DOF];
         for m in &mounts {

@@ -16,7 +16,8 @@
 //! - Sensors on a robot: [`ImuConfig`] (the `imu` section), the default mounts along the links
 //!   ([`default_mounts`]), the IMU suite of one episode ([`SensorSetup`], [`SensorSuite`]) and the
 //!   exact ideal readings ([`ideal_readings`]).
-//! - [`MAX_DOF`], the most joints a robot has.
+//! - [`MAX_DOF`], the most joint rows a robot of an environment or dataset has, and
+//!   [`MIN_JOINT_SLOTS`], the fewest joint slots a padded layout has.
 //!
 //! Errors are [`SpecError`]s naming the offending field.
 
@@ -31,8 +32,14 @@ mod setup;
 mod spec;
 mod urdf;
 
-/// The most joints a robot has; observations, actions and dataset rows are padded to it.
-pub const MAX_DOF: usize = 6;
+/// The most joint rows (bodies) a robot of an environment or a dataset has: the capacity of the
+/// fixed-size per-joint arrays of the episode state (and the exponential integrator's limit).
+/// Layouts are not padded to it: they have [`RobotSpec::joint_slots`] slots.
+pub const MAX_DOF: usize = 8;
+
+/// The fewest joint slots of a padded observation or action: the thesis's six, so that every spec
+/// of up to six joint rows keeps the layout (and the bytes) it has always had.
+pub const MIN_JOINT_SLOTS: usize = 6;
 
 pub use description::{
     Control, JointDescription, JointType, LinkDescription, PayloadDescription, RobotDescription, ToolDescription,

@@ -101,6 +101,29 @@ impl RobotSpec {
         self.nominal.as_ref().map(Nominal::robot)
     }
 
+    /// The most joint rows a robot drawn from this spec has: the rows of the nominal robot, or
+    /// the length of the `joints` list (the longest alternative when the list is a `choice`;
+    /// rows of type `none` count, as they may be drawn as joints).
+    pub fn max_rows(&self) -> usize {
+        match &self.nominal {
+            Some(nominal) => nominal.robot().joints.len(),
+            None => rows_bound(self.value.get("joints")),
+        }
+    }
+
+    /// Joint slots of the padded layouts (observation parts, actions, IMU slots) of this spec:
+    /// its [`max_rows`](Self::max_rows), at least [`crate::MIN_JOINT_SLOTS`]; an error past
+    /// [`crate::MAX_DOF`] (naming `robot.joints`).
+    pub fn joint_slots(&self) -> Result<usize, SpecError> {
+        let rows = self.max_rows();
+        if rows > crate::MAX_DOF {
+            let path = if self.prefix.is_empty() { "joints".to_string() } else { format!("{}.joints", self.prefix) };
+            let message = format!("at most {} joint rows (this spec has {rows})", crate::MAX_DOF);
+            return Err(SpecError::invalid(path, message));
+        }
+        Ok(rows.max(crate::MIN_JOINT_SLOTS))
+    }
+
     /// The concrete robot of `seed` (its structure stream), validated.
     pub fn sample(&self, seed: u64) -> Result<RobotDescription, SpecError> {
         let prefix = self.prefix;
@@ -129,6 +152,19 @@ impl RobotSpec {
         }
         robot.to_model().map_err(under)?;
         Ok(robot)
+    }
+}
+
+/// The most rows a `joints` value can draw: a list's length, the longest alternative of a
+/// `choice`, 0 for anything else.
+fn rows_bound(joints: Option<&Value>) -> usize {
+    match joints {
+        Some(Value::Array(rows)) => rows.len(),
+        Some(Value::Object(map)) => map
+            .get("choice")
+            .and_then(Value::as_array)
+            .map_or(0, |alternatives| alternatives.iter().map(|a| rows_bound(Some(a))).max().unwrap_or(0)),
+        _ => 0,
     }
 }
 
@@ -341,6 +377,20 @@ mod tests {
         assert_eq!(sample_robot(&file, 4).unwrap(), sample_robot(SPEC, 4).unwrap());
         let bad = r#"{"robot": {"joints": [{"type": "revolute", "mass": -1.0}]}}"#;
         assert_eq!(sample_robot(bad, 0).unwrap_err().path(), "robot.joints[0].mass");
+    }
+
+    #[test]
+    fn joint_slots_follow_the_most_rows_a_spec_can_draw() {
+        let spec = RobotSpec::parse(SPEC).unwrap();
+        assert_eq!((spec.max_rows(), spec.joint_slots().unwrap()), (2, 6), "at least six slots");
+        let row = r#"{"type": "revolute", "a": 0.1, "mass": 1.0}"#;
+        let rows = |n: usize| vec![row; n].join(", ");
+        let choice = format!(r#"{{"joints": {{"choice": [[{}], [{}]]}}}}"#, rows(3), rows(7));
+        assert_eq!(RobotSpec::parse(&choice).unwrap().joint_slots().unwrap(), 7, "the longest alternative");
+        let file = format!(r#"{{"robot": {{"joints": [{}]}}}}"#, rows(9));
+        let err = RobotSpec::parse(&file).unwrap().joint_slots().unwrap_err();
+        assert_eq!(err.path(), "robot.joints");
+        assert!(err.to_string().contains("at most 8 joint rows"), "{err}");
     }
 
     #[test]

@@ -25,8 +25,9 @@ draws the episode seed from `np_random`, so the episodes after a `reset(seed=s)`
 fields set to the given values and every other value exactly as drawn; the labels follow. `"q"`
 (rad or m) and `"qd"` (rad/s or m/s) have one entry per joint of the robot; a missing one is zeros.
 `"robot"` and `"parameters"` cannot be combined, another key raises `aaria.ArgumentError`, and the
-robot has at most 6 joints. The other draws (target, sensor mounts and noise) still come from the
-seed; the prior of the identification task stays the spec's. Options apply to that episode only.
+robot has at most the env's joint slots of rows (`env.native.joint_slots`, 6 for the shipped specs).
+The other draws (target, sensor mounts and noise) still come from the seed; the prior of the
+identification task stays the spec's. Options apply to that episode only.
 `step()` before the first `reset()`, or after `close()`, raises `aaria.ArgumentError`.
 """
 
@@ -107,8 +108,10 @@ are subclasses with a shipped spec, documented with index ranges: `Aaria-v0`
 (`aaria.AariaExciteEnv`) and `AariaReach-v0` (`aaria.AariaReachEnv`).
 
 ## Action Space
-`Box(-1, 1, (action_dim,), float32)`, padded to 6 joints whatever the robot has: 6 entries (one per
-joint) for `"reach"` and `"excite"`, 19 for `"sysid"` (6 joint entries, then 13 estimates). A
+`Box(-1, 1, (action_dim,), float32)`, padded to the spec's joint slots whatever the robot has (the
+most joint rows its robots have, at least 6: 6 for every shipped spec, 7 with `robot="panda"`): 6
+entries (one per joint) for `"reach"` and `"excite"`, 19 for `"sysid"` (6 joint entries, then 13
+estimates; with n slots, n then 1 + 2n). A
 torque-controlled joint's entry is its effort over `action.revolute_effort` (N·m) or
 `action.prismatic_effort` (N), plus `g(q)` under `action.gravity_compensation`. A motion-controlled
 joint's entry sets its position target, which the joint approaches critically damped at
@@ -120,9 +123,10 @@ the robot's joints are ignored. A NaN or infinite entry raises `aaria.NonFiniteE
 `aaria.ShapeError`; nothing moves then.
 
 ## Observation Space
-`Box(low, high, (size,), float32)`: named parts, always in this order, the joint parts padded to 6
-joints; `env.layout` maps each part to its `(start, end)` slice. Every entry is clipped to ±100 (the
-masks to [0, 1]). The spec's `observation.parts` or the `observation` argument choose the parts; by
+`Box(low, high, (size,), float32)`: named parts, always in this order, the joint parts padded to the
+spec's joint slots (6 below; n slots make every 6 an n); `env.layout` maps each part to its
+`(start, end)` slice. Every entry is clipped to ±100 (the masks to [0, 1]). The spec's
+`observation.parts` or the `observation` argument choose the parts; by
 default every available part but `qdd` is there.
 
 | Part       | Size | Observation | Min  | Max | Unit |

@@ -58,7 +58,11 @@ def spec_text(
     observation parts (its history and statistics stay); as a dict it replaces the whole
     ``observation`` section (``parts``, ``history``, ``statistics``). ``robot`` replaces the
     spec's robot section (see :func:`robot_section`); a robot section that names a ``preset`` or
-    a ``urdf`` is resolved into the ``nominal`` robot the native code reads."""
+    a ``urdf`` is resolved into the ``nominal`` robot the native code reads. When ``robot`` is a
+    real arm (a preset, a URDF, an :class:`aaria.Robot`, a ``nominal`` section), IMUs the spec
+    places at ``distances`` from each joint (chosen so that random rods do not give their length
+    away; they need not fit a real arm's short links) are placed at as many evenly spread
+    ``fractions`` of each link instead (see :func:`real_robot_imu`)."""
     if isinstance(spec, dict) or (isinstance(spec, str) and spec.lstrip().startswith("{")):
         text = json_text(spec)
     else:
@@ -73,6 +77,8 @@ def spec_text(
         return text
     if robot is not None:
         document["robot"] = robot_section(robot)
+        if "nominal" in document["robot"] and isinstance(document.get("imu"), dict):
+            document["imu"] = real_robot_imu(document["imu"])
     elif _names_a_robot(document.get("robot")):
         document["robot"] = robot_section(document["robot"])
     elif observation is None:
@@ -86,6 +92,16 @@ def spec_text(
     else:
         document["observation"] = {**document.get("observation", {}), "parts": list(observation)}
     return json.dumps(document)
+
+
+def real_robot_imu(imu: dict[str, Any]) -> dict[str, Any]:
+    """The IMU section of a spec put on a real arm: a placement at ``distances`` becomes one at as
+    many evenly spread ``fractions`` of each link (``k / (n + 1)``, k = 1..n: 1/3 and 2/3 for
+    the two sensors of ``aaria-v0``); any other placement is kept."""
+    if imu.get("placement") != "distances" or not isinstance(imu.get("values"), list):
+        return imu
+    n = len(imu["values"])
+    return {**imu, "placement": "fractions", "values": [k / (n + 1) for k in range(1, n + 1)]}
 
 
 def _names_a_robot(robot: Any) -> bool:

@@ -35,17 +35,24 @@ use rand_pcg::Pcg64;
 /// Most validation states a spec may ask for.
 pub const MAX_VALIDATION_STATES: usize = 1024;
 
-/// Values of the `information` observation part: [`PARAMS_PER_BODY`] per body slot, then one
-/// damping per joint slot.
-pub const INFORMATION_SIZE: usize = PARAMS_PER_BODY * MAX_DOF + MAX_DOF;
+/// Values of the `information` observation part with `slots` joint slots: [`PARAMS_PER_BODY`]
+/// per body slot, then one damping per joint slot (66 for six slots).
+pub fn information_size(slots: usize) -> usize {
+    (PARAMS_PER_BODY + 1) * slots
+}
 
-/// Values of the `dh` observation part: per joint slot `[type, alpha, a, theta, d]` (type 1
-/// revolute, −1 prismatic, 0.5 fixed, 0 no joint), then the tool's `[alpha, a, theta, d]`.
-pub const KINEMATICS_SIZE: usize = 5 * MAX_DOF + 4;
+/// Values of the `dh` observation part with `slots` joint slots: per joint slot `[type, alpha, a,
+/// theta, d]` (type 1 revolute, −1 prismatic, 0.5 fixed, 0 no joint), then the tool's `[alpha,
+/// a, theta, d]` (34 for six slots).
+pub fn kinematics_size(slots: usize) -> usize {
+    5 * slots + 4
+}
 
-/// Writes the known kinematics of `robot` (see [`KINEMATICS_SIZE`]) into `dst`, rad and m.
+/// Writes the known kinematics of `robot` (see [`kinematics_size`]; the slots follow from the
+/// length of `dst`) into `dst`, rad and m.
 pub(crate) fn write_kinematics(robot: &RobotDescription, dst: &mut [f32]) {
-    for (slot, joint) in dst.chunks_exact_mut(5).zip(&robot.joints).take(MAX_DOF) {
+    let slots = (dst.len() - 4) / 5;
+    for (slot, joint) in dst.chunks_exact_mut(5).zip(&robot.joints).take(slots) {
         let kind = match joint.kind {
             JointType::Revolute => 1.0,
             JointType::Prismatic => -1.0,
@@ -54,7 +61,7 @@ pub(crate) fn write_kinematics(robot: &RobotDescription, dst: &mut [f32]) {
         slot.copy_from_slice(&[kind, joint.alpha, joint.a, joint.theta, joint.d].map(|v| v as f32));
     }
     let tool = robot.tool.unwrap_or_default();
-    dst[5 * MAX_DOF..].copy_from_slice(&[tool.alpha, tool.a, tool.theta, tool.d].map(|v| v as f32));
+    dst[5 * slots..].copy_from_slice(&[tool.alpha, tool.a, tool.theta, tool.d].map(|v| v as f32));
 }
 
 /// The spec's mean values of what the excitation task does not know.
@@ -361,13 +368,15 @@ impl Estimator {
     }
 
     /// Writes `ln(A_jj · s_j²)` — how much the data have narrowed each parameter's prior, 0 before
-    /// any data — into the [`INFORMATION_SIZE`] slots of `dst` (body `b` parameter `p` at
-    /// `10·b + p`, the damping of joint `k` at `60 + k`; absent slots left as they are).
+    /// any data — into the [`information_size`] slots of `dst` (the joint slots follow from its
+    /// length; body `b` parameter `p` at `10·b + p`, the damping of joint `k` at `10·slots + k`;
+    /// absent slots left as they are).
     pub fn write_information(&self, dst: &mut [f32]) {
         let n = self.estimate.len();
         let cols = PARAMS_PER_BODY * self.n_bodies;
+        let slots = dst.len() / (PARAMS_PER_BODY + 1);
         for j in 0..n {
-            let slot = if j < cols { j } else { PARAMS_PER_BODY * MAX_DOF + (j - cols) };
+            let slot = if j < cols { j } else { PARAMS_PER_BODY * slots + (j - cols) };
             dst[slot] = (self.information[j * n + j] / self.prior_precision[j]).ln() as f32;
         }
     }

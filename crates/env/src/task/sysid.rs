@@ -7,26 +7,37 @@ use aaria_robot::RobotDescription;
 use aaria_robot::RobotSpec;
 use aaria_robot::SpecError;
 
-/// Number of estimated quantities: payload mass, then `MAX_DOF` link masses, then `MAX_DOF` link
-/// lengths.
+/// Capacity of the estimate arrays: payload mass, then [`MAX_DOF`] link masses, then [`MAX_DOF`]
+/// link lengths. A spec with `slots` joint slots estimates [`n_estimates`]`(slots)` of them.
 pub const N_ESTIMATES: usize = 1 + 2 * MAX_DOF;
+
+/// Number of estimated quantities with `slots` joint slots: payload mass, then `slots` link
+/// masses, then `slots` link lengths (13 for the six slots of every shipped spec).
+pub fn n_estimates(slots: usize) -> usize {
+    1 + 2 * slots
+}
 
 /// Robots drawn to find the prior range of each quantity.
 pub(crate) const PRIOR_DRAWS: u64 = 512;
 
-/// The true values of one robot: `[payload kg, link masses kg…, link lengths m…]`, and which
-/// entries exist (links past the robot's joints do not).
-pub(crate) fn truth(robot: &RobotDescription, model: &Model) -> ([f64; N_ESTIMATES], [bool; N_ESTIMATES]) {
+/// The true values of one robot with `slots` joint slots: `[payload kg, link masses kg…, link
+/// lengths m…]` (the first [`n_estimates`]`(slots)` entries), and which entries exist (links past
+/// the robot's joints do not).
+pub(crate) fn truth(
+    robot: &RobotDescription,
+    model: &Model,
+    slots: usize,
+) -> ([f64; N_ESTIMATES], [bool; N_ESTIMATES]) {
     let mut value = [0.0; N_ESTIMATES];
     let mut valid = [false; N_ESTIMATES];
     value[0] = robot.payload.map_or(0.0, |p| p.mass);
     valid[0] = true;
-    for (i, joint) in model.joints().iter().enumerate().take(MAX_DOF) {
+    for (i, joint) in model.joints().iter().enumerate().take(slots) {
         let next_a = robot.joints.get(i + 1).map_or(robot.tool.map_or(0.0, |t| t.a), |j| j.a);
         value[1 + i] = joint.body.mass;
-        value[1 + MAX_DOF + i] = next_a.abs();
+        value[1 + slots + i] = next_a.abs();
         valid[1 + i] = true;
-        valid[1 + MAX_DOF + i] = true;
+        valid[1 + slots + i] = true;
     }
     (value, valid)
 }
@@ -34,37 +45,54 @@ pub(crate) fn truth(robot: &RobotDescription, model: &Model) -> ([f64; N_ESTIMAT
 /// The range of each quantity over the spec's robots.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prior {
-    /// Lowest value seen.
+    /// Lowest value seen (the first [`Prior::len`] entries).
     pub lo: [f64; N_ESTIMATES],
-    /// Highest value seen.
+    /// Highest value seen (the first [`Prior::len`] entries).
     pub hi: [f64; N_ESTIMATES],
+    /// Joint slots of the spec.
+    slots: usize,
 }
 
 impl Prior {
     /// Draws [`PRIOR_DRAWS`] robots (structure seeds 0, 1, …) and takes each quantity's range,
-    /// pooled over the links so every link slot has the same range.
-    pub fn from_robots(robots: &RobotSpec) -> Result<Self, SpecError> {
+    /// pooled over the links so every link slot has the same range; `slots` joint slots.
+    pub fn from_robots(robots: &RobotSpec, slots: usize) -> Result<Self, SpecError> {
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for seed in 0..PRIOR_DRAWS {
             let robot = robots.sample(seed)?;
-            let (value, valid) = truth(&robot, &robot.to_model()?);
+            let (value, valid) = truth(&robot, &robot.to_model()?, slots);
             for k in (0..N_ESTIMATES).filter(|&k| valid[k]) {
-                let group = kind(k);
+                let group = kind(k, slots);
                 lo[group] = lo[group].min(value[k]);
                 hi[group] = hi[group].max(value[k]);
             }
         }
         let widen = |g: usize| if hi[g] > lo[g] { (lo[g], hi[g]) } else { (lo[g] - 0.5, hi[g] + 0.5) };
         let ranges: [(f64, f64); 3] = std::array::from_fn(widen);
-        Ok(Self { lo: std::array::from_fn(|k| ranges[kind(k)].0), hi: std::array::from_fn(|k| ranges[kind(k)].1) })
+        let n = n_estimates(slots);
+        let range = |k: usize| if k < n { ranges[kind(k, slots)] } else { (0.0, 0.0) };
+        Ok(Self { lo: std::array::from_fn(|k| range(k).0), hi: std::array::from_fn(|k| range(k).1), slots })
     }
 
-    /// Estimates from actions in [-1, 1]: `lo + (a + 1)/2 · (hi − lo)`.
+    /// Number of estimated quantities ([`n_estimates`] of the spec's joint slots).
+    pub fn len(&self) -> usize {
+        n_estimates(self.slots)
+    }
+
+    /// Never: a prior has the payload at least.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Estimates from actions in [-1, 1] ([`Prior::len`] of them; the rest of the array is 0):
+    /// `lo + (a + 1)/2 · (hi − lo)`.
     pub fn decode(&self, action: &[f32]) -> [f64; N_ESTIMATES] {
-        std::array::from_fn(|k| {
-            let a = f64::from(action[k]).clamp(-1.0, 1.0);
-            self.lo[k] + 0.5 * (a + 1.0) * (self.hi[k] - self.lo[k])
-        })
+        let mut estimate = [0.0; N_ESTIMATES];
+        for (k, (e, &a)) in estimate.iter_mut().zip(action).take(self.len()).enumerate() {
+            let a = f64::from(a).clamp(-1.0, 1.0);
+            *e = self.lo[k] + 0.5 * (a + 1.0) * (self.hi[k] - self.lo[k]);
+        }
+        estimate
     }
 
     /// Mean over the existing quantities of `|estimate − truth| / (hi − lo)`.
@@ -81,11 +109,11 @@ impl Prior {
     }
 }
 
-/// 0: payload, 1: link mass, 2: link length.
-fn kind(k: usize) -> usize {
+/// 0: payload, 1: link mass, 2: link length (of `slots` joint slots).
+fn kind(k: usize, slots: usize) -> usize {
     match k {
         0 => 0,
-        k if k <= MAX_DOF => 1,
+        k if k <= slots => 1,
         _ => 2,
     }
 }
