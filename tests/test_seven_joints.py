@@ -111,3 +111,22 @@ def test_a_seven_joint_dataset(tmp_path: Path) -> None:
     assert np.ptp(q, axis=0).min() > 1e-3, "every joint moves"
     ref = aaria.Robot.from_json(robot).forward_dynamics(q, qd, tau)
     assert channel_errors(qdd, ref).max() < 1e-3
+
+
+def test_seven_joint_lanes_agree_with_the_scalar_path(tmp_path: Path) -> None:
+    """Randomised free Pandas without IMUs under semi-implicit Euler run four at a time in the
+    SIMD lanes; huge (never reached) limits send the same robots down the scalar path. The
+    records agree (over 0.4 s: the undamped arm flails under the spec's 20 N·m excitation, and
+    past ~0.6 s the lanes' last-bit differences grow chaotically), and a lane record does not
+    depend on which episodes shared its lanes."""
+    spec = {k: v for k, v in aaria.load_spec("aaria-v0").items() if k != "imu"}
+    spec["simulation"] = {**spec["simulation"], "integrator": "euler", "dt": 0.0005, "substeps": 20, "duration": 0.4}
+    spec["action"] = {**spec.get("action", {}), "gravity_compensation": False}
+    robot = {"nominal": free_panda(), "randomise": {"mass": 0.1, "com": 0.005}}
+    walled = {**robot, "nominal": {**robot["nominal"], "joints": [{**j, "limits": [-1e9, 1e9]} for j in robot["nominal"]["joints"]]}}
+    lanes = aaria.datasets.load(aaria.datasets.generate(spec, 6, tmp_path / "lanes", shard_episodes=4, progress=False, robot=robot))
+    scalar = aaria.datasets.load(aaria.datasets.generate(spec, 6, tmp_path / "scalar", shard_episodes=4, progress=False, robot=walled))
+    np.testing.assert_allclose(lanes.data, scalar.data, rtol=1e-5, atol=1e-5)
+    alone = aaria.datasets.load(aaria.datasets.generate(spec, 6, tmp_path / "alone", shard_episodes=1, progress=False, robot=robot))
+    np.testing.assert_array_equal(alone.data, lanes.data)
+    assert len({float(m) for m in lanes.labels["mass"][:, 0]}) == 6, "six different robots"

@@ -133,7 +133,7 @@ proptest! {
 #[test]
 fn lanes_hold_four_different_robots_of_one_structure() {
     use aaria_dynamics::{BatchData, LANES, Model, aba_lanes};
-    for n in 1..=6 {
+    for n in 1..=8 {
         for seed in 0..20u64 {
             let reference = common::chain(n, seed);
             let kinds: Vec<_> = reference.joints().iter().map(|j| j.kind).collect();
