@@ -1,0 +1,185 @@
+"""Least-squares identification on the dynamics regressor: the base parameters of a robot (the
+combinations of its standard inertial parameters that joint torques can reveal) and their
+estimate from measured motion and torque.
+
+The rigid-body torque is linear in the standard parameters, ``tau = Y(q, qd, qdd) @ pi`` with
+``pi`` the ten ``[m, m·c (3), I about the joint frame's origin (xx, xy, xz, yy, yz, zz)]`` of each
+body (``aaria.Robot.regressor``, ``aaria.Robot.inertial_parameters``). Some columns of ``Y`` are
+zero or combinations of others for every motion (Gautier & Khalil 1990), so only the base
+parameters ``beta = pi[independent] + K @ pi[dependent]`` are identifiable; they are found here
+numerically, by QR with column pivoting of the regressor stacked over random states (Gautier
+1991). Needs scipy (the ``identify`` extra).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from aaria import _core
+from aaria.errors import ArgumentError
+
+F64 = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class BaseParameters:
+    """The base parameters of a robot's structure (the same for every robot of that kinematics).
+
+    ``independent`` and ``dependent`` index the standard parameters (``10·n_bodies``); ``K`` is
+    ``(len(independent), len(dependent))`` with ``Y[:, dependent] = Y[:, independent] @ K``."""
+
+    independent: npt.NDArray[np.int64]
+    dependent: npt.NDArray[np.int64]
+    K: F64
+
+    def __len__(self) -> int:
+        return len(self.independent)
+
+    def of(self, standard: npt.ArrayLike) -> F64:
+        """The base parameters of standard parameters ``(..., 10·n_bodies)``."""
+        pi = np.asarray(standard, np.float64)
+        return pi[..., self.independent] + pi[..., self.dependent] @ self.K.T
+
+    def columns(self, regressor: npt.ArrayLike) -> F64:
+        """The base regressor: the independent columns of a regressor ``(..., 10·n_bodies)``."""
+        return np.asarray(regressor, np.float64)[..., self.independent]
+
+
+def base_parameters(robot: _core.Robot, states: int = 400, seed: int = 0, tolerance: float = 1e-8) -> BaseParameters:
+    """The base parameters of `robot`'s kinematics, from its regressor at `states` random states
+    (q, qd, qdd standard normal, seeded): columns whose pivot in QR with column pivoting is below
+    `tolerance` times the largest are dependent."""
+    from scipy import linalg
+
+    if states * robot.dof < 10 * robot.n_bodies:
+        raise ArgumentError(f"states: {states} states give fewer rows than the {10 * robot.n_bodies} parameters")
+    rng = np.random.default_rng(seed)
+    q, qd, qdd = rng.standard_normal((3, states, robot.dof))
+    w = np.asarray(robot.regressor(q, qd, qdd)).reshape(-1, 10 * robot.n_bodies)
+    _, r, pivots = linalg.qr(w, mode="economic", pivoting=True)
+    diagonal = np.abs(np.diag(r))
+    rank = int((diagonal > tolerance * diagonal[0]).sum())
+    k = linalg.solve_triangular(r[:rank, :rank], r[:rank, rank:])
+    return BaseParameters(np.asarray(pivots[:rank], np.int64), np.asarray(pivots[rank:], np.int64), k)
+
+
+def least_squares(
+    robot: _core.Robot, base: BaseParameters, q: npt.ArrayLike, qd: npt.ArrayLike, qdd: npt.ArrayLike, tau: npt.ArrayLike
+) -> F64:
+    """The base parameters that best explain joint torques `tau` along the motion ``(q, qd,
+    qdd)`` (each ``(T, dof)``), in the least-squares sense; the kinematics are `robot`'s (its
+    inertial parameters are not used)."""
+    w = base.columns(robot.regressor(q, qd, qdd)).reshape(-1, len(base))
+    beta, *_ = np.linalg.lstsq(w, np.asarray(tau, np.float64).reshape(-1), rcond=None)
+    return np.asarray(beta, np.float64)
+
+
+def predicted_torque(robot: _core.Robot, base: BaseParameters, beta: npt.ArrayLike, q: npt.ArrayLike, qd: npt.ArrayLike, qdd: npt.ArrayLike) -> F64:
+    """Joint torques ``(T, dof)`` of base parameters `beta` along the motion ``(q, qd, qdd)``."""
+    return base.columns(robot.regressor(q, qd, qdd)) @ np.asarray(beta, np.float64)
+
+
+@dataclass(frozen=True)
+class GaussianPrior:
+    """A Gaussian prior over the standard parameters ``(p,)`` (and, optionally, `extra`
+    quantities that depend on them, such as a payload mass), fitted to draws — for example the
+    robots a randomised spec draws. The parameters vary in a subspace (``basis``, ``(p, r)``
+    orthonormal, with ``variances`` ``(r,)``); directions the draws never move are held at the
+    mean."""
+
+    mean: F64
+    basis: F64
+    variances: F64
+    extra_mean: F64
+    extra_cross: F64  # (k, r): covariance of the extra quantities with the subspace coordinates
+
+    @classmethod
+    def from_draws(cls, standard: npt.ArrayLike, extra: npt.ArrayLike | None = None, tolerance: float = 1e-10) -> GaussianPrior:
+        """The prior of draws ``standard`` ``(n, p)`` and their ``extra`` quantities ``(n, k)``."""
+        pi = np.asarray(standard, np.float64)
+        more = np.zeros((len(pi), 0)) if extra is None else np.asarray(extra, np.float64).reshape(len(pi), -1)
+        mean = pi.mean(0)
+        values, vectors = np.linalg.eigh(np.cov(pi, rowvar=False))
+        keep = values > tolerance * values.max()
+        basis, variances = vectors[:, keep], values[keep]
+        z = (pi - mean) @ basis
+        cross = (more - more.mean(0)).T @ z / (len(pi) - 1)
+        return cls(mean, basis, variances, more.mean(0), cross)
+
+
+def posterior_mean(
+    robot: _core.Robot,
+    prior: GaussianPrior,
+    q: npt.ArrayLike,
+    qd: npt.ArrayLike,
+    qdd: npt.ArrayLike,
+    tau: npt.ArrayLike,
+    noise_std: float | None = None,
+) -> tuple[F64, F64]:
+    """Bayesian least squares: the posterior mean of the standard parameters given torques `tau`
+    along the motion ``(q, qd, qdd)`` (each ``(T, dof)``) under `prior`, with white torque noise
+    of `noise_std` (default: the RMS residual of the ordinary least-squares fit in the prior's
+    subspace); and the posterior mean of the prior's extra quantities. The data decide the
+    combinations they excite, the prior the rest (a mass that is not a base parameter, too)."""
+    w = np.asarray(robot.regressor(q, qd, qdd), np.float64).reshape(-1, len(prior.mean))
+    residual = np.asarray(tau, np.float64).reshape(-1) - w @ prior.mean
+    a = w @ prior.basis
+    if noise_std is None:
+        fit, *_ = np.linalg.lstsq(a, residual, rcond=None)
+        noise_std = float(np.sqrt(((residual - a @ fit) ** 2).sum() / max(len(residual) - a.shape[1], 1)))
+    precision = a.T @ a / noise_std**2 + np.diag(1.0 / prior.variances)
+    z = np.linalg.solve(precision, a.T @ residual / noise_std**2)
+    return prior.mean + prior.basis @ z, prior.extra_mean + prior.extra_cross @ (z / prior.variances)
+
+
+def _with(description: dict[str, Any], density: float, payload_mass: float) -> _core.Robot:
+    """The robot of `description` with every link at `density` and a point payload of
+    `payload_mass` at the description's payload COM (the tool frame's origin if none)."""
+    robot = copy.deepcopy(description)
+    for joint in robot["joints"]:
+        joint["link"]["density"] = density
+    com = (description.get("payload") or {}).get("com", [0.0, 0.0, 0.0])
+    robot["payload"] = {"mass": payload_mass, "com": com}
+    return _core.Robot.from_json(robot)
+
+
+def geometric_columns(description: dict[str, Any]) -> tuple[F64, F64]:
+    """For a robot whose links are given by geometry (``link``: density, sections; the MDH table
+    and the sections known, the densities not): the standard parameters ``(n_bodies, 10·n_bodies)``
+    of each body at unit density (row i: body i's link at 1 kg/m³, the others 0), and those of a
+    point payload of 1 kg at the payload's COM ``(10·n_bodies,)`` (the tool frame's origin if
+    the description has none; a payload's own inertia is not modelled). The rigid-body torque is then linear
+    in the densities and the payload mass: ``Y @ (densities @ unit + payload_mass · payload)``."""
+    if not all("link" in j for j in description["joints"]):
+        raise ArgumentError("description: every joint needs link geometry (link: density, width, height, radius)")
+    empty = _with(description, 1.0, 0.0).inertial_parameters()
+    unit = np.zeros((len(description["joints"]), len(empty)))
+    for i in range(len(description["joints"])):
+        unit[i, 10 * i : 10 * i + 10] = empty[10 * i : 10 * i + 10]
+    payload = _with(description, 1.0, 1.0).inertial_parameters() - empty
+    return unit, payload
+
+
+def geometric_least_squares(
+    description: dict[str, Any], q: npt.ArrayLike, qd: npt.ArrayLike, qdd: npt.ArrayLike, tau: npt.ArrayLike
+) -> dict[str, F64 | float]:
+    """Least squares for a robot of known kinematics and link sections (`description`, the robot
+    JSON; its densities, damping and payload mass are not read): the link densities (kg/m³), the
+    payload mass (kg, at the description's payload COM) and the joints' viscous damping that best
+    explain joint torques `tau` along ``(q, qd, qdd)`` (each ``(T, dof)``). With the geometry known
+    these are few unknowns in a model that is exactly linear in them."""
+    robot = _with(description, 1.0, 0.0)
+    unit, payload = geometric_columns(description)
+    qd_ = np.asarray(qd, np.float64)
+    y = np.asarray(robot.regressor(q, qd, qdd), np.float64)  # (T, dof, p)
+    dof = qd_.shape[1]
+    damping = np.zeros(qd_.shape + (dof,))
+    damping[:, np.arange(dof), np.arange(dof)] = qd_
+    columns = np.concatenate([y @ unit.T, (y @ payload)[..., None], damping], axis=-1).reshape(-1, len(unit) + 1 + dof)
+    x, *_ = np.linalg.lstsq(columns, np.asarray(tau, np.float64).reshape(-1), rcond=None)
+    return {"density": x[: len(unit)], "payload_mass": float(x[len(unit)]), "damping": x[len(unit) + 1 :]}

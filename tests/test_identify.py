@@ -1,0 +1,128 @@
+"""Least squares on the regressor's base parameters (aaria.identify), checked against Pinocchio's
+joint-torque regressor, exact torques and the drawn truth; and the Panda identification example
+at a small size."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import aaria
+from aaria import identify
+
+REPO = Path(__file__).resolve().parents[1]
+PANDA_RANDOMISE = {"mass": 0.1, "inertia": 0.1, "com": 0.01, "payload": {"mass": {"uniform": [0.0, 3.0]}, "com": [0.0, 0.0, 0.05]}}
+
+
+def states(n: int, dof: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    q, qd, qdd = np.random.default_rng(seed).standard_normal((3, n, dof))
+    return q, qd, qdd
+
+
+def pinocchio_rank(robot: aaria.Robot, n: int = 200) -> int:
+    """Rank of Pinocchio's joint-torque regressor of the same robot (its own parameter order)."""
+    model = pin.buildModelFromXML(robot.to_urdf())
+    data = model.createData()
+
+    def configuration(q: np.ndarray) -> np.ndarray:  # a continuous joint is (cos, sin) in Pinocchio
+        out = pin.neutral(model)
+        for value, joint in zip(q, list(model.joints)[1:]):
+            out[joint.idx_q : joint.idx_q + joint.nq] = (np.cos(value), np.sin(value)) if joint.nq == 2 else value
+        return out
+
+    rows = [pin.computeJointTorqueRegressor(model, data, configuration(q), qd, qdd).copy() for q, qd, qdd in zip(*states(n, robot.dof, 1))]
+    w = np.vstack(rows)
+    s = np.linalg.svd(w, compute_uv=False)
+    return int((s > 1e-9 * s[0]).sum())
+
+
+@pytest.mark.parametrize("robot", [aaria.Robot.preset("panda"), aaria.Robot.preset("ur5"), aaria.Robot.preset("puma560")], ids=["panda", "ur5", "puma560"])
+def test_base_parameters_are_those_pinocchio_finds(robot: aaria.Robot) -> None:
+    base = identify.base_parameters(robot)
+    assert len(base) == pinocchio_rank(robot)
+    q, qd, qdd = states(50, robot.dof, 7)
+    y, pi = robot.regressor(q, qd, qdd), robot.inertial_parameters()
+    np.testing.assert_allclose(base.columns(y) @ base.of(pi), y @ pi, atol=1e-10 * np.abs(y @ pi).max())
+
+
+def test_random_robots_base_regrouping_is_exact() -> None:
+    """aaria-v0 robots (1-6 joints, revolute and prismatic): the base parameters have Pinocchio's
+    count, and least squares on exact rigid-body torques returns the true base parameters."""
+    spec = aaria.load_spec("aaria-v0")
+    for seed in range(10):
+        robot = aaria.Robot.sample(spec, seed=seed)
+        base = identify.base_parameters(robot)
+        assert len(base) == pinocchio_rank(robot), seed
+        q, qd, qdd = states(60, robot.dof, seed)
+        tau = robot.regressor(q, qd, qdd) @ robot.inertial_parameters()
+        beta = identify.least_squares(robot, base, q, qd, qdd, tau)
+        truth = base.of(robot.inertial_parameters())
+        np.testing.assert_allclose(beta, truth, rtol=1e-7, atol=1e-9 * np.abs(truth).max())
+
+
+def test_least_squares_needs_enough_states() -> None:
+    with pytest.raises(aaria.ArgumentError):
+        identify.base_parameters(aaria.Robot.preset("panda"), states=5)
+
+
+def test_bayesian_least_squares_finds_a_payload_least_squares_cannot() -> None:
+    """A Panda's payload mass is no base parameter (it regroups with the links'): ordinary least
+    squares cannot give it. With the randomisation's prior the posterior mean does, from noisy
+    torques, far better than the prior mean."""
+    spec = {"nominal": aaria.presets.preset("panda")["robot"], "randomise": PANDA_RANDOMISE}
+    draws = [aaria.Robot.sample(spec, seed=s) for s in range(300)]
+    payload = np.array([json.loads(r.to_json())["payload"]["mass"] for r in draws])
+    standard = np.array([r.inertial_parameters() for r in draws])
+    prior = identify.GaussianPrior.from_draws(standard[:250], payload[:250])
+    rng = np.random.default_rng(3)
+    errors, prior_errors = [], []
+    for robot, truth in zip(draws[250:], payload[250:]):
+        q, qd, qdd = states(300, 7, int(rng.integers(1 << 30)))
+        tau = robot.inverse_dynamics(q, qd, qdd) + rng.normal(0.0, 0.5, (300, 7))
+        _, extra = identify.posterior_mean(robot, prior, q, qd, qdd, tau)
+        errors.append(abs(extra[0] - truth))
+        prior_errors.append(abs(payload[:250].mean() - truth))
+    assert np.mean(errors) < 0.2 * np.mean(prior_errors), (np.mean(errors), np.mean(prior_errors))
+
+
+def test_the_panda_example_runs_small(tmp_path: Path) -> None:
+    sys.path.insert(0, str(REPO / "examples"))
+    import panda_id
+
+    robot = {"nominal": panda_id.centred_panda(), "randomise": panda_id.RANDOMISE}
+    ds = aaria.datasets.load(aaria.datasets.generate(panda_id.panda_spec(), 50, tmp_path / "d", seed=0, progress=False, robot=robot))
+    lines, n_base, payload = panda_id.least_squares_rows(ds, range(40), range(40, 50))
+    assert payload.shape == (10,) and np.all(np.isfinite(payload))
+    assert n_base == len(identify.base_parameters(aaria.Robot.preset("panda")))
+    table = {line.split("|")[1].strip(): line for line in lines if line.startswith("| ")}
+    exact = table["least squares, exact signals"]
+    assert "0.00 %" in exact, exact
+    limits = [np.array(j["limits"]) for j in panda_id.centred_panda()["joints"]]
+    assert all(abs(lo + hi) < 1e-12 for lo, hi in limits), "zero in the middle of every range"
+    q = np.asarray(ds.clean[:, :, [ds.channel(f"fit.q{k}") for k in range(7)]])
+    assert np.all(np.abs(q) <= np.array([hi for _, hi in limits])), "the excitation stays within the joint ranges"
+
+
+def test_geometric_least_squares_recovers_densities_payload_and_damping() -> None:
+    """aaria-v0 robots: knowing the MDH table and the link sections (not the densities, damping or
+    payload), least squares on exact torques returns all three; a wrong payload mass in the
+    description is not read."""
+    spec = aaria.load_spec("aaria-v0")
+    for seed in range(6):
+        robot = aaria.Robot.sample(spec, seed=seed)
+        description = json.loads(robot.to_json())
+        q, qd, qdd = states(100, robot.dof, seed)
+        tau = robot.inverse_dynamics(q, qd, qdd)
+        blind = json.loads(robot.to_json())
+        blind["payload"]["mass"] = 99.0
+        for joint in blind["joints"]:
+            joint["link"]["density"], joint["damping"] = 1.0, 0.0
+        got = identify.geometric_least_squares(blind, q, qd, qdd, tau)
+        assert got["payload_mass"] == pytest.approx(description["payload"]["mass"], abs=1e-8)
+        np.testing.assert_allclose(got["density"], [j["link"]["density"] for j in description["joints"]], rtol=1e-8)
+        np.testing.assert_allclose(got["damping"], [j.get("damping", 0.0) for j in description["joints"]], atol=1e-8)
