@@ -119,3 +119,16 @@ def test_every_task_runs_on_randomised_real_arms(env_id: str) -> None:
             for _ in range(10):
                 obs, reward, *_ = env.step(env.action_space.sample())
             assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+
+
+def test_a_relative_urdf_path_in_a_spec_file_is_relative_to_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    folder = tmp_path / "specs"
+    folder.mkdir()
+    (folder / "arm.urdf").write_text((ROBOTS / "ur_description/urdf/ur5_robot.urdf").read_text())
+    spec = {**aaria.load_spec("aaria-v0"), "robot": {"urdf": "arm.urdf", "tip": "tool0"}}
+    (folder / "ur5.json").write_text(json.dumps(spec))
+    monkeypatch.chdir(tmp_path)  # not the spec's folder
+    env = aaria.AariaEnv(spec=str(folder / "ur5.json"))
+    assert env.reset(seed=0)[1]["dof"] == 6
+    with pytest.raises(SpecError):
+        aaria.AariaEnv(spec=json.dumps(spec)).reset(seed=0)  # JSON text has no folder: the working directory's

@@ -150,8 +150,15 @@ impl RobotSpec {
             let drawn = sample_value(payload, path, rng).map_err(under)?;
             robot.payload = Some(crate::error::from_json_text(&drawn.to_string()).map_err(|e| under(e.within(path)))?);
         }
-        robot.to_model().map_err(under)?;
+        robot.to_model().map_err(|e| under(Self::drawn_field(e)))?;
         Ok(robot)
+    }
+
+    /// An error of a robot drawn around a nominal one, moved to the spec field that made it: the
+    /// payload's to `randomise.payload`, a joint's to `nominal.joints[i]` (its spreads perturb it).
+    fn drawn_field(e: SpecError) -> SpecError {
+        let section = if e.path().starts_with("payload") { "randomise" } else { "nominal" };
+        e.within(section)
     }
 }
 

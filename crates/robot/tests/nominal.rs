@@ -65,6 +65,8 @@ fn bad_spreads_and_nominals_name_their_field() {
         (r#"{"com": -0.1}"#, "robot.randomise.com"),
         (r#"{"mass_": 0.1}"#, "robot.randomise.mass_"),
         (r#"{"payload": {"mass": {"uniform": [1, 0]}}}"#, "robot.randomise.payload.mass.uniform"),
+        // A drawn payload the model refuses names the spread that drew it, not the drawn robot.
+        (r#"{"payload": {"mass": {"uniform": [-2, -1]}}}"#, "robot.randomise.payload"),
     ];
     for (randomise, path) in cases {
         let text = format!(r#"{{"robot": {{"nominal": {NOMINAL}, "randomise": {randomise}}}}}"#);

@@ -63,10 +63,12 @@ def spec_text(
     places at ``distances`` from each joint (chosen so that random rods do not give their length
     away; they need not fit a real arm's short links) are placed at as many evenly spread
     ``fractions`` of each link instead (see :func:`real_robot_imu`)."""
+    folder = None  # a spec file's folder: a relative "urdf" path in it is relative to the file
     if isinstance(spec, dict) or (isinstance(spec, str) and spec.lstrip().startswith("{")):
         text = json_text(spec)
     else:
-        text = json_text(spec_path(spec))
+        path = spec_path(spec)
+        text, folder = json_text(path), path.parent
     if observation is None and robot is None and '"preset"' not in text and '"urdf"' not in text:
         return text  # nothing to change: no need to parse it here
     try:
@@ -80,7 +82,7 @@ def spec_text(
         if "nominal" in document["robot"] and isinstance(document.get("imu"), dict):
             document["imu"] = real_robot_imu(document["imu"])
     elif _names_a_robot(document.get("robot")):
-        document["robot"] = robot_section(document["robot"])
+        document["robot"] = robot_section(_relative_to(document["robot"], folder))
     elif observation is None:
         return text  # an IMU preset, not a robot's: the text as it was
     if observation is None:
@@ -102,6 +104,14 @@ def real_robot_imu(imu: dict[str, Any]) -> dict[str, Any]:
         return imu
     n = len(imu["values"])
     return {**imu, "placement": "fractions", "values": [k / (n + 1) for k in range(1, n + 1)]}
+
+
+def _relative_to(robot: dict[str, Any], folder: Path | None) -> dict[str, Any]:
+    """`robot` with a relative ``urdf`` path made relative to `folder` (the spec file's)."""
+    urdf = robot.get("urdf")
+    if folder is None or not isinstance(urdf, str) or urdf.lstrip().startswith("<") or Path(urdf).is_absolute():
+        return robot
+    return {**robot, "urdf": str(folder / urdf)}
 
 
 def _names_a_robot(robot: Any) -> bool:
