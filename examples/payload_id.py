@@ -1,18 +1,33 @@
-"""Payload mass of random 2–6-joint robots from torque and IMU signals, by a 1-D CNN.
+"""Payload mass of random 2–6-joint robots: by least squares knowing the kinematics and the link
+sections (the DH table is a label), and by the thesis experiment's 1-D CNN.
 
-The robots are those of `Aaria-v0` (envs/aaria-v0.json: random MDH tables, link densities,
-damping, a payload of 0–2 kg at the tool, two ADIS16485 IMUs per link at 5 and 10 cm from the
-joint) with the second joint always present, driven by random Fourier torques of 10 N·m (or
-10 N) on every joint for 5 s, recorded at 100 Hz. Inputs: every joint's torque and every IMU
-channel (no joint encoders).
+The robots are those of `Aaria-v0` (envs/aaria-v0.json: random MDH tables, link densities
+1000–8000 kg/m³, damping, a payload of 0–2 kg at the tool, two ADIS16485 IMUs per link at 5 and
+10 cm from the joint) with the second joint always present. The experiment is identification
+practice: every joint tracks a Fourier excitation trajectory (Swevers et al. 1997: 5 harmonics of
+0.1 Hz, ±0.5 rad or ±0.1 m about the start; the effort it needs is what `tau` records) for 10 s,
+recorded at 100 Hz, under the thesis rig's realistic sensing (16-bit encoders with 5e-5 rad
+noise, derivatives by central differences, 0.5 N·m torque noise).
 
-Run: python examples/payload_id.py [--train 10000] [--test 2000] [--epochs 30] [--docs]
+- Least squares (`aaria.identify.geometric_least_squares`) reads the robot's DH table and link
+  sections — not its densities, damping or payload — and regresses every joint's torque on the
+  columns of each link's density, the payload mass and each joint's damping: the model is
+  exactly linear in them. From the measured angle it takes velocity and acceleration by a cubic
+  Savitzky–Golay filter whose window is chosen on the first `--tune` training robots (never on
+  the test robots); on exact signals it reads the exact channels.
+- The CNN (examples/thesis_swing/experiment.py) reads the measured torque, angle and IMU
+  channels (every 4th sample) and is trained on the training robots, once per seed.
+
+Test robots never seen in training; the prior mean is the training robots' mean payload.
+
+Run: python examples/payload_id.py [--train 6000] [--test 2000] [--epochs 30] [--seeds 2] [--docs]
 """
 
 from __future__ import annotations
 
 import argparse
 import copy
+import json
 import sys
 import time
 from pathlib import Path
@@ -24,54 +39,130 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "thesis_swing"))
 import experiment as ex  # noqa: E402
 
 import aaria  # noqa: E402
+from aaria import identify  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+REALISTIC = {"encoder_resolution": 2 * np.pi / 2**16, "encoder_noise": 5e-5, "derivatives": "differentiated", "effort_noise": 0.5}
+WINDOWS = (9, 11, 13, 15, 19, 23, 31)  # Savitzky–Golay windows tried on the tuning robots
+
+
+def tracking(joint: dict[str, Any]) -> None:
+    """Makes a joint spec (or every alternative of a `choice` of joints) motion-controlled."""
+    if "choice" in joint:
+        for alternative in joint["choice"]:
+            tracking(alternative)
+    else:
+        joint["control"] = "motion"
 
 
 def payload_spec() -> dict[str, Any]:
     spec = aaria.load_spec("aaria-v0")
+    spec.pop("task", None)
     joints = spec["robot"]["joints"]
     joints[1] = copy.deepcopy(joints[0])  # 2 to 6 joints
-    spec["excitation"] = {"copies": [{"name": "fourier", "joints": {"kind": "fourier", "peak": 10.0, "harmonics": 5}}]}
+    for joint in joints:
+        tracking(joint)
+    spec["simulation"] = {**spec["simulation"], "duration": 10.0}
+    spec["excitation"] = {"copies": [{"name": "fourier", "joints": {"kind": "fourier", "harmonics": 5}}]}
+    spec["sensing"] = REALISTIC
     return spec
 
 
-def inputs(ds: aaria.datasets.Dataset, stride: int = 2) -> np.ndarray:
-    return ex.channel_inputs(ds, [n for n in ds.channels if ".tau" in n or ".imu" in n], stride)
+def joint_signals(ds: aaria.datasets.Dataset, record: np.ndarray, dof: int, window: int | None) -> tuple[np.ndarray, ...]:
+    """tau, q, qd, qdd ``(T, dof)`` of one episode's record; with `window`, q, qd, qdd from the
+    angle by Savitzky–Golay and the edges (half a window each) dropped."""
+    copy_name = ds.manifest["copies"][0]
+    tau, q, qd, qdd = (np.asarray(record[:, [ds.channel(f"{copy_name}.{k}{j}") for j in range(dof)]], np.float64) for k in ex.QUANTITIES)
+    if window:
+        q, qd, qdd = ex.smoothed(q.T, 1.0 / float(ds.manifest["rate_hz"]), window).transpose(0, 2, 1)
+        edge = slice(window // 2, len(tau) - window // 2)
+        return tau[edge], q[edge], qd[edge], qdd[edge]
+    return tau, q, qd, qdd
+
+
+def least_squares_payloads(ds: aaria.datasets.Dataset, episodes: range, window: int | None) -> np.ndarray:
+    """The least-squares payload mass (kg) of each episode: from the exact channels (`window`
+    None) or from the measured ones with a Savitzky–Golay `window`. A diverged episode is NaN."""
+    source = ds.clean if window is None else ds.data
+    robots = ds.robots()
+    out = np.full(len(episodes), np.nan)
+    for row, i in enumerate(episodes):
+        description = json.loads(robots[i])
+        dof = sum(j["type"] != "fixed" for j in description["joints"])
+        tau, q, qd, qdd = joint_signals(ds, np.asarray(source[i]), dof, window)
+        if np.isfinite(np.concatenate([tau, q, qd, qdd], axis=1)).all():
+            out[row] = identify.geometric_least_squares(description, q, qd, qdd, tau)["payload_mass"]
+    return out
+
+
+def best_window(ds: aaria.datasets.Dataset, tuning: range) -> int:
+    truth = ds.labels["payload_mass"][tuning.start : tuning.stop]
+    errors = [np.nanmean(np.abs(least_squares_payloads(ds, tuning, w) - truth)) for w in WINDOWS]
+    return WINDOWS[int(np.argmin(errors))]
+
+
+def table(predictions: list[tuple[str, np.ndarray]], truth: np.ndarray, dof: np.ndarray) -> list[str]:
+    """Mean absolute error overall, relative error of the payloads ≥ 0.5 kg, MAE of the lightest
+    and the heaviest quarter of the payloads, and MAE by joint count."""
+    heavy = truth >= 0.5
+    light_q, heavy_q = truth <= np.quantile(truth, 0.25), truth >= np.quantile(truth, 0.75)
+    lines = [
+        "| predictor | mean abs error | rel. error, payload ≥ 0.5 kg | MAE lightest quarter | MAE heaviest quarter | MAE 2–3 joints | MAE 5–6 joints |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, p in predictions:
+        err = np.abs(p - truth)
+        ok = np.isfinite(err)
+        cells = [f"{np.mean(err[ok & m]):.3f} kg" for m in (np.ones_like(ok), light_q, heavy_q, dof <= 3, dof >= 5)]
+        rel = f"{100 * np.mean(err[ok & heavy] / truth[ok & heavy]):.1f} %"
+        lines.append(f"| {name} | {cells[0]} | {rel} | {' | '.join(cells[1:])} |")
+    return lines
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--train", type=int, default=10_000)
+    parser.add_argument("--train", type=int, default=6_000)
     parser.add_argument("--test", type=int, default=2_000)
+    parser.add_argument("--tune", type=int, default=300, help="training robots the filter window is chosen on")
     parser.add_argument("--epochs", type=int, default=30)
+    parser.add_argument("--seeds", type=int, default=2, help="CNN training seeds")
     parser.add_argument("--out", default="data/payload-id")
     parser.add_argument("--docs", action="store_true", help="write docs/payload-results.md")
     args = parser.parse_args()
     n = args.train + args.test
     start = time.perf_counter()
     ds = aaria.datasets.load(aaria.datasets.generate(payload_spec(), n, args.out, seed=0))
-    print(f"dataset: {n} episodes in {time.perf_counter() - start:.0f} s (or loaded)", flush=True)
-    x, y = inputs(ds), ds.labels["payload_mass"][:, None]
-    train, test = slice(0, args.train), slice(args.train, n)
+    generation = time.perf_counter() - start
+    print(f"dataset: {n} episodes in {generation:.0f} s (or loaded)", flush=True)
+    y = ds.labels["payload_mass"]
+    train, test = range(args.train), range(args.train, n)
+    truth, dof = y[args.train :], ds.labels["dof"][args.train :]
     start = time.perf_counter()
-    trained = ex.train_cnn(x[train], y[train], args.epochs, log_targets=False)
-    pred, truth = trained.predict(x[test])[:, 0], y[test, 0]
-    mean_guess = np.full_like(truth, y[train].mean())
-    heavy = truth >= 0.5
-    dof = ds.labels["dof"][test]
-    lines = ["| predictor | mean abs error | rel. error, payload ≥ 0.5 kg | MAE 2–3 joints | MAE 5–6 joints |", "|---|---|---|---|---|"]
-    for name, p in (("CNN (torque + IMU)", pred), ("prior mean", mean_guess)):
-        err = np.abs(p - truth)
-        lines.append(
-            f"| {name} | {err.mean():.3f} kg | {100 * (err[heavy] / truth[heavy]).mean():.1f} % | "
-            f"{err[dof <= 3].mean():.3f} kg | {err[dof >= 5].mean():.3f} kg |"
-        )
-    print("\n".join(lines))
-    print(f"training: {time.perf_counter() - start:.0f} s; payloads 0–2 kg, {int(heavy.sum())} test robots with ≥ 0.5 kg")
+    window = best_window(ds, range(min(args.tune, args.train)))
+    predictions = [
+        ("least squares, kinematics known, exact signals", least_squares_payloads(ds, test, None)),
+        (f"least squares, kinematics known, realistic sensing (window {window})", least_squares_payloads(ds, test, window)),
+    ]
+    ls_time = time.perf_counter() - start
+    print("\n".join(table(predictions, truth, dof)), f"\nleast squares: {ls_time:.0f} s", flush=True)
+    names = [c for c in ds.channels if any(f".{k}" in c for k in ("tau", "imu")) or (".q" in c and ".qd" not in c)]
+    x = ex.channel_inputs(ds, names, stride=4)
+    start = time.perf_counter()
+    for seed in range(args.seeds):
+        trained = ex.train_cnn(x[: args.train], y[: args.train, None], args.epochs, seed=seed, log_targets=False)
+        predictions.append((f"CNN (torque, angle, IMU), training seed {seed}", trained.predict(x[args.train :])[:, 0]))
+    cnn_time = time.perf_counter() - start
+    predictions.append(("prior mean", np.full_like(truth, y[train].mean())))
+    lines = table(predictions, truth, dof)
+    timing = f"least squares {ls_time:.0f} s (window choice and both sensings), CNN {cnn_time:.0f} s for {args.seeds} seeds of {args.epochs} epochs"
+    print("\n".join(lines), f"\n{timing}")
     if args.docs:
-        header = f"<!-- written by examples/payload_id.py --train {args.train} --test {args.test} --epochs {args.epochs} --docs -->\n"
-        (ROOT / "docs" / "payload-results.md").write_text(header + "\n".join(lines) + "\n")
+        command = f"python examples/payload_id.py --train {args.train} --test {args.test} --tune {args.tune} --epochs {args.epochs} --seeds {args.seeds} --docs"
+        footer = (
+            f"\n{n} robots (dataset seed 0, generated or loaded in {generation:.0f} s; generating takes about 205 s here): training 0–{args.train - 1} (the filter window"
+            f" chosen on 0–{min(args.tune, args.train) - 1}), test {args.train}–{n - 1}. {timing}.\n"
+        )
+        (ROOT / "docs" / "payload-results.md").write_text(f"<!-- written by {command} -->\n" + "\n".join(lines) + "\n" + footer)
 
 
 if __name__ == "__main__":

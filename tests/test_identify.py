@@ -126,3 +126,21 @@ def test_geometric_least_squares_recovers_densities_payload_and_damping() -> Non
         assert got["payload_mass"] == pytest.approx(description["payload"]["mass"], abs=1e-8)
         np.testing.assert_allclose(got["density"], [j["link"]["density"] for j in description["joints"]], rtol=1e-8)
         np.testing.assert_allclose(got["damping"], [j.get("damping", 0.0) for j in description["joints"]], atol=1e-8)
+
+
+def test_payloads_of_random_robots_by_least_squares_under_realistic_sensing(tmp_path: Path) -> None:
+    """The payload example at a small size: robots of aaria-v0 tracking Fourier trajectories;
+    least squares knowing the kinematics is near exact on exact signals and, under realistic
+    sensing, well within half the prior mean's error (issue 18's bar; the full run is in
+    docs/payload-results.md)."""
+    sys.path.insert(0, str(REPO / "examples"))
+    import payload_id
+
+    ds = aaria.datasets.load(aaria.datasets.generate(payload_id.payload_spec(), 80, tmp_path / "p", seed=5, progress=False))
+    truth = ds.labels["payload_mass"][40:]
+    exact = payload_id.least_squares_payloads(ds, range(40, 80), None)
+    assert np.nanmean(np.abs(exact - truth)) < 0.01
+    window = payload_id.best_window(ds, range(40))
+    realistic = np.abs(payload_id.least_squares_payloads(ds, range(40, 80), window) - truth)
+    prior = np.abs(ds.labels["payload_mass"][:40].mean() - truth)
+    assert np.nanmean(realistic) < 0.5 * prior.mean(), (np.nanmean(realistic), prior.mean())
