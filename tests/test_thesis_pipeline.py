@@ -43,3 +43,23 @@ def test_beam_moments_invert() -> None:
         izz = mass * length**2 / 3 + mass * ex.SECTION**2 / 12
         got = ex.beam_from_moments(izz, mass * length / 2)
         np.testing.assert_allclose(got, (length, mass), rtol=1e-12)
+
+
+def test_the_bayesian_beam_estimate_under_realistic_sensing(tmp_path: Path) -> None:
+    """examples/thesis_swing/realistic.py at a small size: at 1 kHz its estimators run, the exact
+    row is exact, and the Bayesian estimate under realistic sensing is within a few percent
+    (docs/thesis-swing-realistic-results.md has the full run) and better than plain least
+    squares at 100 Hz."""
+    import realistic as rz
+
+    fast = aaria.datasets.load(aaria.datasets.generate(rz.spec(1000), 24, tmp_path / "fast", seed=3, progress=False))
+    slow = aaria.datasets.load(aaria.datasets.generate(rz.spec(100), 24, tmp_path / "slow", seed=3, progress=False))
+    truth = ex.targets(fast)
+    episodes = range(24)
+    exact = rz.estimates(fast, "clean", episodes, "plain", 0)
+    assert ex.relative_errors(exact, truth).max() < 1e-3
+    bayes = ex.relative_errors(rz.estimates(fast, "data", episodes, "bayes", 71, 30.0), truth).mean()
+    plain = ex.relative_errors(rz.estimates(slow, "data", episodes, "plain", 7), truth).mean()
+    assert bayes < 6.0 and bayes < plain, (bayes, plain)
+    structured = rz.estimates(fast, "data", episodes, "damping known", 71)
+    assert np.all(np.isfinite(structured))
