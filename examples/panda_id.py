@@ -75,15 +75,8 @@ def panda_spec() -> dict[str, Any]:
 
 
 def signals(ds: aaria.datasets.Dataset, source: Any, episode: int, copy_name: str, window: int | None) -> tuple[np.ndarray, ...]:
-    """tau, q, qd, qdd ``(T, 7)`` of one copy; with `window`, q, qd, qdd from the measured angle by
-    Savitzky–Golay (the edges, half a window each, dropped)."""
-    record = np.asarray(source[episode], np.float64)
-    tau, q, qd, qdd = (record[:, [ds.channel(f"{copy_name}.{k}{j}") for j in range(7)]] for k in ex.QUANTITIES)
-    if window:
-        q, qd, qdd = ex.smoothed(q.T, 1.0 / float(ds.manifest["rate_hz"]), window).transpose(0, 2, 1)
-        edge = slice(window // 2, len(tau) - window // 2)
-        return tau[edge], q[edge], qd[edge], qdd[edge]
-    return tau, q, qd, qdd
+    """tau, q, qd, qdd ``(T, 7)`` of one copy (see ``experiment.copy_signals``)."""
+    return ex.copy_signals(ds, source[episode], copy_name, 7, window)
 
 
 def estimate(nominal: aaria.Robot, base: identify.BaseParameters, fit: tuple[np.ndarray, ...]) -> np.ndarray:
@@ -98,9 +91,9 @@ def least_squares_rows(ds: aaria.datasets.Dataset, train: range, test: range) ->
     number of base parameters; and the Bayesian estimate of each test robot's payload mass."""
     nominal = aaria.Robot.from_json(centred_panda())
     base = identify.base_parameters(nominal)
-    truth = np.array([base.of(aaria.Robot.from_json(r).inertial_parameters()) for r in ds.robots()])
-    spread, prior_mean = truth[list(train)].std(0), truth[list(train)].mean(0)
     standard = np.array([aaria.Robot.from_json(r).inertial_parameters() for r in ds.robots()])
+    truth = base.of(standard)
+    spread, prior_mean = truth[list(train)].std(0), truth[list(train)].mean(0)
     prior = identify.GaussianPrior.from_draws(standard[list(train)], ds.labels["payload_mass"][list(train)])
     names = ("least squares, exact signals", "least squares, realistic sensing", "Bayesian least squares, realistic sensing", "prior mean (no identification)")
     errors = np.zeros((len(names), len(test), 2))
@@ -131,11 +124,12 @@ def payload_rows(ds: aaria.datasets.Dataset, train: range, test: range, epochs: 
     truth = y[te, 0]
     heavy = truth >= 1.0
     lines = ["| payload mass | mean abs error | rel. error, payload ≥ 1 kg |", "|---|---|---|"]
-    for seed in range(seeds):
-        pred = ex.train_cnn(x[tr], y[tr], epochs, seed=seed, log_targets=False).predict(x[te])[:, 0]
-        err = np.abs(pred - truth)
-        lines.append(f"| CNN (torque, angle, IMU), training seed {seed} | {err.mean():.3f} kg | {100 * (err[heavy] / truth[heavy]).mean():.1f} % |")
-    for name, pred in (("Bayesian least squares (prior: the training robots)", bayesian), ("prior mean", np.full_like(truth, y[tr].mean()))):
+    predictions = [
+        (f"CNN (torque, angle, IMU), training seed {seed}", ex.train_cnn(x[tr], y[tr], epochs, seed=seed, log_targets=False).predict(x[te])[:, 0])
+        for seed in range(seeds)
+    ]
+    predictions += [("Bayesian least squares (prior: the training robots)", bayesian), ("prior mean", np.full_like(truth, y[tr].mean()))]
+    for name, pred in predictions:
         err = np.abs(pred - truth)
         lines.append(f"| {name} | {err.mean():.3f} kg | {100 * (err[heavy] / truth[heavy]).mean():.1f} % |")
     return lines

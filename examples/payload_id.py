@@ -68,18 +68,6 @@ def payload_spec() -> dict[str, Any]:
     return spec
 
 
-def joint_signals(ds: aaria.datasets.Dataset, record: np.ndarray, dof: int, window: int | None) -> tuple[np.ndarray, ...]:
-    """tau, q, qd, qdd ``(T, dof)`` of one episode's record; with `window`, q, qd, qdd from the
-    angle by Savitzky–Golay and the edges (half a window each) dropped."""
-    copy_name = ds.manifest["copies"][0]
-    tau, q, qd, qdd = (np.asarray(record[:, [ds.channel(f"{copy_name}.{k}{j}") for j in range(dof)]], np.float64) for k in ex.QUANTITIES)
-    if window:
-        q, qd, qdd = ex.smoothed(q.T, 1.0 / float(ds.manifest["rate_hz"]), window).transpose(0, 2, 1)
-        edge = slice(window // 2, len(tau) - window // 2)
-        return tau[edge], q[edge], qd[edge], qdd[edge]
-    return tau, q, qd, qdd
-
-
 def least_squares_payloads(ds: aaria.datasets.Dataset, episodes: range, window: int | None) -> np.ndarray:
     """The least-squares payload mass (kg) of each episode: from the exact channels (`window`
     None) or from the measured ones with a Savitzky–Golay `window`. A diverged episode is NaN."""
@@ -89,7 +77,7 @@ def least_squares_payloads(ds: aaria.datasets.Dataset, episodes: range, window: 
     for row, i in enumerate(episodes):
         description = json.loads(robots[i])
         dof = sum(j["type"] != "fixed" for j in description["joints"])
-        tau, q, qd, qdd = joint_signals(ds, np.asarray(source[i]), dof, window)
+        tau, q, qd, qdd = ex.copy_signals(ds, source[i], ds.manifest["copies"][0], dof, window)
         if np.isfinite(np.concatenate([tau, q, qd, qdd], axis=1)).all():
             out[row] = identify.geometric_least_squares(description, q, qd, qdd, tau)["payload_mass"]
     return out

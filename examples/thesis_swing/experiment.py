@@ -55,6 +55,19 @@ def joint_signals(ds: aaria.datasets.Dataset, data: npt.NDArray[np.float32] | No
     return x
 
 
+def copy_signals(ds: aaria.datasets.Dataset, record: npt.ArrayLike, copy: str, joints: int, window: int | None) -> tuple[npt.NDArray[np.float64], ...]:
+    """tau, q, qd, qdd ``(T, joints)`` of `copy` in one episode's `record` (``(T, channels)``);
+    with `window`, q, qd and qdd from the angle by a Savitzky–Golay filter of that many samples,
+    the edges (half a window each) dropped."""
+    record = np.asarray(record, np.float64)
+    tau, q, qd, qdd = (record[:, [ds.channel(f"{copy}.{k}{j}") for j in range(joints)]] for k in QUANTITIES)
+    if not window:
+        return tau, q, qd, qdd
+    q, qd, qdd = smoothed(q.T, 1.0 / float(ds.manifest["rate_hz"]), window).transpose(0, 2, 1)
+    edge = slice(window // 2, len(tau) - window // 2)
+    return tau[edge], q[edge], qd[edge], qdd[edge]
+
+
 def inputs(
     ds: aaria.datasets.Dataset, data: npt.NDArray[np.float32] | None = None, stride: int = 4, window: int | None = None
 ) -> npt.NDArray[np.float32]:

@@ -123,8 +123,8 @@ impl Sim {
         let robot = robots.sample(seed)?;
         let model = robot.to_model()?;
         let slots = shared.layout.slots;
-        if model.n_bodies() > slots.min(MAX_DOF) {
-            let message = format!("an environment's robot has at most {} joint rows", slots.min(MAX_DOF));
+        if model.n_bodies() > slots {
+            let message = format!("an environment's robot has at most {slots} joint rows");
             return Err(SpecError::invalid("robot.joints", message));
         }
         let rate_hz = 1.0 / config.control_dt();

@@ -2,9 +2,10 @@
 //! refused before anything moves, episodes truncated at the time limit.
 
 use aaria_env::InitialState;
+use aaria_env::{Batch, BatchError, History};
+
 /// Joint slots of the shipped specs (six, as for every spec of up to six joint rows).
 const SLOTS: usize = aaria_robot::MIN_JOINT_SLOTS;
-use aaria_env::{Batch, BatchError, History};
 
 const SPEC: &str = include_str!("../../../python/aaria/specs/aaria-reach-v0.json");
 

@@ -1,10 +1,11 @@
 //! Motion control from actions and the choice of observation parts.
 
 use aaria_dynamics::{Data, rnea};
-/// Joint slots of the shipped specs (six, as for every spec of up to six joint rows).
-const SLOTS: usize = aaria_robot::MIN_JOINT_SLOTS;
 use aaria_env::{Batch, BatchError};
 use std::f64::consts::PI;
+
+/// Joint slots of the shipped specs (six, as for every spec of up to six joint rows).
+const SLOTS: usize = aaria_robot::MIN_JOINT_SLOTS;
 
 /// Two motion-controlled joints: a base yaw joint (no limits) and a horizontal-axis joint limited
 /// to ±1 rad that gravity loads.

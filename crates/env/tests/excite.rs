@@ -3,6 +3,7 @@
 //! reduction, and the information part grows.
 
 use aaria_env::Batch;
+
 /// Joint slots of the shipped specs (six, as for every spec of up to six joint rows).
 const SLOTS: usize = aaria_robot::MIN_JOINT_SLOTS;
 

@@ -300,10 +300,11 @@ impl PyBatch {
         let (robot, dof, target, truth, error, prior, sensors, excite) = self.with(|b| {
             let s = b.sim(i);
             let excite = s.estimator().is_some();
-            let prior = b.prior().map(|p| (p.lo[..p.len()].to_vec(), p.hi[..p.len()].to_vec()));
+            let prior = b.prior().map(|p| (p.lo[..p.n_estimates()].to_vec(), p.hi[..p.n_estimates()].to_vec()));
             let sensors = s.sensors().map(|x| (x.mounts().to_vec(), x.slots().to_vec(), x.mask.len(), x.noise_seed));
             let error = s.estimate_error;
-            let truth = (s.truth().0.to_vec(), s.truth().1.to_vec());
+            let (values, valid) = s.truth();
+            let truth = (values.to_vec(), valid.to_vec());
             (s.robot_json(), s.dof(), s.target().to_array(), truth, error, prior, sensors, excite)
         });
         let dict = PyDict::new(py);

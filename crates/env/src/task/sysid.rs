@@ -45,9 +45,9 @@ pub(crate) fn truth(
 /// The range of each quantity over the spec's robots.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prior {
-    /// Lowest value seen (the first [`Prior::len`] entries).
+    /// Lowest value seen (the first [`Prior::n_estimates`] entries).
     pub lo: [f64; N_ESTIMATES],
-    /// Highest value seen (the first [`Prior::len`] entries).
+    /// Highest value seen (the first [`Prior::n_estimates`] entries).
     pub hi: [f64; N_ESTIMATES],
     /// Joint slots of the spec.
     slots: usize,
@@ -75,20 +75,15 @@ impl Prior {
     }
 
     /// Number of estimated quantities ([`n_estimates`] of the spec's joint slots).
-    pub fn len(&self) -> usize {
+    pub fn n_estimates(&self) -> usize {
         n_estimates(self.slots)
     }
 
-    /// Never: a prior has the payload at least.
-    pub fn is_empty(&self) -> bool {
-        false
-    }
-
-    /// Estimates from actions in [-1, 1] ([`Prior::len`] of them; the rest of the array is 0):
+    /// Estimates from actions in [-1, 1] ([`Prior::n_estimates`] of them; the rest of the array is 0):
     /// `lo + (a + 1)/2 · (hi − lo)`.
     pub fn decode(&self, action: &[f32]) -> [f64; N_ESTIMATES] {
         let mut estimate = [0.0; N_ESTIMATES];
-        for (k, (e, &a)) in estimate.iter_mut().zip(action).take(self.len()).enumerate() {
+        for (k, (e, &a)) in estimate.iter_mut().zip(action).take(self.n_estimates()).enumerate() {
             let a = f64::from(a).clamp(-1.0, 1.0);
             *e = self.lo[k] + 0.5 * (a + 1.0) * (self.hi[k] - self.lo[k]);
         }
