@@ -63,3 +63,9 @@ def test_the_bayesian_beam_estimate_under_realistic_sensing(tmp_path: Path) -> N
     assert bayes < 6.0 and bayes < plain, (bayes, plain)
     structured = rz.estimates(fast, "data", episodes, "damping known", 71)
     assert np.all(np.isfinite(structured))
+    # Row 6: the commanded waveform (read from beams 0-3) as the torque, on the other beams.
+    rz._WAVES[str(fast.path)] = rz.commanded_waveforms(fast, range(4))
+    held_out = range(4, 24)
+    command = ex.relative_errors(rz.estimates(fast, "data", held_out, "bayes", 61, 10.0, "command"), truth[4:]).mean()
+    sensors = ex.relative_errors(rz.estimates(fast, "data", held_out, "bayes", 61, 10.0), truth[4:]).mean()
+    assert command < 3.0 and command < sensors, (command, sensors)

@@ -18,7 +18,16 @@ Levers, each row adding one to the row before:
 4. the damper known (the spec's 1 N·m per deg/s);
 5. Bayesian: the posterior of (L, ρ) under the spec's uniform prior, the likelihood from the
    residual with its variance inflated by a temperature (the filtered residual is correlated);
-   its mean.
+   its mean;
+6. the excitation known: the experimenter designed the ramp, step and sine, so the torque is the
+   commanded waveform with a gain and an offset per copy fitted to the torque sensor's reading (a
+   drive's uncertain torque constant and zero), instead of the raw reading.
+
+A bound row shows why row 6 is needed for the light beams: the Bayesian estimate of row 5 with
+the *exact* angle, velocity and acceleration but the measured torque. The 0.5 N·m torque noise
+alone leaves the lightest quarter near 8 %: a light beam's inertia torque (~0.01–0.04 N·m) is
+below what 30 000 torque samples resolve, whatever the kinematic sensors (the IMUs measure
+motion, not force, so they cannot close it either).
 
 The filter window and the temperature are chosen on tuning beams (`--tune`) and never on the test
 beams. Errors: mean relative error of length and mass, overall and for the lightest and heaviest
@@ -45,7 +54,7 @@ import aaria  # noqa: E402
 ROOT = Path(__file__).resolve().parents[2]
 REALISTIC = {"encoder_resolution": 2 * np.pi / 2**16, "encoder_noise": 5e-5, "derivatives": "differentiated", "effort_noise": 0.5}
 DAMPING = 180.0 / np.pi  # N·m·s/rad: the spec's 1 N·m per deg/s
-WINDOWS = (41, 71, 101)
+WINDOWS = (41, 51, 61, 71, 81, 101)
 TEMPERATURES = (1.0, 3.0, 10.0, 30.0, 100.0)
 LENGTHS = np.linspace(0.2, 1.0, 321)  # the spec's range, m
 DENSITIES = np.linspace(1000.0, 8000.0, 281)  # kg/m³
@@ -59,15 +68,44 @@ def spec(rate_hz: int) -> dict[str, Any]:
     return s
 
 
-def normal_equations(ds: aaria.datasets.Dataset, robot: aaria.Robot, record: np.ndarray, window: int, parallel: bool) -> tuple[np.ndarray, np.ndarray, float, int]:
+Waveforms = dict[str, np.ndarray]
+
+
+def commanded_waveforms(ds: aaria.datasets.Dataset, tuning: range) -> Waveforms:
+    """Each copy's commanded torque per sample, read from the exact records of the tuning beams
+    (the excitation is the same for every beam; checked), never from a test beam."""
+    clean = np.asarray(ds.clean[tuning.start], np.float64)
+    waves = {copy: clean[:, ds.channel(f"{copy}.tau0")] for copy in ds.manifest["copies"]}
+    for i in tuning:
+        other = np.asarray(ds.clean[i], np.float64)
+        assert all(np.array_equal(w, other[:, ds.channel(f"{c}.tau0")]) for c, w in waves.items()), "one excitation"
+    return waves
+
+
+def fitted_command(measured: np.ndarray, wave: np.ndarray) -> np.ndarray:
+    """The commanded waveform with the gain and offset that fit the torque sensor's reading best
+    (least squares): the torque the drive applied, with the sensor's noise averaged out."""
+    basis = np.column_stack([wave, np.ones_like(wave)])
+    return basis @ np.linalg.lstsq(basis, measured, rcond=None)[0]
+
+
+def normal_equations(
+    ds: aaria.datasets.Dataset, robot: aaria.Robot, record: np.ndarray, window: int, parallel: bool, waves: Waveforms | None = None, kinematics: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, float, int]:
     """Gram matrix ``A^T A``, ``A^T b``, ``b^T b`` and the row count of the beam's torque equations
     over every copy, columns ``[I, h_x, b]`` (the regressor's Izz and m·c_x columns and qd), from
     the measured angle smoothed and differentiated with `window` samples (and the torque smoothed
-    likewise with `parallel`); `window` 0 reads the recorded velocity and acceleration."""
+    likewise with `parallel`); `window` 0 reads the recorded velocity and acceleration. With
+    `waves` the torque is the fitted commanded waveform (:func:`fitted_command`); with
+    `kinematics` (the exact record) q, qd and qdd come from it (the torque still from `record`)."""
     dt = 1.0 / float(ds.manifest["rate_hz"])
     rows, rhs = [], []
     for copy in ds.manifest["copies"]:
         tau, qs, qd, qdd = (record[:, ds.channel(f"{copy}.{k}0")] for k in ex.QUANTITIES)
+        if waves is not None:
+            tau = fitted_command(tau, waves[copy])
+        if kinematics is not None:
+            qs, qd, qdd = (kinematics[:, ds.channel(f"{copy}.{k}0")] for k in ex.QUANTITIES[1:])
         if window:
             qs, qd, qdd = ex.smoothed(qs[None], dt, window)[:, 0]
             if parallel:
@@ -131,25 +169,34 @@ def plain_least_squares(gram: np.ndarray, c: np.ndarray) -> tuple[float, float]:
 
 
 _ROBOTS: dict[str, list[str]] = {}
-_EQUATIONS: dict[tuple[str, str, int, int, bool], tuple[np.ndarray, np.ndarray, float, int]] = {}
+_EQUATIONS: dict[tuple[str, str, int, int, bool, str], tuple[np.ndarray, np.ndarray, float, int]] = {}
+#: What the torque equations read besides the record: ``"sensors"`` only the record, ``"command"``
+#: the fitted commanded waveform as torque (row 6), ``"exact kinematics"`` q, qd, qdd of the
+#: exact record (the bound row).
+SOURCES = ("sensors", "command", "exact kinematics")
+_WAVES: dict[str, Waveforms] = {}
 
 
-def equations(ds: aaria.datasets.Dataset, which: str, i: int, window: int, parallel: bool) -> tuple[np.ndarray, np.ndarray, float, int]:
-    """:func:`normal_equations` of episode `i` of ``ds.data`` or ``ds.clean`` (`which`), kept for the
-    next method or temperature that asks."""
-    key = (str(ds.path), which, i, window, parallel)
+def equations(ds: aaria.datasets.Dataset, which: str, i: int, window: int, parallel: bool, source: str = "sensors") -> tuple[np.ndarray, np.ndarray, float, int]:
+    """:func:`normal_equations` of episode `i` of ``ds.data`` or ``ds.clean`` (`which`) with the
+    `source` of :data:`SOURCES`, kept for the next method or temperature that asks."""
+    key = (str(ds.path), which, i, window, parallel, source)
     if key not in _EQUATIONS:
         robots = _ROBOTS.setdefault(str(ds.path), ds.robots())
         robot = aaria.Robot.from_json(robots[i])
-        _EQUATIONS[key] = normal_equations(ds, robot, np.asarray(getattr(ds, which)[i], np.float64), window, parallel)
+        waves = _WAVES[str(ds.path)] if source == "command" else None
+        exact = np.asarray(ds.clean[i], np.float64) if source == "exact kinematics" else None
+        _EQUATIONS[key] = normal_equations(ds, robot, np.asarray(getattr(ds, which)[i], np.float64), window, parallel, waves, exact)
     return _EQUATIONS[key]
 
 
-def estimates(ds: aaria.datasets.Dataset, which: str, episodes: range, method: str, window: int, temperature: float = 1.0) -> np.ndarray:
+def estimates(
+    ds: aaria.datasets.Dataset, which: str, episodes: range, method: str, window: int, temperature: float = 1.0, source: str = "sensors"
+) -> np.ndarray:
     """(L, m) of each episode by `method` on ``ds.data`` or ``ds.clean`` (`which`)."""
     out = np.zeros((len(episodes), 2))
     for row, i in enumerate(episodes):
-        gram, c, bb, n = equations(ds, which, i, window, parallel=method != "plain")
+        gram, c, bb, n = equations(ds, which, i, window, method != "plain", source)
         if method == "plain":
             out[row] = plain_least_squares(gram, c)
         elif method == "structured":
@@ -180,11 +227,17 @@ def main() -> None:
     generation = time.perf_counter() - start
     truth, inertia = ex.targets(fast), fast.labels["axis_inertia"][:, 0]
     assert np.array_equal(ex.targets(slow), truth), "the same beams at both rates"
+    _WAVES[str(fast.path)] = commanded_waveforms(fast, tune)
     t = time.perf_counter()
     best_window = {m: min(WINDOWS, key=lambda w: mre(estimates(fast, "data", tune, m, w), truth[: args.tune])) for m in ("plain", "structured", "damping known")}
-    window, temperature = min(
-        ((w, tt) for w in WINDOWS for tt in TEMPERATURES), key=lambda p: mre(estimates(fast, "data", tune, "bayes", *p), truth[: args.tune])
-    )
+
+    def tuned(source: str, windows: tuple[int, ...]) -> tuple[int, float]:
+        """The (window, temperature) of the Bayesian estimate from `source` best on the tuning beams."""
+        return min(((w, tt) for w in windows for tt in TEMPERATURES), key=lambda p: mre(estimates(fast, "data", tune, "bayes", *p, source=source), truth[: args.tune]))
+
+    window, temperature = tuned("sensors", WINDOWS)
+    bound_temperature = tuned("exact kinematics", (0,))[1]
+    command_window, command_temperature = tuned("command", WINDOWS)
     tuning = time.perf_counter() - t
     rows = [
         ("least squares", "exact", estimates(fast, "clean", test, "plain", 0)),
@@ -193,6 +246,12 @@ def main() -> None:
         (f"3. + beam model, parallel filter (SG {best_window['structured']})", "realistic", estimates(fast, "data", test, "structured", best_window["structured"])),
         (f"4. + damper known (SG {best_window['damping known']})", "realistic", estimates(fast, "data", test, "damping known", best_window["damping known"])),
         (f"5. + Bayesian posterior mean (SG {window}, T {temperature:g})", "realistic", estimates(fast, "data", test, "bayes", window, temperature)),
+        (f"bound: row 5 with exact q, qd, qdd (T {bound_temperature:g})", "torque realistic", estimates(fast, "data", test, "bayes", 0, bound_temperature, "exact kinematics")),
+        (
+            f"6. + the excitation known, gain and offset fitted (SG {command_window}, T {command_temperature:g})",
+            "realistic",
+            estimates(fast, "data", test, "bayes", command_window, command_temperature, "command"),
+        ),
     ]
     fitting = time.perf_counter() - t - tuning
     header = "| method | sensing | length, all | mass, all | length Q1 (lightest) | mass Q1 | length Q4 | mass Q4 | time |"
@@ -205,7 +264,8 @@ def main() -> None:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         from run import plot
 
-        plot(rows[-1][2], truth[args.tune :], f"Bayesian estimate, realistic sensing at 1 kHz, {args.test} test beams", ROOT / "docs" / "img" / "thesis_bayes_realistic.png")
+        plot(rows[5][2], truth[args.tune :], f"Bayesian estimate, realistic sensing at 1 kHz, {args.test} test beams", ROOT / "docs" / "img" / "thesis_bayes_realistic.png")
+        plot(rows[-1][2], truth[args.tune :], f"Excitation known, realistic sensing at 1 kHz, {args.test} test beams", ROOT / "docs" / "img" / "thesis_command_realistic.png")
         command = f"python examples/thesis_swing/realistic.py --tune {args.tune} --test {args.test} --docs"
         footer = (
             f"\n{n} beams of the thesis spec (dataset seed 0; the same beams at 100 Hz and 1 kHz): tuning 0–{args.tune - 1}"
