@@ -1,5 +1,7 @@
 //! Criterion benchmarks of the hot paths: FK, RNEA, ABA, CRBA for 1–6 joint chains.
-use aaria_dynamics::{BatchData, Data, Model, aba, aba_batch, crba, forward_kinematics, rnea};
+use aaria_dynamics::{
+    BatchData, Data, LANES, LaneData, Model, aba, aba_batch, crba, forward_kinematics, hybrid_lanes, rnea,
+};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
@@ -55,5 +57,42 @@ fn bench_batch(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_all, bench_batch);
+/// One forward-dynamics sweep of 6-joint chains as the environments run them: four robots of
+/// different structure in the lanes ([`hybrid_lanes`], per robot) against one robot in one lane
+/// and the scalar ABA.
+fn bench_mixed(c: &mut Criterion) {
+    let models: Vec<Model> = (0..LANES as u64).map(|l| common::chain(6, 40 + l)).collect();
+    let mut rng = common::Rng(5);
+    let mut draw =
+        |w: usize| (0..6).map(|_| (0..w).map(|_| rng.uniform(-1.0, 1.0)).collect::<Vec<f64>>()).collect::<Vec<_>>();
+    let (q, qd, tau) = (draw(LANES), draw(LANES), draw(LANES));
+    let lanes = |x: &Vec<Vec<f64>>| -> Vec<[f64; LANES]> { x.iter().map(|r| std::array::from_fn(|l| r[l])).collect() };
+    let (q4, qd4, tau4) = (lanes(&q), lanes(&qd), lanes(&tau));
+    let one = |x: &Vec<Vec<f64>>| -> Vec<[f64; 1]> { x.iter().map(|r| [r[0]]).collect() };
+    let (q1, qd1, tau1) = (one(&q), one(&qd), one(&tau));
+    let mut g = c.benchmark_group("mixed6");
+    let mut four = LaneData::<LANES>::for_chains(6);
+    for (l, m) in models.iter().enumerate() {
+        four.load_chain(l, m, false).unwrap();
+    }
+    let mut out4 = vec![[0.0; LANES]; 6];
+    g.throughput(criterion::Throughput::Elements(LANES as u64));
+    g.bench_function("hybrid_lanes_4", |b| {
+        b.iter(|| hybrid_lanes(&mut four, black_box(&q4), &qd4, &tau4, &mut out4).unwrap())
+    });
+    let mut single = LaneData::<1>::for_chains(6);
+    single.load_chain(0, &models[0], false).unwrap();
+    let mut out1 = vec![[0.0; 1]; 6];
+    g.throughput(criterion::Throughput::Elements(1));
+    g.bench_function("hybrid_lanes_1", |b| {
+        b.iter(|| hybrid_lanes(&mut single, black_box(&q1), &qd1, &tau1, &mut out1).unwrap())
+    });
+    let mut data = Data::new(&models[0]);
+    let (qs, qds, taus): (Vec<f64>, Vec<f64>, Vec<f64>) =
+        (q1.iter().map(|x| x[0]).collect(), qd1.iter().map(|x| x[0]).collect(), tau1.iter().map(|x| x[0]).collect());
+    g.bench_function("aba_scalar", |b| b.iter(|| aba(&models[0], &mut data, black_box(&qs), &qds, &taus).unwrap()[0]));
+    g.finish();
+}
+
+criterion_group!(benches, bench_all, bench_batch, bench_mixed);
 criterion_main!(benches);

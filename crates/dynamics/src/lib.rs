@@ -58,7 +58,9 @@ pub use integrate::{
     Drive, Integrator, NoDrive, State, StepOptions, UnknownIntegrator, advance, evaluate_state, set_effort, step,
 };
 pub use kinematics::{forward_accelerations, forward_kinematics};
-pub use lanes::{BatchData, LANES, aba_batch, aba_lanes, damped_net_lanes, euler_step_lanes};
+pub use lanes::{
+    BatchData, LANES, LaneData, Lanes, Width, aba_batch, aba_lanes, damped_net_lanes, euler_step_lanes, hybrid_lanes,
+};
 pub use mdh::{LinkGeometry, MdhRow, geometric_link};
 pub use model::{Actuation, Joint, JointKind, MAX_BODIES, Model, ModelError, Tool};
 pub use passive::passive_forces;

@@ -1,54 +1,73 @@
-//! Forward dynamics of many states of one robot, four at a time in SIMD lanes.
+//! Forward and hybrid dynamics of several robots at once in SIMD lanes.
 //!
-//! The same world-convention ABA as [`crate::aba`], written on four-lane types (structure of
-//! arrays); the scalar path is the reference it is tested against. The base is fixed at the world
-//! origin. On x86-64 CPUs with AVX2 and FMA the sweep runs in a build for them, chosen at run time.
+//! The same world-convention ABA as [`crate::aba`], written on lane types (structure of arrays);
+//! the scalar path is the reference it is tested against. The base is fixed at the world origin.
+//! Two ways to fill the lanes: [`LaneData::set_lanes`] loads robots of one structure (states of
+//! one robot, or four robots that differ only in their numbers: the dataset's lanes), and
+//! [`LaneData::load_chain`] loads any serial chains, each lane's joints of its own kind and
+//! actuation and its chain padded with absent bodies (the environments' lanes, [`hybrid_lanes`]).
+//! A lane's result is the same bits whatever the other lanes hold and for any lane count `W`,
+//! so a robot stepped alone (`W` = 1) and in a group of four give the same trajectory. On x86-64
+//! CPUs with AVX2 the four-lane sweep runs in a build for them, chosen at run time.
 
 mod simd;
+mod spatial;
 mod step;
+mod sweep;
 
 use crate::error::{DynamicsError, check_len};
-use crate::model::{JointKind, Model};
-use simd::{L, M3, S6, Sym6, V3};
+use crate::model::{Actuation, JointKind, Model};
+use simd::{L, M3, V3};
+pub use simd::{Lanes, Width};
+use spatial::{S6, Sym6};
 pub use step::{damped_net_lanes, euler_step_lanes};
+use sweep::BodyPlan;
 
 /// Number of robots stepped together.
 pub const LANES: usize = 4;
 
-/// Work space of [`aba_batch`] for one model (one per thread).
+/// Work space of the lane kernels for `W` robots (one per thread).
 #[derive(Clone, Debug)]
-pub struct BatchData {
-    rot: Vec<M3>,
-    trans: Vec<V3>,
-    axis: Vec<S6>,
-    v: Vec<S6>,
-    c: Vec<S6>,
-    ia: Vec<Sym6>,
-    pa: Vec<S6>,
-    u_col: Vec<S6>,
-    d_inv: Vec<L>,
-    u: Vec<L>,
-    a: Vec<S6>,
-    lanes_in: [Vec<L>; 3],
-    qdd: Vec<L>,
+pub struct LaneData<const W: usize>
+where
+    Lanes<W>: Width,
+{
+    rot: Vec<M3<W>>,
+    trans: Vec<V3<W>>,
+    axis: Vec<S6<W>>,
+    v: Vec<S6<W>>,
+    c: Vec<S6<W>>,
+    ia: Vec<Sym6<W>>,
+    pa: Vec<S6<W>>,
+    u_col: Vec<S6<W>>,
+    d_inv: Vec<L<W>>,
+    u: Vec<L<W>>,
+    a: Vec<S6<W>>,
+    lanes_in: [Vec<L<W>>; 3],
+    qdd: Vec<L<W>>,
     nv: usize,
+    /// Per body: its parent, input row and per-lane joint kind and role.
+    plan: Vec<BodyPlan<W>>,
     /// Per body, per lane: the joint placement in the parent (rotation, translation).
-    rot0: Vec<M3>,
-    trans0: Vec<V3>,
+    rot0: Vec<M3<W>>,
+    trans0: Vec<V3<W>>,
     /// Per body, per lane: mass, centre of mass and inertia about it, in the body frame.
-    mass: Vec<L>,
-    com: Vec<V3>,
-    inertia: Vec<M3>,
+    mass: Vec<L<W>>,
+    com: Vec<V3<W>>,
+    inertia: Vec<M3<W>>,
     /// Per body, per lane: extra inertia on the joint's diagonal (implicit damping).
-    armature: Vec<L>,
-    gravity: V3,
+    armature: Vec<L<W>>,
+    gravity: V3<W>,
 }
 
-impl BatchData {
-    /// Allocates the work space for `model`.
-    pub fn new(model: &Model) -> Self {
-        let nb = model.n_bodies();
-        let nv = model.nv();
+/// The four-lane work space of [`aba_lanes`] and [`aba_batch`].
+pub type BatchData = LaneData<LANES>;
+
+impl<const W: usize> LaneData<W>
+where
+    Lanes<W>: Width,
+{
+    fn with_bodies(nb: usize, nv: usize) -> Self {
         Self {
             rot: vec![M3::default(); nb],
             trans: vec![V3::ZERO; nb],
@@ -64,20 +83,29 @@ impl BatchData {
             lanes_in: [vec![L::ZERO; nv], vec![L::ZERO; nv], vec![L::ZERO; nv]],
             qdd: vec![L::ZERO; nv],
             nv,
-            rot0: model.joints.iter().map(|j| M3::splat(j.placement.rot)).collect(),
-            trans0: model.joints.iter().map(|j| V3::splat(j.placement.trans)).collect(),
-            mass: model.inertias.iter().map(|b| L::splat(b.mass)).collect(),
-            com: model.inertias.iter().map(|b| V3::splat(b.com)).collect(),
-            inertia: model.inertias.iter().map(|b| M3::splat(b.inertia)).collect(),
+            plan: (0..nb).map(|i| absent_body(i.checked_sub(1))).collect(),
+            rot0: vec![M3::splat(glam::DMat3::IDENTITY); nb],
+            trans0: vec![V3::ZERO; nb],
+            mass: vec![L::ZERO; nb],
+            com: vec![V3::ZERO; nb],
+            inertia: vec![M3::default(); nb],
             armature: vec![L::ZERO; nb],
-            gravity: V3::splat(model.gravity),
+            gravity: V3::ZERO,
         }
     }
 
-    /// Loads four robots into the lanes: every one must have the structure of the model this
+    /// Allocates the work space for `model`, every lane holding it.
+    pub fn new(model: &Model) -> Self {
+        let mut data = Self::with_bodies(model.n_bodies(), model.nv());
+        data.set_plan(model);
+        data.set_numbers(model, &[model; W]);
+        data
+    }
+
+    /// Loads `W` robots into the lanes: every one must have the structure of the model this
     /// work space was made for (joint kinds, parents); their placements, inertias and gravity
-    /// may differ. Then [`aba_lanes`] computes all four at once.
-    pub fn set_lanes(&mut self, structure: &Model, models: [&Model; LANES]) -> Result<(), DynamicsError> {
+    /// may differ. Then [`aba_lanes`] computes all of them at once.
+    pub fn set_lanes(&mut self, structure: &Model, models: [&Model; W]) -> Result<(), DynamicsError> {
         let same = |m: &Model| {
             m.n_bodies() == structure.n_bodies()
                 && m.nv() == structure.nv()
@@ -86,30 +114,50 @@ impl BatchData {
         if self.nv != structure.nv() || self.v.len() != structure.n_bodies() || !models.iter().all(|m| same(m)) {
             return Err(DynamicsError::WrongData);
         }
-        let lanes = |f: &dyn Fn(&Model) -> glam::DVec3| -> V3 { V3::from_lanes(models.map(f)) };
-        for i in 0..structure.n_bodies() {
-            self.rot0[i] = M3::from_lanes(models.map(|m| m.joints[i].placement.rot));
-            self.trans0[i] = lanes(&|m| m.joints[i].placement.trans);
-            self.mass[i] = L(models.map(|m| m.inertias[i].mass));
-            self.com[i] = lanes(&|m| m.inertias[i].com);
-            self.inertia[i] = M3::from_lanes(models.map(|m| m.inertias[i].inertia));
-        }
-        self.gravity = lanes(&|m| m.gravity);
+        self.set_plan(structure);
+        self.set_numbers(structure, &models);
         self.armature.fill(L::ZERO);
         Ok(())
     }
 
+    /// Every lane the structure of `model`, every movable joint free.
+    fn set_plan(&mut self, model: &Model) {
+        for (i, j) in model.joints.iter().enumerate() {
+            let movable = j.kind != JointKind::Fixed;
+            self.plan[i] = BodyPlan {
+                parent: j.parent,
+                input: model.dof_of(i),
+                revolute: [j.kind == JointKind::Revolute; W],
+                prismatic: [j.kind == JointKind::Prismatic; W],
+                free: [movable; W],
+                prescribed: [false; W],
+                present: [true; W],
+            };
+        }
+    }
+
+    fn set_numbers(&mut self, structure: &Model, models: &[&Model; W]) {
+        let lanes = |f: &dyn Fn(&Model) -> glam::DVec3| -> V3<W> { V3::from_lanes(models.map(f)) };
+        for i in 0..structure.n_bodies() {
+            self.rot0[i] = M3::from_lanes(models.map(|m| m.joints[i].placement.rot));
+            self.trans0[i] = lanes(&|m| m.joints[i].placement.trans);
+            self.mass[i] = L::new(models.map(|m| m.inertias[i].mass));
+            self.com[i] = lanes(&|m| m.inertias[i].com);
+            self.inertia[i] = M3::from_lanes(models.map(|m| m.inertias[i].inertia));
+        }
+        self.gravity = lanes(&|m| m.gravity);
+    }
+
     /// Extra inertia on the diagonal of each degree of freedom, per lane (`armature[k][lane]`,
     /// kg·m² or kg): `h·damping` makes viscous damping implicit over a step `h`.
-    pub fn set_armature(&mut self, structure: &Model, armature: &[[f64; LANES]]) -> Result<(), DynamicsError> {
-        check_len("armature", armature.as_flattened(), LANES * structure.nv())?;
+    pub fn set_armature(&mut self, structure: &Model, armature: &[[f64; W]]) -> Result<(), DynamicsError> {
+        check_len("armature", armature.as_flattened(), W * structure.nv())?;
         for i in 0..structure.n_bodies() {
-            self.armature[i] = structure.dof_of(i).map_or(L::ZERO, |k| L(armature[k]));
+            self.armature[i] = structure.dof_of(i).map_or(L::ZERO, |k| L::new(armature[k]));
         }
         Ok(())
     }
 }
-
 /// Forward dynamics of the four robots loaded by [`BatchData::set_lanes`]: per degree of freedom
 /// `k`, `q[k]`, `qd[k]`, `tau[k]` (net efforts) and the result `qdd[k]` hold one value per lane.
 /// Lanes do not interact: a lane's result is the same whatever the other lanes hold.
@@ -131,10 +179,10 @@ pub fn aba_lanes(
     check_len("qdd", qdd.as_flattened(), LANES * n)?;
     for (dst, src) in data.lanes_in.iter_mut().zip([q, qd, tau]) {
         for (d, s) in dst.iter_mut().zip(src) {
-            *d = L(*s);
+            *d = L::new(*s);
         }
     }
-    sweep(structure, data)?;
+    sweep(data)?;
     for (out, x) in qdd.iter_mut().zip(&data.qdd) {
         *out = x.to_array();
     }
@@ -166,10 +214,10 @@ pub fn aba_batch(
         for (dst, src) in data.lanes_in.iter_mut().zip([q, qd, tau]) {
             let lanes = starts.map(|s| &src[s..s + n]);
             for (k, d) in dst.iter_mut().enumerate() {
-                *d = L([lanes[0][k], lanes[1][k], lanes[2][k], lanes[3][k]]);
+                *d = L::new([lanes[0][k], lanes[1][k], lanes[2][k], lanes[3][k]]);
             }
         }
-        sweep(model, data)?;
+        sweep(data)?;
         for lane in 0..LANES.min(rows - first) {
             for k in 0..n {
                 qdd[(first + lane) * n + k] = data.qdd[k].to_array()[lane];
@@ -179,137 +227,150 @@ pub fn aba_batch(
     Ok(())
 }
 
-fn sweep(model: &Model, data: &mut BatchData) -> Result<(), DynamicsError> {
+fn sweep<const W: usize>(data: &mut LaneData<W>) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+    if W > 1 && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has the features the function is compiled for (checked just above).
-        return unsafe { sweep_avx2(model, data) };
+        return unsafe { sweep_avx2(data) };
     }
-    sweep_generic(model, data)
+    sweep_generic(data)
 }
 
-/// The sweep compiled for AVX2 + FMA: the lane operations inline into 256-bit instructions.
+/// The sweep compiled for AVX2: the lane operations inline into 256-bit instructions (no FMA
+/// contraction, so the bits are those of every other build).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn sweep_avx2(model: &Model, data: &mut BatchData) -> Result<(), DynamicsError> {
-    sweep_generic(model, data)
+#[target_feature(enable = "avx2")]
+unsafe fn sweep_avx2<const W: usize>(data: &mut LaneData<W>) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
+    sweep_generic(data)
 }
 
 #[inline(always)]
-fn sweep_generic(model: &Model, data: &mut BatchData) -> Result<(), DynamicsError> {
-    forward_pass_1(model, data);
-    backward_pass(model, data)?;
-    forward_pass_2(model, data);
+fn sweep_generic<const W: usize>(data: &mut LaneData<W>) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
+    sweep::forward_pass_1(data);
+    sweep::backward_pass(data)?;
+    sweep::forward_pass_2(data);
     Ok(())
 }
 
-#[inline(always)]
-fn dof_lane(model: &Model, i: usize, x: &[L]) -> L {
-    model.dof_of(i).map_or(L::ZERO, |k| x[k])
-}
-
-#[inline(always)]
-fn joint_transform(model: &Model, d: &BatchData, i: usize, q: L) -> (M3, V3) {
-    let (rot, trans) = (d.rot0[i], d.trans0[i]);
-    match model.joints[i].kind {
-        JointKind::Revolute => {
-            let (s, c) = q.sin_cos();
-            let [px, py, pz] = rot.c;
-            (M3 { c: [px * c + py * s, py * c - px * s, pz] }, trans)
-        }
-        JointKind::Prismatic => (rot, trans + rot.c[2] * q),
-        JointKind::Fixed => (rot, trans),
+/// A body that no lane has (yet): no joint, no mass.
+fn absent_body<const W: usize>(parent: Option<usize>) -> BodyPlan<W> {
+    BodyPlan {
+        parent,
+        input: None,
+        revolute: [false; W],
+        prismatic: [false; W],
+        free: [false; W],
+        prescribed: [false; W],
+        present: [false; W],
     }
 }
 
-#[inline(always)]
-fn forward_pass_1(model: &Model, d: &mut BatchData) {
-    let [q, qd, _] = &d.lanes_in;
-    for (i, j) in model.joints.iter().enumerate() {
-        let (rot, trans) = joint_transform(model, d, i, dof_lane(model, i, q));
-        let (orot, otrans) = match j.parent {
-            Some(p) => (d.rot[p].mul_mat(&rot), d.rot[p].mul_vec(trans) + d.trans[p]),
-            None => (rot, trans),
-        };
-        let z = orot.c[2];
-        let axis = match j.kind {
-            JointKind::Revolute => S6 { ang: z, lin: otrans.cross(z) },
-            JointKind::Prismatic => S6 { ang: V3::ZERO, lin: z },
-            JointKind::Fixed => S6::ZERO,
-        };
-        let m = d.mass[i];
-        let com = orot.mul_vec(d.com[i]) + otrans;
-        let inertia = orot.mul_mat(&d.inertia[i]).mul_mat(&orot.transpose());
-        let mc = com * m;
-        let ia = Sym6 {
-            aa: inertia + M3::diagonal(mc.dot(com)) - M3::outer(mc, com),
-            al: M3::skew(mc),
-            ll: M3::diagonal(m),
-        };
-        let sqd = axis.scale(dof_lane(model, i, qd));
-        let v = j.parent.map_or(S6::ZERO, |p| d.v[p]) + sqd;
-        d.rot[i] = orot;
-        d.trans[i] = otrans;
-        d.axis[i] = axis;
-        d.v[i] = v;
-        d.c[i] = v.cross_motion(sqd);
-        d.pa[i] = v.cross_force(ia.mul(v));
-        d.ia[i] = ia;
+impl<const W: usize> LaneData<W>
+where
+    Lanes<W>: Width,
+{
+    /// Work space for serial chains of at most `bodies` bodies (body `i`'s parent is `i − 1`),
+    /// every lane empty until [`LaneData::load_chain`]. Inputs and outputs have one row per body.
+    pub fn for_chains(bodies: usize) -> Self {
+        let mut data = Self::with_bodies(bodies, bodies);
+        for (i, plan) in data.plan.iter_mut().enumerate() {
+            plan.input = Some(i);
+        }
+        data
+    }
+
+    /// Loads `model`, a serial chain of at most [`LaneData::for_chains`]' bodies, into `lane`;
+    /// the bodies past its own are absent. With `hybrid`, its motion-controlled joints follow the
+    /// prescribed accelerations of [`hybrid_lanes`]; otherwise every movable joint is free.
+    /// Returns [`DynamicsError::WrongData`] for a model that does not fit.
+    pub fn load_chain(&mut self, lane: usize, model: &Model, hybrid: bool) -> Result<(), DynamicsError> {
+        let nb = model.n_bodies();
+        let chain = model.joints.iter().enumerate().all(|(i, j)| j.parent == i.checked_sub(1));
+        if lane >= W || nb > self.plan.len() || !chain || self.nv != self.plan.len() {
+            return Err(DynamicsError::WrongData);
+        }
+        for (i, plan) in self.plan.iter_mut().enumerate() {
+            let joint = model.joints.get(i);
+            let kind = joint.map(|j| j.kind);
+            let movable = joint.is_some_and(|j| j.kind != JointKind::Fixed);
+            let motion = movable && hybrid && joint.is_some_and(|j| j.actuation == Actuation::Motion);
+            plan.revolute[lane] = kind == Some(JointKind::Revolute);
+            plan.prismatic[lane] = kind == Some(JointKind::Prismatic);
+            plan.free[lane] = movable && !motion;
+            plan.prescribed[lane] = motion;
+            plan.present[lane] = joint.is_some();
+            let set = |x: &mut L<W>, v: f64| x.0[lane] = v;
+            let set3 = |x: &mut V3<W>, v: glam::DVec3| {
+                (x.x.0[lane], x.y.0[lane], x.z.0[lane]) = (v.x, v.y, v.z);
+            };
+            let set33 = |x: &mut M3<W>, m: glam::DMat3| {
+                for (c, v) in x.c.iter_mut().zip([m.x_axis, m.y_axis, m.z_axis]) {
+                    set3(c, v);
+                }
+            };
+            let (rot, trans) =
+                joint.map_or((glam::DMat3::IDENTITY, glam::DVec3::ZERO), |j| (j.placement.rot, j.placement.trans));
+            set33(&mut self.rot0[i], rot);
+            set3(&mut self.trans0[i], trans);
+            let body = model.inertias.get(i);
+            set(&mut self.mass[i], body.map_or(0.0, |b| b.mass));
+            set3(&mut self.com[i], body.map_or(glam::DVec3::ZERO, |b| b.com));
+            set33(&mut self.inertia[i], body.map_or(glam::DMat3::ZERO, |b| b.inertia));
+            set(&mut self.armature[i], 0.0);
+        }
+        set3_lane(&mut self.gravity, lane, model.gravity);
+        Ok(())
     }
 }
 
-#[inline(always)]
-fn backward_pass(model: &Model, d: &mut BatchData) -> Result<(), DynamicsError> {
-    let tau = &d.lanes_in[2];
-    for i in (0..model.n_bodies()).rev() {
-        let j = &model.joints[i];
-        let (s, c) = (d.axis[i], d.c[i]);
-        let mut pa = d.pa[i];
-        let (head, tail) = d.ia.split_at_mut(i);
-        let ia = &tail[0];
-        if let Some(k) = model.dof_of(i) {
-            let uc = ia.mul(s);
-            let dd = s.dot(uc) + d.armature[i];
-            if !dd.0.iter().all(|x| *x > 0.0 && *x < f64::INFINITY) {
-                let bad = dd.0.into_iter().find(|x| !(*x > 0.0 && *x < f64::INFINITY)).unwrap_or(f64::NAN);
-                return Err(DynamicsError::Singular { dof: k, value: bad });
-            }
-            let d_inv = dd.recip();
-            let ui = tau[k] - s.dot(pa);
-            d.u_col[i] = uc;
-            d.d_inv[i] = d_inv;
-            d.u[i] = ui;
-            pa += ia.mul(c) + uc.scale((ui - c.dot(uc)) * d_inv);
-            if let Some(p) = j.parent {
-                head[p].add_assign(ia);
-                head[p].sub_scaled_outer(uc, d_inv);
-            }
-        } else {
-            pa += ia.mul(c);
-            if let Some(p) = j.parent {
-                head[p].add_assign(ia);
-            }
+fn set3_lane<const W: usize>(x: &mut V3<W>, lane: usize, v: glam::DVec3)
+where
+    Lanes<W>: Width,
+{
+    (x.x.0[lane], x.y.0[lane], x.z.0[lane]) = (v.x, v.y, v.z);
+}
+
+/// Hybrid dynamics of the chains loaded by [`LaneData::load_chain`]: per body row `i` and lane
+/// `l`, `q[i][l]`, `qd[i][l]` the joint's position and velocity and `u[i][l]` its net effort
+/// (N·m or N) if it is free or its prescribed acceleration (rad/s² or m/s²) if it is
+/// motion-controlled; `qdd[i][l]` the result (0 for fixed and absent joints). Rows past a lane's
+/// own bodies are ignored. Each lane equals [`crate::hybrid_dynamics`] of its robot up to
+/// rounding, and is the same bits for any `W` and whatever the other lanes hold.
+pub fn hybrid_lanes<const W: usize>(
+    data: &mut LaneData<W>,
+    q: &[[f64; W]],
+    qd: &[[f64; W]],
+    u: &[[f64; W]],
+    qdd: &mut [[f64; W]],
+) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
+    let n = data.plan.len();
+    if data.nv != n || data.plan.iter().enumerate().any(|(i, p)| p.input != Some(i)) {
+        return Err(DynamicsError::WrongData);
+    }
+    for (what, s) in [("q", q), ("qd", qd), ("u", u)] {
+        check_len(what, s.as_flattened(), W * n)?;
+    }
+    check_len("qdd", qdd.as_flattened(), W * n)?;
+    for (dst, src) in data.lanes_in.iter_mut().zip([q, qd, u]) {
+        for (d, s) in dst.iter_mut().zip(src) {
+            *d = L::new(*s);
         }
-        if let Some(p) = j.parent {
-            d.pa[p] += pa;
-        }
+    }
+    sweep(data)?;
+    for (out, x) in qdd.iter_mut().zip(&data.qdd) {
+        *out = x.to_array();
     }
     Ok(())
-}
-
-/// Accelerations, and the joint accelerations into `qdd`.
-#[inline(always)]
-fn forward_pass_2(model: &Model, d: &mut BatchData) {
-    let a0 = S6 { ang: V3::ZERO, lin: -d.gravity };
-    for (i, j) in model.joints.iter().enumerate() {
-        let a_in = j.parent.map_or(a0, |p| d.a[p]) + d.c[i];
-        d.a[i] = match model.dof_of(i) {
-            Some(k) => {
-                let qdd = d.d_inv[i] * (d.u[i] - a_in.dot(d.u_col[i]));
-                d.qdd[k] = qdd;
-                a_in + d.axis[i].scale(qdd)
-            }
-            None => a_in,
-        };
-    }
 }
