@@ -2,9 +2,10 @@
 estimate beam length and mass from torque, angle, velocity and acceleration, set it beside least
 squares on the dynamics regressor, with exact signals and with realistic sensing.
 
-Run: python examples/thesis_swing/run.py [--train 10000] [--test 2000] [--epochs 40]
-Prints the results table (mean relative error overall and by inertia quartile) and writes it,
-with prediction-against-truth plots, to docs/ (docs/thesis-swing.md and docs/img/thesis_*.png).
+Run: python examples/thesis_swing/run.py [--train 10000] [--test 2000] [--epochs 40] [--seeds 2]
+Prints the results table (mean relative error overall and by inertia quartile; one CNN row per
+training seed) and writes it, with prediction-against-truth plots of the first seed, to docs/
+(docs/thesis-swing-results.md and docs/img/thesis_*.png).
 """
 
 from __future__ import annotations
@@ -61,6 +62,7 @@ def main() -> None:
     parser.add_argument("--train", type=int, default=10_000)
     parser.add_argument("--test", type=int, default=2_000)
     parser.add_argument("--epochs", type=int, default=40)
+    parser.add_argument("--seeds", type=int, default=2, help="CNN training seeds (one row each)")
     parser.add_argument("--out", default="data/thesis-swing", help="dataset directory")
     parser.add_argument("--docs", action="store_true", help="write docs/thesis-swing.md and the plots")
     args = parser.parse_args()
@@ -85,12 +87,14 @@ def main() -> None:
                 noisy = ds.measure(slice(0, args.train), sensing=REALISTIC, noise_seeds=seeds + 7919 * epoch)
                 return ex.inputs(ds, noisy, window=SG_WINDOW)
 
-        t = time.perf_counter()
-        trained = ex.train_cnn(x[: args.train], truth[: args.train], args.epochs, fresh_inputs=fresh)
-        pred = trained.predict(x[test])
-        rows.append(("CNN", sensing, ex.quartile_table(ex.relative_errors(pred, truth[test]), inertia[test]), time.perf_counter() - t))
-        if args.docs:
-            plot(pred, truth[test], f"CNN, {sensing} sensing, {args.train} training beams", ROOT / "docs" / "img" / f"thesis_cnn_{sensing}.png")
+        for seed in range(args.seeds):
+            t = time.perf_counter()
+            trained = ex.train_cnn(x[: args.train], truth[: args.train], args.epochs, seed=seed, fresh_inputs=fresh)
+            pred = trained.predict(x[test])
+            rows.append((f"CNN, seed {seed}", sensing, ex.quartile_table(ex.relative_errors(pred, truth[test]), inertia[test]), time.perf_counter() - t))
+            print(ex.table_row(list(rows[-1][:2]), rows[-1][2], rows[-1][3]), flush=True)
+            if args.docs and seed == 0:
+                plot(pred, truth[test], f"CNN, {sensing} sensing, {args.train} training beams", ROOT / "docs" / "img" / f"thesis_cnn_{sensing}.png")
     header = "| method | sensing | length, all | mass, all | length Q1 (lightest) | mass Q1 | length Q4 | mass Q4 | time |"
     lines = [header, "|---|---|---|---|---|---|---|---|---|"]
     for method, sensing, table, seconds in rows:
@@ -98,7 +102,7 @@ def main() -> None:
     print("\n".join(lines))
     if args.docs:
         (ROOT / "docs" / "thesis-swing-results.md").write_text(
-            f"<!-- written by examples/thesis_swing/run.py --train {args.train} --test {args.test} --epochs {args.epochs} --docs -->\n"
+            f"<!-- written by examples/thesis_swing/run.py --train {args.train} --test {args.test} --epochs {args.epochs} --seeds {args.seeds} --docs -->\n"
             + "\n".join(lines)
             + "\n"
         )

@@ -58,8 +58,9 @@ fn bench_batch(c: &mut Criterion) {
 }
 
 /// One forward-dynamics sweep of 6-joint chains as the environments run them: four robots of
-/// different structure in the lanes ([`hybrid_lanes`], per robot) against one robot in one lane
-/// and the scalar ABA.
+/// different structure in the lanes ([`hybrid_lanes`], per robot), four all-revolute robots of
+/// different parameters (the lanes' best case: no per-lane choice), one robot in one lane and the
+/// scalar ABA.
 fn bench_mixed(c: &mut Criterion) {
     let models: Vec<Model> = (0..LANES as u64).map(|l| common::chain(6, 40 + l)).collect();
     let mut rng = common::Rng(5);
@@ -79,6 +80,16 @@ fn bench_mixed(c: &mut Criterion) {
     g.throughput(criterion::Throughput::Elements(LANES as u64));
     g.bench_function("hybrid_lanes_4", |b| {
         b.iter(|| hybrid_lanes(&mut four, black_box(&q4), &qd4, &tau4, &mut out4).unwrap())
+    });
+    let revolute: Vec<Model> = (0..LANES as u64)
+        .map(|l| common::chain_with(6, 40 + l, |_, j| j.kind = aaria_dynamics::JointKind::Revolute))
+        .collect();
+    let mut uniform = LaneData::<LANES>::for_chains(6);
+    for (l, m) in revolute.iter().enumerate() {
+        uniform.load_chain(l, m, false).unwrap();
+    }
+    g.bench_function("hybrid_lanes_4_revolute", |b| {
+        b.iter(|| hybrid_lanes(&mut uniform, black_box(&q4), &qd4, &tau4, &mut out4).unwrap())
     });
     let mut single = LaneData::<1>::for_chains(6);
     single.load_chain(0, &models[0], false).unwrap();
