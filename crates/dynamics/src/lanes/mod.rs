@@ -16,12 +16,12 @@ mod step;
 mod sweep;
 
 use crate::error::{DynamicsError, check_len};
-use crate::model::{Actuation, JointKind, Model};
+use crate::model::{Actuation, Model};
 use simd::{L, M3, V3};
 pub use simd::{Lanes, Width};
 use spatial::{S6, Sym6};
 pub use step::{damped_net_lanes, euler_step_lanes};
-use sweep::BodyPlan;
+use sweep::{BodyPlan, LaneJoint};
 
 /// Number of robots stepped together.
 pub const LANES: usize = 4;
@@ -123,16 +123,8 @@ where
     /// Every lane the structure of `model`, every movable joint free.
     fn set_plan(&mut self, model: &Model) {
         for (i, j) in model.joints.iter().enumerate() {
-            let movable = j.kind != JointKind::Fixed;
-            self.plan[i] = BodyPlan {
-                parent: j.parent,
-                input: model.dof_of(i),
-                revolute: [j.kind == JointKind::Revolute; W],
-                prismatic: [j.kind == JointKind::Prismatic; W],
-                free: [movable; W],
-                prescribed: [false; W],
-                present: [true; W],
-            };
+            let lane = LaneJoint { kind: Some(j.kind), prescribed: false };
+            self.plan[i] = BodyPlan::new(j.parent, model.dof_of(i), [lane; W]);
         }
     }
 
@@ -263,15 +255,7 @@ where
 
 /// A body that no lane has (yet): no joint, no mass.
 fn absent_body<const W: usize>(parent: Option<usize>) -> BodyPlan<W> {
-    BodyPlan {
-        parent,
-        input: None,
-        revolute: [false; W],
-        prismatic: [false; W],
-        free: [false; W],
-        prescribed: [false; W],
-        present: [false; W],
-    }
+    BodyPlan::new(parent, None, [LaneJoint { kind: None, prescribed: false }; W])
 }
 
 impl<const W: usize> LaneData<W>
@@ -300,14 +284,10 @@ where
         }
         for (i, plan) in self.plan.iter_mut().enumerate() {
             let joint = model.joints.get(i);
-            let kind = joint.map(|j| j.kind);
-            let movable = joint.is_some_and(|j| j.kind != JointKind::Fixed);
-            let motion = movable && hybrid && joint.is_some_and(|j| j.actuation == Actuation::Motion);
-            plan.revolute[lane] = kind == Some(JointKind::Revolute);
-            plan.prismatic[lane] = kind == Some(JointKind::Prismatic);
-            plan.free[lane] = movable && !motion;
-            plan.prescribed[lane] = motion;
-            plan.present[lane] = joint.is_some();
+            let mut lanes: [LaneJoint; W] = std::array::from_fn(|l| plan.lane(l));
+            let prescribed = hybrid && joint.is_some_and(|j| j.actuation == Actuation::Motion);
+            lanes[lane] = LaneJoint { kind: joint.map(|j| j.kind), prescribed };
+            *plan = BodyPlan::new(plan.parent, plan.input, lanes);
             let set = |x: &mut L<W>, v: f64| x.0[lane] = v;
             let set3 = |x: &mut V3<W>, v: glam::DVec3| {
                 (x.x.0[lane], x.y.0[lane], x.z.0[lane]) = (v.x, v.y, v.z);

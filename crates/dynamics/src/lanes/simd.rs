@@ -67,7 +67,13 @@ where
             type Output = L<W>;
             #[inline(always)]
             fn $f(self, o: L<W>) -> L<W> {
-                L::new(std::array::from_fn(|l| self.0[l] $op o.0[l]))
+                // A plain loop over the lanes (not `array::from_fn`, whose iterator machinery
+                // did not vectorise): it unrolls to one vector instruction.
+                let mut out = self.0;
+                for l in 0..W {
+                    out[l] = self.0[l] $op o.0[l];
+                }
+                L::new(out)
             }
         }
     };
@@ -87,8 +93,35 @@ where
     }
 }
 
-/// Per lane, whether it takes the first of two values ([`Select::select`]).
-pub(crate) type Mask<const W: usize> = [bool; W];
+/// Per lane, whether it takes the first of two values ([`Select::select`]), with whether all or
+/// any lane does, known from construction so that kernels branch on a uniform mask for free.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Mask<const W: usize> {
+    lanes: [bool; W],
+    all: bool,
+    any: bool,
+}
+
+impl<const W: usize> Mask<W> {
+    pub(crate) fn new(lanes: [bool; W]) -> Self {
+        Self { lanes, all: lanes.iter().all(|&x| x), any: lanes.iter().any(|&x| x) }
+    }
+
+    #[inline(always)]
+    pub(crate) fn lanes(&self) -> [bool; W] {
+        self.lanes
+    }
+
+    #[inline(always)]
+    pub(crate) fn all(&self) -> bool {
+        self.all
+    }
+
+    #[inline(always)]
+    pub(crate) fn any(&self) -> bool {
+        self.any
+    }
+}
 
 /// Lane-wise choice between two values of a lane type.
 pub(crate) trait Select<const W: usize>: Copy
@@ -106,10 +139,12 @@ where
     #[inline(always)]
     fn select(mask: &Mask<W>, a: Self, b: Self) -> Self {
         // Branch-free on the bits, so that four lanes become one blend.
-        L::new(std::array::from_fn(|l| {
-            let m = u64::from(mask[l]).wrapping_neg();
-            f64::from_bits((a.0[l].to_bits() & m) | (b.0[l].to_bits() & !m))
-        }))
+        let mut out = b.0;
+        for l in 0..W {
+            let m = u64::from(mask.lanes[l]).wrapping_neg();
+            out[l] = f64::from_bits((a.0[l].to_bits() & m) | (b.0[l].to_bits() & !m));
+        }
+        L::new(out)
     }
 }
 

@@ -8,6 +8,7 @@ use super::LaneData;
 use super::simd::{L, Lanes, M3, Mask, Select, V3, Width};
 use super::spatial::{S6, Sym6};
 use crate::error::DynamicsError;
+use crate::model::JointKind;
 
 /// How one body's joint behaves in each lane.
 #[derive(Clone, Copy, Debug)]
@@ -17,40 +18,74 @@ pub(super) struct BodyPlan<const W: usize> {
     /// Row of the lane inputs (`q`, `qd`, `u`) and of `qdd` for this body, if it has one.
     pub(super) input: Option<usize>,
     /// The joint turns about its z axis.
-    pub(super) revolute: Mask<W>,
+    revolute: Mask<W>,
     /// The joint slides along its z axis.
-    pub(super) prismatic: Mask<W>,
+    prismatic: Mask<W>,
     /// The joint responds to its effort (the others are prescribed, fixed or absent).
-    pub(super) free: Mask<W>,
+    free: Mask<W>,
     /// The joint follows a prescribed acceleration (hybrid dynamics).
-    pub(super) prescribed: Mask<W>,
+    prescribed: Mask<W>,
     /// The body exists in the lane's robot (an absent one adds nothing to its parent).
-    pub(super) present: Mask<W>,
+    present: Mask<W>,
+    /// Present and not free: the whole inertia goes to the parent.
+    rigid: Mask<W>,
+    /// Free or prescribed: the joint's acceleration moves the body.
+    moving: Mask<W>,
 }
 
-#[inline(always)]
-fn all<const W: usize>(m: &Mask<W>) -> bool {
-    m.iter().all(|&x| x)
+/// One lane of a [`BodyPlan`]: the joint's kind (`None`: no body in this lane) and role.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct LaneJoint {
+    pub(super) kind: Option<JointKind>,
+    /// The joint follows a prescribed acceleration instead of responding to its effort.
+    pub(super) prescribed: bool,
 }
 
-#[inline(always)]
-fn any<const W: usize>(m: &Mask<W>) -> bool {
-    m.iter().any(|&x| x)
-}
-
-/// `a` where `mask` holds, else `b`; no select when the mask is uniform.
-#[inline(always)]
-fn pick<const W: usize, T: Select<W>>(mask: &Mask<W>, a: impl FnOnce() -> T, b: T) -> T
-where
-    Lanes<W>: Width,
-{
-    if all(mask) {
-        a()
-    } else if any(mask) {
-        T::select(mask, a(), b)
-    } else {
-        b
+impl<const W: usize> BodyPlan<W> {
+    /// The plan of a body whose lane `l` holds `lanes[l]`.
+    pub(super) fn new(parent: Option<usize>, input: Option<usize>, lanes: [LaneJoint; W]) -> Self {
+        let mask = |f: &dyn Fn(&LaneJoint) -> bool| Mask::new(lanes.map(|j| f(&j)));
+        let movable = |j: &LaneJoint| j.kind.is_some_and(|k| k != JointKind::Fixed);
+        let free = |j: &LaneJoint| movable(j) && !j.prescribed;
+        Self {
+            parent,
+            input,
+            revolute: mask(&|j| j.kind == Some(JointKind::Revolute)),
+            prismatic: mask(&|j| j.kind == Some(JointKind::Prismatic)),
+            free: mask(&free),
+            prescribed: mask(&|j| movable(j) && j.prescribed),
+            present: mask(&|j| j.kind.is_some()),
+            rigid: mask(&|j| j.kind.is_some() && !free(j)),
+            moving: mask(&|j| movable(j)),
+        }
     }
+
+    /// What lane `l` holds.
+    pub(super) fn lane(&self, l: usize) -> LaneJoint {
+        let kind = match (self.present.lanes()[l], self.revolute.lanes()[l], self.prismatic.lanes()[l]) {
+            (false, ..) => None,
+            (true, true, _) => Some(JointKind::Revolute),
+            (true, _, true) => Some(JointKind::Prismatic),
+            (true, ..) => Some(JointKind::Fixed),
+        };
+        LaneJoint { kind, prescribed: self.prescribed.lanes()[l] }
+    }
+}
+
+/// `$a` where `$mask` holds, else `$b`; no select (and `$a` not evaluated) when the mask is
+/// uniform. A macro rather than a function of closures: closures are not compiled with the
+/// caller's target features (AVX2) and are not inlined, which doubled the sweep's instructions.
+macro_rules! pick {
+    ($mask:expr, $a:expr, $b:expr) => {{
+        let mask = $mask;
+        if mask.all() {
+            $a
+        } else if mask.any() {
+            Select::select(mask, $a, $b)
+        } else {
+            $b
+        }
+    }};
 }
 
 #[inline(always)]
@@ -67,17 +102,20 @@ fn joint_transform<const W: usize>(plan: &BodyPlan<W>, rot: M3<W>, trans: V3<W>,
 where
     Lanes<W>: Width,
 {
-    let trans = pick(&plan.prismatic, || trans + rot.c[2] * q, trans);
-    let rot = pick(
-        &plan.revolute,
-        || {
-            let (s, c) = q.sin_cos();
-            let [px, py, pz] = rot.c;
-            M3 { c: [px * c + py * s, py * c - px * s, pz] }
-        },
-        rot,
-    );
+    let trans = pick!(&plan.prismatic, trans + rot.c[2] * q, trans);
+    let rot = pick!(&plan.revolute, rotated(rot, q), rot);
     (rot, trans)
+}
+
+/// `rot` turned by `q` about its own z axis.
+#[inline(always)]
+fn rotated<const W: usize>(rot: M3<W>, q: L<W>) -> M3<W>
+where
+    Lanes<W>: Width,
+{
+    let (s, c) = q.sin_cos();
+    let [px, py, pz] = rot.c;
+    M3 { c: [px * c + py * s, py * c - px * s, pz] }
 }
 
 #[inline(always)]
@@ -93,8 +131,8 @@ where
             None => (rot, trans),
         };
         let z = orot.c[2];
-        let axis = pick(&plan.revolute, || S6 { ang: z, lin: otrans.cross(z) }, S6::ZERO);
-        let axis = pick(&plan.prismatic, || S6 { ang: V3::ZERO, lin: z }, axis);
+        let axis = pick!(&plan.revolute, S6 { ang: z, lin: otrans.cross(z) }, S6::ZERO);
+        let axis = pick!(&plan.prismatic, S6 { ang: V3::ZERO, lin: z }, axis);
         let m = d.mass[i];
         let com = orot.mul_vec(d.com[i]) + otrans;
         let inertia = orot.mul_mat(&d.inertia[i]).mul_mat(&orot.transpose());
@@ -116,7 +154,9 @@ where
     }
 }
 
-/// Articulated inertias and bias forces, from the leaves to the base.
+/// Articulated inertias and bias forces, from the leaves to the base. A free lane passes its
+/// parent the reduced inertia `Ia − U·Uᵀ/D`, a prescribed or fixed one the whole `Ia`, an absent
+/// one nothing; uniform bodies update the parent in place (no copy of the 6×6 inertias).
 #[inline(always)]
 pub(super) fn backward_pass<const W: usize>(d: &mut LaneData<W>) -> Result<(), DynamicsError>
 where
@@ -127,50 +167,74 @@ where
         let (s, c, pa) = (d.axis[i], d.c[i], d.pa[i]);
         let u_in = input(&plan, &d.lanes_in[2]);
         let (head, tail) = d.ia.split_at_mut(i);
-        let ia = tail[0];
-        let parent_ia = plan.parent.map_or(Sym6::default(), |p| head[p]);
-        let (mut pa_out, mut ia_out) = (pa, parent_ia);
-        if any(&plan.free) {
-            // The joint's own articulated inertia D; the reduced inertia goes to the parent.
-            let uc = ia.mul(s);
+        let ia = &tail[0];
+        let mut pa_out = pa;
+        let (mut uc, mut d_inv) = (S6::ZERO, L::ZERO);
+        if plan.free.any() {
+            // The joint's own articulated inertia D.
+            uc = ia.mul(s);
             let dd = s.dot(uc) + d.armature[i];
-            if let Some(bad) = (0..W).find(|&l| plan.free[l] && !(dd.0[l] > 0.0 && dd.0[l] < f64::INFINITY)) {
-                return Err(DynamicsError::Singular { dof: plan.input.unwrap_or(i), value: dd.0[bad] });
+            let free = plan.free.lanes();
+            for (l, dd) in dd.0.iter().enumerate() {
+                if free[l] && !(*dd > 0.0 && *dd < f64::INFINITY) {
+                    return Err(DynamicsError::Singular { dof: plan.input.unwrap_or(i), value: *dd });
+                }
             }
-            let d_inv = pick(&plan.free, || dd.recip(), L::ZERO);
+            d_inv = pick!(&plan.free, dd.recip(), L::ZERO);
             let ui = u_in - s.dot(pa);
             d.u_col[i] = uc;
             d.d_inv[i] = d_inv;
             d.u[i] = ui;
             // (Ia − U·Uᵀ/D)·c + U·u/D, without forming the reduced inertia.
-            pa_out = pick(&plan.free, || pa + (ia.mul(c) + uc.scale((ui - c.dot(uc)) * d_inv)), pa_out);
-            let reduced = || {
-                let mut r = parent_ia;
-                r.add_assign(&ia);
-                r.sub_scaled_outer(uc, d_inv);
-                r
-            };
-            ia_out = pick(&plan.free, reduced, ia_out);
+            pa_out = pick!(&plan.free, pa + (ia.mul(c) + uc.scale((ui - c.dot(uc)) * d_inv)), pa_out);
         }
         // Prescribed and fixed joints pass the whole inertia on.
-        let rigid: Mask<W> = std::array::from_fn(|l| plan.present[l] && !plan.free[l]);
-        if any(&rigid) {
-            let acc = pick(&plan.prescribed, || c + s.scale(u_in), c);
-            pa_out = pick(&rigid, || pa + ia.mul(acc), pa_out);
-            let whole = || {
-                let mut r = parent_ia;
-                r.add_assign(&ia);
-                r
-            };
-            ia_out = pick(&rigid, whole, ia_out);
+        let rigid = plan.rigid;
+        if rigid.any() {
+            let acc = pick!(&plan.prescribed, c + s.scale(u_in), c);
+            pa_out = pick!(&rigid, pa + ia.mul(acc), pa_out);
         }
         if let Some(p) = plan.parent {
-            head[p] = ia_out;
+            pass_inertia(&mut head[p], ia, (&plan.free, &rigid), uc, d_inv);
             let summed = d.pa[p] + pa_out;
-            d.pa[p] = pick(&plan.present, || summed, d.pa[p]);
+            d.pa[p] = pick!(&plan.present, summed, d.pa[p]);
         }
     }
     Ok(())
+}
+
+/// Adds a body's articulated inertia `ia` to its parent's, `parent`: reduced by `U·Uᵀ·d_inv` in
+/// the `free` lanes, whole in the `rigid` ones, nothing in the others (absent bodies).
+#[inline(always)]
+fn pass_inertia<const W: usize>(
+    parent: &mut Sym6<W>,
+    ia: &Sym6<W>,
+    (free, rigid): (&Mask<W>, &Mask<W>),
+    uc: S6<W>,
+    d_inv: L<W>,
+) where
+    Lanes<W>: Width,
+{
+    if free.all() {
+        parent.add_assign(ia);
+        parent.sub_scaled_outer(uc, d_inv);
+    } else if rigid.all() {
+        parent.add_assign(ia);
+    } else {
+        let mut out = *parent;
+        if free.any() {
+            let mut reduced = *parent;
+            reduced.add_assign(ia);
+            reduced.sub_scaled_outer(uc, d_inv);
+            out = Select::select(free, reduced, out);
+        }
+        if rigid.any() {
+            let mut whole = *parent;
+            whole.add_assign(ia);
+            out = Select::select(rigid, whole, out);
+        }
+        *parent = out;
+    }
 }
 
 /// Accelerations from the base to the leaves, and the joint accelerations into `qdd`.
@@ -187,9 +251,8 @@ where
             continue;
         };
         let free_qdd = d.d_inv[i] * (d.u[i] - a_in.dot(d.u_col[i]));
-        let qdd = pick(&plan.free, || free_qdd, pick(&plan.prescribed, || d.lanes_in[2][k], L::ZERO));
+        let qdd = pick!(&plan.free, free_qdd, pick!(&plan.prescribed, d.lanes_in[2][k], L::ZERO));
         d.qdd[k] = qdd;
-        let moving: Mask<W> = std::array::from_fn(|l| plan.free[l] || plan.prescribed[l]);
-        d.a[i] = pick(&moving, || a_in + d.axis[i].scale(qdd), a_in);
+        d.a[i] = pick!(&plan.moving, a_in + d.axis[i].scale(qdd), a_in);
     }
 }
