@@ -165,20 +165,7 @@ pub fn aba_lanes(
     if data.nv != n || data.v.len() != structure.n_bodies() {
         return Err(DynamicsError::WrongData);
     }
-    for (what, s) in [("q", q), ("qd", qd), ("tau", tau)] {
-        check_len(what, s.as_flattened(), LANES * n)?;
-    }
-    check_len("qdd", qdd.as_flattened(), LANES * n)?;
-    for (dst, src) in data.lanes_in.iter_mut().zip([q, qd, tau]) {
-        for (d, s) in dst.iter_mut().zip(src) {
-            *d = L::new(*s);
-        }
-    }
-    sweep(data)?;
-    for (out, x) in qdd.iter_mut().zip(&data.qdd) {
-        *out = x.to_array();
-    }
-    Ok(())
+    sweep_rows(data, [("q", q), ("qd", qd), ("tau", tau)], qdd)
 }
 
 /// Rigid-body forward dynamics of `rows` states of one robot on a fixed base: `q`, `qd`, `tau`
@@ -289,9 +276,7 @@ where
             lanes[lane] = LaneJoint { kind: joint.map(|j| j.kind), prescribed };
             *plan = BodyPlan::new(plan.parent, plan.input, lanes);
             let set = |x: &mut L<W>, v: f64| x.0[lane] = v;
-            let set3 = |x: &mut V3<W>, v: glam::DVec3| {
-                (x.x.0[lane], x.y.0[lane], x.z.0[lane]) = (v.x, v.y, v.z);
-            };
+            let set3 = |x: &mut V3<W>, v: glam::DVec3| set3_lane(x, lane, v);
             let set33 = |x: &mut M3<W>, m: glam::DMat3| {
                 for (c, v) in x.c.iter_mut().zip([m.x_axis, m.y_axis, m.z_axis]) {
                     set3(c, v);
@@ -339,11 +324,25 @@ where
     if data.nv != n || data.plan.iter().enumerate().any(|(i, p)| p.input != Some(i)) {
         return Err(DynamicsError::WrongData);
     }
-    for (what, s) in [("q", q), ("qd", qd), ("u", u)] {
-        check_len(what, s.as_flattened(), W * n)?;
+    sweep_rows(data, [("q", q), ("qd", qd), ("u", u)], qdd)
+}
+
+/// Checks that the three named lane inputs (one row of `W` values per input row of `data`) and
+/// `qdd` have `data`'s rows, loads the inputs, sweeps and writes the accelerations to `qdd`.
+fn sweep_rows<const W: usize>(
+    data: &mut LaneData<W>,
+    inputs: [(&'static str, &[[f64; W]]); 3],
+    qdd: &mut [[f64; W]],
+) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
+    let rows = data.nv;
+    for (what, s) in inputs {
+        check_len(what, s.as_flattened(), W * rows)?;
     }
-    check_len("qdd", qdd.as_flattened(), W * n)?;
-    for (dst, src) in data.lanes_in.iter_mut().zip([q, qd, u]) {
+    check_len("qdd", qdd.as_flattened(), W * rows)?;
+    for (dst, (_, src)) in data.lanes_in.iter_mut().zip(inputs) {
         for (d, s) in dst.iter_mut().zip(src) {
             *d = L::new(*s);
         }
