@@ -4,6 +4,7 @@ the same bytes as stepping the original."""
 from __future__ import annotations
 
 import copy
+import json
 import pickle
 from typing import Any
 
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 
 import aaria
+from aaria.specs import spec_text
 
 
 def roundtrips(obj: Any) -> list[Any]:
@@ -113,3 +115,28 @@ def test_async_vector_env_with_spawn_runs_aaria_in_subprocesses() -> None:
         assert obs.tobytes() == native_obs.tobytes()
     finally:
         envs.close()
+
+
+def test_an_env_pickle_does_not_grow_with_the_episode() -> None:
+    env = gym.make("Aaria-v0")
+    env.reset(seed=4)
+    actions = _actions(env.action_space, 300, 3)
+    env.step(actions[0])
+    early = len(pickle.dumps(env))
+    for a in actions[1:]:
+        env.step(a)
+    assert len(pickle.dumps(env)) <= early + 256
+
+
+def test_a_corrupted_env_state_raises_a_spec_error_naming_the_field() -> None:
+    native = aaria._core.Batch(spec_text("aaria-v0"), 2, 0)
+    native.step(np.zeros((2, native.action_dim), np.float32))
+    restore, (spec, states) = native.__reduce__()
+    state = json.loads(states[1])
+    state["sim"]["qd"] = state["sim"]["qd"][:-1]
+    with pytest.raises(aaria.SpecError, match=r"states\[1\]\.state\.qd"):
+        restore(spec, [states[0], json.dumps(state)])
+    with pytest.raises(aaria.SpecError, match=r"states\[0\]"):
+        restore(spec, ["{}"])
+    twin = restore(spec, states)
+    assert twin.num_envs == 2

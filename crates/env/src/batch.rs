@@ -5,7 +5,7 @@
 
 use crate::config::{EnvConfig, TaskConfig};
 use crate::observation::{ObsConfig, ObsLayout};
-use crate::sim::{InitialState, Shared, Sim, StepOutcome, action_dim};
+use crate::sim::{InitialState, Shared, Sim, SimState, StepOutcome, action_dim};
 use crate::task::excite::Nominal;
 use crate::task::sysid::Prior;
 use aaria_robot::ImuConfig;
@@ -13,6 +13,7 @@ use aaria_robot::SensorSetup;
 use aaria_robot::SpecError;
 use aaria_robot::{RobotSpec, SpecFile};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// Why a batch call was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -65,19 +66,39 @@ pub const MAX_ENVS: usize = 1 << 20;
 /// pool wake-up.
 const SEQUENTIAL_BELOW: usize = 8;
 
-/// What an environment did since its last reset: its episode's seed and every action row it
-/// stepped with. Stepping is deterministic, so this rebuilds the environment bit for bit
-/// ([`Batch::restore`]); it is at most one episode of actions.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct History {
+/// What an environment was reset with: its episode's seed, and the robot spec and initial state
+/// it was given instead of the batch's.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Episode {
     /// Seed of the current episode.
     pub seed: u64,
     /// The robot spec the episode's robot was drawn from (JSON text), when not the batch's.
     pub robot: Option<String>,
     /// The episode's given initial state, when not the drawn one.
     pub initial: Option<InitialState>,
-    /// The action rows stepped since the reset, one after the other (`action_dim` each).
-    pub actions: Vec<f32>,
+}
+
+/// One environment's exact state: what it was reset with, where it is since, and its last
+/// step's outcome. [`Batch::restore`] rebuilds the environment from it bit for bit, whatever the
+/// episode's length (its size does not grow with the steps).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EnvState {
+    /// The reset.
+    pub episode: Episode,
+    sim: SimState,
+    outcome: StepOutcome,
+}
+
+impl EnvState {
+    /// The state as JSON text (floats round-trip exactly).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("an environment state is plain data")
+    }
+
+    /// The state from [`EnvState::to_json`]'s text; errors name the offending field.
+    pub fn from_json(text: &str) -> Result<Self, SpecError> {
+        aaria_robot::from_json_text(text)
+    }
 }
 
 /// `N` environments of one spec.
@@ -89,7 +110,7 @@ pub struct Batch {
     config: EnvConfig,
     shared: Shared,
     sims: Vec<Sim>,
-    histories: Vec<History>,
+    episodes: Vec<Episode>,
     /// Observations, row-major `N × layout.size`.
     pub obs: Vec<f32>,
     /// Per environment, the last step's outcome.
@@ -105,36 +126,38 @@ impl Batch {
         Self::with_seeds(spec, (0..num_envs as u64).map(|i| seed.wrapping_add(i)).collect())
     }
 
-    /// Rebuilds a batch from the histories of its environments (see [`Batch::histories`]): each
-    /// environment is reset with its seed and stepped with its actions, which gives the same
-    /// state, observation and last outcome, bit for bit.
-    pub fn restore(spec: &str, histories: Vec<History>) -> Result<Self, BatchError> {
-        let mut batch = Self::with_seeds(spec, histories.iter().map(|h| h.seed).collect())?;
-        let (n, dim) = (histories.len(), batch.action_dim());
-        for (i, history) in histories.into_iter().enumerate() {
-            if history.robot.is_some() || history.initial.is_some() {
-                batch.reset_with(i, history.seed, history.robot.as_deref(), history.initial.as_ref())?;
+    /// Rebuilds a batch from the states of its environments (see [`Batch::states`]): each
+    /// environment is reset as its state says and put where it was, which gives the same state,
+    /// observation and last outcome, bit for bit. Errors name the environment and the field.
+    pub fn restore(spec: &str, states: Vec<EnvState>) -> Result<Self, BatchError> {
+        let mut batch = Self::with_seeds(spec, states.iter().map(|s| s.episode.seed).collect())?;
+        for (i, state) in states.into_iter().enumerate() {
+            let Episode { seed, robot, initial } = &state.episode;
+            if robot.is_some() || initial.is_some() {
+                batch.reset_with(i, *seed, robot.as_deref(), initial.as_ref())?;
             }
-            let rows = history.actions.len() / dim;
-            if history.actions.len() != rows * dim {
-                let expected = (rows + 1) * dim;
-                return Err(BatchError::ActionShape { dim, expected, got: history.actions.len(), num_envs: n });
-            }
-            if let Some(index) = history.actions.iter().position(|a| !a.is_finite()) {
-                return Err(BatchError::NonFinite { index });
-            }
-            for row in history.actions.chunks_exact(dim) {
-                batch.outcomes[i] = batch.sims[i].step(row);
-            }
-            batch.histories[i] = history;
+            batch.sims[i].restore(&state.sim).map_err(|e| e.within(&format!("states[{i}]")))?;
+            batch.outcomes[i] = state.outcome;
             batch.observe(i);
         }
         Ok(batch)
     }
 
-    /// Per environment, its seed and actions since its last reset.
-    pub fn histories(&self) -> &[History] {
-        &self.histories
+    /// Per environment, what it was last reset with.
+    pub fn episodes(&self) -> &[Episode] {
+        &self.episodes
+    }
+
+    /// Environment `i`'s exact state (see [`EnvState`]).
+    pub fn state(&self, i: usize) -> Result<EnvState, BatchError> {
+        let num_envs = self.sims.len();
+        let sim = self.sims.get(i).ok_or(BatchError::Index { index: i, num_envs })?;
+        Ok(EnvState { episode: self.episodes[i].clone(), sim: sim.state(), outcome: self.outcomes[i] })
+    }
+
+    /// Every environment's exact state, in order.
+    pub fn states(&self) -> Vec<EnvState> {
+        (0..self.sims.len()).map(|i| self.state(i).expect("in range")).collect()
     }
 
     /// The spec (JSON text) the batch was built from.
@@ -163,18 +186,14 @@ impl Batch {
         let shared = Shared { sensors, prior, nominal, layout };
         let sims =
             seeds.iter().map(|&seed| Sim::new(&robots, &config, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
-        let capacity = config.episode_steps() * action_dim(&config.task, slots);
-        let histories = seeds
-            .iter()
-            .map(|&seed| History { seed, actions: Vec::with_capacity(capacity), ..History::default() })
-            .collect();
+        let episodes = seeds.iter().map(|&seed| Episode { seed, ..Episode::default() }).collect();
         let mut batch = Self {
             spec: spec.to_string(),
             robots,
             config,
             shared,
             sims,
-            histories,
+            episodes,
             obs,
             outcomes: vec![StepOutcome::default(); num_envs],
         };
@@ -231,9 +250,7 @@ impl Batch {
         let given = robot.map(RobotSpec::parse).transpose()?;
         let robots = given.as_ref().unwrap_or(&self.robots);
         self.sims[i] = Sim::with_start(robots, &self.config, &self.shared, seed, initial)?;
-        let history = &mut self.histories[i];
-        (history.seed, history.robot, history.initial) = (seed, robot.map(str::to_string), initial.cloned());
-        history.actions.clear();
+        self.episodes[i] = Episode { seed, robot: robot.map(str::to_string), initial: initial.cloned() };
         self.outcomes[i] = StepOutcome::default();
         self.observe(i);
         Ok(())
@@ -266,20 +283,14 @@ impl Batch {
             return Err(BatchError::Index { index: a.len(), num_envs: n });
         }
         let (layout, d) = (&self.shared.layout, self.shared.layout.size);
-        let step_one = |i: usize,
-                        (sim, history): (&mut Sim, &mut History),
-                        obs: &mut [f32],
-                        outcome: &mut StepOutcome,
-                        action: &[f32]| {
+        let step_one = |i: usize, sim: &mut Sim, obs: &mut [f32], outcome: &mut StepOutcome, action: &[f32]| {
             if active.is_none_or(|a| a[i]) {
                 *outcome = sim.step(action);
                 sim.observe(layout, obs);
-                history.actions.extend_from_slice(action);
             }
         };
         if n < SEQUENTIAL_BELOW || rayon::current_num_threads() == 1 {
-            let envs = self.sims.iter_mut().zip(self.histories.iter_mut());
-            let rows = envs.zip(self.obs.chunks_mut(d)).zip(self.outcomes.iter_mut());
+            let rows = self.sims.iter_mut().zip(self.obs.chunks_mut(d)).zip(self.outcomes.iter_mut());
             for (i, ((env, obs), outcome)) in rows.enumerate() {
                 step_one(i, env, obs, outcome, &actions[i * dim..(i + 1) * dim]);
             }
@@ -290,15 +301,12 @@ impl Batch {
         let min_len = n.div_ceil(4 * rayon::current_num_threads()).max(SEQUENTIAL_BELOW / 2);
         self.sims
             .par_iter_mut()
-            .zip(self.histories.par_iter_mut())
             .zip(self.obs.par_chunks_mut(d))
             .zip(self.outcomes.par_iter_mut())
             .zip(actions.par_chunks(dim))
             .enumerate()
             .with_min_len(min_len)
-            .for_each(|(i, ((((sim, history), obs), outcome), action))| {
-                step_one(i, (sim, history), obs, outcome, action)
-            });
+            .for_each(|(i, (((sim, obs), outcome), action))| step_one(i, sim, obs, outcome, action));
         Ok(())
     }
 }

@@ -5,7 +5,7 @@
 //!
 //! - [`EnvConfig`]: the `task` section ([`TaskConfig`]), with the simulation and action settings.
 //! - [`Sim`]: one environment; [`Batch`]: many, stepped in parallel (rayon), independent of the
-//!   thread count; [`History`] rebuilds an environment bit for bit.
+//!   thread count; an [`EnvState`] rebuilds an environment bit for bit.
 //! - [`ObsLayout`]: the observation's named parts ([`ObsConfig`]: parts, history, statistics).
 //! - The tasks: reach (in `sim.rs`), identification (`task/sysid.rs`: the prior over the
 //!   [`N_ESTIMATES`] estimated quantities), excitation (`task/excite.rs`: the least-squares
@@ -22,10 +22,10 @@ mod sim;
 mod task;
 
 pub use aaria_robot::MAX_DOF;
-pub use batch::{Batch, BatchError, History, MAX_ENVS};
+pub use batch::{Batch, BatchError, EnvState, Episode, MAX_ENVS};
 pub use config::{EnvConfig, TaskConfig};
 pub use observation::{HistoryConfig, OBS_BOUND, ObsConfig, ObsLayout, PART_NAMES};
-pub use sim::{InitialState, Sim, StepOutcome, action_dim};
+pub use sim::{InitialState, Sim, SimState, StepOutcome, action_dim};
 pub use task::excite::{Estimator, MAX_VALIDATION_STATES, information_size, kinematics_size};
 pub use task::sysid::{N_ESTIMATES, n_estimates};
 

@@ -6,6 +6,7 @@
 //! the observation's parts show (before clipping). Nothing allocates after [`EpisodeMemory::new`].
 
 use crate::observation::MemoryLayout;
+use serde::{Deserialize, Serialize};
 
 /// History ring and running sums of one episode.
 #[derive(Clone, Debug, Default)]
@@ -38,6 +39,36 @@ impl EpisodeMemory {
             sample: vec![0.0; stats_width],
             samples: 0,
         }
+    }
+
+    /// The samples so far as plain data.
+    pub(crate) fn memory_state(&self) -> MemoryState {
+        MemoryState {
+            ring: self.ring.clone(),
+            sum: self.sum.clone(),
+            sum_sq: self.sum_sq.clone(),
+            samples: self.samples,
+        }
+    }
+
+    /// Continues from `state` (of a memory of the same layout); on error (the field and why)
+    /// nothing changes.
+    pub(crate) fn set_memory_state(&mut self, state: &MemoryState) -> Result<(), (&'static str, String)> {
+        let sizes = [
+            ("ring", state.ring.len(), self.ring.len()),
+            ("sum", state.sum.len(), self.sum.len()),
+            ("sum_sq", state.sum_sq.len(), self.sum_sq.len()),
+        ];
+        for (name, got, want) in sizes {
+            if got != want {
+                return Err((name, format!("expected {want} values, got {got}")));
+            }
+        }
+        self.ring.copy_from_slice(&state.ring);
+        self.sum.copy_from_slice(&state.sum);
+        self.sum_sq.copy_from_slice(&state.sum_sq);
+        self.samples = state.samples;
+        Ok(())
     }
 
     /// Whether there is anything to remember.
@@ -112,6 +143,19 @@ impl EpisodeMemory {
             *dst = if self.samples == 0 { 0.0 } else { value(self.sum[offset + k], self.sum_sq[offset + k], n) as f32 };
         }
     }
+}
+
+/// What an [`EpisodeMemory`] has recorded, as plain data.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub(crate) struct MemoryState {
+    /// The history ring (`history_steps × history_width`).
+    pub(crate) ring: Vec<f32>,
+    /// Sums of the statistics values.
+    pub(crate) sum: Vec<f64>,
+    /// Sums of squares of the statistics values.
+    pub(crate) sum_sq: Vec<f64>,
+    /// Samples recorded since the reset.
+    pub(crate) samples: usize,
 }
 
 /// Offset and size of `part` among the concatenated `(part, size)` entries.

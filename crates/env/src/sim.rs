@@ -19,8 +19,12 @@ use aaria_robot::SpecError;
 use aaria_robot::{RobotSpec, Stream};
 use aaria_robot::{SensorSetup, SensorSuite};
 use rand::RngExt;
+use serde::{Deserialize, Serialize};
 
 use aaria_robot::MAX_DOF;
+
+mod snapshot;
+pub use snapshot::SimState;
 
 /// Length of the action vector of `task` with `slots` joint slots: `slots` efforts, then the
 /// [`n_estimates`] of `sysid`.
@@ -45,7 +49,7 @@ pub struct Shared {
 }
 
 /// What one step reports.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StepOutcome {
     /// Reward of the step: `reward_task + reward_ctrl`.
     pub reward: f64,
@@ -64,7 +68,7 @@ pub struct StepOutcome {
 
 /// A given initial state of an episode: joint positions (rad or m) and velocities (rad/s or
 /// m/s), one per joint of the robot.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct InitialState {
     /// Joint positions.
     pub q: Vec<f64>,

@@ -2,7 +2,7 @@
 //! refused before anything moves, episodes truncated at the time limit.
 
 use aaria_env::InitialState;
-use aaria_env::{Batch, BatchError, History};
+use aaria_env::{Batch, BatchError, EnvState};
 
 /// Joint slots of the shipped specs (six, as for every spec of up to six joint rows).
 const SLOTS: usize = aaria_robot::MIN_JOINT_SLOTS;
@@ -123,38 +123,97 @@ fn a_diverging_simulation_truncates_with_a_flag_and_never_emits_nan() {
     assert!(diverged_at.is_some(), "the coarse step must diverge before the time limit");
 }
 
-#[test]
-fn a_batch_restored_from_its_histories_continues_bit_for_bit() {
-    let mut batch = Batch::new(SPEC, 3, 11).unwrap();
+/// The shipped specs of every task: reach; identification with IMUs; excitation (estimator).
+const TASK_SPECS: [&str; 3] = [
+    SPEC,
+    include_str!("../../../python/aaria/specs/aaria-v0.json"),
+    include_str!("../../../python/aaria/specs/aaria-excite-v0.json"),
+];
+
+/// Steps envs 0 and 1 for 22 steps (env 1 reset with a given robot and start at step 15,
+/// env 2 idle after it), the state of a running episode of every kind.
+fn ran_batch(spec: &str) -> Batch {
+    let mut batch = Batch::new(spec, 3, 11).unwrap();
+    let dim = batch.action_dim();
+    let acts =
+        |t: usize| -> Vec<f32> { (0..3 * dim).map(|i| (((i * 7 + t * 13) % 17) as f32 / 8.0 - 1.0) * 0.9).collect() };
     for t in 0..15 {
-        batch.step(&actions(3, t), None).unwrap();
+        batch.step(&acts(t), None).unwrap();
     }
-    let robot = aaria_robot::sample_robot(SPEC, 999).unwrap();
+    let robot = aaria_robot::sample_robot(spec, 999).unwrap();
     let n = robot.joints.len();
     let initial = InitialState { q: vec![0.2; n], qd: vec![-0.5; n] };
     batch.reset_with(1, 42, Some(&robot.to_json()), Some(&initial)).unwrap();
     for t in 15..22 {
-        batch.step(&actions(3, t), Some(&[true, true, false])).unwrap();
+        batch.step(&acts(t), Some(&[true, true, false])).unwrap();
     }
-    let histories: Vec<History> = batch.histories().to_vec();
-    assert_eq!(histories[1].seed, 42);
-    assert_eq!(histories[1].initial.as_ref(), Some(&initial));
-    assert_eq!(histories[2].actions.len(), 15 * SLOTS, "an inactive env records nothing");
-    let mut restored = Batch::restore(SPEC, histories).unwrap();
-    assert_eq!(restored.obs, batch.obs);
-    assert_eq!(restored.outcomes, batch.outcomes);
-    assert_eq!(restored.sim(1).robot_json(), robot.to_json());
-    for t in 22..40 {
-        batch.step(&actions(3, t), None).unwrap();
-        restored.step(&actions(3, t), None).unwrap();
-        assert_eq!(restored.obs, batch.obs, "step {t}");
+    batch
+}
+
+/// The reach spec observing every part, with history and statistics (`qdd` is read from the
+/// dynamics work space, the memory from the episode so far).
+fn spec_observing_everything() -> String {
+    let mut spec: serde_json::Value = serde_json::from_str(SPEC).unwrap();
+    spec["observation"] = serde_json::json!({
+        "parts": ["q", "qd", "qdd", "effort", "mask", "tool", "target", "imu", "imu_mask"],
+        "history": {"steps": 3, "parts": ["qdd", "effort", "imu"]},
+        "statistics": ["qd", "imu"],
+    });
+    spec.to_string()
+}
+
+#[test]
+fn a_batch_restored_from_its_states_continues_bit_for_bit() {
+    let everything = spec_observing_everything();
+    for spec in TASK_SPECS.into_iter().chain([everything.as_str()]) {
+        let mut batch = ran_batch(spec);
+        let states: Vec<EnvState> = batch.states();
+        assert_eq!(states[1].episode.seed, 42);
+        assert!(states[1].episode.initial.is_some() && states[1].episode.robot.is_some());
+        let through_json = states.iter().map(|s| EnvState::from_json(&s.to_json()).unwrap()).collect();
+        let mut restored = Batch::restore(spec, through_json).unwrap();
+        assert_eq!(restored.obs, batch.obs);
+        assert_eq!(restored.outcomes, batch.outcomes);
+        assert_eq!(restored.sim(1).robot_json(), batch.sim(1).robot_json());
+        let dim = batch.action_dim();
+        for t in 22..60 {
+            let a: Vec<f32> = (0..3 * dim).map(|i| ((i * 5 + t * 3) % 11) as f32 / 5.0 - 1.0).collect();
+            batch.step(&a, None).unwrap();
+            restored.step(&a, None).unwrap();
+            assert_eq!(restored.obs, batch.obs, "step {t}");
+            assert_eq!(restored.outcomes, batch.outcomes, "step {t}");
+            assert_eq!(restored.sim(0).estimate_error.to_bits(), batch.sim(0).estimate_error.to_bits());
+        }
     }
 }
 
 #[test]
-fn a_bad_history_is_refused() {
-    let bad = vec![History { seed: 0, actions: vec![0.0; SLOTS + 1], ..History::default() }];
-    assert!(matches!(Batch::restore(SPEC, bad), Err(BatchError::ActionShape { .. })));
-    let nan = vec![History { seed: 0, actions: vec![f32::NAN; SLOTS], ..History::default() }];
-    assert!(matches!(Batch::restore(SPEC, nan), Err(BatchError::NonFinite { .. })));
+fn a_state_does_not_grow_with_the_episode() {
+    let mut batch = Batch::new(TASK_SPECS[1], 1, 3).unwrap();
+    let size = |b: &Batch| b.state(0).unwrap().to_json().len();
+    batch.step(&vec![0.1; batch.action_dim()], None).unwrap();
+    let early = size(&batch);
+    for _ in 0..200 {
+        batch.step(&vec![0.1; batch.action_dim()], None).unwrap();
+    }
+    assert!(size(&batch) <= early + 64, "{} bytes after 201 steps, {early} after one", size(&batch));
+}
+
+#[test]
+fn a_bad_state_is_refused_with_its_path() {
+    let batch = ran_batch(TASK_SPECS[1]);
+    let good = batch.state(0).unwrap().to_json();
+    let mut value: serde_json::Value = serde_json::from_str(&good).unwrap();
+    value["sim"]["q"].as_array_mut().unwrap().push(0.0.into());
+    let short = EnvState::from_json(&value.to_string()).unwrap();
+    let err = Batch::restore(TASK_SPECS[1], vec![short]).unwrap_err();
+    assert!(err.to_string().contains("states[0].state.q"), "{err}");
+    let mut value: serde_json::Value = serde_json::from_str(&good).unwrap();
+    value["sim"]["sensors"]["progress"][0]["readings"] = u64::MAX.into();
+    let runaway = EnvState::from_json(&value.to_string()).unwrap();
+    let err = Batch::restore(TASK_SPECS[1], vec![runaway]).unwrap_err();
+    assert!(err.to_string().contains("sensors.progress[0].readings"), "{err}");
+    let err = EnvState::from_json(&good.replace("\"steps\"", "\"stpes\"")).unwrap_err();
+    assert!(err.to_string().contains("sim"), "{err}");
+    assert!(matches!(batch.state(3), Err(BatchError::Index { .. })));
 }

@@ -5,10 +5,10 @@ use crate::errors::{classes, py_err};
 use crate::guard::detached;
 use aaria_env::InitialState;
 use aaria_env::OBS_BOUND;
-use aaria_env::{Batch, History};
+use aaria_env::{Batch, BatchError, EnvState};
 use aaria_robot::MAX_DOF;
 use numpy::ndarray::Array1;
-use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
+use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::sync::{Mutex, PoisonError};
@@ -44,58 +44,31 @@ impl PyBatch {
         Ok(Self { batch: Mutex::new(batch) })
     }
 
-    /// Rebuilds a batch from each environment's episode seed, robot spec (JSON text, None for
-    /// the batch's), given initial state `(q, qd)` (None for the drawn one) and the actions
-    /// `(steps · action_dim,)` float32 it stepped with since (what pickling stores).
+    /// Rebuilds a batch from each environment's exact state (JSON text, as `__reduce__` gives
+    /// it): the copy continues bit for bit. A bad state raises `SpecError` naming the field.
     #[staticmethod]
-    fn _restore(
-        py: Python<'_>,
-        spec: &str,
-        seeds: Vec<u64>,
-        robots: Vec<Option<String>>,
-        initials: Vec<Option<(Vec<f64>, Vec<f64>)>>,
-        actions: Vec<PyReadonlyArray1<'_, f32>>,
-    ) -> PyResult<Self> {
-        let n = seeds.len();
-        if robots.len() != n || initials.len() != n || actions.len() != n {
-            let message = format!(
-                "_restore: {n} seeds, {} robots, {} initial states, {} action logs",
-                robots.len(),
-                initials.len(),
-                actions.len()
-            );
-            return Err(classes::ArgumentError::new_err(message));
-        }
-        let mut histories = Vec::with_capacity(n);
-        for (((seed, robot), initial), a) in seeds.into_iter().zip(robots).zip(initials).zip(&actions) {
-            let initial = initial.map(|(q, qd)| InitialState { q, qd });
-            histories.push(History { seed, robot, initial, actions: a.as_slice()?.to_vec() });
-        }
-        let batch = detached(py, || Batch::restore(spec, histories))?.map_err(py_err)?;
+    fn _restore(py: Python<'_>, spec: &str, states: Vec<String>) -> PyResult<Self> {
+        let batch = detached(py, || {
+            let states = states
+                .iter()
+                .enumerate()
+                .map(|(i, text)| EnvState::from_json(text).map_err(|e| e.within(&format!("states[{i}]")).into()));
+            Batch::restore(spec, states.collect::<Result<Vec<_>, BatchError>>()?)
+        })?
+        .map_err(py_err)?;
         Ok(Self { batch: Mutex::new(batch) })
     }
 
-    /// Pickling (and `copy.deepcopy`): the spec, and per environment what it was reset with and
-    /// the actions since; unpickling replays them, which restores the state bit for bit.
+    /// Pickling (and `copy.deepcopy`): the spec, and per environment its exact state (what it
+    /// was reset with and where it is since, JSON text of a size that does not grow with the
+    /// episode); unpickling rebuilds it bit for bit.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let py = slf.py();
-        let (spec, histories) = slf.get().with(|b| (b.spec().to_string(), b.histories().to_vec()));
-        let seeds: Vec<u64> = histories.iter().map(|h| h.seed).collect();
-        let robots: Vec<Option<String>> = histories.iter().map(|h| h.robot.clone()).collect();
-        let initials: Vec<Option<(Vec<f64>, Vec<f64>)>> =
-            histories.iter().map(|h| h.initial.as_ref().map(|s| (s.q.clone(), s.qd.clone()))).collect();
-        let actions: Vec<Bound<'py, PyArray1<f32>>> =
-            histories.into_iter().map(|h| h.actions.into_pyarray(py)).collect();
-        let args = PyTuple::new(
-            py,
-            [
-                spec.into_pyobject(py)?.into_any(),
-                seeds.into_pyobject(py)?,
-                robots.into_pyobject(py)?,
-                initials.into_pyobject(py)?,
-                actions.into_pyobject(py)?,
-            ],
-        )?;
+        let (spec, states) = slf.get().with(|b| {
+            let states: Vec<String> = b.states().iter().map(EnvState::to_json).collect();
+            (b.spec().to_string(), states)
+        });
+        let args = PyTuple::new(py, [spec.into_pyobject(py)?.into_any(), states.into_pyobject(py)?])?;
         Ok((slf.get_type().getattr("_restore")?, args))
     }
 

@@ -7,9 +7,9 @@ use crate::error::SpecError;
 use crate::mounts::{Placement, default_mounts, ideal_readings};
 use crate::spec::Stream;
 use aaria_dynamics::{Data, DynamicsError, Model};
-use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel, NoisePlan};
+use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel, NoisePlan, Progress};
 use rand::Rng;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::sync::{Arc, OnceLock};
 
 /// What every environment of a batch shares: the realised noise model and the placement.
@@ -137,6 +137,34 @@ impl SensorSuite {
         &self.slots
     }
 
+    /// Per sensor (in mount order), how far it is into its run.
+    pub fn progress(&self) -> Vec<SensorProgress> {
+        self.imus.iter().map(|imu| SensorProgress::from(imu.progress())).collect()
+    }
+
+    /// Puts every sensor where `progress` says (one entry per mount, see [`Imu::resume`]) with
+    /// `readings` as the last reading of every slot: the suite then continues bit for bit like
+    /// the one `progress` and `readings` were taken from. Costs one noise step per reading made.
+    /// On error nothing changes.
+    pub fn resume(&mut self, progress: &[SensorProgress], readings: &[f32]) -> Result<(), SpecError> {
+        if progress.len() != self.imus.len() {
+            let message = format!("expected {} sensors, got {}", self.imus.len(), progress.len());
+            return Err(SpecError::invalid("sensors.progress", message));
+        }
+        if readings.len() != self.readings.len() {
+            let message = format!("expected {} values, got {}", self.readings.len(), readings.len());
+            return Err(SpecError::invalid("sensors.readings", message));
+        }
+        let mut imus = self.imus.clone();
+        for (k, (imu, p)) in imus.iter_mut().zip(progress).enumerate() {
+            imu.resume(&Progress::from(*p))
+                .map_err(|e| SpecError::invalid(format!("sensors.progress[{k}]"), e.to_string()))?;
+        }
+        self.imus = imus;
+        self.readings.copy_from_slice(readings);
+        Ok(())
+    }
+
     /// Reads every sensor at the state `(q, qd, qdd)`: one output sample each.
     pub fn sample(&mut self, model: &Model, data: &mut Data, state: [&[f64]; 3]) -> Result<(), DynamicsError> {
         ideal_readings(model, data, state, &self.mounts, &mut self.rate, &mut self.force)?;
@@ -150,6 +178,38 @@ impl SensorSuite {
             }
         }
         Ok(())
+    }
+}
+
+/// Where one sensor of a [`SensorSuite`] is in its run, as plain data (see
+/// [`aaria_imu::Progress`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SensorProgress {
+    /// Readings made since t = 0.
+    pub readings: u64,
+    /// Physics samples in the partial decimation window.
+    pub window: usize,
+    /// Sum of the window's ideal rates, rad/s, sensor frame.
+    pub sum_rate: [f64; 3],
+    /// Sum of the window's ideal specific forces, m/s², sensor frame.
+    pub sum_force: [f64; 3],
+}
+
+impl From<Progress> for SensorProgress {
+    fn from(p: Progress) -> Self {
+        Self {
+            readings: p.readings,
+            window: p.window,
+            sum_rate: p.sum_rate.to_array(),
+            sum_force: p.sum_force.to_array(),
+        }
+    }
+}
+
+impl From<SensorProgress> for Progress {
+    fn from(p: SensorProgress) -> Self {
+        let v = aaria_dynamics::glam::DVec3::from_array;
+        Progress { readings: p.readings, window: p.window, sum_rate: v(p.sum_rate), sum_force: v(p.sum_force) }
     }
 }
 

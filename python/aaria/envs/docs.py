@@ -33,9 +33,10 @@ identification task stays the spec's. Options apply to that episode only.
 
 PICKLING = r"""
 ## Pickling
-`pickle` and `copy.deepcopy` restore the exact state: the native batch keeps each episode's seed,
-given robot and initial state and the actions since the reset, and replays them, so the copy's next
-steps equal the original's bit for bit.
+`pickle` and `copy.deepcopy` restore the exact state: each sub-env's reset (seed, given robot and
+initial state) and its state since (joint state, sensors' progress and last readings, observation
+memory, estimator), a few KiB however long the episode; the copy's next steps equal the original's
+bit for bit.
 """
 
 def section_of(doc: str, title: str) -> str:

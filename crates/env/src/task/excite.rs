@@ -31,6 +31,7 @@ use aaria_robot::{RobotSpec, Stream};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
 
 /// Most validation states a spec may ask for.
 pub const MAX_VALIDATION_STATES: usize = 1024;
@@ -381,6 +382,38 @@ impl Estimator {
         }
     }
 
+    /// What the samples so far have changed, as plain data.
+    pub(crate) fn running_state(&self) -> EstimatorState {
+        EstimatorState {
+            information: self.information.clone(),
+            moment: self.moment.clone(),
+            estimate: self.estimate.clone(),
+            rng: self.rng.clone(),
+            samples: self.samples,
+            error: self.error,
+        }
+    }
+
+    /// Continues from `state` (of an estimator of the same robot); on error (the field and why)
+    /// nothing changes.
+    pub(crate) fn set_running_state(&mut self, state: &EstimatorState) -> Result<(), (&'static str, String)> {
+        let n = self.estimate.len();
+        for (name, got, want) in [
+            ("information", state.information.len(), n * n),
+            ("moment", state.moment.len(), n),
+            ("estimate", state.estimate.len(), n),
+        ] {
+            if got != want {
+                return Err((name, format!("expected {want} values, got {got}")));
+            }
+        }
+        self.information.copy_from_slice(&state.information);
+        self.moment.copy_from_slice(&state.moment);
+        self.estimate.copy_from_slice(&state.estimate);
+        (self.rng, self.samples, self.error) = (state.rng.clone(), state.samples, state.error);
+        Ok(())
+    }
+
     /// Number of parameters, `10·n_bodies + nv`.
     pub fn n_params(&self) -> usize {
         self.estimate.len()
@@ -415,4 +448,22 @@ impl Estimator {
     pub fn validation_gram(&self) -> &[f64] {
         &self.validation_gram
     }
+}
+
+/// What an [`Estimator`]'s samples have changed, as plain data: the information matrix and
+/// moment (prior included), the estimate, the measurement-noise stream and the sample count.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct EstimatorState {
+    /// `A`, row-major `n × n`.
+    pub information: Vec<f64>,
+    /// `r`.
+    pub moment: Vec<f64>,
+    /// `θ̂`.
+    pub estimate: Vec<f64>,
+    /// The measurement noise stream where the next sample draws.
+    pub rng: Pcg64,
+    /// Samples added.
+    pub samples: usize,
+    /// `e` of the estimate.
+    pub error: f64,
 }
