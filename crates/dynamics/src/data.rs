@@ -100,44 +100,90 @@ pub(crate) struct Scratch {
 impl Data {
     /// Allocates the work space for `model`.
     pub fn new(model: &Model) -> Self {
-        let nb = model.n_bodies();
-        let nv = model.nv();
-        let z = || vec![0.0; nv];
+        let mut data = Self::empty();
+        data.fit(model);
+        data
+    }
+
+    /// A work space that fits no model yet (see [`Data::fit`]); allocates nothing.
+    pub fn empty() -> Self {
         Self {
             base: BaseMotion::FIXED,
-            parent_m_body: vec![Transform::IDENTITY; nb],
-            world_m_body: vec![Transform::IDENTITY; nb],
+            parent_m_body: Vec::new(),
+            world_m_body: Vec::new(),
             world_m_tool: Transform::IDENTITY,
-            v: vec![Motion::ZERO; nb],
-            a: vec![Motion::ZERO; nb],
-            f: vec![Force::ZERO; nb],
-            qdd: z(),
-            tau: z(),
-            mass_matrix: vec![0.0; nv * nv],
+            v: Vec::new(),
+            a: Vec::new(),
+            f: Vec::new(),
+            qdd: Vec::new(),
+            tau: Vec::new(),
+            mass_matrix: Vec::new(),
             regressor: Vec::new(),
-            ia: vec![SymMat6::ZERO; nb],
-            axis: vec![Motion::ZERO; nb],
-            ov: vec![Motion::ZERO; nb],
-            oa: vec![Motion::ZERO; nb],
-            pa: vec![Force::ZERO; nb],
-            c: vec![Motion::ZERO; nb],
-            u_col: vec![Force::ZERO; nb],
-            d_inv: vec![0.0; nb],
-            u: vec![0.0; nb],
+            ia: Vec::new(),
+            axis: Vec::new(),
+            ov: Vec::new(),
+            oa: Vec::new(),
+            pa: Vec::new(),
+            c: Vec::new(),
+            u_col: Vec::new(),
+            d_inv: Vec::new(),
+            u: Vec::new(),
             scratch: Scratch {
-                q: z(),
-                qd: z(),
-                u: z(),
-                effort: z(),
-                rhs: z(),
-                impulse: z(),
-                response: vec![0.0; nv * nv],
-                column: z(),
-                k_q: [z(), z(), z(), z()],
-                k_qd: [z(), z(), z(), z()],
+                q: Vec::new(),
+                qd: Vec::new(),
+                u: Vec::new(),
+                effort: Vec::new(),
+                rhs: Vec::new(),
+                impulse: Vec::new(),
+                response: Vec::new(),
+                column: Vec::new(),
+                k_q: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
+                k_qd: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
                 exp: crate::exponential::Modes::default(),
             },
         }
+    }
+
+    /// Makes this work space what [`Data::new`] gives for `model` (sizes and values, the base
+    /// fixed at the origin, no regressor), reusing its buffers: it allocates only to grow past
+    /// the largest model it has fitted. One work space then serves models of any size in turn
+    /// (one per thread), and what a call computes never depends on the model before.
+    pub fn fit(&mut self, model: &Model) {
+        let (nb, nv) = (model.n_bodies(), model.nv());
+        fn refill<T: Clone>(buffer: &mut Vec<T>, len: usize, value: T) {
+            buffer.clear();
+            buffer.resize(len, value);
+        }
+        self.base = BaseMotion::FIXED;
+        self.world_m_tool = Transform::IDENTITY;
+        for x in [&mut self.parent_m_body, &mut self.world_m_body] {
+            refill(x, nb, Transform::IDENTITY);
+        }
+        for m in [&mut self.v, &mut self.a, &mut self.axis, &mut self.ov, &mut self.oa, &mut self.c] {
+            refill(m, nb, Motion::ZERO);
+        }
+        for f in [&mut self.f, &mut self.pa, &mut self.u_col] {
+            refill(f, nb, Force::ZERO);
+        }
+        refill(&mut self.ia, nb, SymMat6::ZERO);
+        let s = &mut self.scratch;
+        for x in [&mut self.d_inv, &mut self.u] {
+            refill(x, nb, 0.0);
+        }
+        for x in
+            [&mut self.qdd, &mut self.tau, &mut s.q, &mut s.qd, &mut s.u, &mut s.effort, &mut s.rhs, &mut s.impulse]
+        {
+            refill(x, nv, 0.0);
+        }
+        refill(&mut s.column, nv, 0.0);
+        for x in s.k_q.iter_mut().chain(s.k_qd.iter_mut()) {
+            refill(x, nv, 0.0);
+        }
+        for x in [&mut self.mass_matrix, &mut s.response] {
+            refill(x, nv * nv, 0.0);
+        }
+        self.regressor.clear();
+        s.exp = crate::exponential::Modes::default();
     }
 
     /// True when this work space was made for a model of this size.

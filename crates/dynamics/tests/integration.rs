@@ -252,3 +252,37 @@ fn integrator_names_round_trip() {
     let err = "rk5".parse::<Integrator>().unwrap_err();
     assert!(err.to_string().contains("`rk5`") && err.to_string().contains("`euler`"), "{err}");
 }
+
+/// One work space refitted to models of different sizes in turn (as an environment batch's
+/// thread uses it) steps each model to the same bits as a work space of its own, under every
+/// integrator: nothing a step computes depends on the model the work space served before.
+#[test]
+fn a_refitted_work_space_steps_like_a_fresh_one() {
+    let models: Vec<Model> = [(6, 1), (2, 2), (4, 3), (6, 4), (1, 5)]
+        .into_iter()
+        .map(|(n, seed)| {
+            common::chain_with(n, seed, |k, j| {
+                j.damping = if k % 2 == 0 { 40.0 } else { 0.0 };
+                j.friction = 0.3;
+            })
+        })
+        .collect();
+    let mut shared = Data::new(&models[0]);
+    for integrator in [Integrator::Rk4, Integrator::Exponential, Integrator::SemiImplicitEuler] {
+        let opts = StepOptions { dt: 2e-3, substeps: 3, integrator };
+        let mut states: Vec<State> = models.iter().map(State::zeros).collect();
+        let mut fresh = states.clone();
+        for round in 0..4 {
+            for (i, model) in models.iter().enumerate() {
+                let effort: Vec<f64> = (0..model.nv()).map(|k| ((k + round + i) % 5) as f64 - 2.0).collect();
+                shared.fit(model);
+                step(model, &mut shared, &mut states[i], &effort, &NoDrive, &opts).unwrap();
+                let mut own = Data::new(model);
+                step(model, &mut own, &mut fresh[i], &effort, &NoDrive, &opts).unwrap();
+                let bits = |s: &State| s.q.iter().chain(&s.qd).map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&states[i]), bits(&fresh[i]), "{integrator:?}, model {i}, round {round}");
+                assert_eq!(shared.qdd, own.qdd);
+            }
+        }
+    }
+}

@@ -20,6 +20,7 @@ mod motion;
 mod observation;
 mod sim;
 mod task;
+mod work;
 
 pub use aaria_robot::MAX_DOF;
 pub use batch::{Batch, BatchError, EnvState, Episode, MAX_ENVS};

@@ -11,8 +11,9 @@ use crate::motion::JointTargets;
 use crate::observation::{OBS_BOUND, ObsLayout};
 use crate::task::excite::{Estimator, EstimatorSettings, Nominal};
 use crate::task::sysid::{N_ESTIMATES, Prior, n_estimates, truth};
+use crate::work::with_work;
 use aaria_dynamics::glam::DVec3;
-use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, StepOptions, rnea, step};
+use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, StepOptions, Transform, rnea, step};
 use aaria_robot::MotionTargets;
 use aaria_robot::RobotDescription;
 use aaria_robot::SpecError;
@@ -82,15 +83,17 @@ pub struct Sim {
     config: EnvConfig,
     robot: RobotDescription,
     model: Model,
-    data: Data,
     state: State,
+    /// Joint accelerations and actuator efforts of the last evaluation (the first `nv` entries).
+    qdd: [f64; MAX_DOF],
+    tau: [f64; MAX_DOF],
     /// The state before the last step, restored if the step diverges (preallocated).
     backup: State,
     effort: [f64; MAX_DOF],
     /// Prescribed motion of the motion-controlled joints over the current control step.
     targets: JointTargets,
-    /// Tool position at the current state, world frame, m.
-    tool: DVec3,
+    /// Tool pose at the current state, `world_m_tool` (m).
+    tool: Transform,
     target: DVec3,
     steps: usize,
     /// Joint slots of the spec's layouts.
@@ -133,7 +136,6 @@ impl Sim {
         }
         let rate_hz = 1.0 / config.control_dt();
         let suite = sensors.map(|s| SensorSuite::new(s, &robot, seed, rate_hz, slots)).transpose()?;
-        let data = Data::new(&model);
         let state = State::zeros(&model);
         let mut motion = [false; MAX_DOF];
         for (k, m) in motion.iter_mut().enumerate().take(model.nv()) {
@@ -144,12 +146,13 @@ impl Sim {
             config: *config,
             robot,
             model,
-            data,
+            qdd: [0.0; MAX_DOF],
+            tau: [0.0; MAX_DOF],
             backup: state.clone(),
             state,
             effort: [0.0; MAX_DOF],
             targets,
-            tool: DVec3::ZERO,
+            tool: Transform::IDENTITY,
             target: DVec3::ZERO,
             steps: 0,
             slots,
@@ -162,13 +165,19 @@ impl Sim {
         };
         sim.truth = truth(&sim.robot, &sim.model, slots);
         sim.start_estimator(shared, seed)?;
-        sim.draw_episode(seed).map_err(|e| SpecError::invalid("robot", e.to_string()))?;
-        if let Some(start) = initial {
-            sim.set_initial_state(start)?;
-        }
-        sim.evaluate_at_rest().map_err(|e| SpecError::invalid("robot", e.to_string()))?;
-        sim.remember();
+        with_work(&mut sim, |sim| &sim.model, |sim, data| sim.start_episode(data, seed, initial))?;
         Ok(sim)
+    }
+
+    /// The episode's initial state (drawn or given), target and first evaluation.
+    fn start_episode(&mut self, data: &mut Data, seed: u64, initial: Option<&InitialState>) -> Result<(), SpecError> {
+        self.draw_episode(data, seed).map_err(|e| SpecError::invalid("robot", e.to_string()))?;
+        if let Some(start) = initial {
+            self.set_initial_state(start)?;
+        }
+        self.evaluate_at_rest(data).map_err(|e| SpecError::invalid("robot", e.to_string()))?;
+        self.remember();
+        Ok(())
     }
 
     /// The excitation task's estimator for this episode's robot.
@@ -192,8 +201,8 @@ impl Sim {
     fn update_estimate(&mut self) -> f64 {
         let Some(estimator) = self.estimator.as_mut() else { return 0.0 };
         let before = estimator.error;
-        let (q, qd) = (&self.state.q, &self.state.qd);
-        if estimator.add_sample(&self.model, q, qd, &self.data.qdd, &self.data.tau).is_ok() {
+        let (q, qd, n) = (&self.state.q, &self.state.qd, self.model.nv());
+        if estimator.add_sample(&self.model, q, qd, &self.qdd[..n], &self.tau[..n]).is_ok() {
             self.estimate_error = estimator.error;
         }
         let floor = f64::MIN_POSITIVE;
@@ -226,7 +235,7 @@ impl Sim {
     }
 
     /// Initial state near q = 0 and a target the tool can reach (the tool at random joint values).
-    fn draw_episode(&mut self, seed: u64) -> Result<(), DynamicsError> {
+    fn draw_episode(&mut self, data: &mut Data, seed: u64) -> Result<(), DynamicsError> {
         let n = self.model.nv();
         let mut init = Stream::InitialState.rng(seed);
         let mut task = Stream::Task.rng(seed);
@@ -239,8 +248,8 @@ impl Sim {
         }
         self.state.qd.fill(0.0);
         self.state.t = 0.0;
-        aaria_dynamics::forward_kinematics(&self.model, &mut self.data, &q_target)?;
-        self.target = self.data.world_m_tool.trans;
+        aaria_dynamics::forward_kinematics(&self.model, data, &q_target)?;
+        self.target = data.world_m_tool.trans;
         self.effort = [0.0; MAX_DOF];
         self.targets.hold(0.0, &self.state.q);
         self.steps = 0;
@@ -249,38 +258,42 @@ impl Sim {
 
     /// Accelerations and the first sensor sample at the initial state, under the efforts of a
     /// zero action with motion-controlled joints held.
-    fn evaluate_at_rest(&mut self) -> Result<(), DynamicsError> {
-        let effort = self.efforts(&[0.0; MAX_DOF]).0;
+    fn evaluate_at_rest(&mut self, data: &mut Data) -> Result<(), DynamicsError> {
+        let effort = self.efforts(data, &[0.0; MAX_DOF]).0;
         let n = self.model.nv();
-        aaria_dynamics::set_effort(&self.model, &mut self.data, &effort[..n])?;
-        aaria_dynamics::evaluate_state(&self.model, &mut self.data, &mut self.state, &self.targets)?;
-        self.record_effort();
-        self.read_sensors()?;
-        self.update_tool()
+        aaria_dynamics::set_effort(&self.model, data, &effort[..n])?;
+        aaria_dynamics::evaluate_state(&self.model, data, &mut self.state, &self.targets)?;
+        self.record_evaluation(data);
+        self.read_sensors(data)?;
+        self.update_tool(data)
     }
 
-    /// Keeps the actuator efforts of the last evaluation (`data.tau`) over their action scales.
-    fn record_effort(&mut self) {
-        for k in 0..self.model.nv() {
-            self.effort[k] = self.data.tau[k] / self.effort_scale(k).max(f64::MIN_POSITIVE);
+    /// Keeps the accelerations and actuator efforts of the last evaluation (`data.qdd`,
+    /// `data.tau`), and the efforts over their action scales.
+    fn record_evaluation(&mut self, data: &Data) {
+        let n = self.model.nv();
+        self.qdd[..n].copy_from_slice(&data.qdd);
+        self.tau[..n].copy_from_slice(&data.tau);
+        for k in 0..n {
+            self.effort[k] = self.tau[k] / self.effort_scale(k).max(f64::MIN_POSITIVE);
         }
     }
 
-    fn read_sensors(&mut self) -> Result<(), DynamicsError> {
+    fn read_sensors(&mut self, data: &mut Data) -> Result<(), DynamicsError> {
         let Some(suite) = self.sensors.as_mut() else { return Ok(()) };
         let n = self.model.nv();
         let mut qdd = [0.0; MAX_DOF];
-        qdd[..n].copy_from_slice(&self.data.qdd);
-        suite.sample(&self.model, &mut self.data, [&self.state.q, &self.state.qd, &qdd[..n]])
+        qdd[..n].copy_from_slice(&data.qdd);
+        suite.sample(&self.model, data, [&self.state.q, &self.state.qd, &qdd[..n]])
     }
 
     /// Joint efforts for an action (gravity compensation included) and the mean squared action.
-    fn efforts(&mut self, action: &[f32]) -> ([f64; MAX_DOF], f64) {
+    fn efforts(&self, data: &mut Data, action: &[f32]) -> ([f64; MAX_DOF], f64) {
         let n = self.model.nv();
         let mut effort = [0.0; MAX_DOF];
         if self.config.action.gravity_compensation {
             let zeros = [0.0; MAX_DOF];
-            if let Ok(g) = rnea(&self.model, &mut self.data, &self.state.q, &zeros[..n], &zeros[..n]) {
+            if let Ok(g) = rnea(&self.model, data, &self.state.q, &zeros[..n], &zeros[..n]) {
                 effort[..n].copy_from_slice(g);
             }
         }
@@ -336,10 +349,18 @@ impl Sim {
         &self.model
     }
 
-    /// Work space holding the body poses at the current state (forward kinematics is run on
-    /// every step and reset).
-    pub fn data(&self) -> &Data {
-        &self.data
+    /// A fresh work space holding the body poses at the current state (forward kinematics;
+    /// allocates: for pictures, not for stepping).
+    pub fn posed(&self) -> Data {
+        let mut data = Data::new(&self.model);
+        // The state is finite and of the model's length (a step restores the last finite one).
+        let _ = aaria_dynamics::forward_kinematics(&self.model, &mut data, &self.state.q);
+        data
+    }
+
+    /// The tool's pose at the current state, `world_m_tool` (m).
+    pub fn tool_pose(&self) -> Transform {
+        self.tool
     }
 
     /// Degrees of freedom of this episode's robot.
@@ -362,23 +383,27 @@ impl Sim {
     /// One control step under `action` (length [`action_dim`], entries in [-1, 1] after clipping;
     /// efforts past the robot's joints are ignored).
     pub fn step(&mut self, action: &[f32]) -> StepOutcome {
+        with_work(self, |sim| &sim.model, |sim, data| sim.step_in(data, action))
+    }
+
+    fn step_in(&mut self, data: &mut Data, action: &[f32]) -> StepOutcome {
         let n = self.model.nv();
-        let (effort, mean_action_sq) = self.efforts(action);
+        let (effort, mean_action_sq) = self.efforts(data, action);
         self.start_targets(action);
         let sim = &self.config.simulation;
         let opts = StepOptions { dt: sim.dt, substeps: sim.substeps, integrator: sim.integrator };
         self.backup.t = self.state.t;
         self.backup.q.copy_from_slice(&self.state.q);
         self.backup.qd.copy_from_slice(&self.state.qd);
-        let result = step(&self.model, &mut self.data, &mut self.state, &effort[..n], &self.targets, &opts);
+        let result = step(&self.model, data, &mut self.state, &effort[..n], &self.targets, &opts);
         self.steps += 1;
-        let diverged = result.is_err() || self.read_sensors().is_err();
+        let diverged = result.is_err() || self.read_sensors(data).is_err();
         if diverged {
             std::mem::swap(&mut self.state, &mut self.backup);
         } else {
-            self.record_effort();
+            self.record_evaluation(data);
         }
-        let _ = self.update_tool();
+        let _ = self.update_tool(data);
         let reduction = if diverged { 0.0 } else { self.update_estimate() };
         self.remember();
         let reward_task = self.task_reward(action, reduction);
@@ -404,7 +429,7 @@ impl Sim {
                 self.estimate_error = prior.normalised_error(&estimate, &self.truth.0, &self.truth.1);
                 -self.estimate_error
             }
-            _ => -self.tool.distance(self.target),
+            _ => -self.tool.trans.distance(self.target),
         }
     }
 
@@ -422,9 +447,9 @@ impl Sim {
 
     /// Forward kinematics at the current state, once per step: the tool position the reward and
     /// the observation read.
-    fn update_tool(&mut self) -> Result<(), DynamicsError> {
-        aaria_dynamics::forward_kinematics(&self.model, &mut self.data, &self.state.q)?;
-        self.tool = self.data.world_m_tool.trans;
+    fn update_tool(&mut self, data: &mut Data) -> Result<(), DynamicsError> {
+        aaria_dynamics::forward_kinematics(&self.model, data, &self.state.q)?;
+        self.tool = data.world_m_tool;
         Ok(())
     }
 
@@ -450,10 +475,10 @@ impl Sim {
         match name {
             "q" => joints(dst, &self.state.q),
             "qd" => joints(dst, &self.state.qd),
-            "qdd" => joints(dst, &self.data.qdd),
+            "qdd" => joints(dst, &self.qdd),
             "effort" => joints(dst, &self.effort),
             "mask" => dst[..n].fill(1.0),
-            "tool" => dst.copy_from_slice(&self.tool.to_array().map(|v| v as f32)),
+            "tool" => dst.copy_from_slice(&self.tool.trans.to_array().map(|v| v as f32)),
             "target" => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
             "imu" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
             "imu_mask" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),

@@ -338,7 +338,7 @@ impl PyBatch {
     #[pyo3(signature = (i, fov_deg=70.0))]
     fn tool_camera(&self, i: usize, fov_deg: f64) -> PyResult<String> {
         self.check_index(i)?;
-        let camera = self.with(|b| aaria_render::Camera::at_tool(&b.sim(i).data().world_m_tool, fov_deg));
+        let camera = self.with(|b| aaria_render::Camera::at_tool(&b.sim(i).tool_pose(), fov_deg));
         Ok(camera.to_json())
     }
 
@@ -389,7 +389,7 @@ fn reward_term_arrays<'py>(
 fn scene_of(b: &Batch, i: usize, extras: aaria_render::Extras) -> Vec<aaria_render::Shape> {
     let sim = b.sim(i);
     let mounts = sim.sensors().map_or(&[][..], |s| s.mounts());
-    let mut shapes = aaria_render::scene::robot_shapes(sim.robot(), sim.model(), sim.data(), mounts, extras);
+    let mut shapes = aaria_render::scene::robot_shapes(sim.robot(), sim.model(), &sim.posed(), mounts, extras);
     if matches!(b.config().task, aaria_env::TaskConfig::Reach { .. }) {
         shapes.push(aaria_render::scene::target_ball(sim.target()));
     }

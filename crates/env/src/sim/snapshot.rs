@@ -6,6 +6,7 @@
 use super::Sim;
 use crate::memory::MemoryState;
 use crate::task::excite::EstimatorState;
+use crate::work::with_work;
 use aaria_robot::{SensorProgress, SpecError};
 use serde::{Deserialize, Serialize};
 
@@ -55,8 +56,8 @@ impl Sim {
             t: self.state.t,
             q: self.state.q.clone(),
             qd: self.state.qd.clone(),
-            qdd: self.data.qdd.clone(),
-            tau: self.data.tau.clone(),
+            qdd: self.qdd[..n].to_vec(),
+            tau: self.tau[..n].to_vec(),
             effort: self.effort[..n].to_vec(),
             sensors,
             memory: self.memory.memory_state(),
@@ -74,8 +75,8 @@ impl Sim {
         (self.steps, self.state.t, self.estimate_error) = (state.steps, state.t, state.estimate_error);
         self.state.q.copy_from_slice(&state.q);
         self.state.qd.copy_from_slice(&state.qd);
-        self.data.qdd.copy_from_slice(&state.qdd);
-        self.data.tau.copy_from_slice(&state.tau);
+        self.qdd[..n].copy_from_slice(&state.qdd);
+        self.tau[..n].copy_from_slice(&state.tau);
         self.effort[..n].copy_from_slice(&state.effort);
         self.memory.set_memory_state(&state.memory).map_err(|(f, m)| invalid(&format!("memory.{f}"), m))?;
         if let (Some(suite), Some(s)) = (self.sensors.as_mut(), &state.sensors) {
@@ -84,7 +85,7 @@ impl Sim {
         if let (Some(estimator), Some(s)) = (self.estimator.as_mut(), &state.estimator) {
             estimator.set_running_state(s).map_err(|(f, m)| invalid(&format!("estimator.{f}"), m))?;
         }
-        self.update_tool().map_err(|e| invalid("q", e.to_string()))
+        with_work(self, |sim| &sim.model, |sim, data| sim.update_tool(data)).map_err(|e| invalid("q", e.to_string()))
     }
 
     /// The checks of [`Sim::restore`] that must pass before anything changes.
