@@ -1,6 +1,7 @@
 //! Criterion benchmarks of the hot paths: FK, RNEA, ABA, CRBA for 1–6 joint chains.
 use aaria_dynamics::{
-    BatchData, Data, LANES, LaneData, Model, aba, aba_batch, crba, forward_kinematics, hybrid_lanes, rnea,
+    BatchData, Data, Integrator, LANES, LaneData, LaneRobot, Model, NoDrive, State, StepOptions, aba, aba_batch,
+    advance, advance_lanes, crba, forward_kinematics, hybrid_lanes, rnea,
 };
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -105,5 +106,44 @@ fn bench_mixed(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_all, bench_batch, bench_mixed);
+/// One control step of the shipped `Aaria-v0` (the exponential integrator, 4 × 2.5 ms, damped
+/// joints) for four 6-joint robots of different structure: [`advance_lanes`] (per robot) against
+/// the scalar [`advance`] of each.
+fn bench_advance(c: &mut Criterion) {
+    let models: Vec<Model> = (0..LANES as u64).map(|l| common::chain_with(6, 40 + l, |_, j| j.damping = 2.0)).collect();
+    let opts = StepOptions { dt: 2.5e-3, substeps: 4, integrator: Integrator::Exponential };
+    let effort = vec![0.5; 6];
+    let fresh = |m: &Model| {
+        let mut s = State::zeros(m);
+        s.qd.fill(0.3);
+        s
+    };
+    let mut g = c.benchmark_group("advance6");
+    g.throughput(criterion::Throughput::Elements(LANES as u64));
+    let mut datas: Vec<Data> = models.iter().map(Data::new).collect();
+    let mut lanes = LaneData::<LANES>::for_chains(6);
+    g.bench_function("advance_lanes_4", |b| {
+        b.iter(|| {
+            let mut states: Vec<State> = models.iter().map(fresh).collect();
+            let mut robots: Vec<LaneRobot<'_>> = models
+                .iter()
+                .zip(datas.iter_mut())
+                .zip(states.iter_mut())
+                .map(|((model, data), state)| LaneRobot { model, data, state, effort: &effort, drive: &NoDrive })
+                .collect();
+            advance_lanes(&mut lanes, &mut robots, &opts).unwrap()
+        })
+    });
+    g.bench_function("advance_scalar_4", |b| {
+        b.iter(|| {
+            for (model, data) in models.iter().zip(datas.iter_mut()) {
+                let mut state = fresh(model);
+                advance(model, data, &mut state, black_box(&effort), &NoDrive, &opts).unwrap();
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_all, bench_batch, bench_mixed, bench_advance);
 criterion_main!(benches);

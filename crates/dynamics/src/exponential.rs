@@ -219,7 +219,7 @@ impl Modes {
     }
 
     /// The weights for step `h` (recomputed only when `h` changes).
-    fn prepare(&mut self, h: f64) {
+    pub(crate) fn prepare(&mut self, h: f64) {
         if self.h != h {
             for (w, &lambda) in self.weights[..self.n].iter_mut().zip(&self.rates) {
                 *w = ModeWeights::new(lambda, h);
@@ -284,36 +284,82 @@ pub(crate) fn exponential_update(
     mut accel: impl FnMut(&mut [f64], &mut [f64], f64, &mut [f64]) -> Result<(), DynamicsError>,
 ) -> Result<(), DynamicsError> {
     let n = q.len();
+    let (mut q_in, mut qd_in) = ([[0.0; N]], [[0.0; N]]);
+    q_in[0][..n].copy_from_slice(q);
+    qd_in[0][..n].copy_from_slice(qd);
     modes.prepare(h);
-    let mut acc = [0.0; N];
+    exponential_update_lanes([&*modes], h, &mut q_in, &mut qd_in, |q, qd, s, out| {
+        accel(&mut q[0][..n], &mut qd[0][..n], s, &mut out[0][..n])
+    })?;
+    q.copy_from_slice(&q_in[0][..n]);
+    qd.copy_from_slice(&qd_in[0][..n]);
+    Ok(())
+}
+
+/// [`exponential_update`] of `W` robots at once, each with its own modes, prepared for `h`
+/// ([`Modes::prepare`]; lane `l` has `modes[l].n` degrees of freedom, its entries past them
+/// ignored): `accel(q, qd, s, out)` gives every lane's accelerations at once, so that a stage is
+/// one sweep of the lane kernels. Each lane computes exactly what [`exponential_update`] does for
+/// it alone.
+pub(crate) fn exponential_update_lanes<const W: usize>(
+    modes: [&Modes; W],
+    h: f64,
+    q: &mut [[f64; N]; W],
+    qd: &mut [[f64; N]; W],
+    mut accel: impl FnMut(&mut [[f64; N]; W], &mut [[f64; N]; W], f64, &mut [[f64; N]; W]) -> Result<(), DynamicsError>,
+) -> Result<(), DynamicsError> {
+    debug_assert!(modes.iter().all(|m| m.n == 0 || m.h == h), "modes prepared for the step");
+    let mut acc = [[0.0; N]; W];
+    let (mut v_n, mut g_n) = ([[0.0; N]; W], [[0.0; N]; W]);
     // Stage n, at the start.
-    accel(q, qd, 0.0, &mut acc[..n])?;
-    let v_n = modes.modal(qd);
-    let g_n = modes.modal_g(&acc[..n], &v_n);
-    // Stage a: half a step under G_n.
-    let (mut q_a, mut qd_a) = ([0.0; N], [0.0; N]);
-    let v_a = modes.half_flow(q, &v_n, &g_n, &mut q_a[..n], &mut qd_a[..n]);
-    accel(&mut q_a[..n], &mut qd_a[..n], 0.5, &mut acc[..n])?;
-    let g_a = modes.modal_g(&acc[..n], &v_a);
-    // Stage b: half a step from the start under G_a.
-    let (mut q_b, mut qd_b) = ([0.0; N], [0.0; N]);
-    let v_b = modes.half_flow(q, &v_n, &g_a, &mut q_b[..n], &mut qd_b[..n]);
-    accel(&mut q_b[..n], &mut qd_b[..n], 0.5, &mut acc[..n])?;
-    let g_b = modes.modal_g(&acc[..n], &v_b);
-    // Stage c: half a step from a under 2·G_b − G_n.
-    let g_ab: [f64; N] = std::array::from_fn(|r| 2.0 * g_b[r] - g_n[r]);
-    let (mut q_c, mut qd_c) = ([0.0; N], [0.0; N]);
-    let v_c = modes.half_flow(&q_a[..n], &v_a, &g_ab, &mut q_c[..n], &mut qd_c[..n]);
-    accel(&mut q_c[..n], &mut qd_c[..n], 1.0, &mut acc[..n])?;
-    let g_c = modes.modal_g(&acc[..n], &v_c);
-    // The step's end.
-    let (mut dq, mut v) = ([0.0; N], [0.0; N]);
-    for r in 0..modes.n {
-        (dq[r], v[r]) = modes.weights[r].full_step(v_n[r], [g_n[r], g_a[r], g_b[r], g_c[r]]);
+    accel(q, qd, 0.0, &mut acc)?;
+    for l in 0..W {
+        let n = modes[l].n;
+        v_n[l] = modes[l].modal(&qd[l][..n]);
+        g_n[l] = modes[l].modal_g(&acc[l][..n], &v_n[l]);
     }
-    let q_start: [f64; N] = std::array::from_fn(|k| if k < n { q[k] } else { 0.0 });
-    modes.physical(&dq, Some(&q_start[..n]), q);
-    modes.physical(&v, None, qd);
+    // Stage a: half a step under G_n.
+    let (mut q_a, mut qd_a, mut v_a, mut g_a) = ([[0.0; N]; W], [[0.0; N]; W], [[0.0; N]; W], [[0.0; N]; W]);
+    for l in 0..W {
+        let n = modes[l].n;
+        v_a[l] = modes[l].half_flow(&q[l][..n], &v_n[l], &g_n[l], &mut q_a[l][..n], &mut qd_a[l][..n]);
+    }
+    accel(&mut q_a, &mut qd_a, 0.5, &mut acc)?;
+    for l in 0..W {
+        g_a[l] = modes[l].modal_g(&acc[l][..modes[l].n], &v_a[l]);
+    }
+    // Stage b: half a step from the start under G_a.
+    let (mut q_b, mut qd_b, mut v_b, mut g_b) = ([[0.0; N]; W], [[0.0; N]; W], [[0.0; N]; W], [[0.0; N]; W]);
+    for l in 0..W {
+        let n = modes[l].n;
+        v_b[l] = modes[l].half_flow(&q[l][..n], &v_n[l], &g_a[l], &mut q_b[l][..n], &mut qd_b[l][..n]);
+    }
+    accel(&mut q_b, &mut qd_b, 0.5, &mut acc)?;
+    for l in 0..W {
+        g_b[l] = modes[l].modal_g(&acc[l][..modes[l].n], &v_b[l]);
+    }
+    // Stage c: half a step from a under 2·G_b − G_n.
+    let (mut q_c, mut qd_c, mut v_c, mut g_c) = ([[0.0; N]; W], [[0.0; N]; W], [[0.0; N]; W], [[0.0; N]; W]);
+    for l in 0..W {
+        let n = modes[l].n;
+        let g_ab: [f64; N] = std::array::from_fn(|r| 2.0 * g_b[l][r] - g_n[l][r]);
+        v_c[l] = modes[l].half_flow(&q_a[l][..n], &v_a[l], &g_ab, &mut q_c[l][..n], &mut qd_c[l][..n]);
+    }
+    accel(&mut q_c, &mut qd_c, 1.0, &mut acc)?;
+    for l in 0..W {
+        g_c[l] = modes[l].modal_g(&acc[l][..modes[l].n], &v_c[l]);
+    }
+    // The step's end.
+    for l in 0..W {
+        let m = &modes[l];
+        let (mut dq, mut v) = ([0.0; N], [0.0; N]);
+        for r in 0..m.n {
+            (dq[r], v[r]) = m.weights[r].full_step(v_n[l][r], [g_n[l][r], g_a[l][r], g_b[l][r], g_c[l][r]]);
+        }
+        let q_start = q[l];
+        m.physical(&dq, Some(&q_start[..m.n]), &mut q[l][..m.n]);
+        m.physical(&v, None, &mut qd[l][..m.n]);
+    }
     Ok(())
 }
 

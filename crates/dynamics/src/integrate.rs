@@ -18,6 +18,7 @@ use crate::crba::crba;
 use crate::data::{BaseMotion, Data};
 use crate::error::{DynamicsError, check_len};
 use crate::exponential::exponential_update;
+use crate::impulses::{apply_friction, enforce_limits};
 use crate::kinematics::check_data;
 use crate::model::{Actuation, JointKind, Model};
 
@@ -131,7 +132,7 @@ impl Default for StepOptions {
     }
 }
 
-fn is_free(model: &Model, body: usize) -> bool {
+pub(crate) fn is_free(model: &Model, body: usize) -> bool {
     let j = &model.joints[body];
     j.kind != JointKind::Fixed && j.actuation == Actuation::Effort
 }
@@ -163,6 +164,30 @@ pub fn advance(
     drive: &dyn Drive,
     opts: &StepOptions,
 ) -> Result<(), DynamicsError> {
+    begin_advance(model, data, state, effort, drive, opts)?;
+    for _ in 0..opts.substeps {
+        let h = opts.dt;
+        match opts.integrator {
+            Integrator::SemiImplicitEuler => euler_step(model, data, state, drive, h)?,
+            Integrator::Rk4 => rk4_step(model, data, state, drive, h)?,
+            Integrator::Exponential => exponential_step(model, data, state, drive, h)?,
+        }
+        finish_substep(model, data, state, h, opts.integrator)?;
+    }
+    Ok(())
+}
+
+/// What [`advance`] does before its substeps: checks the inputs, holds the saturated efforts in
+/// `data`, puts the prescribed joints where the drive has them and, for the exponential
+/// integrator, decomposes the damping operator frozen over the call.
+pub(crate) fn begin_advance(
+    model: &Model,
+    data: &mut Data,
+    state: &mut State,
+    effort: &[f64],
+    drive: &dyn Drive,
+    opts: &StepOptions,
+) -> Result<(), DynamicsError> {
     check_data(model, data)?;
     let n = model.nv();
     check_len("effort", effort, n)?;
@@ -183,21 +208,25 @@ pub fn advance(
         data.scratch.exp = work;
         r?;
     }
-    for _ in 0..opts.substeps {
-        let h = opts.dt;
-        match opts.integrator {
-            Integrator::SemiImplicitEuler => euler_step(model, data, state, drive, h)?,
-            Integrator::Rk4 => rk4_step(model, data, state, drive, h)?,
-            Integrator::Exponential => exponential_step(model, data, state, drive, h)?,
-        }
-        // A constant friction force over the step moves q by h·Δqd (Euler's position update
-        // uses the new velocity) or ½·h·Δqd (exact integration, as RK4).
-        let weight = if opts.integrator == Integrator::SemiImplicitEuler { 1.0 } else { 0.5 };
-        apply_friction(model, data, state, h, weight)?;
-        enforce_limits(model, data, state)?;
-        if !(state.q.iter().all(|x| x.is_finite()) && state.qd.iter().all(|x| x.is_finite())) {
-            return Err(DynamicsError::Diverged { t: state.t });
-        }
+    Ok(())
+}
+
+/// What follows the dynamics of a substep of length `h`: Coulomb friction, position limits, and
+/// the check that the state is finite.
+pub(crate) fn finish_substep(
+    model: &Model,
+    data: &mut Data,
+    state: &mut State,
+    h: f64,
+    integrator: Integrator,
+) -> Result<(), DynamicsError> {
+    // A constant friction force over the step moves q by h·Δqd (Euler's position update uses
+    // the new velocity) or ½·h·Δqd (exact integration, as RK4).
+    let weight = if integrator == Integrator::SemiImplicitEuler { 1.0 } else { 0.5 };
+    apply_friction(model, data, state, h, weight)?;
+    enforce_limits(model, data, state)?;
+    if !(state.q.iter().all(|x| x.is_finite()) && state.qd.iter().all(|x| x.is_finite())) {
+        return Err(DynamicsError::Diverged { t: state.t });
     }
     Ok(())
 }
@@ -236,15 +265,7 @@ fn stage_accel(
 ) -> Result<(), DynamicsError> {
     data.base = drive.base(t);
     let mut u = std::mem::take(&mut data.scratch.u);
-    u.copy_from_slice(&data.scratch.effort);
-    let varying = drive.effort(t, &mut u);
-    for (i, j) in model.joints.iter().enumerate() {
-        if let Some(k) = model.dof_of(i) {
-            let effort = if varying { u[k].clamp(-j.effort_limit, j.effort_limit) } else { u[k] };
-            u[k] = effort - j.damping * qd[k];
-        }
-    }
-    drive.prescribed(t, q, qd, &mut u);
+    stage_input(model, &data.scratch.effort, t, q, qd, drive, &mut u);
     let r = sweep_unchecked(model, data, q, qd, &u, Sweep { hybrid: true, bias: true, armature });
     data.scratch.u = u;
     r?;
@@ -252,8 +273,31 @@ fn stage_accel(
     Ok(())
 }
 
+/// The hybrid-dynamics input of a stage at `(t, q, qd)` into `u`: per free dof its net effort
+/// (the held `effort`, or the drive's saturated one, minus viscous damping), per prescribed dof
+/// its acceleration; the prescribed entries of `q` and `qd` are overwritten with the drive's.
+pub(crate) fn stage_input(
+    model: &Model,
+    effort: &[f64],
+    t: f64,
+    q: &mut [f64],
+    qd: &mut [f64],
+    drive: &dyn Drive,
+    u: &mut [f64],
+) {
+    u.copy_from_slice(effort);
+    let varying = drive.effort(t, u);
+    for (i, j) in model.joints.iter().enumerate() {
+        if let Some(k) = model.dof_of(i) {
+            let effort = if varying { u[k].clamp(-j.effort_limit, j.effort_limit) } else { u[k] };
+            u[k] = effort - j.damping * qd[k];
+        }
+    }
+    drive.prescribed(t, q, qd, u);
+}
+
 /// Ends a step of length `h`: the time advances and the prescribed joints take their values at it.
-fn end_step(data: &mut Data, state: &mut State, drive: &dyn Drive, h: f64) {
+pub(crate) fn end_step(data: &mut Data, state: &mut State, drive: &dyn Drive, h: f64) {
     state.t += h;
     let mut u = std::mem::take(&mut data.scratch.u);
     apply_prescribed(drive, state.t, state, &mut u);
@@ -341,95 +385,6 @@ fn rk4_step(model: &Model, data: &mut Data, state: &mut State, drive: &dyn Drive
     data.scratch.qd = qd;
     result?;
     end_step(data, state, drive, h);
-    Ok(())
-}
-
-/// Velocity response of the free joints (prescribed ones held) to a unit impulse on dof `k`,
-/// into `scratch.column`: column `k` of the free-joint inverse mass matrix.
-fn unit_response(model: &Model, data: &mut Data, q: &[f64], k: usize) -> Result<(), DynamicsError> {
-    let mut rhs = std::mem::take(&mut data.scratch.rhs);
-    rhs.fill(0.0);
-    rhs[k] = 1.0;
-    let r = sweep_unchecked(model, data, q, q, &rhs, Sweep { hybrid: true, bias: false, armature: Armature::None });
-    data.scratch.rhs = rhs;
-    r?;
-    data.scratch.column.copy_from_slice(&data.qdd);
-    Ok(())
-}
-
-fn apply_impulse(column: &[f64], state: &mut State, p: f64) {
-    for (v, c) in state.qd.iter_mut().zip(column) {
-        *v += p * c;
-    }
-}
-
-/// Most sweeps of projected Gauss–Seidel for the Coulomb friction impulses.
-const FRICTION_SWEEPS: usize = 64;
-
-/// Coulomb friction over a step `h` as impulses bounded by `friction·h` (projected Gauss–Seidel
-/// on the coupled joints): a joint whose other forces stay below its friction does not move,
-/// and every update only removes kinetic energy. The positions move by `weight·h` times the
-/// velocity change, as the friction force acted over the whole step.
-fn apply_friction(model: &Model, data: &mut Data, state: &mut State, h: f64, weight: f64) -> Result<(), DynamicsError> {
-    let n = model.nv();
-    let has_friction = |i: usize| is_free(model, i) && model.joints[i].friction > 0.0;
-    if !(0..model.n_bodies()).any(has_friction) {
-        return Ok(());
-    }
-    for i in (0..model.n_bodies()).filter(|&i| has_friction(i)) {
-        let k = model.dof_index[i];
-        unit_response(model, data, &state.q, k)?;
-        let (col, resp) = (&data.scratch.column, &mut data.scratch.response);
-        resp[k * n..(k + 1) * n].copy_from_slice(col);
-    }
-    data.scratch.impulse.fill(0.0);
-    data.scratch.qd.copy_from_slice(&state.qd);
-    for _ in 0..FRICTION_SWEEPS {
-        let mut largest_change: f64 = 0.0;
-        for i in (0..model.n_bodies()).filter(|&i| has_friction(i)) {
-            let k = model.dof_index[i];
-            let bound = model.joints[i].friction * h;
-            let col = &data.scratch.response[k * n..(k + 1) * n];
-            let old = data.scratch.impulse[k];
-            let new = (old - state.qd[k] / col[k]).clamp(-bound, bound);
-            data.scratch.impulse[k] = new;
-            apply_impulse(col, state, new - old);
-            largest_change = largest_change.max((new - old).abs() / bound);
-        }
-        if largest_change < 1e-13 {
-            break;
-        }
-    }
-    for k in 0..n {
-        state.q[k] += weight * h * (state.qd[k] - data.scratch.qd[k]);
-    }
-    Ok(())
-}
-
-/// Puts joints past a limit back on it and removes their outward velocity inelastically.
-fn enforce_limits(model: &Model, data: &mut Data, state: &mut State) -> Result<(), DynamicsError> {
-    for i in 0..model.n_bodies() {
-        if !is_free(model, i) {
-            continue;
-        }
-        let k = model.dof_index[i];
-        let [lo, hi] = model.joints[i].limits;
-        let (q, qd) = (state.q[k], state.qd[k]);
-        let outward = if q < lo {
-            state.q[k] = lo;
-            qd < 0.0
-        } else if q > hi {
-            state.q[k] = hi;
-            qd > 0.0
-        } else {
-            false
-        };
-        if outward {
-            unit_response(model, data, &state.q, k)?;
-            apply_impulse(&data.scratch.column, state, -qd / data.scratch.column[k]);
-            state.qd[k] = 0.0;
-        }
-    }
     Ok(())
 }
 

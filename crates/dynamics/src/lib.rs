@@ -34,6 +34,7 @@ mod data;
 mod energy;
 mod error;
 pub mod exponential;
+mod impulses;
 mod inertia;
 mod integrate;
 mod kinematics;
@@ -59,7 +60,8 @@ pub use integrate::{
 };
 pub use kinematics::{forward_accelerations, forward_kinematics};
 pub use lanes::{
-    BatchData, LANES, LaneData, Lanes, Width, aba_batch, aba_lanes, damped_net_lanes, euler_step_lanes, hybrid_lanes,
+    BatchData, LANES, LaneData, LaneResults, LaneRobot, Lanes, Width, aba_batch, aba_lanes, advance_lanes,
+    damped_net_lanes, euler_step_lanes, hybrid_lanes,
 };
 pub use mdh::{LinkGeometry, MdhRow, geometric_link};
 pub use model::{Actuation, Joint, JointKind, MAX_BODIES, Model, ModelError, Tool};

@@ -10,6 +10,7 @@
 //! so a robot stepped alone (`W` = 1) and in a group of four give the same trajectory. On x86-64
 //! CPUs with AVX2 the four-lane sweep runs in a build for them, chosen at run time.
 
+mod integrate;
 mod simd;
 mod spatial;
 mod step;
@@ -17,6 +18,7 @@ mod sweep;
 
 use crate::error::{DynamicsError, check_len};
 use crate::model::{Actuation, Model};
+pub use integrate::{LaneResults, LaneRobot, advance_lanes};
 use simd::{L, M3, V3};
 pub use simd::{Lanes, Width};
 use spatial::{S6, Sym6};

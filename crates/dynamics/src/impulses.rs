@@ -1,0 +1,104 @@
+//! The impulse phases of a step (see [`crate::integrate`]): Coulomb friction as impulses bounded
+//! by `friction·h`, solved by projected Gauss–Seidel on the coupled joints, and inelastic
+//! position limits. Both only ever remove kinetic energy.
+
+use crate::aba::{Armature, Sweep, sweep_unchecked};
+use crate::data::Data;
+use crate::error::DynamicsError;
+use crate::integrate::{State, is_free};
+use crate::model::Model;
+
+/// Velocity response of the free joints (prescribed ones held) to a unit impulse on dof `k`,
+/// into `scratch.column`: column `k` of the free-joint inverse mass matrix.
+fn unit_response(model: &Model, data: &mut Data, q: &[f64], k: usize) -> Result<(), DynamicsError> {
+    let mut rhs = std::mem::take(&mut data.scratch.rhs);
+    rhs.fill(0.0);
+    rhs[k] = 1.0;
+    let r = sweep_unchecked(model, data, q, q, &rhs, Sweep { hybrid: true, bias: false, armature: Armature::None });
+    data.scratch.rhs = rhs;
+    r?;
+    data.scratch.column.copy_from_slice(&data.qdd);
+    Ok(())
+}
+
+fn apply_impulse(column: &[f64], state: &mut State, p: f64) {
+    for (v, c) in state.qd.iter_mut().zip(column) {
+        *v += p * c;
+    }
+}
+
+/// Most sweeps of projected Gauss–Seidel for the Coulomb friction impulses.
+const FRICTION_SWEEPS: usize = 64;
+
+/// Coulomb friction over a step `h` as impulses bounded by `friction·h` (projected Gauss–Seidel
+/// on the coupled joints): a joint whose other forces stay below its friction does not move,
+/// and every update only removes kinetic energy. The positions move by `weight·h` times the
+/// velocity change, as the friction force acted over the whole step.
+pub(crate) fn apply_friction(
+    model: &Model,
+    data: &mut Data,
+    state: &mut State,
+    h: f64,
+    weight: f64,
+) -> Result<(), DynamicsError> {
+    let n = model.nv();
+    let has_friction = |i: usize| is_free(model, i) && model.joints[i].friction > 0.0;
+    if !(0..model.n_bodies()).any(has_friction) {
+        return Ok(());
+    }
+    for i in (0..model.n_bodies()).filter(|&i| has_friction(i)) {
+        let k = model.dof_index[i];
+        unit_response(model, data, &state.q, k)?;
+        let (col, resp) = (&data.scratch.column, &mut data.scratch.response);
+        resp[k * n..(k + 1) * n].copy_from_slice(col);
+    }
+    data.scratch.impulse.fill(0.0);
+    data.scratch.qd.copy_from_slice(&state.qd);
+    for _ in 0..FRICTION_SWEEPS {
+        let mut largest_change: f64 = 0.0;
+        for i in (0..model.n_bodies()).filter(|&i| has_friction(i)) {
+            let k = model.dof_index[i];
+            let bound = model.joints[i].friction * h;
+            let col = &data.scratch.response[k * n..(k + 1) * n];
+            let old = data.scratch.impulse[k];
+            let new = (old - state.qd[k] / col[k]).clamp(-bound, bound);
+            data.scratch.impulse[k] = new;
+            apply_impulse(col, state, new - old);
+            largest_change = largest_change.max((new - old).abs() / bound);
+        }
+        if largest_change < 1e-13 {
+            break;
+        }
+    }
+    for k in 0..n {
+        state.q[k] += weight * h * (state.qd[k] - data.scratch.qd[k]);
+    }
+    Ok(())
+}
+
+/// Puts joints past a limit back on it and removes their outward velocity inelastically.
+pub(crate) fn enforce_limits(model: &Model, data: &mut Data, state: &mut State) -> Result<(), DynamicsError> {
+    for i in 0..model.n_bodies() {
+        if !is_free(model, i) {
+            continue;
+        }
+        let k = model.dof_index[i];
+        let [lo, hi] = model.joints[i].limits;
+        let (q, qd) = (state.q[k], state.qd[k]);
+        let outward = if q < lo {
+            state.q[k] = lo;
+            qd < 0.0
+        } else if q > hi {
+            state.q[k] = hi;
+            qd > 0.0
+        } else {
+            false
+        };
+        if outward {
+            unit_response(model, data, &state.q, k)?;
+            apply_impulse(&data.scratch.column, state, -qd / data.scratch.column[k]);
+            state.qd[k] = 0.0;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,197 @@
+//! The exponential integrator (ETDRK4) for `W` robots at once: each lane's modal decomposition,
+//! friction and limits stay scalar (in the lane's own [`Data`]), and each of a substep's four
+//! stages is one [`hybrid_lanes`] sweep for all lanes.
+
+use super::simd::{Lanes, Width};
+use super::{LaneData, hybrid_lanes};
+use crate::data::{BaseMotion, Data};
+use crate::error::DynamicsError;
+use crate::exponential::{MAX_DOF as N, Modes, exponential_update_lanes};
+use crate::integrate::{Drive, Integrator, State, StepOptions, begin_advance, end_step, finish_substep, stage_input};
+use crate::model::Model;
+
+/// One robot of a lane group and what it is stepped with (the arguments of [`crate::advance`]).
+pub struct LaneRobot<'a> {
+    /// The robot: a serial chain with a fixed base.
+    pub model: &'a Model,
+    /// Its scalar work space (the modal decomposition, friction, limits, the last stage's `qdd`).
+    pub data: &'a mut Data,
+    /// Its state, advanced in place.
+    pub state: &'a mut State,
+    /// Actuator efforts held over the call, one per dof (N·m or N).
+    pub effort: &'a [f64],
+    /// Its prescribed joints.
+    pub drive: &'a dyn Drive,
+}
+
+impl std::fmt::Debug for LaneRobot<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LaneRobot").field("nv", &self.model.nv()).field("state", &self.state).finish_non_exhaustive()
+    }
+}
+
+/// Per robot of a group, the result of its advance.
+pub type LaneResults<const W: usize> = [Result<(), DynamicsError>; W];
+
+/// [`crate::advance`] under the exponential integrator for up to `W` robots at once, `lanes` a
+/// work space of [`LaneData::for_chains`] at least as long as every chain. Each robot's result
+/// equals its own scalar `advance` up to rounding and is the same bits for any `W` and whatever
+/// the other robots are, so a robot stepped alone (`W` = 1) and in any group agree bit for bit.
+/// A robot's failure is its own: when a stage sweep fails (a singular inertia, a non-finite
+/// position), every robot of the group is stepped again alone from its state before. The error
+/// is the group's: bad options, more than `W` robots, a base that moves, a robot that does not
+/// fit the lanes (nothing has moved then).
+pub fn advance_lanes<const W: usize>(
+    lanes: &mut LaneData<W>,
+    robots: &mut [LaneRobot<'_>],
+    opts: &StepOptions,
+) -> Result<LaneResults<W>, DynamicsError>
+where
+    Lanes<W>: Width,
+{
+    if robots.len() > W || opts.integrator != Integrator::Exponential {
+        return Err(DynamicsError::BadOption("advance_lanes: at most W robots, under the exponential integrator"));
+    }
+    for (l, r) in robots.iter_mut().enumerate() {
+        if r.drive.base(r.state.t) != BaseMotion::FIXED {
+            return Err(DynamicsError::BadOption("advance_lanes: the lanes' base is fixed"));
+        }
+        lanes.load_chain(l, r.model, true)?;
+    }
+    let starts: [Option<State>; W] = std::array::from_fn(|l| robots.get(l).map(|r| r.state.clone()));
+    let all: [bool; W] = std::array::from_fn(|l| l < robots.len());
+    if let Ok(results) = advance_group(lanes, robots, opts, all) {
+        return Ok(results);
+    }
+    let mut results: LaneResults<W> = std::array::from_fn(|_| Ok(()));
+    for (l, start) in starts.into_iter().enumerate() {
+        let Some(start) = start else { continue };
+        robots[l].state.clone_from(&start);
+        let only: [bool; W] = std::array::from_fn(|m| m == l);
+        results[l] = advance_group(lanes, robots, opts, only).and_then(|mut r| std::mem::replace(&mut r[l], Ok(())));
+    }
+    Ok(results)
+}
+
+/// The advance of the robots marked in `chosen` (loaded in their lanes), the others left alone.
+fn advance_group<const W: usize>(
+    lanes: &mut LaneData<W>,
+    robots: &mut [LaneRobot<'_>],
+    opts: &StepOptions,
+    chosen: [bool; W],
+) -> Result<LaneResults<W>, DynamicsError>
+where
+    Lanes<W>: Width,
+{
+    let mut results: LaneResults<W> = std::array::from_fn(|_| Ok(()));
+    for (l, r) in robots.iter_mut().enumerate().filter(|&(l, _)| chosen[l]) {
+        results[l] = begin_advance(r.model, r.data, r.state, r.effort, r.drive, opts);
+    }
+    for _ in 0..opts.substeps {
+        let active: [bool; W] = std::array::from_fn(|l| chosen[l] && results[l].is_ok());
+        substep_lanes(lanes, robots, &active, opts.dt)?;
+        for (l, r) in robots.iter_mut().enumerate().filter(|&(l, _)| active[l]) {
+            end_step(r.data, r.state, r.drive, opts.dt);
+            results[l] = finish_substep(r.model, r.data, r.state, opts.dt, opts.integrator);
+        }
+    }
+    Ok(results)
+}
+
+/// The dynamics of one exponential substep of length `h` for the `active` robots.
+fn substep_lanes<const W: usize>(
+    lanes: &mut LaneData<W>,
+    robots: &mut [LaneRobot<'_>],
+    active: &[bool; W],
+    h: f64,
+) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
+    let idle = Modes::default();
+    let (mut q, mut qd) = ([[0.0; N]; W], [[0.0; N]; W]);
+    for (l, r) in robots.iter_mut().enumerate().filter(|&(l, _)| active[l]) {
+        let n = r.model.nv();
+        q[l][..n].copy_from_slice(&r.state.q);
+        qd[l][..n].copy_from_slice(&r.state.qd);
+        r.data.scratch.exp.prepare(h);
+    }
+    let mut modes: [&Modes; W] = [&idle; W];
+    for (l, r) in robots.iter().enumerate().filter(|&(l, _)| active[l]) {
+        modes[l] = &r.data.scratch.exp;
+    }
+    let starts: [f64; W] = std::array::from_fn(|l| robots.get(l).map_or(0.0, |r| r.state.t));
+    let models: [Option<&Model>; W] = std::array::from_fn(|l| robots.get(l).filter(|_| active[l]).map(|r| r.model));
+    let efforts: [&[f64]; W] = std::array::from_fn(|l| robots.get(l).map_or(&[][..], |r| &r.data.scratch.effort[..]));
+    let drives: [Option<&dyn Drive>; W] = std::array::from_fn(|l| robots.get(l).map(|r| r.drive));
+    let mut last = [[0.0; N]; W];
+    exponential_update_lanes(modes, h, &mut q, &mut qd, |q, qd, s, out| {
+        let stage = StageLanes { models: &models, efforts: &efforts, drives: &drives };
+        stage.accelerations(lanes, [starts, [s * h; W]], q, qd, out)?;
+        last = *out;
+        Ok(())
+    })?;
+    for (l, r) in robots.iter_mut().enumerate().filter(|&(l, _)| active[l]) {
+        let n = r.model.nv();
+        r.state.q.copy_from_slice(&q[l][..n]);
+        r.state.qd.copy_from_slice(&qd[l][..n]);
+        r.data.qdd.copy_from_slice(&last[l][..n]);
+    }
+    Ok(())
+}
+
+/// What a stage of the lanes needs of each robot (`None`: an idle lane).
+struct StageLanes<'s, 'a, const W: usize> {
+    models: &'s [Option<&'a Model>; W],
+    efforts: &'s [&'a [f64]; W],
+    drives: &'s [Option<&'a dyn Drive>; W],
+}
+
+impl<const W: usize> StageLanes<'_, '_, W>
+where
+    Lanes<W>: Width,
+{
+    /// Every lane's accelerations at time `start + offset` and `(q, qd)` into `out` (the
+    /// prescribed entries of `q`, `qd` overwritten by the drives'), by one lane sweep.
+    fn accelerations(
+        &self,
+        lanes: &mut LaneData<W>,
+        [start, offset]: [[f64; W]; 2],
+        q: &mut [[f64; N]; W],
+        qd: &mut [[f64; N]; W],
+        out: &mut [[f64; N]; W],
+    ) -> Result<(), DynamicsError> {
+        let rows = lanes.nv;
+        let (mut q_rows, mut qd_rows, mut u_rows) = ([[0.0; W]; N], [[0.0; W]; N], [[0.0; W]; N]);
+        for l in 0..W {
+            let (Some(model), Some(drive)) = (self.models[l], self.drives[l]) else { continue };
+            let n = model.nv();
+            let mut u = [0.0; N];
+            stage_input(
+                model,
+                self.efforts[l],
+                start[l] + offset[l],
+                &mut q[l][..n],
+                &mut qd[l][..n],
+                drive,
+                &mut u[..n],
+            );
+            for i in 0..model.n_bodies() {
+                if let Some(k) = model.dof_of(i) {
+                    (q_rows[i][l], qd_rows[i][l], u_rows[i][l]) = (q[l][k], qd[l][k], u[k]);
+                }
+            }
+        }
+        let mut qdd_rows = [[0.0; W]; N];
+        hybrid_lanes(lanes, &q_rows[..rows], &qd_rows[..rows], &u_rows[..rows], &mut qdd_rows[..rows])?;
+        for l in 0..W {
+            let Some(model) = self.models[l] else { continue };
+            for i in 0..model.n_bodies() {
+                if let Some(k) = model.dof_of(i) {
+                    out[l][k] = qdd_rows[i][l];
+                }
+            }
+        }
+        Ok(())
+    }
+}

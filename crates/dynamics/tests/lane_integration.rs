@@ -1,0 +1,144 @@
+//! The exponential integrator on lanes ([`advance_lanes`]): each robot of a group of mixed
+//! structure follows its own scalar [`advance`] up to rounding, its bits do not depend on the
+//! group (its lane count, its neighbours, their failures), and a failure stays its own.
+
+mod common;
+
+use aaria_dynamics::{
+    Actuation, Data, Drive, Integrator, JointKind, LaneData, LaneRobot, Lanes, Model, State, StepOptions, Width,
+    advance, advance_lanes,
+};
+use common::Rng;
+
+/// Motion-controlled joints follow `q = 0.3·sin(2t + k)`.
+struct Sine;
+
+impl Drive for Sine {
+    fn prescribed(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        for k in 0..q.len() {
+            if k % 3 == 1 {
+                let phase = 2.0 * t + k as f64;
+                (q[k], qd[k], qdd[k]) = (0.3 * phase.sin(), 0.6 * phase.cos(), -1.2 * phase.sin());
+            }
+        }
+    }
+}
+
+/// A chain of 1-6 joints of mixed kinds, stiff damping on some, friction and limits on others,
+/// dof 1 and 4 (when revolute or prismatic) motion-controlled (as [`Sine`] prescribes them).
+fn robot(seed: u64) -> Model {
+    let mut rng = Rng(seed ^ 0xab);
+    let n = 1 + (rng.next_u64() % 6) as usize;
+    let mut dof = 0;
+    common::chain_with(n, seed, |i, j| {
+        if i > 0 && rng.uniform(0.0, 1.0) < 0.15 {
+            j.kind = JointKind::Fixed;
+            return;
+        }
+        if dof % 3 == 1 {
+            j.actuation = Actuation::Motion;
+        }
+        dof += 1;
+        j.damping = if rng.uniform(0.0, 1.0) < 0.5 { rng.uniform(1.0, 200.0) } else { 0.0 };
+        j.friction = if rng.uniform(0.0, 1.0) < 0.3 { rng.uniform(0.01, 0.5) } else { 0.0 };
+        if rng.uniform(0.0, 1.0) < 0.3 {
+            j.limits = [-0.2, 0.25];
+        }
+    })
+}
+
+const OPTS: StepOptions = StepOptions { dt: 2.5e-3, substeps: 4, integrator: Integrator::Exponential };
+
+fn effort(model: &Model, call: usize) -> Vec<f64> {
+    (0..model.nv()).map(|k| ((k * 7 + call * 3) % 11) as f64 - 5.0).collect()
+}
+
+/// `calls` advances of `models` grouped `W` at a time (in the given order), from rest.
+fn grouped<const W: usize>(models: &[Model], order: &[usize], calls: usize, opts: &StepOptions) -> Vec<State>
+where
+    Lanes<W>: Width,
+{
+    let mut states: Vec<State> = models.iter().map(State::zeros).collect();
+    let mut datas: Vec<Data> = models.iter().map(Data::new).collect();
+    let mut lanes = LaneData::<W>::for_chains(6);
+    for call in 0..calls {
+        let efforts: Vec<Vec<f64>> = models.iter().map(|m| effort(m, call)).collect();
+        for group in order.chunks(W) {
+            let mut robots: Vec<LaneRobot<'_>> = Vec::new();
+            let mut picked: Vec<(usize, &mut State, &mut Data)> = states
+                .iter_mut()
+                .zip(datas.iter_mut())
+                .enumerate()
+                .filter(|(i, _)| group.contains(i))
+                .map(|(i, (s, d))| (i, s, d))
+                .collect();
+            picked.sort_by_key(|(i, ..)| group.iter().position(|g| g == i));
+            for (i, state, data) in picked {
+                robots.push(LaneRobot { model: &models[i], data, state, effort: &efforts[i], drive: &Sine });
+            }
+            let results = advance_lanes(&mut lanes, &mut robots, opts).unwrap();
+            assert!(results.iter().all(Result::is_ok), "{results:?}");
+        }
+    }
+    states
+}
+
+fn bits(states: &[State]) -> Vec<u64> {
+    states.iter().flat_map(|s| s.q.iter().chain(&s.qd).chain([&s.t]).map(|v| v.to_bits())).collect()
+}
+
+#[test]
+fn each_lane_follows_its_scalar_advance() {
+    let models: Vec<Model> = (0..12).map(robot).collect();
+    let calls = 40;
+    let lanes = grouped::<4>(&models, &(0..12).collect::<Vec<_>>(), calls, &OPTS);
+    for (i, model) in models.iter().enumerate() {
+        let (mut state, mut data) = (State::zeros(model), Data::new(model));
+        for call in 0..calls {
+            advance(model, &mut data, &mut state, &effort(model, call), &Sine, &OPTS).unwrap();
+        }
+        for (a, b) in state.q.iter().chain(&state.qd).zip(lanes[i].q.iter().chain(&lanes[i].qd)) {
+            assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "robot {i}: scalar {a}, lanes {b}");
+        }
+        assert_eq!(state.t, lanes[i].t);
+    }
+}
+
+#[test]
+fn a_robot_has_the_same_bits_in_any_group() {
+    let models: Vec<Model> = (20..31).map(robot).collect();
+    let forward: Vec<usize> = (0..11).collect();
+    let shuffled = [7, 2, 10, 0, 5, 9, 1, 3, 8, 6, 4];
+    let alone = bits(&grouped::<1>(&models, &forward, 15, &OPTS));
+    assert_eq!(bits(&grouped::<4>(&models, &forward, 15, &OPTS)), alone, "groups of four (the last of three)");
+    assert_eq!(bits(&grouped::<4>(&models, &shuffled, 15, &OPTS)), alone, "other neighbours");
+}
+
+#[test]
+fn a_diverging_robot_fails_alone() {
+    let models: Vec<Model> = (40..44).map(robot).collect();
+    let mut lanes = LaneData::<4>::for_chains(6);
+    let mut states: Vec<State> = models.iter().map(State::zeros).collect();
+    let mut datas: Vec<Data> = models.iter().map(Data::new).collect();
+    let efforts: Vec<Vec<f64>> = models
+        .iter()
+        .enumerate()
+        .map(|(i, m)| if i == 2 { vec![f64::INFINITY; m.nv()] } else { effort(m, 0) })
+        .collect();
+    let mut robots: Vec<LaneRobot<'_>> = Vec::new();
+    for (i, (state, data)) in states.iter_mut().zip(datas.iter_mut()).enumerate() {
+        robots.push(LaneRobot { model: &models[i], data, state, effort: &efforts[i], drive: &Sine });
+    }
+    let mut opts = OPTS;
+    opts.substeps = 1;
+    let results = advance_lanes(&mut lanes, &mut robots, &opts).unwrap();
+    drop(robots);
+    for (i, r) in results.iter().enumerate() {
+        assert_eq!(r.is_err(), i == 2, "robot {i}: {r:?}");
+    }
+    let mut others = models.clone();
+    others.remove(2);
+    let alone = grouped::<1>(&others, &[0, 1, 2], 1, &opts);
+    states.remove(2);
+    assert_eq!(bits(&states), bits(&alone), "its neighbours step as if it were not there");
+}
