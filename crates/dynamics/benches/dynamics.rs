@@ -125,11 +125,11 @@ fn bench_advance(c: &mut Criterion) {
     g.bench_function("advance_lanes_4", |b| {
         b.iter(|| {
             let mut states: Vec<State> = models.iter().map(fresh).collect();
-            let mut robots: Vec<LaneRobot<'_>> = models
+            let mut robots: Vec<Option<LaneRobot<'_>>> = models
                 .iter()
                 .zip(datas.iter_mut())
                 .zip(states.iter_mut())
-                .map(|((model, data), state)| LaneRobot { model, data, state, effort: &effort, drive: &NoDrive })
+                .map(|((model, data), state)| Some(LaneRobot { model, data, state, effort: &effort, drive: &NoDrive }))
                 .collect();
             advance_lanes(&mut lanes, &mut robots, &opts).unwrap()
         })

@@ -23,11 +23,11 @@ fn main() {
     for _ in 0..10 {
         let start = Instant::now();
         for _ in 0..calls {
-            let mut robots: Vec<LaneRobot<'_>> = models
+            let mut robots: Vec<Option<LaneRobot<'_>>> = models
                 .iter()
                 .zip(datas.iter_mut())
                 .zip(states.iter_mut())
-                .map(|((model, data), state)| LaneRobot { model, data, state, effort: &effort, drive: &NoDrive })
+                .map(|((model, data), state)| Some(LaneRobot { model, data, state, effort: &effort, drive: &NoDrive }))
                 .collect();
             let _ = advance_lanes(&mut lanes, &mut robots, &opts).unwrap();
         }

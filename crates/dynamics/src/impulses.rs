@@ -5,8 +5,8 @@
 use crate::aba::{Armature, Sweep, sweep_unchecked};
 use crate::data::Data;
 use crate::error::DynamicsError;
-use crate::integrate::{State, is_free};
-use crate::model::Model;
+use crate::model::{Actuation, JointKind, Model};
+use crate::state::State;
 
 /// Velocity response of the free joints (prescribed ones held) to a unit impulse on dof `k`,
 /// into `scratch.column`: column `k` of the free-joint inverse mass matrix.
@@ -101,4 +101,10 @@ pub(crate) fn enforce_limits(model: &Model, data: &mut Data, state: &mut State) 
         }
     }
     Ok(())
+}
+
+/// True when body `body`'s joint moves under its efforts (not fixed, not motion-controlled).
+pub(crate) fn is_free(model: &Model, body: usize) -> bool {
+    let j = &model.joints[body];
+    j.kind != JointKind::Fixed && j.actuation == Actuation::Effort
 }

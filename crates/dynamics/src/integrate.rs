@@ -20,7 +20,8 @@ use crate::error::{DynamicsError, check_len};
 use crate::exponential::exponential_update;
 use crate::impulses::{apply_friction, enforce_limits};
 use crate::kinematics::check_data;
-use crate::model::{Actuation, JointKind, Model};
+use crate::model::Model;
+pub use crate::state::State;
 
 /// The integration scheme of the conservative phase.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -97,24 +98,6 @@ pub struct NoDrive;
 
 impl Drive for NoDrive {}
 
-/// Time, positions and velocities of a simulated robot.
-#[derive(Clone, Debug, PartialEq)]
-pub struct State {
-    /// Time, s.
-    pub t: f64,
-    /// Joint positions, rad or m (length `nv`).
-    pub q: Vec<f64>,
-    /// Joint velocities, rad/s or m/s (length `nv`).
-    pub qd: Vec<f64>,
-}
-
-impl State {
-    /// A robot at rest at `q = 0`, time 0.
-    pub fn zeros(model: &Model) -> Self {
-        Self { t: 0.0, q: vec![0.0; model.nv()], qd: vec![0.0; model.nv()] }
-    }
-}
-
 /// Settings of [`step`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepOptions {
@@ -130,11 +113,6 @@ impl Default for StepOptions {
     fn default() -> Self {
         Self { dt: 1e-3, substeps: 1, integrator: Integrator::Rk4 }
     }
-}
-
-pub(crate) fn is_free(model: &Model, body: usize) -> bool {
-    let j = &model.joints[body];
-    j.kind != JointKind::Fixed && j.actuation == Actuation::Effort
 }
 
 /// Advances `state` by `substeps · dt` with the actuator efforts `effort` (N·m or N, length `nv`;

@@ -47,6 +47,7 @@ mod rnea;
 mod rollout;
 mod single_joint;
 pub mod spatial;
+mod state;
 
 pub use aba::{aba, hybrid_dynamics};
 pub use actuated::{actuated_forward, actuated_forward_batch, actuated_hybrid, actuated_inverse, net_efforts};

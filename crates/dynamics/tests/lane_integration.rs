@@ -64,7 +64,7 @@ where
     for call in 0..calls {
         let efforts: Vec<Vec<f64>> = models.iter().map(|m| effort(m, call)).collect();
         for group in order.chunks(W) {
-            let mut robots: Vec<LaneRobot<'_>> = Vec::new();
+            let mut robots: Vec<Option<LaneRobot<'_>>> = Vec::new();
             let mut picked: Vec<(usize, &mut State, &mut Data)> = states
                 .iter_mut()
                 .zip(datas.iter_mut())
@@ -74,7 +74,7 @@ where
                 .collect();
             picked.sort_by_key(|(i, ..)| group.iter().position(|g| g == i));
             for (i, state, data) in picked {
-                robots.push(LaneRobot { model: &models[i], data, state, effort: &efforts[i], drive: &Sine });
+                robots.push(Some(LaneRobot { model: &models[i], data, state, effort: &efforts[i], drive: &Sine }));
             }
             let results = advance_lanes(&mut lanes, &mut robots, opts).unwrap();
             assert!(results.iter().all(Result::is_ok), "{results:?}");
@@ -125,9 +125,9 @@ fn a_diverging_robot_fails_alone() {
         .enumerate()
         .map(|(i, m)| if i == 2 { vec![f64::INFINITY; m.nv()] } else { effort(m, 0) })
         .collect();
-    let mut robots: Vec<LaneRobot<'_>> = Vec::new();
+    let mut robots: Vec<Option<LaneRobot<'_>>> = Vec::new();
     for (i, (state, data)) in states.iter_mut().zip(datas.iter_mut()).enumerate() {
-        robots.push(LaneRobot { model: &models[i], data, state, effort: &efforts[i], drive: &Sine });
+        robots.push(Some(LaneRobot { model: &models[i], data, state, effort: &efforts[i], drive: &Sine }));
     }
     let mut opts = OPTS;
     opts.substeps = 1;

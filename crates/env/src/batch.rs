@@ -5,9 +5,10 @@
 
 use crate::config::{EnvConfig, TaskConfig};
 use crate::observation::{ObsConfig, ObsLayout};
-use crate::sim::{InitialState, Shared, Sim, SimState, StepOutcome, action_dim};
+use crate::sim::{InitialState, Member, Shared, Sim, SimState, StepOutcome, action_dim, step_group};
 use crate::task::excite::Nominal;
 use crate::task::sysid::Prior;
+use aaria_dynamics::LANES;
 use aaria_robot::ImuConfig;
 use aaria_robot::SensorSetup;
 use aaria_robot::SpecError;
@@ -283,30 +284,47 @@ impl Batch {
             return Err(BatchError::Index { index: a.len(), num_envs: n });
         }
         let (layout, d) = (&self.shared.layout, self.shared.layout.size);
-        let step_one = |i: usize, sim: &mut Sim, obs: &mut [f32], outcome: &mut StepOutcome, action: &[f32]| {
-            if active.is_none_or(|a| a[i]) {
-                *outcome = sim.step(action);
-                sim.observe(layout, obs);
-            }
-        };
+        // Envs step in groups of up to LANES consecutive ones (their integration on the SIMD
+        // lanes at once); an env's bits do not depend on its group.
+        let step_chunk =
+            |first: usize, sims: &mut [Sim], obs: &mut [f32], outcomes: &mut [StepOutcome], acts: &[f32]| {
+                let is_active = |k: usize| active.is_none_or(|a| a[first + k]);
+                let mut group: [Option<Member<'_>>; LANES] = Default::default();
+                let members = sims.iter_mut().zip(outcomes.iter_mut()).zip(acts.chunks(dim)).enumerate();
+                for (k, ((sim, outcome), action)) in members.filter(|&(k, _)| is_active(k)) {
+                    group[k] = Some(Member { sim, action, outcome });
+                }
+                step_group(&mut group);
+                for (_, (sim, obs)) in sims.iter().zip(obs.chunks_mut(d)).enumerate().filter(|&(k, _)| is_active(k)) {
+                    sim.observe(layout, obs);
+                }
+            };
+        let chunks = self.sims.len().div_ceil(LANES);
         if n < SEQUENTIAL_BELOW || rayon::current_num_threads() == 1 {
-            let rows = self.sims.iter_mut().zip(self.obs.chunks_mut(d)).zip(self.outcomes.iter_mut());
-            for (i, ((env, obs), outcome)) in rows.enumerate() {
-                step_one(i, env, obs, outcome, &actions[i * dim..(i + 1) * dim]);
+            let rows =
+                self.sims.chunks_mut(LANES).zip(self.obs.chunks_mut(LANES * d)).zip(self.outcomes.chunks_mut(LANES));
+            for (c, ((sims, obs), outcomes)) in rows.enumerate() {
+                step_chunk(
+                    c * LANES,
+                    sims,
+                    obs,
+                    outcomes,
+                    &actions[c * LANES * dim..((c + 1) * LANES * dim).min(n * dim)],
+                );
             }
             return Ok(());
         }
         // A few contiguous chunks per thread: waking a pool thread costs about as much as
         // stepping a few environments, so tiny tasks would cost more than they save.
-        let min_len = n.div_ceil(4 * rayon::current_num_threads()).max(SEQUENTIAL_BELOW / 2);
+        let min_len = chunks.div_ceil(4 * rayon::current_num_threads()).max(SEQUENTIAL_BELOW / (2 * LANES)).max(1);
         self.sims
-            .par_iter_mut()
-            .zip(self.obs.par_chunks_mut(d))
-            .zip(self.outcomes.par_iter_mut())
-            .zip(actions.par_chunks(dim))
+            .par_chunks_mut(LANES)
+            .zip(self.obs.par_chunks_mut(LANES * d))
+            .zip(self.outcomes.par_chunks_mut(LANES))
+            .zip(actions.par_chunks(LANES * dim))
             .enumerate()
             .with_min_len(min_len)
-            .for_each(|(i, (((sim, obs), outcome), action))| step_one(i, sim, obs, outcome, action));
+            .for_each(|(c, (((sims, obs), outcomes), acts))| step_chunk(c * LANES, sims, obs, outcomes, acts));
         Ok(())
     }
 }

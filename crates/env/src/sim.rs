@@ -13,7 +13,7 @@ use crate::task::excite::{Estimator, EstimatorSettings, Nominal};
 use crate::task::sysid::{N_ESTIMATES, Prior, n_estimates, truth};
 use crate::work::with_work;
 use aaria_dynamics::glam::DVec3;
-use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, StepOptions, Transform, rnea, step};
+use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, Transform, rnea};
 use aaria_robot::MotionTargets;
 use aaria_robot::RobotDescription;
 use aaria_robot::SpecError;
@@ -25,7 +25,9 @@ use serde::{Deserialize, Serialize};
 use aaria_robot::MAX_DOF;
 
 mod snapshot;
+mod stepping;
 pub use snapshot::SimState;
+pub(crate) use stepping::{Member, step_group};
 
 /// Length of the action vector of `task` with `slots` joint slots: `slots` efforts, then the
 /// [`n_estimates`] of `sysid`.
@@ -377,45 +379,6 @@ impl Sim {
         match self.model.joint_of_dof(k).kind {
             JointKind::Prismatic => self.config.action.prismatic_effort,
             _ => self.config.action.revolute_effort,
-        }
-    }
-
-    /// One control step under `action` (length [`action_dim`], entries in [-1, 1] after clipping;
-    /// efforts past the robot's joints are ignored).
-    pub fn step(&mut self, action: &[f32]) -> StepOutcome {
-        with_work(self, |sim| &sim.model, |sim, data| sim.step_in(data, action))
-    }
-
-    fn step_in(&mut self, data: &mut Data, action: &[f32]) -> StepOutcome {
-        let n = self.model.nv();
-        let (effort, mean_action_sq) = self.efforts(data, action);
-        self.start_targets(action);
-        let sim = &self.config.simulation;
-        let opts = StepOptions { dt: sim.dt, substeps: sim.substeps, integrator: sim.integrator };
-        self.backup.t = self.state.t;
-        self.backup.q.copy_from_slice(&self.state.q);
-        self.backup.qd.copy_from_slice(&self.state.qd);
-        let result = step(&self.model, data, &mut self.state, &effort[..n], &self.targets, &opts);
-        self.steps += 1;
-        let diverged = result.is_err() || self.read_sensors(data).is_err();
-        if diverged {
-            std::mem::swap(&mut self.state, &mut self.backup);
-        } else {
-            self.record_evaluation(data);
-        }
-        let _ = self.update_tool(data);
-        let reduction = if diverged { 0.0 } else { self.update_estimate() };
-        self.remember();
-        let reward_task = self.task_reward(action, reduction);
-        let reward_ctrl = -self.config.task.effort_cost() * mean_action_sq;
-        let truncated = diverged || self.steps >= self.config.episode_steps();
-        StepOutcome {
-            reward: reward_task + reward_ctrl,
-            reward_task,
-            reward_ctrl,
-            terminated: false,
-            truncated,
-            diverged,
         }
     }
 

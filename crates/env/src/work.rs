@@ -3,11 +3,48 @@
 //! and the buffers the algorithms write during a step (~8 KiB for a 6-joint robot) stay in the
 //! thread's cache instead of one copy per environment.
 
-use aaria_dynamics::{Data, Model};
+use aaria_dynamics::{Data, LANES, LaneData, Model};
+use aaria_robot::MAX_DOF;
 use std::cell::RefCell;
+
+/// What a thread steps a group of environments with: a work space per lane (its robot's modal
+/// decomposition, friction, limits, evaluation) and the lane kernels' spaces for a group of
+/// [`LANES`] and for one environment alone, one per chain length (a sweep costs its rows, so a
+/// group's is its longest robot's, not [`MAX_DOF`]).
+pub(crate) struct GroupWork {
+    pub(crate) datas: [Data; LANES],
+    four: [Option<LaneData<LANES>>; MAX_DOF + 1],
+    one: [Option<LaneData<1>>; MAX_DOF + 1],
+}
+
+impl GroupWork {
+    /// The four-lane space for chains of `bodies` bodies (at most [`MAX_DOF`]).
+    pub(crate) fn four(&mut self, bodies: usize) -> (&mut LaneData<LANES>, &mut [Data; LANES]) {
+        (self.four[bodies].get_or_insert_with(|| LaneData::for_chains(bodies)), &mut self.datas)
+    }
+
+    /// The one-lane space for a chain of `bodies` bodies (at most [`MAX_DOF`]).
+    pub(crate) fn one(&mut self, bodies: usize) -> (&mut LaneData<1>, &mut [Data; LANES]) {
+        (self.one[bodies].get_or_insert_with(|| LaneData::for_chains(bodies)), &mut self.datas)
+    }
+}
 
 thread_local! {
     static WORK: RefCell<Data> = RefCell::new(Data::empty());
+    static GROUP: RefCell<Option<GroupWork>> = const { RefCell::new(None) };
+}
+
+/// Runs `f` with this thread's group work space (made at the thread's first group). Not
+/// reentrant.
+pub(crate) fn with_group_work<T>(f: impl FnOnce(&mut GroupWork) -> T) -> T {
+    GROUP.with_borrow_mut(|work| {
+        let work = work.get_or_insert_with(|| GroupWork {
+            datas: std::array::from_fn(|_| Data::empty()),
+            four: Default::default(),
+            one: Default::default(),
+        });
+        f(work)
+    })
 }
 
 /// Runs `f(owner, work space)` with this thread's work space fitted to `model_of(owner)`

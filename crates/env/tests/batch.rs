@@ -15,12 +15,16 @@ fn actions(num_envs: usize, step: usize) -> Vec<f32> {
 
 #[test]
 fn env_i_of_a_batch_equals_a_batch_of_one_seeded_s_plus_i() {
-    let mut batch = Batch::new(SPEC, 3, 40).unwrap();
-    let mut singles: Vec<Batch> = (0..3).map(|i| Batch::new(SPEC, 1, 40 + i).unwrap()).collect();
+    // Nine envs step in lane groups of four, four and one (three while env 5 idles); alone, each
+    // steps in one lane.
+    let n = 9;
+    let mut batch = Batch::new(SPEC, n, 40).unwrap();
+    let mut singles: Vec<Batch> = (0..n as u64).map(|i| Batch::new(SPEC, 1, 40 + i).unwrap()).collect();
     for t in 0..30 {
-        let a = actions(3, t);
-        batch.step(&a, None).unwrap();
-        for (i, single) in singles.iter_mut().enumerate() {
+        let a = actions(n, t);
+        let active: Vec<bool> = (0..n).map(|i| i != 5 || t % 3 == 0).collect();
+        batch.step(&a, Some(&active)).unwrap();
+        for (i, single) in singles.iter_mut().enumerate().filter(|&(i, _)| active[i]) {
             single.step(&a[i * SLOTS..(i + 1) * SLOTS], None).unwrap();
             let d = single.layout().size;
             assert_eq!(&batch.obs[i * d..(i + 1) * d], &single.obs[..], "env {i} at step {t}");

@@ -33,8 +33,9 @@ impl std::fmt::Debug for LaneRobot<'_> {
 /// Per robot of a group, the result of its advance.
 pub type LaneResults<const W: usize> = [Result<(), DynamicsError>; W];
 
-/// [`crate::advance`] under the exponential integrator for up to `W` robots at once, `lanes` a
-/// work space of [`LaneData::for_chains`] at least as long as every chain. Each robot's result
+/// [`crate::advance`] under the exponential integrator for up to `W` robots at once (lane `l`
+/// steps `robots[l]`; `None` leaves the lane idle), `lanes` a work space of
+/// [`LaneData::for_chains`] at least as long as every chain. Each robot's result
 /// equals its own scalar `advance` up to rounding and is the same bits for any `W` and whatever
 /// the other robots are, so a robot stepped alone (`W` = 1) and in any group agree bit for bit.
 /// A robot's failure is its own: when a stage sweep fails (a singular inertia, a non-finite
@@ -43,7 +44,7 @@ pub type LaneResults<const W: usize> = [Result<(), DynamicsError>; W];
 /// fit the lanes (nothing has moved then).
 pub fn advance_lanes<const W: usize>(
     lanes: &mut LaneData<W>,
-    robots: &mut [LaneRobot<'_>],
+    robots: &mut [Option<LaneRobot<'_>>],
     opts: &StepOptions,
 ) -> Result<LaneResults<W>, DynamicsError>
 where
@@ -52,21 +53,24 @@ where
     if robots.len() > W || opts.integrator != Integrator::Exponential {
         return Err(DynamicsError::BadOption("advance_lanes: at most W robots, under the exponential integrator"));
     }
-    for (l, r) in robots.iter_mut().enumerate() {
+    for (l, r) in present(robots) {
         if r.drive.base(r.state.t) != BaseMotion::FIXED {
             return Err(DynamicsError::BadOption("advance_lanes: the lanes' base is fixed"));
         }
         lanes.load_chain(l, r.model, true)?;
     }
-    let starts: [Option<State>; W] = std::array::from_fn(|l| robots.get(l).map(|r| r.state.clone()));
-    let all: [bool; W] = std::array::from_fn(|l| l < robots.len());
+    let starts: [Option<State>; W] =
+        std::array::from_fn(|l| robots.get(l).and_then(Option::as_ref).map(|r| r.state.clone()));
+    let all: [bool; W] = std::array::from_fn(|l| starts[l].is_some());
     if let Ok(results) = advance_group(lanes, robots, opts, all) {
         return Ok(results);
     }
     let mut results: LaneResults<W> = std::array::from_fn(|_| Ok(()));
     for (l, start) in starts.into_iter().enumerate() {
         let Some(start) = start else { continue };
-        robots[l].state.clone_from(&start);
+        if let Some(r) = robots[l].as_mut() {
+            r.state.clone_from(&start);
+        }
         let only: [bool; W] = std::array::from_fn(|m| m == l);
         results[l] = advance_group(lanes, robots, opts, only).and_then(|mut r| std::mem::replace(&mut r[l], Ok(())));
     }
@@ -76,7 +80,7 @@ where
 /// The advance of the robots marked in `chosen` (loaded in their lanes), the others left alone.
 fn advance_group<const W: usize>(
     lanes: &mut LaneData<W>,
-    robots: &mut [LaneRobot<'_>],
+    robots: &mut [Option<LaneRobot<'_>>],
     opts: &StepOptions,
     chosen: [bool; W],
 ) -> Result<LaneResults<W>, DynamicsError>
@@ -84,13 +88,13 @@ where
     Lanes<W>: Width,
 {
     let mut results: LaneResults<W> = std::array::from_fn(|_| Ok(()));
-    for (l, r) in robots.iter_mut().enumerate().filter(|&(l, _)| chosen[l]) {
+    for (l, r) in present(robots).filter(|&(l, _)| chosen[l]) {
         results[l] = begin_advance(r.model, r.data, r.state, r.effort, r.drive, opts);
     }
     for _ in 0..opts.substeps {
         let active: [bool; W] = std::array::from_fn(|l| chosen[l] && results[l].is_ok());
         substep_lanes(lanes, robots, &active, opts.dt)?;
-        for (l, r) in robots.iter_mut().enumerate().filter(|&(l, _)| active[l]) {
+        for (l, r) in present(robots).filter(|&(l, _)| active[l]) {
             end_step(r.data, r.state, r.drive, opts.dt);
             results[l] = finish_substep(r.model, r.data, r.state, opts.dt, opts.integrator);
         }
@@ -98,10 +102,15 @@ where
     Ok(results)
 }
 
+/// The robots of the lanes that have one, with their lane.
+fn present<'r, 'a>(robots: &'r mut [Option<LaneRobot<'a>>]) -> impl Iterator<Item = (usize, &'r mut LaneRobot<'a>)> {
+    robots.iter_mut().enumerate().filter_map(|(l, r)| r.as_mut().map(|r| (l, r)))
+}
+
 /// The dynamics of one exponential substep of length `h` for the `active` robots.
 fn substep_lanes<const W: usize>(
     lanes: &mut LaneData<W>,
-    robots: &mut [LaneRobot<'_>],
+    robots: &mut [Option<LaneRobot<'_>>],
     active: &[bool; W],
     h: f64,
 ) -> Result<(), DynamicsError>
@@ -110,20 +119,23 @@ where
 {
     let idle = Modes::default();
     let (mut q, mut qd) = ([[0.0; N]; W], [[0.0; N]; W]);
-    for (l, r) in robots.iter_mut().enumerate().filter(|&(l, _)| active[l]) {
+    for (l, r) in present(robots).filter(|&(l, _)| active[l]) {
         let n = r.model.nv();
         q[l][..n].copy_from_slice(&r.state.q);
         qd[l][..n].copy_from_slice(&r.state.qd);
         r.data.scratch.exp.prepare(h);
     }
     let mut modes: [&Modes; W] = [&idle; W];
-    for (l, r) in robots.iter().enumerate().filter(|&(l, _)| active[l]) {
-        modes[l] = &r.data.scratch.exp;
+    let robot = |l: usize| robots.get(l).and_then(Option::as_ref).filter(|_| active[l]);
+    for l in 0..W {
+        if let Some(r) = robot(l) {
+            modes[l] = &r.data.scratch.exp;
+        }
     }
-    let starts: [f64; W] = std::array::from_fn(|l| robots.get(l).map_or(0.0, |r| r.state.t));
-    let models: [Option<&Model>; W] = std::array::from_fn(|l| robots.get(l).filter(|_| active[l]).map(|r| r.model));
-    let efforts: [&[f64]; W] = std::array::from_fn(|l| robots.get(l).map_or(&[][..], |r| &r.data.scratch.effort[..]));
-    let drives: [Option<&dyn Drive>; W] = std::array::from_fn(|l| robots.get(l).map(|r| r.drive));
+    let starts: [f64; W] = std::array::from_fn(|l| robot(l).map_or(0.0, |r| r.state.t));
+    let models: [Option<&Model>; W] = std::array::from_fn(|l| robot(l).map(|r| r.model));
+    let efforts: [&[f64]; W] = std::array::from_fn(|l| robot(l).map_or(&[][..], |r| &r.data.scratch.effort[..]));
+    let drives: [Option<&dyn Drive>; W] = std::array::from_fn(|l| robot(l).map(|r| r.drive));
     let mut last = [[0.0; N]; W];
     exponential_update_lanes(modes, h, &mut q, &mut qd, |q, qd, s, out| {
         let stage = StageLanes { models: &models, efforts: &efforts, drives: &drives };
@@ -131,7 +143,7 @@ where
         last = *out;
         Ok(())
     })?;
-    for (l, r) in robots.iter_mut().enumerate().filter(|&(l, _)| active[l]) {
+    for (l, r) in present(robots).filter(|&(l, _)| active[l]) {
         let n = r.model.nv();
         r.state.q.copy_from_slice(&q[l][..n]);
         r.state.qd.copy_from_slice(&qd[l][..n]);

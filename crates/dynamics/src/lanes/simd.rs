@@ -464,7 +464,9 @@ where
 {
     #[inline(always)]
     fn select(mask: &Mask<W>, a: Self, b: Self) -> Self {
-        Self { c: std::array::from_fn(|k| V3::select(mask, a.c[k], b.c[k])) }
+        // Spelled out: `array::from_fn`'s closure is compiled outside the AVX2 sweep and called.
+        let column = |k: usize| V3::select(mask, a.c[k], b.c[k]);
+        Self { c: [column(0), column(1), column(2)] }
     }
 }
 
