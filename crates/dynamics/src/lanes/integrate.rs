@@ -57,32 +57,47 @@ where
         if r.drive.base(r.state.t) != BaseMotion::FIXED {
             return Err(DynamicsError::BadOption("advance_lanes: the lanes' base is fixed"));
         }
+        if r.model.nv() > N || r.state.q.len() != r.model.nv() || r.state.qd.len() != r.model.nv() {
+            return Err(DynamicsError::BadOption("advance_lanes: at most 8 dofs, a state of the robot's length"));
+        }
         lanes.load_chain(l, r.model, true)?;
     }
-    let starts: [Option<State>; W] =
-        std::array::from_fn(|l| robots.get(l).and_then(Option::as_ref).map(|r| r.state.clone()));
-    let all: [bool; W] = std::array::from_fn(|l| starts[l].is_some());
-    if let Ok(results) = advance_group(lanes, robots, opts, all) {
+    // The states to step again from if a group sweep fails (copied: nothing allocated).
+    let mut starts = [(0.0, [0.0; N], [0.0; N]); W];
+    for (l, r) in present(robots) {
+        let n = r.model.nv();
+        starts[l].0 = r.state.t;
+        starts[l].1[..n].copy_from_slice(&r.state.q);
+        starts[l].2[..n].copy_from_slice(&r.state.qd);
+    }
+    let idle = Modes::default();
+    let all: [bool; W] = std::array::from_fn(|l| robots.get(l).is_some_and(Option::is_some));
+    if let Ok(results) = advance_group(lanes, robots, opts, all, &idle) {
         return Ok(results);
     }
     let mut results: LaneResults<W> = std::array::from_fn(|_| Ok(()));
-    for (l, start) in starts.into_iter().enumerate() {
-        let Some(start) = start else { continue };
+    for l in (0..W).filter(|&l| all[l]) {
         if let Some(r) = robots[l].as_mut() {
-            r.state.clone_from(&start);
+            let (n, (t, q, qd)) = (r.model.nv(), &starts[l]);
+            r.state.t = *t;
+            r.state.q.copy_from_slice(&q[..n]);
+            r.state.qd.copy_from_slice(&qd[..n]);
         }
         let only: [bool; W] = std::array::from_fn(|m| m == l);
-        results[l] = advance_group(lanes, robots, opts, only).and_then(|mut r| std::mem::replace(&mut r[l], Ok(())));
+        let alone = advance_group(lanes, robots, opts, only, &idle);
+        results[l] = alone.and_then(|mut r| std::mem::replace(&mut r[l], Ok(())));
     }
     Ok(results)
 }
 
-/// The advance of the robots marked in `chosen` (loaded in their lanes), the others left alone.
+/// The advance of the robots marked in `chosen` (loaded in their lanes), the others left alone
+/// (their lanes swept with the `idle` modes).
 fn advance_group<const W: usize>(
     lanes: &mut LaneData<W>,
     robots: &mut [Option<LaneRobot<'_>>],
     opts: &StepOptions,
     chosen: [bool; W],
+    idle: &Modes,
 ) -> Result<LaneResults<W>, DynamicsError>
 where
     Lanes<W>: Width,
@@ -93,7 +108,7 @@ where
     }
     for _ in 0..opts.substeps {
         let active: [bool; W] = std::array::from_fn(|l| chosen[l] && results[l].is_ok());
-        substep_lanes(lanes, robots, &active, opts.dt)?;
+        substep_lanes(lanes, robots, &active, opts.dt, idle)?;
         for (l, r) in present(robots).filter(|&(l, _)| active[l]) {
             end_step(r.data, r.state, r.drive, opts.dt);
             results[l] = finish_substep(r.model, r.data, r.state, opts.dt, opts.integrator);
@@ -107,17 +122,18 @@ fn present<'r, 'a>(robots: &'r mut [Option<LaneRobot<'a>>]) -> impl Iterator<Ite
     robots.iter_mut().enumerate().filter_map(|(l, r)| r.as_mut().map(|r| (l, r)))
 }
 
-/// The dynamics of one exponential substep of length `h` for the `active` robots.
+/// The dynamics of one exponential substep of length `h` for the `active` robots, the other
+/// lanes with the `idle` modes.
 fn substep_lanes<const W: usize>(
     lanes: &mut LaneData<W>,
     robots: &mut [Option<LaneRobot<'_>>],
     active: &[bool; W],
     h: f64,
+    idle: &Modes,
 ) -> Result<(), DynamicsError>
 where
     Lanes<W>: Width,
 {
-    let idle = Modes::default();
     let (mut q, mut qd) = ([[0.0; N]; W], [[0.0; N]; W]);
     for (l, r) in present(robots).filter(|&(l, _)| active[l]) {
         let n = r.model.nv();
@@ -125,7 +141,7 @@ where
         qd[l][..n].copy_from_slice(&r.state.qd);
         r.data.scratch.exp.prepare(h);
     }
-    let mut modes: [&Modes; W] = [&idle; W];
+    let mut modes: [&Modes; W] = [idle; W];
     let robot = |l: usize| robots.get(l).and_then(Option::as_ref).filter(|_| active[l]);
     for l in 0..W {
         if let Some(r) = robot(l) {
