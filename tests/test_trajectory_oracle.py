@@ -148,3 +148,45 @@ def test_random_robots_match_radau_over_5_s() -> None:
         for kind, got, want in zip(("gyro", "accelerometer"), imu_got, imu_ref):
             worst = channel_errors(got, want)
             assert worst.max() < TOLERANCE, f"robot {seed} {kind}: {worst.max():.1e} of the range"
+
+
+def without_limits(value: object) -> None:
+    """Removes every `limits` of a spec's joints in place (a limit's impact lands in the step it
+    happens in, so its time depends on the step)."""
+    if isinstance(value, dict):
+        value.pop("limits", None)
+        for v in value.values():
+            without_limits(v)
+    elif isinstance(value, list):
+        for v in value:
+            without_limits(v)
+
+
+def test_aaria_v0_dataset_episodes_match_radau(tmp_path: Path) -> None:
+    """Episodes of the default dataset spec (robots of mixed structure stepped four at a time on
+    the exponential integrator's lanes, IMUs on every link) under sine torques, continuous inputs:
+    every joint channel matches Radau integrating the robot under the same torques."""
+    spec = aaria.load_spec("aaria-v0")
+    without_limits(spec["robot"])
+    spec["simulation"]["duration"] = 1.0
+    sine = {"kind": "sine", "peak": 3.0, "frequency": 5.0, "phase": 0.5}
+    spec["excitation"] = {"copies": [{"name": "sine", "joints": sine}]}
+    ds = aaria.datasets.load(aaria.datasets.generate(spec, 5, tmp_path / "ds", seed=4, progress=False))
+    robots = [json.loads(line) for line in (tmp_path / "ds" / "robots.jsonl").read_text().splitlines()]
+    rate = 1.0 / (spec["simulation"]["dt"] * spec["simulation"]["substeps"])
+    assert any(ch.startswith("sine.imu") for ch in ds.channels), "the spec's IMUs are recorded"
+    dofs = set()
+    for e, desc in enumerate(robots):
+        robot = aaria.Robot.from_json(desc.get("robot", desc))
+        n, record = robot.dof, np.asarray(ds.data[e], dtype=np.float64)
+        dofs.add(n)
+        times = np.arange(record.shape[0]) / rate
+        tau = lambda t: np.full(n, sine["peak"] * np.sin(sine["frequency"] * t + sine["phase"]))  # noqa: E731
+        ref = radau(robot, tau, times, np.zeros(n), np.zeros(n))
+        for name in ("q", "qd", "qdd"):
+            got = record[:, [ds.channels.index(f"sine.{name}{k}") for k in range(n)]]
+            worst = channel_errors(got[1:], ref[name][1:])
+            assert worst.max() < TOLERANCE, f"episode {e} ({n} dof) {name}: {worst.max():.1e} of the range (joint {worst.argmax()})"
+        tau_got = record[:, [ds.channels.index(f"sine.tau{k}") for k in range(n)]]
+        assert np.allclose(tau_got, np.array([tau(t) for t in times]), atol=1e-5), f"episode {e}: the recorded torques"
+    assert len(dofs) > 1, "robots of different structure share the lanes"

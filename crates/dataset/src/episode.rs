@@ -3,11 +3,12 @@
 //! step, `t = 0, Δ, …, (T−1)·Δ`).
 
 use super::config::DatasetConfig;
+use super::drive::ProfileDrive;
 use super::excitation::Profile;
 use super::layout::{ChannelLayout, LabelLayout};
 use aaria_dynamics::{
-    Actuation, Data, Drive, DynamicsError, JointKind, Model, State, StepOptions, advance, evaluate_state, rnea,
-    set_effort,
+    Actuation, Data, DynamicsError, Integrator, JointKind, LaneRobot, Model, State, StepOptions, advance,
+    evaluate_state, rnea, set_effort,
 };
 use aaria_robot::MAX_DOF;
 use aaria_robot::Setup;
@@ -16,37 +17,6 @@ use aaria_robot::ideal_readings;
 use aaria_robot::{JointType, RobotDescription};
 use aaria_robot::{RobotSpec, Stream};
 use aaria_robot::{SensorSetup, SensorSuite};
-
-/// Motion-controlled joints follow their profile from where they start.
-struct ProfileDrive<'a> {
-    profiles: &'a [Profile],
-    motion: [bool; MAX_DOF],
-    start: [f64; MAX_DOF],
-    /// The torque profiles are the efforts at every instant (no gravity compensation, which a
-    /// controller updates at its own rate and holds).
-    continuous_effort: bool,
-}
-
-impl Drive for ProfileDrive<'_> {
-    fn effort(&self, t: f64, effort: &mut [f64]) -> bool {
-        if !self.continuous_effort {
-            return false;
-        }
-        for (k, e) in effort.iter_mut().enumerate().filter(|(k, _)| !self.motion[*k]) {
-            *e = self.profiles[k].value(t);
-        }
-        true
-    }
-
-    fn prescribed(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
-        for k in (0..q.len()).filter(|&k| self.motion[k]) {
-            let [x, v, a] = self.profiles[k].motion(t);
-            q[k] = self.start[k] + x - self.profiles[k].motion(0.0)[0];
-            qd[k] = v;
-            qdd[k] = a;
-        }
-    }
-}
 
 /// What every episode of a dataset shares.
 #[derive(Debug)]
@@ -130,68 +100,15 @@ impl Episode {
         &self.profiles[c][k]
     }
 
-    /// Simulates every copy into `out` (`samples × channels`, row-major); returns whether any
-    /// copy diverged (its later samples are then zero).
+    /// Simulates every copy into `out` (`samples × channels`, row-major) by the scalar engine;
+    /// returns whether any copy diverged (its later samples are then zero).
     pub(crate) fn record(&self, ctx: &EpisodeContext<'_>, out: &mut [f32]) -> bool {
-        let mut data = Data::new(&self.model);
-        let mounts = self.sensors.as_ref().map_or(0, |s| s.mounts().len());
-        let mut imu_buf = vec![0.0; 6 * mounts];
         let mut diverged = false;
         for c in 0..self.profiles.len() {
-            let r = self.record_copy(ctx, c, &mut data, &mut imu_buf, out);
-            diverged |= r.is_err();
+            let mut run = CopyRun::new(ctx, self, c);
+            diverged |= run.record_scalar(ctx, out).is_err();
         }
         diverged
-    }
-
-    fn effort(&self, ctx: &EpisodeContext<'_>, data: &mut Data, c: usize, state: &State, out: &mut [f64]) {
-        let n = self.model.nv();
-        out.fill(0.0);
-        if ctx.setup.action.gravity_compensation {
-            let zeros = [0.0; MAX_DOF];
-            if let Ok(g) = rnea(&self.model, data, &state.q, &zeros[..n], &zeros[..n]) {
-                out.copy_from_slice(g);
-            }
-        }
-        for (k, e) in out.iter_mut().enumerate() {
-            *e += self.profiles[c][k].value(state.t);
-        }
-    }
-
-    fn record_copy(
-        &self,
-        ctx: &EpisodeContext<'_>,
-        c: usize,
-        data: &mut Data,
-        imu: &mut [f64],
-        out: &mut [f32],
-    ) -> Result<(), DynamicsError> {
-        let n = self.model.nv();
-        let mut motion = [false; MAX_DOF];
-        for (k, m) in motion.iter_mut().enumerate().take(n) {
-            *m = self.model.joint_of_dof(k).actuation == Actuation::Motion;
-        }
-        let continuous_effort = !ctx.setup.action.gravity_compensation;
-        let drive = ProfileDrive { profiles: &self.profiles[c], motion, start: [0.0; MAX_DOF], continuous_effort };
-        let sim = &ctx.setup.simulation;
-        let opts = StepOptions { dt: sim.dt, substeps: 1, integrator: sim.integrator };
-        let mut state = State::zeros(&self.model);
-        let mut effort = [0.0; MAX_DOF];
-        let width = ctx.channels.channels.len();
-        for (i, row) in out.chunks_exact_mut(width).take(ctx.samples).enumerate() {
-            state.t = i as f64 * ctx.setup.control_dt();
-            self.effort(ctx, data, c, &state, &mut effort[..n]);
-            set_effort(&self.model, data, &effort[..n])?;
-            evaluate_state(&self.model, data, &mut state, &drive)?;
-            self.write_sample(ctx, c, data, &state, imu, row)?;
-            for s in 0..sim.substeps {
-                if s > 0 {
-                    self.effort(ctx, data, c, &state, &mut effort[..n]);
-                }
-                advance(&self.model, data, &mut state, &effort[..n], &drive, &opts)?;
-            }
-        }
-        Ok(())
     }
 
     fn write_sample(
@@ -259,4 +176,115 @@ impl Episode {
         }
         super::labels::write_float_labels(&self.robot, &self.model, labels, floats);
     }
+}
+
+/// One copy of an episode while it is recorded: the robot's state, its work space, drive and
+/// the efforts held over the current (sub)step.
+pub(crate) struct CopyRun<'e> {
+    episode: &'e Episode,
+    /// The copy.
+    c: usize,
+    data: Data,
+    state: State,
+    drive: ProfileDrive<'e>,
+    /// Held efforts by dof (N·m or N): the profiles' values plus gravity compensation.
+    effort: [f64; MAX_DOF],
+    /// The ideal gyro and accelerometer readings of the sample, `6 × mounts`.
+    imu: Vec<f64>,
+}
+
+impl<'e> CopyRun<'e> {
+    /// Copy `c` of `episode` at rest at `t = 0`.
+    pub(crate) fn new(ctx: &EpisodeContext<'_>, episode: &'e Episode, c: usize) -> Self {
+        let model = &episode.model;
+        let mut motion = [false; MAX_DOF];
+        for (k, m) in motion.iter_mut().enumerate().take(model.nv()) {
+            *m = model.joint_of_dof(k).actuation == Actuation::Motion;
+        }
+        let continuous_effort = !ctx.setup.action.gravity_compensation;
+        let mounts = episode.sensors.as_ref().map_or(0, |s| s.mounts().len());
+        Self {
+            episode,
+            c,
+            data: Data::new(model),
+            state: State::zeros(model),
+            drive: ProfileDrive::new(
+                &episode.profiles[c],
+                motion,
+                continuous_effort,
+                2 * ctx.setup.simulation.substeps + 1,
+            ),
+            effort: [0.0; MAX_DOF],
+            imu: vec![0.0; 6 * mounts],
+        }
+    }
+
+    /// The scalar engine's record of the copy into `out` (`samples × channels`); an error is a
+    /// divergence (the samples from it on are left as they are).
+    fn record_scalar(&mut self, ctx: &EpisodeContext<'_>, out: &mut [f32]) -> Result<(), DynamicsError> {
+        let (n, width) = (self.episode.model.nv(), ctx.channels.channels.len());
+        let (calls, opts) = integration_calls(ctx);
+        for (i, row) in out.chunks_exact_mut(width).take(ctx.samples).enumerate() {
+            self.sample(ctx, i, row)?;
+            for s in 0..calls {
+                if s > 0 {
+                    self.hold_effort(ctx);
+                }
+                let model = &self.episode.model;
+                advance(model, &mut self.data, &mut self.state, &self.effort[..n], &self.drive, &opts)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sample `i` (`t = i·Δ`, Δ the control step) of the copy into its `row`: the efforts then,
+    /// the state's accelerations and actuator efforts, the IMUs' ideal readings.
+    pub(crate) fn sample(&mut self, ctx: &EpisodeContext<'_>, i: usize, row: &mut [f32]) -> Result<(), DynamicsError> {
+        let model = &self.episode.model;
+        self.state.t = i as f64 * ctx.setup.control_dt();
+        self.drive.prepare(self.state.t, 0.5 * ctx.setup.simulation.dt);
+        self.hold_effort(ctx);
+        set_effort(model, &mut self.data, &self.effort[..model.nv()])?;
+        evaluate_state(model, &mut self.data, &mut self.state, &self.drive)?;
+        self.episode.write_sample(ctx, self.c, &mut self.data, &self.state, &mut self.imu, row)
+    }
+
+    /// The efforts to hold from the state's time on: the profiles' values, plus the gravity
+    /// compensation at the state when the spec has it.
+    pub(crate) fn hold_effort(&mut self, ctx: &EpisodeContext<'_>) {
+        let model = &self.episode.model;
+        let n = model.nv();
+        self.effort = self.drive.values(self.state.t);
+        if ctx.setup.action.gravity_compensation {
+            let zeros = [0.0; MAX_DOF];
+            if let Ok(g) = rnea(model, &mut self.data, &self.state.q, &zeros[..n], &zeros[..n]) {
+                for (e, g) in self.effort.iter_mut().zip(g) {
+                    *e += g;
+                }
+            }
+        }
+    }
+
+    /// The copy as a robot of [`aaria_dynamics::advance_lanes`].
+    pub(crate) fn lane_robot(&mut self) -> LaneRobot<'_> {
+        let model = &self.episode.model;
+        LaneRobot {
+            model,
+            data: &mut self.data,
+            state: &mut self.state,
+            effort: &self.effort[..model.nv()],
+            drive: &self.drive,
+        }
+    }
+}
+
+/// How a control step of the spec is integrated: the calls per control step and their options.
+/// The exponential integrator freezes its damping operator over one call, so with the torque
+/// profiles as the efforts (no gravity compensation) one call takes the whole control step;
+/// otherwise one call per substep, the efforts (the compensation) held anew before each.
+pub(crate) fn integration_calls(ctx: &EpisodeContext<'_>) -> (usize, StepOptions) {
+    let sim = &ctx.setup.simulation;
+    let whole = sim.integrator == Integrator::Exponential && !ctx.setup.action.gravity_compensation;
+    let (calls, substeps) = if whole { (1, sim.substeps) } else { (sim.substeps, 1) };
+    (calls, StepOptions { dt: sim.dt, substeps, integrator: sim.integrator })
 }

@@ -267,6 +267,36 @@ impl Profile {
         }
     }
 
+    /// The turns `(sin, cos)` of `omega·step` of each of its sinusoids (none for other profiles):
+    /// what [`Profile::values_on_grid`] rotates by.
+    pub(crate) fn turns(&self, step: f64) -> Vec<(f64, f64)> {
+        match self {
+            Self::Sines { terms, count } => terms[..*count].iter().map(|s| (s.omega * step).sin_cos()).collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// Values at the times `t0 + m·step` (s), `m = 0 .. out.len()`, into `out[m]`, `turns` those
+    /// of [`Profile::turns`] for `step`: each sinusoid's phasor turned from one `sin_cos` at `t0`
+    /// (a rotation per time instead of a `sin`; within a few `m`·1e-16 of [`Profile::value`]
+    /// relative to the peak), other profiles by [`Profile::value`].
+    pub(crate) fn values_on_grid(&self, t0: f64, step: f64, turns: &[(f64, f64)], out: &mut [f64]) {
+        let Self::Sines { terms, count } = self else {
+            for (m, v) in out.iter_mut().enumerate() {
+                *v = self.value(t0 + m as f64 * step);
+            }
+            return;
+        };
+        out.fill(0.0);
+        for (s, &(turn_sin, turn_cos)) in terms[..*count].iter().zip(turns) {
+            let (mut sin, mut cos) = (s.omega * t0 + s.phase).sin_cos();
+            for v in out.iter_mut() {
+                *v += s.amplitude * sin;
+                (sin, cos) = (sin * turn_cos + cos * turn_sin, cos * turn_cos - sin * turn_sin);
+            }
+        }
+    }
+
     /// Value, first and second time derivatives at `t` of a smooth profile (zeros otherwise).
     pub(crate) fn motion(&self, t: f64) -> [f64; 3] {
         match *self {
@@ -284,6 +314,20 @@ impl Profile {
 mod tests {
     use super::*;
     use aaria_robot::Stream;
+
+    #[test]
+    fn values_on_a_grid_are_the_values_at_its_times() {
+        for json in [r#"{"kind": "random", "components": 32}"#, r#"{"kind": "step", "peak": 3, "on": 0.5}"#] {
+            let profile = realise(json).unwrap();
+            let (t0, step) = (4.99, 1.25e-3);
+            let mut grid = [0.0; 41];
+            profile.values_on_grid(t0, step, &profile.turns(step), &mut grid);
+            for (m, v) in grid.iter().enumerate() {
+                let exact = profile.value(t0 + m as f64 * step);
+                assert!((v - exact).abs() < 1e-13 * 50.0, "{json} at {m}: {v} against {exact}");
+            }
+        }
+    }
 
     fn realise(json: &str) -> Result<Profile, SpecError> {
         let spec: ProfileSpec = serde_json::from_str(json).unwrap();

@@ -7,16 +7,19 @@
 //! The modules are private; the items re-exported here are the crate's surface.
 
 mod config;
+mod drive;
 mod episode;
 mod excitation;
 mod labels;
 mod lanes;
 mod layout;
+mod mixed_lanes;
 mod sensing;
 
 pub use config::{Derivatives, SensingConfig};
 pub use layout::{Channel, ChannelLayout, JOINT_QUANTITIES, Label, LabelKind, LabelLayout};
 
+use aaria_dynamics::LANES;
 use aaria_robot::MAX_DOF;
 use aaria_robot::SensorSetup;
 use aaria_robot::SpecError;
@@ -175,10 +178,10 @@ impl Generator {
         let episodes = seeds.par_iter().map(|&s| Episode::new(&ctx, s)).collect::<Result<Vec<_>, _>>()?;
         let mut clean = vec![0.0; count * len];
         let mut records: Vec<Option<&mut [f32]>> = clean.chunks_mut(len.max(1)).map(Some).collect();
-        let tasks: Vec<(Vec<usize>, Vec<&mut [f32]>)> = groups(&ctx, &episodes)
+        let tasks: Vec<(Group, Vec<&mut [f32]>)> = groups(&ctx, &episodes)
             .into_iter()
             .map(|g| {
-                let outs = g.iter().map(|&i| records[i].take().expect("each episode in one group")).collect();
+                let outs = g.members.iter().map(|&i| records[i].take().expect("each episode in one group")).collect();
                 (g, outs)
             })
             .collect();
@@ -187,7 +190,7 @@ impl Generator {
             .flat_map_iter(|(group, mut outs)| {
                 let diverged =
                     if stop.load(Ordering::Relaxed) { Vec::new() } else { record(&ctx, &episodes, &group, &mut outs) };
-                diverged.into_iter().zip(group).map(|(d, i)| (i, d))
+                diverged.into_iter().zip(group.members).map(|(d, i)| (i, d))
             })
             .collect();
         if stop.load(Ordering::Relaxed) {
@@ -239,43 +242,87 @@ impl Generator {
     }
 }
 
-/// Episodes that share lanes: those that qualify, by structure, four at a time (in order);
-/// every other episode alone.
-fn groups(ctx: &EpisodeContext<'_>, episodes: &[Episode]) -> Vec<Vec<usize>> {
+/// How a group of episodes is recorded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Path {
+    /// Lanes of one structure ([`lanes`]: semi-implicit Euler, one-joint closed form).
+    Structure,
+    /// The exponential integrator's lanes for any structure ([`mixed_lanes`]).
+    Mixed,
+    /// One episode by the scalar engine.
+    Scalar,
+}
+
+/// Episodes recorded together (by their index in the call) and their path.
+#[derive(Clone, Debug)]
+struct Group {
+    path: Path,
+    members: Vec<usize>,
+}
+
+/// The path of one episode.
+fn path_of(ctx: &EpisodeContext<'_>, episode: &Episode) -> Path {
+    if lanes::qualifies(ctx, episode) {
+        Path::Structure
+    } else if mixed_lanes::qualifies(ctx, episode) {
+        Path::Mixed
+    } else {
+        Path::Scalar
+    }
+}
+
+/// Episodes that share lanes, in order: those of [`Path::Structure`] by structure four at a
+/// time, those of [`Path::Mixed`] four at a time; every other episode alone.
+fn groups(ctx: &EpisodeContext<'_>, episodes: &[Episode]) -> Vec<Group> {
     let mut by_structure: std::collections::BTreeMap<Vec<u8>, Vec<usize>> = std::collections::BTreeMap::new();
-    let mut groups = Vec::new();
+    let (mut mixed, mut groups) = (Vec::new(), Vec::new());
     for (i, e) in episodes.iter().enumerate() {
-        if lanes::qualifies(ctx, e) {
-            let key = lanes::structure_key(e.model()).iter().map(|k| *k as u8).collect();
-            by_structure.entry(key).or_default().push(i);
-        } else {
-            groups.push(vec![i]);
+        match path_of(ctx, e) {
+            Path::Structure => {
+                let key = lanes::structure_key(e.model()).iter().map(|k| *k as u8).collect();
+                by_structure.entry(key).or_default().push(i);
+            }
+            Path::Mixed => mixed.push(i),
+            Path::Scalar => groups.push(Group { path: Path::Scalar, members: vec![i] }),
         }
     }
     for members in by_structure.into_values() {
-        groups.extend(members.chunks(aaria_dynamics::LANES).map(<[usize]>::to_vec));
+        groups.extend(members.chunks(LANES).map(|g| Group { path: Path::Structure, members: g.to_vec() }));
     }
+    groups.extend(mixed.chunks(LANES).map(|g| Group { path: Path::Mixed, members: g.to_vec() }));
     groups
 }
 
-/// Records one group into its outputs; returns per member whether it diverged.
-fn record(ctx: &EpisodeContext<'_>, episodes: &[Episode], group: &[usize], outs: &mut [&mut [f32]]) -> Vec<bool> {
-    let members: Vec<&Episode> = group.iter().map(|&i| &episodes[i]).collect();
-    if !lanes::qualifies(ctx, members[0]) {
-        return vec![members[0].record(ctx, outs[0])];
-    }
-    if let Ok(diverged) = lanes::record_group(ctx, &members, outs) {
+/// Records one group into its outputs (zeros); returns per member whether it diverged.
+fn record(
+    ctx: &EpisodeContext<'_>,
+    episodes: &[Episode],
+    Group { path, members }: &Group,
+    outs: &mut [&mut [f32]],
+) -> Vec<bool> {
+    let members: Vec<&Episode> = members.iter().map(|&i| &episodes[i]).collect();
+    let result = match path {
+        Path::Scalar => return vec![members[0].record(ctx, outs[0])],
+        Path::Mixed => mixed_lanes::record_group(ctx, &members, outs),
+        Path::Structure => lanes::record_group(ctx, &members, outs),
+    };
+    if let Ok(diverged) = result {
         return diverged;
     }
-    // A sweep that fails in one lane fails all four: each member alone in the lanes then, so
-    // the others keep the bytes they have in any group (the scalar engine only for the one
-    // that fails again).
+    // A sweep that fails in one lane of a structure's lanes fails all four (a group error of
+    // the mixed lanes, which a generated robot never meets, too): each member alone in the lanes
+    // then, so the others keep the bytes they have in any group (the scalar engine only for the
+    // one that fails again).
     members
         .iter()
         .zip(outs.iter_mut())
         .map(|(e, o)| {
             o.fill(0.0);
-            match lanes::record_group(ctx, &[*e], std::slice::from_mut(o)) {
+            let alone = match path {
+                Path::Mixed => mixed_lanes::record_group(ctx, &[*e], std::slice::from_mut(o)),
+                _ => lanes::record_group(ctx, &[*e], std::slice::from_mut(o)),
+            };
+            match alone {
                 Ok(d) => d[0],
                 Err(_) => {
                     o.fill(0.0);
