@@ -2,10 +2,10 @@
 
 use crate::components::Components;
 use crate::model::ChannelModel;
-use crate::slow::{BankPlan, KnotBank};
+use crate::slow::{Bank, BankPlan, Knots};
 use crate::spec::ChannelSpec;
-use crate::stream::{Channel, Term, axis_rngs, normal, normal3, term_rng};
-use glam::{DMat3, DVec3};
+use crate::stream::{Channel, Term, axis_rngs, normal, normal3};
+use glam::{DMat3, DVec3, Mat3, Vec3};
 use rand_pcg::Pcg64;
 
 /// The per-run constants of one channel, drawn once from their streams.
@@ -20,42 +20,56 @@ pub struct ChannelConstants {
 }
 
 /// What every sensor of one model and output step shares for one channel: the knot-stepped
-/// banks' constants.
+/// processes' constants and the spec's per-sample coefficients.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct ChannelPlan {
     gm: BankPlan,
     rrw: BankPlan,
+    /// White noise σ = N/√Δt per sample (u); 0: the channel draws no white noise.
+    white_sigma: f64,
+    /// In-run drift rate (u/s).
+    drift: f64,
+    /// Resolution (u) and its inverse; 0: no quantisation.
+    lsb: f64,
+    inv_lsb: f64,
+    /// Range (u).
+    range: f64,
 }
 
 impl ChannelPlan {
-    /// The banks of `model` (realised from `spec`) at output step `dt` (s).
+    /// The processes of `model` (realised from `spec`) at output step `dt` (s).
     pub(crate) fn new(spec: &ChannelSpec, model: &ChannelModel, dt: f64) -> Self {
-        let gm = match model.gm_sigma > 0.0 {
-            true => BankPlan::gauss_markov(model.gm_sigma, &model.gm_time_constants, dt),
-            false => BankPlan::gauss_markov(0.0, &[], dt),
-        };
-        ChannelPlan { gm, rrw: BankPlan::random_walk(spec.rate_random_walk, spec.noise_density, dt) }
+        let taus: &[f64] = if model.gm_sigma > 0.0 { &model.gm_time_constants } else { &[] };
+        let lsb = spec.resolution;
+        ChannelPlan {
+            gm: BankPlan::gauss_markov(model.gm_sigma, taus, dt),
+            rrw: BankPlan::random_walk(spec.rate_random_walk, spec.noise_density, dt),
+            white_sigma: spec.noise_density / dt.sqrt(),
+            drift: spec.bias_drift_rate,
+            lsb,
+            inv_lsb: if lsb > 0.0 { 1.0 / lsb } else { 0.0 },
+            range: spec.range,
+        }
+    }
+
+    /// Number of knot-stepped processes (the [`Knots`] a sensor keeps for this channel: the
+    /// bias instability's, then the rate random walk's).
+    pub(crate) fn processes(&self) -> usize {
+        self.gm.len() + self.rrw.len()
     }
 }
 
-/// A channel's coefficients with disabled terms already zeroed, plus its random state (the
-/// per-run constants are not kept: [`ChannelConstants::draw`] makes them again).
-#[derive(Clone, Debug)]
+/// One sensor's draws for one channel: its drawn constants (with the terms that are off zeroed)
+/// as `f32` and its bank's value between knots; its processes' knots and running stream are the
+/// sensor's.
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct ChannelNoise {
-    use_matrix: bool,
-    use_bias: bool,
-    additive: bool,
-    matrix: DMat3,
-    g_sensitivity: f64,
-    bias: DVec3,
-    drift: f64,
-    white_sigma: f64,
-    white: Pcg64,
-    rrw: KnotBank,
-    gm: KnotBank,
-    lsb: f64,
-    inv_lsb: f64,
-    range: f64,
+    /// S + M, column-major (the scale-factor and cross-axis errors that are on).
+    deviation: [f32; 9],
+    /// Turn-on bias (u), zero when off.
+    bias: [f32; 3],
+    gm: Bank,
+    rrw: Bank,
 }
 
 /// Which channel is being built and how.
@@ -63,8 +77,6 @@ pub(crate) struct ChannelSetup<'a> {
     pub(crate) spec: &'a ChannelSpec,
     pub(crate) plan: &'a ChannelPlan,
     pub(crate) channel: Channel,
-    pub(crate) g_sensitivity: f64,
-    pub(crate) dt: f64,
     pub(crate) seed: u64,
     pub(crate) sensor: u64,
     pub(crate) on: Components,
@@ -97,72 +109,77 @@ impl ChannelConstants {
 }
 
 impl ChannelNoise {
-    pub(crate) fn new(s: &ChannelSetup<'_>) -> Self {
-        let (spec, on) = (s.spec, s.on);
-        let constants = ChannelConstants::draw(s);
-        let mut matrix = DMat3::IDENTITY;
+    /// The channel `s` builds at t = 0: its constants drawn, its processes started from `rng`
+    /// (the sensor's running stream) into `knots` (one per process of the plan).
+    pub(crate) fn new(s: &ChannelSetup<'_>, rng: &mut Pcg64, knots: &mut [Knots]) -> Self {
+        let (on, constants) = (s.on, ChannelConstants::draw(s));
+        let mut deviation = DMat3::ZERO;
         if on.scale_factor {
-            matrix += DMat3::from_diagonal(constants.scale_factor);
+            deviation += DMat3::from_diagonal(constants.scale_factor);
         }
         if on.cross_axis {
-            matrix += constants.cross_axis;
+            deviation += constants.cross_axis;
         }
-        let (dt, seed, sensor, channel) = (s.dt, s.seed, s.sensor, s.channel);
-        let gm = KnotBank::start(&s.plan.gm, on.bias_instability, seed, sensor, channel);
-        let rrw = KnotBank::start(&s.plan.rrw, on.rate_random_walk, seed, sensor, channel);
-        let lsb = if on.quantisation { spec.resolution } else { 0.0 };
-        let use_bias = on.turn_on_bias && constants.turn_on_bias != DVec3::ZERO;
-        let drift = if on.bias_drift { spec.bias_drift_rate } else { 0.0 };
-        let white_sigma = if on.white_noise { spec.noise_density / dt.sqrt() } else { 0.0 };
+        let bias = if on.turn_on_bias { constants.turn_on_bias } else { DVec3::ZERO };
+        let (gm_knots, rrw_knots) = knots.split_at_mut(s.plan.gm.len());
         ChannelNoise {
-            additive: use_bias || drift != 0.0 || !gm.is_empty() || !rrw.is_empty() || white_sigma != 0.0,
-            use_matrix: matrix != DMat3::IDENTITY,
-            use_bias,
-            matrix,
-            g_sensitivity: if on.g_sensitivity { s.g_sensitivity } else { 0.0 },
-            bias: constants.turn_on_bias,
-            drift,
-            white_sigma,
-            white: term_rng(seed, sensor, channel, Term::White),
-            rrw,
-            gm,
-            lsb,
-            inv_lsb: if lsb > 0.0 { 1.0 / lsb } else { 0.0 },
-            range: if on.saturation { spec.range } else { f64::INFINITY },
+            deviation: deviation.as_mat3().to_cols_array(),
+            bias: bias.as_vec3().to_array(),
+            gm: Bank::start(&s.plan.gm, on.bias_instability, rng, gm_knots),
+            rrw: Bank::start(&s.plan.rrw, on.rate_random_walk, rng, rrw_knots),
         }
     }
 
     /// The reading of output sample `k` (time k·`dt`) of the channel of `plan` (the plan it was
-    /// built with) for the averaged ideal input `x`; `force` is
-    /// the averaged ideal specific force (for the g-sensitivity term). The additive error terms are
-    /// summed among themselves first, as (turn-on + drift + GM) + (rate random walk + white), then
-    /// added to the (scaled) signal: short dependency chains keep the sample cheap.
+    /// built with, `knots` and `rng` the sensor's) for the averaged ideal input `x`; `g_force` is
+    /// the gyro's g-sensitivity times the averaged ideal specific force (zero for the
+    /// accelerometer). The additive error terms are summed among themselves first, as
+    /// (turn-on + drift + GM) + (rate random walk + white), then added to the (scaled) signal.
     #[inline(always)]
-    pub(crate) fn apply(&mut self, x: DVec3, force: DVec3, k: u64, dt: f64, plan: &ChannelPlan) -> DVec3 {
-        let mut y = if self.use_matrix { self.matrix * x } else { x };
-        if self.g_sensitivity != 0.0 {
-            y += self.g_sensitivity * force;
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn apply(
+        &mut self,
+        x: DVec3,
+        g_force: DVec3,
+        k: u64,
+        dt: f64,
+        plan: &ChannelPlan,
+        on: &Components,
+        rng: &mut Pcg64,
+        knots: &mut [Knots],
+    ) -> DVec3 {
+        let mut y = x;
+        if on.scale_factor || on.cross_axis {
+            y += Mat3::from_cols_array(&self.deviation).as_dmat3() * x;
         }
-        if self.additive {
-            let mut slow = if self.use_bias { self.bias } else { DVec3::ZERO };
-            if self.drift != 0.0 {
-                slow += DVec3::splat(self.drift * (k as f64 * dt));
-            }
-            if !self.gm.is_empty() {
-                slow += self.gm.step(k, &plan.gm);
-            }
-            let mut fast = if self.rrw.is_empty() { DVec3::ZERO } else { self.rrw.step(k, &plan.rrw) };
-            if self.white_sigma != 0.0 {
-                fast += normal3(&mut self.white) * self.white_sigma;
-            }
-            y += slow + fast;
+        if on.g_sensitivity {
+            y += g_force;
         }
-        if self.lsb > 0.0 {
-            let q = y * self.inv_lsb;
-            y = DVec3::new(round_even(q.x), round_even(q.y), round_even(q.z)) * self.lsb;
+        let mut slow = if on.turn_on_bias { Vec3::from_array(self.bias).as_dvec3() } else { DVec3::ZERO };
+        if on.bias_drift && plan.drift != 0.0 {
+            slow += DVec3::splat(plan.drift * (k as f64 * dt));
         }
-        if self.range.is_finite() {
-            y = y.clamp(DVec3::splat(-self.range), DVec3::splat(self.range));
+        let (gm_knots, rrw_knots) = knots.split_at_mut(plan.gm.len());
+        if !gm_knots.is_empty() {
+            slow += self.gm.step(k, &plan.gm, on.bias_instability, rng, gm_knots);
+        }
+        let mut fast = DVec3::ZERO;
+        if !rrw_knots.is_empty() {
+            fast = self.rrw.step(k, &plan.rrw, on.rate_random_walk, rng, rrw_knots);
+        }
+        if plan.white_sigma != 0.0 {
+            let white = normal3(rng); // drawn when off too: the stream's order never changes
+            if on.white_noise {
+                fast += white * plan.white_sigma;
+            }
+        }
+        y += slow + fast;
+        if on.quantisation && plan.lsb > 0.0 {
+            let q = y * plan.inv_lsb;
+            y = DVec3::new(round_even(q.x), round_even(q.y), round_even(q.z)) * plan.lsb;
+        }
+        if on.saturation && plan.range.is_finite() {
+            y = y.clamp(DVec3::splat(-plan.range), DVec3::splat(plan.range));
         }
         y
     }

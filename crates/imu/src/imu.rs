@@ -5,9 +5,11 @@ use crate::components::Components;
 use crate::error::{ImuError, check_len};
 use crate::model::NoiseModel;
 use crate::plan::NoisePlan;
+use crate::slow::Knots;
 use crate::spec::ImuSpec;
-use crate::stream::Channel;
+use crate::stream::{Channel, running_rng};
 use glam::DVec3;
+use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -89,13 +91,18 @@ pub struct SensorConstants {
 /// 3. + (turn-on bias + drift·t_k + bias instability) + (rate random walk + white noise σ = N/√Δt);
 /// 4. quantise, y ← round_half_even(y·(1/LSB))·LSB, then clamp to ±range.
 ///
-/// Nothing is allocated per sample.
+/// Nothing is allocated per sample. A sensor keeps its options, the shared plan's handle, two
+/// running streams, its drawn constants as `f32` and 32 bytes per knot-stepped process (~0.8 KiB
+/// for the ADIS16485 preset at 100 Hz).
 #[derive(Clone, Debug)]
 pub struct Imu {
     options: ImuOptions,
-    dt: f64,
     gyro: ChannelNoise,
     accel: ChannelNoise,
+    /// The running terms' streams of the gyro and the accelerometer (see `crate::stream`).
+    rngs: [Pcg64; 2],
+    /// The gyro's processes' knots, then the accelerometer's.
+    knots: Box<[Knots]>,
     /// The realised model at this sensor's rate, which the channels were drawn from (shared).
     plan: Arc<NoisePlan>,
     sum_rate: DVec3,
@@ -107,28 +114,33 @@ pub struct Imu {
 /// How channel `channel` of the sensor `options` under `plan` is built.
 fn channel_setup<'a>(plan: &'a NoisePlan, options: &ImuOptions, channel: Channel) -> ChannelSetup<'a> {
     let s = &plan.model().spec;
-    let (spec, plan_of, g_sensitivity) = match channel {
-        Channel::Gyro => (&s.gyro, &plan.gyro, s.g_sensitivity),
-        _ => (&s.accel, &plan.accel, 0.0),
+    let (spec, plan_of) = match channel {
+        Channel::Gyro => (&s.gyro, &plan.gyro),
+        _ => (&s.accel, &plan.accel),
     };
     ChannelSetup {
         spec,
         plan: plan_of,
         channel,
-        g_sensitivity,
-        dt: plan.dt(),
         seed: options.seed,
         sensor: options.sensor as u64,
         on: options.components,
     }
 }
 
-/// The gyro and accelerometer noise of `plan` at t = 0 for the sensor `options` seed and name:
-/// a pure function of its arguments (the same give the same draws bit for bit).
-fn start_channels(plan: &NoisePlan, options: &ImuOptions) -> (ChannelNoise, ChannelNoise) {
-    let gyro = ChannelNoise::new(&channel_setup(plan, options, Channel::Gyro));
-    let accel = ChannelNoise::new(&channel_setup(plan, options, Channel::Accel));
-    (gyro, accel)
+/// The gyro and accelerometer noise of `plan` at t = 0 for the sensor `options` seed and name,
+/// their processes started into `knots` (gyro's first): a pure function of its arguments (the
+/// same give the same draws bit for bit).
+fn start_channels(
+    plan: &NoisePlan,
+    options: &ImuOptions,
+    knots: &mut [Knots],
+) -> (ChannelNoise, ChannelNoise, [Pcg64; 2]) {
+    let mut rngs = [Channel::Gyro, Channel::Accel].map(|c| running_rng(options.seed, options.sensor as u64, c));
+    let (gyro_knots, accel_knots) = knots.split_at_mut(plan.gyro.processes());
+    let gyro = ChannelNoise::new(&channel_setup(plan, options, Channel::Gyro), &mut rngs[0], gyro_knots);
+    let accel = ChannelNoise::new(&channel_setup(plan, options, Channel::Accel), &mut rngs[1], accel_knots);
+    (gyro, accel, rngs)
 }
 
 impl Imu {
@@ -154,12 +166,14 @@ impl Imu {
             let reason = format!("must be the noise plan's rate {} Hz, got {}", plan.rate_hz(), options.rate_hz);
             return Err(ImuError::invalid("rate_hz", reason));
         }
-        let (gyro, accel) = start_channels(&plan, options);
+        let mut knots = vec![Knots::default(); plan.gyro.processes() + plan.accel.processes()].into_boxed_slice();
+        let (gyro, accel, rngs) = start_channels(&plan, options, &mut knots);
         Ok(Imu {
             options: *options,
-            dt: plan.dt(),
             gyro,
             accel,
+            rngs,
+            knots,
             plan,
             sum_rate: DVec3::ZERO,
             sum_force: DVec3::ZERO,
@@ -180,7 +194,7 @@ impl Imu {
 
     /// Output step Δt (s).
     pub fn dt(&self) -> f64 {
-        self.dt
+        self.plan.dt()
     }
 
     /// Number of output samples produced so far.
@@ -218,7 +232,7 @@ impl Imu {
 
     /// Back to t = 0 with the same draws: the next readings repeat the first ones bit for bit.
     pub fn reset(&mut self) {
-        (self.gyro, self.accel) = start_channels(&self.plan, &self.options);
+        (self.gyro, self.accel, self.rngs) = start_channels(&self.plan, &self.options, &mut self.knots);
         (self.sum_rate, self.sum_force, self.count, self.k) = (DVec3::ZERO, DVec3::ZERO, 0, 0);
     }
 
@@ -244,10 +258,21 @@ impl Imu {
     /// One output sample from an already averaged ideal input (skips the decimation window).
     #[inline]
     pub fn sample(&mut self, rate: DVec3, specific_force: DVec3) -> Reading {
-        let (k, dt) = (self.k, self.dt);
+        let (k, plan, on) = (self.k, &*self.plan, &self.options.components);
         self.k += 1;
-        let gyro = self.gyro.apply(rate, specific_force, k, dt, &self.plan.gyro);
-        let accel = self.accel.apply(specific_force, specific_force, k, dt, &self.plan.accel);
+        let (gyro_knots, accel_knots) = self.knots.split_at_mut(plan.gyro.processes());
+        let g_force = plan.model().spec.g_sensitivity * specific_force;
+        let gyro = self.gyro.apply(rate, g_force, k, plan.dt(), &plan.gyro, on, &mut self.rngs[0], gyro_knots);
+        let accel = self.accel.apply(
+            specific_force,
+            DVec3::ZERO,
+            k,
+            plan.dt(),
+            &plan.accel,
+            on,
+            &mut self.rngs[1],
+            accel_knots,
+        );
         Reading { gyro, accel }
     }
 

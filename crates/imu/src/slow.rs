@@ -16,14 +16,18 @@
 //! precomputed slope: a compare and an add per sample.
 //!
 //! **Compact state.** What every sensor of one model and output rate shares — each process's φ,
-//! drive and knot period — is a [`BankPlan`], built once and passed in; a sensor's [`KnotBank`]
-//! holds only its draws: one stream for the whole bank (at each knot, the processes that step
-//! draw their x, y, z normals in process order) and per process its last and next knot values as
-//! `f32` (the processes' own relative rounding, ~6·10⁻⁸, is far below any sensor's resolution)
-//! and the index of its next knot. 32 bytes per process, where three streams and `f64` values
-//! took 192.
+//! drive and knot period — is a [`BankPlan`], built once and passed in; a sensor keeps per bank a
+//! [`Bank`] (its value and slope between events as `f32`, and the index of its next event, 32
+//! bytes) and per process a [`Knots`]: its last and next knot values as `f32` (the processes' own
+//! relative rounding, ~6·10⁻⁸, is far below any sensor's resolution) and the index of its next
+//! knot, 32 bytes. The draws come from the channel's running stream (see `crate::stream`): at each
+//! knot the processes that step draw their x, y, z normals in process order. A bank whose term is
+//! off still draws (and keeps zero), so turning a term off leaves every other term's draws as
+//! they were. The bias instability and the rate random walk are two banks: a bank's event visits
+//! all its processes, and a fast random walk (a knot every 3 samples for the BMI088's
+//! accelerometer at 1 kHz) must not visit the GM ladder with it.
 
-use crate::stream::{Channel, Term, normal3, term_rng};
+use crate::stream::normal3;
 use glam::DVec3;
 use rand_pcg::Pcg64;
 
@@ -55,8 +59,6 @@ pub(crate) struct BankPlan {
     procs: Vec<ProcessPlan>,
     /// Stationary 1σ each process starts from (0: every process starts at 0).
     start_sigma: f64,
-    /// The stream term the bank draws from.
-    term: Term,
 }
 
 impl BankPlan {
@@ -71,7 +73,7 @@ impl BankPlan {
                 ProcessPlan::new((-h / t).exp(), sigma * (-(-2.0 * h / t).exp_m1()).sqrt(), period)
             })
             .collect();
-        BankPlan { procs, start_sigma: sigma, term: Term::BiasInstability }
+        BankPlan { procs, start_sigma: sigma }
     }
 
     /// A rate random walk of coefficient `k` [u/√s] starting at 0, with knots set by the white
@@ -82,7 +84,12 @@ impl BankPlan {
             let period = ((RRW_KNOT_FACTOR * n / (k * dt)).floor() as u64).max(1);
             procs.push(ProcessPlan::new(1.0, k * (period as f64 * dt).sqrt(), period));
         }
-        BankPlan { procs, start_sigma: 0.0, term: Term::RateRandomWalk }
+        BankPlan { procs, start_sigma: 0.0 }
+    }
+
+    /// Number of processes.
+    pub(crate) fn len(&self) -> usize {
+        self.procs.len()
     }
 
     /// Knot periods of the processes [samples] (for tests).
@@ -94,8 +101,8 @@ impl BankPlan {
 
 /// One process's draws on three axes: its values at the last and the next knot, and the index of
 /// the next knot.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Knots {
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub(crate) struct Knots {
     prev: [f32; 3],
     next: [f32; 3],
     next_knot: u64,
@@ -109,60 +116,52 @@ fn to_f64(v: [f32; 3]) -> DVec3 {
     DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))
 }
 
-/// One sensor channel's draws of a [`BankPlan`], sampled at consecutive output indices 0, 1, 2, …
-#[derive(Clone, Debug)]
-pub(crate) struct KnotBank {
-    knots: Vec<Knots>,
-    rng: Pcg64,
-    value: DVec3,
-    slope: DVec3,
+/// One channel's sum of the processes of a [`BankPlan`] between events, sampled at consecutive
+/// output indices 0, 1, 2, …; the processes' [`Knots`] are kept by the caller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Bank {
+    value: [f32; 3],
+    slope: [f32; 3],
     next_event: u64,
 }
 
-impl KnotBank {
-    /// The draws of `plan` for the streams of (`seed`, `sensor`, `channel`); empty (the term off)
-    /// unless `on`.
-    pub(crate) fn start(plan: &BankPlan, on: bool, seed: u64, sensor: u64, channel: Channel) -> Self {
-        let mut rng = term_rng(seed, sensor, channel, plan.term);
-        let procs = if on { plan.procs.as_slice() } else { &[] };
-        let knots = procs
-            .iter()
-            .map(|_| {
-                let start = if plan.start_sigma > 0.0 { normal3(&mut rng) * plan.start_sigma } else { DVec3::ZERO };
-                Knots { prev: to_f32(start), next: to_f32(start), next_knot: 0 }
-            })
-            .collect();
-        KnotBank { knots, rng, value: DVec3::ZERO, slope: DVec3::ZERO, next_event: 0 }
-    }
-
-    /// True if the bank has no process.
-    pub(crate) fn is_empty(&self) -> bool {
-        self.knots.is_empty()
-    }
-
-    /// Value at output index `k` of the bank of `plan` (the plan it started from); must be called
-    /// with k = 0, 1, 2, … in order.
-    #[inline(always)]
-    pub(crate) fn step(&mut self, k: u64, plan: &BankPlan) -> DVec3 {
-        if k == self.next_event {
-            self.event(k, plan);
-        } else {
-            self.value += self.slope;
+impl Bank {
+    /// Draws the start of every process of `plan` from `rng` into `knots` (one per process; zero
+    /// for a term that is off, which still draws).
+    pub(crate) fn start(plan: &BankPlan, on: bool, rng: &mut Pcg64, knots: &mut [Knots]) -> Self {
+        for k in knots.iter_mut() {
+            let draw = if plan.start_sigma > 0.0 { normal3(rng) * plan.start_sigma } else { DVec3::ZERO };
+            let start = to_f32(if on { draw } else { DVec3::ZERO });
+            *k = Knots { prev: start, next: start, next_knot: 0 };
         }
-        self.value
+        Bank { value: [0.0; 3], slope: [0.0; 3], next_event: if plan.procs.is_empty() { u64::MAX } else { 0 } }
+    }
+
+    /// Value at output index `k` of the bank of `plan` (the plan it started from, with its
+    /// `knots`); must be called with k = 0, 1, 2, … in order.
+    #[inline(always)]
+    pub(crate) fn step(&mut self, k: u64, plan: &BankPlan, on: bool, rng: &mut Pcg64, knots: &mut [Knots]) -> DVec3 {
+        if k == self.next_event {
+            self.event(k, plan, on, rng, knots);
+        } else {
+            for (v, s) in self.value.iter_mut().zip(self.slope) {
+                *v += s;
+            }
+        }
+        to_f64(self.value)
     }
 
     /// Advances every process whose knot is `k` (in process order, each drawing x, y, z), then
     /// recomputes value and slope exactly.
     #[cold]
     #[inline(never)]
-    fn event(&mut self, k: u64, plan: &BankPlan) {
+    fn event(&mut self, k: u64, plan: &BankPlan, on: bool, rng: &mut Pcg64, knots: &mut [Knots]) {
         let (mut value, mut slope, mut next_event) = (DVec3::ZERO, DVec3::ZERO, u64::MAX);
-        for (p, c) in self.knots.iter_mut().zip(&plan.procs) {
+        for (p, c) in knots.iter_mut().zip(&plan.procs) {
             if p.next_knot == k {
-                let next = to_f64(p.next);
+                let draw = c.phi * to_f64(p.next) + c.drive * normal3(rng);
                 p.prev = p.next;
-                p.next = to_f32(c.phi * next + c.drive * normal3(&mut self.rng));
+                p.next = to_f32(if on { draw } else { DVec3::ZERO });
                 p.next_knot = k + c.period;
             }
             let (prev, last_knot) = (to_f64(p.prev), p.next_knot - c.period);
@@ -171,8 +170,8 @@ impl KnotBank {
             slope += s;
             next_event = next_event.min(p.next_knot);
         }
-        self.value = value;
-        self.slope = slope;
+        self.value = to_f32(value);
+        self.slope = to_f32(slope);
         self.next_event = next_event;
     }
 }
@@ -182,14 +181,22 @@ mod tests {
     use super::*;
     use crate::allan::allan_deviation;
     use crate::model::gauss_markov_allan_variance;
-    use crate::stream::normal3;
+    use crate::stream::{Channel, normal3, running_rng};
+
+    const ON: bool = true;
+
+    fn gauss_markov(sigma: f64, taus: &[f64], dt: f64) -> BankPlan {
+        BankPlan::gauss_markov(sigma, taus, dt)
+    }
 
     fn run(sigma: f64, t_c: f64, dt: f64, n: usize, seed: u64) -> [Vec<f64>; 3] {
-        let plan = BankPlan::gauss_markov(sigma, &[t_c], dt);
-        let mut bank = KnotBank::start(&plan, true, seed, 0, Channel::Gyro);
+        let plan = gauss_markov(sigma, &[t_c], dt);
+        let mut rng = running_rng(seed, 0, Channel::Gyro);
+        let mut knots = vec![Knots::default(); plan.len()];
+        let mut bank = Bank::start(&plan, ON, &mut rng, &mut knots);
         let mut out = [Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n)];
         for k in 0..n as u64 {
-            let v = bank.step(k, &plan);
+            let v = bank.step(k, &plan, ON, &mut rng, &mut knots);
             for a in 0..3 {
                 out[a].push(v[a]);
             }
@@ -208,26 +215,28 @@ mod tests {
         c / variance(x)
     }
 
-    /// The compact bank is the f64 recursion of its processes, drawn from the bank's one stream
-    /// in process order at each knot and interpolated between, to the f32 rounding of its state.
+    /// The compact bank is the f64 recursion of its processes, drawn from one stream in process
+    /// order at each knot and interpolated between, to the f32 rounding of its state.
     #[test]
     fn bank_is_the_recursion_of_its_stream() {
         let (sigma, taus, dt) = (1e-3, [0.05, 0.7, 9.0], 0.01);
-        let plan = BankPlan::gauss_markov(sigma, &taus, dt);
+        let plan = gauss_markov(sigma, &taus, dt);
         assert_eq!(plan.periods(), vec![1, 2, 30]);
-        let mut bank = KnotBank::start(&plan, true, 5, 2, Channel::Accel);
-        let mut rng = term_rng(5, 2, Channel::Accel, Term::BiasInstability);
-        let mut knots: Vec<(DVec3, DVec3)> = taus.iter().map(|_| normal3(&mut rng) * sigma).map(|s| (s, s)).collect();
+        let mut stream = running_rng(5, 2, Channel::Accel);
+        let mut knots = vec![Knots::default(); plan.len()];
+        let mut bank = Bank::start(&plan, ON, &mut stream, &mut knots);
+        let mut rng = running_rng(5, 2, Channel::Accel);
+        let mut exact: Vec<(DVec3, DVec3)> = taus.iter().map(|_| normal3(&mut rng) * sigma).map(|s| (s, s)).collect();
         for k in 0..2000u64 {
             let mut expected = DVec3::ZERO;
-            for ((prev, next), c) in knots.iter_mut().zip(&plan.procs) {
+            for ((prev, next), c) in exact.iter_mut().zip(&plan.procs) {
                 if k % c.period == 0 {
                     *prev = *next;
                     *next = c.phi * *next + c.drive * normal3(&mut rng);
                 }
                 expected += *prev + (*next - *prev) * ((k % c.period) as f64 / c.period as f64);
             }
-            let got = bank.step(k, &plan);
+            let got = bank.step(k, &plan, ON, &mut stream, &mut knots);
             assert!((got - expected).abs().max_element() < 1e-6 * sigma, "k {k}: {got} vs {expected}");
         }
         assert_eq!(std::mem::size_of::<Knots>(), 32);
@@ -240,7 +249,7 @@ mod tests {
         let (sigma, t_c) = (2.0, 10.0);
         for &(dt, knots) in &[(1.0, 1u64), (0.1, 3), (0.005, 66)] {
             let n = (2000.0 * t_c / dt) as usize;
-            assert_eq!(BankPlan::gauss_markov(sigma, &[t_c], dt).periods(), vec![knots]);
+            assert_eq!(gauss_markov(sigma, &[t_c], dt).periods(), vec![knots]);
             let axes = run(sigma, t_c, dt, n, 11);
             let var = axes.iter().map(|a| variance(a)).sum::<f64>() / 3.0;
             assert!((var / (sigma * sigma) - 1.0).abs() < 0.10, "dt {dt}: variance {var}");

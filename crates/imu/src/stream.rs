@@ -1,10 +1,12 @@
 //! Named random streams: one `Pcg64` per (sensor, channel, axis, component, index), all derived
 //! from one `u64` seed, so that any component can be regenerated, changed or dropped alone.
 //!
-//! The per-run constants and the mount draw one stream per axis; the running terms (white noise,
-//! rate random walk, the bias-instability bank) draw one stream per (sensor, channel, term), its
-//! three axes in turn (x, y, z), addressed with axis [`ALL_AXES`]: a sensor keeps four running
-//! streams instead of twelve.
+//! The per-run constants and the mount draw one stream per axis. The running terms of a channel
+//! (the bias-instability bank, the rate random walk, white noise) draw from one stream per
+//! (sensor, channel) ([`running_rng`]), in a fixed order at each output sample: the GM knot draws
+//! (when a knot falls on the sample), the rate random walk's, then white x, y, z. A term that is
+//! off still draws, so the others keep their draws; a sensor keeps two running streams (64 bytes)
+//! instead of six.
 //!
 //! Stream id (u128): `sensor << 32 | channel << 24 | axis << 16 | component << 8 | index`. The
 //! generator is `Pcg64::new(mix(seed, id), id)`: the id selects the PCG stream and also enters the
@@ -27,13 +29,12 @@ pub(crate) enum Channel {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub(crate) enum Term {
-    White = 0,
-    RateRandomWalk = 1,
-    BiasInstability = 2,
     TurnOnBias = 3,
     ScaleFactor = 4,
     CrossAxis = 5,
     Misalignment = 6,
+    /// White noise, rate random walk and bias instability of one channel.
+    Running = 7,
 }
 
 /// Address of one stream.
@@ -82,9 +83,10 @@ pub(crate) fn normal(rng: &mut Pcg64) -> f64 {
 /// The axis field of a stream that draws for all three axes in turn.
 pub(crate) const ALL_AXES: u8 = 3;
 
-/// The generator of a running term of one (sensor, channel), drawing x, y, z in turn.
-pub(crate) fn term_rng(seed: u64, sensor: u64, channel: Channel, term: Term) -> Pcg64 {
-    StreamId::new(sensor, channel, ALL_AXES, term, 0).rng(seed)
+/// The generator of the running terms of one (sensor, channel) under `seed` (see the module
+/// docs).
+pub(crate) fn running_rng(seed: u64, sensor: u64, channel: Channel) -> Pcg64 {
+    StreamId::new(sensor, channel, ALL_AXES, Term::Running, 0).rng(seed)
 }
 
 /// Three standard normals from one stream, x then y then z.
@@ -107,17 +109,17 @@ mod tests {
     #[test]
     fn streams_are_distinct_and_reproducible() {
         let id = |axis, term, index| StreamId::new(3, Channel::Gyro, axis, term, index);
-        let mut a = id(0, Term::White, 0).rng(42);
-        let mut b = id(0, Term::White, 0).rng(42);
+        let mut a = id(0, Term::Running, 0).rng(42);
+        let mut b = id(0, Term::Running, 0).rng(42);
         let first: Vec<f64> = (0..5).map(|_| normal(&mut a)).collect();
         let again: Vec<f64> = (0..5).map(|_| normal(&mut b)).collect();
         assert_eq!(first, again);
-        let others = [id(1, Term::White, 0), id(0, Term::RateRandomWalk, 0), id(0, Term::White, 1)];
+        let others = [id(1, Term::Running, 0), id(0, Term::TurnOnBias, 0), id(0, Term::Running, 1)];
         for other in others {
             let mut c = other.rng(42);
             assert_ne!(normal(&mut c), first[0]);
         }
-        let mut d = id(0, Term::White, 0).rng(43);
+        let mut d = id(0, Term::Running, 0).rng(43);
         assert_ne!(normal(&mut d), first[0]);
     }
 
@@ -125,7 +127,7 @@ mod tests {
     fn every_stream_of_two_sensors_starts_differently() {
         use rand::Rng;
         let mut firsts = std::collections::HashSet::new();
-        let terms = [Term::White, Term::RateRandomWalk, Term::BiasInstability, Term::TurnOnBias, Term::ScaleFactor];
+        let terms = [Term::Running, Term::TurnOnBias, Term::ScaleFactor];
         for sensor in 0..2 {
             for channel in [Channel::Gyro, Channel::Accel, Channel::Mount] {
                 for axis in 0..3 {
@@ -142,7 +144,7 @@ mod tests {
 
     #[test]
     fn normals_have_unit_variance() {
-        let mut rng = StreamId::new(0, Channel::Accel, 2, Term::White, 0).rng(7);
+        let mut rng = running_rng(7, 0, Channel::Accel);
         let n = 200_000;
         let (mut s, mut s2) = (0.0, 0.0);
         for _ in 0..n {

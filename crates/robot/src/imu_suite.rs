@@ -108,8 +108,10 @@ impl SensorSuite {
             slots.push(m.body * setup.per_link + per_body[m.body]);
             per_body[m.body] += 1;
         }
-        let imus =
-            (0..mounts.len()).map(|k| setup.imu(rate_hz, noise_seed, k as u32)).collect::<Result<Vec<_>, _>>()?;
+        let mut imus = Vec::with_capacity(mounts.len()); // kept per env: no spare capacity
+        for k in 0..mounts.len() {
+            imus.push(setup.imu(rate_hz, noise_seed, k as u32)?);
+        }
         let mut mask = vec![0.0; slots_total];
         for &s in &slots {
             mask[s] = 1.0;

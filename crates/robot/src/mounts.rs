@@ -66,6 +66,7 @@ pub fn default_mounts(
             placed.map_err(|e| SpecError::invalid(format!("joints[{i}].mounts.{}", e.field()), e.to_string()))?,
         );
     }
+    mounts.shrink_to_fit(); // kept per env: no spare capacity
     Ok(mounts)
 }
 
