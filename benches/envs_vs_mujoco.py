@@ -89,13 +89,15 @@ def shipped_memory_per_env(steps: int = 0) -> float:
 def memory_per_env(spec: Any, steps: int = 0) -> float:
     """RSS growth per env of 4096 envs of `spec` made and reset (after one env, so that the
     module, the spec's realised sensor model and the thread pool are already there), then
-    stepped `steps` times with random actions (1024 envs when stepped, to keep it short)."""
-    AariaVectorEnv(num_envs=1, spec=spec).reset(seed=0)
+    stepped `steps` times with random actions (1024 envs when stepped, to keep it short). The
+    benchmark's own action buffer is made before the baseline: it is not the envs' memory."""
+    first = AariaVectorEnv(num_envs=1, spec=spec)
+    first.reset(seed=0)
     num_envs = 1024 if steps else 4096
+    actions = np.random.default_rng(0).uniform(-1, 1, (16, num_envs, first.single_action_space.shape[0])).astype(np.float32)
     base = rss_bytes()
     venv = AariaVectorEnv(num_envs=num_envs, spec=spec)
     venv.reset(seed=0)
-    actions = np.random.default_rng(0).uniform(-1, 1, (16, num_envs, venv.single_action_space.shape[0])).astype(np.float32)
     for k in range(steps):
         venv.step(actions[k % 16])
     per_env = (rss_bytes() - base) / num_envs

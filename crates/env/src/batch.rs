@@ -15,6 +15,7 @@ use aaria_robot::SpecError;
 use aaria_robot::{RobotSpec, SpecFile};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Why a batch call was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -108,8 +109,7 @@ pub struct Batch {
     spec: String,
     /// The spec's robot section, read once.
     robots: RobotSpec,
-    config: EnvConfig,
-    shared: Shared,
+    shared: Arc<Shared>,
     sims: Vec<Sim>,
     episodes: Vec<Episode>,
     /// Observations, row-major `N × layout.size`.
@@ -184,14 +184,12 @@ impl Batch {
         let per_link = sensors.as_ref().map(|s| s.per_link);
         let layout = ObsLayout::new(&config.task, per_link, slots, &ObsConfig::from_file(&file)?)?;
         let obs = vec![0.0; num_envs * layout.size];
-        let shared = Shared { sensors, prior, nominal, layout };
-        let sims =
-            seeds.iter().map(|&seed| Sim::new(&robots, &config, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
+        let shared = Arc::new(Shared { config, sensors, prior, nominal, layout });
+        let sims = seeds.iter().map(|&seed| Sim::new(&robots, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
         let episodes = seeds.iter().map(|&seed| Episode { seed, ..Episode::default() }).collect();
         let mut batch = Self {
             spec: spec.to_string(),
             robots,
-            config,
             shared,
             sims,
             episodes,
@@ -216,7 +214,7 @@ impl Batch {
 
     /// The environment settings.
     pub fn config(&self) -> &EnvConfig {
-        &self.config
+        &self.shared.config
     }
 
     /// Environment `i`.
@@ -250,7 +248,7 @@ impl Batch {
         }
         let given = robot.map(RobotSpec::parse).transpose()?;
         let robots = given.as_ref().unwrap_or(&self.robots);
-        self.sims[i] = Sim::with_start(robots, &self.config, &self.shared, seed, initial)?;
+        self.sims[i] = Sim::with_start(robots, &self.shared, seed, initial)?;
         self.episodes[i] = Episode { seed, robot: robot.map(str::to_string), initial: initial.cloned() };
         self.outcomes[i] = StepOutcome::default();
         self.observe(i);
@@ -259,7 +257,7 @@ impl Batch {
 
     /// Length of one action row.
     pub fn action_dim(&self) -> usize {
-        action_dim(&self.config.task, self.shared.layout.slots)
+        action_dim(&self.shared.config.task, self.shared.layout.slots)
     }
 
     /// The parameter prior of the identification task.

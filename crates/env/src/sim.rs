@@ -21,6 +21,7 @@ use aaria_robot::{RobotSpec, Stream};
 use aaria_robot::{SensorSetup, SensorSuite};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 use aaria_robot::MAX_DOF;
 
@@ -41,6 +42,8 @@ pub fn action_dim(task: &TaskConfig, slots: usize) -> usize {
 /// What every environment of a batch shares.
 #[derive(Clone, Debug)]
 pub struct Shared {
+    /// The environment settings of the spec.
+    pub config: EnvConfig,
     /// The IMU setup, when the spec has IMUs.
     pub sensors: Option<SensorSetup>,
     /// The parameter prior, for the identification task.
@@ -82,7 +85,8 @@ pub struct InitialState {
 /// One environment.
 #[derive(Debug)]
 pub struct Sim {
-    config: EnvConfig,
+    /// What every env of the spec shares (settings, prior, layout): one copy per batch.
+    shared: Arc<Shared>,
     robot: RobotDescription,
     model: Model,
     state: State,
@@ -101,7 +105,6 @@ pub struct Sim {
     /// Joint slots of the spec's layouts.
     slots: usize,
     sensors: Option<SensorSuite>,
-    prior: Option<Prior>,
     /// The history and running statistics the observation shows.
     memory: EpisodeMemory,
     truth: ([f64; N_ESTIMATES], [bool; N_ESTIMATES]),
@@ -115,20 +118,19 @@ pub struct Sim {
 impl Sim {
     /// Draws the robot (from `robots`), initial state, target (and sensors, with `sensors`) of
     /// `seed`.
-    pub fn new(robots: &RobotSpec, config: &EnvConfig, shared: &Shared, seed: u64) -> Result<Self, SpecError> {
-        Self::with_start(robots, config, shared, seed, None)
+    pub fn new(robots: &RobotSpec, shared: &Arc<Shared>, seed: u64) -> Result<Self, SpecError> {
+        Self::with_start(robots, shared, seed, None)
     }
 
     /// As [`Sim::new`], starting at `initial = (q, qd)` instead of the drawn initial state when
     /// given (each of the robot's length, finite). A concrete robot spec draws itself.
     pub fn with_start(
         robots: &RobotSpec,
-        config: &EnvConfig,
-        shared: &Shared,
+        shared: &Arc<Shared>,
         seed: u64,
         initial: Option<&InitialState>,
     ) -> Result<Self, SpecError> {
-        let sensors = shared.sensors.as_ref();
+        let (sensors, config) = (shared.sensors.as_ref(), &shared.config);
         let robot = robots.sample(seed)?;
         let model = robot.to_model()?;
         let slots = shared.layout.slots;
@@ -145,7 +147,7 @@ impl Sim {
         }
         let targets = JointTargets::new(motion, config.action.motion_bandwidth);
         let mut sim = Self {
-            config: *config,
+            shared: Arc::clone(shared),
             robot,
             model,
             qdd: [0.0; MAX_DOF],
@@ -159,7 +161,6 @@ impl Sim {
             steps: 0,
             slots,
             sensors: suite,
-            prior: shared.prior.clone(),
             memory: EpisodeMemory::new(&shared.layout.memory),
             truth: ([0.0; N_ESTIMATES], [false; N_ESTIMATES]),
             estimator: None,
@@ -185,7 +186,7 @@ impl Sim {
     /// The excitation task's estimator for this episode's robot.
     fn start_estimator(&mut self, shared: &Shared, seed: u64) -> Result<(), SpecError> {
         let (TaskConfig::Excite { effort_noise, validation_states, .. }, Some(nominal)) =
-            (self.config.task, &shared.nominal)
+            (self.shared.config.task, &shared.nominal)
         else {
             return Ok(());
         };
@@ -293,7 +294,7 @@ impl Sim {
     fn efforts(&self, data: &mut Data, action: &[f32]) -> ([f64; MAX_DOF], f64) {
         let n = self.model.nv();
         let mut effort = [0.0; MAX_DOF];
-        if self.config.action.gravity_compensation {
+        if self.shared.config.action.gravity_compensation {
             let zeros = [0.0; MAX_DOF];
             if let Ok(g) = rnea(&self.model, data, &self.state.q, &zeros[..n], &zeros[..n]) {
                 effort[..n].copy_from_slice(g);
@@ -321,7 +322,7 @@ impl Sim {
         let mut target = [0.0; MAX_DOF];
         for (k, t) in target.iter_mut().enumerate().take(self.model.nv()) {
             let joint = self.model.joint_of_dof(k);
-            let c = &self.config.action;
+            let c = &self.shared.config.action;
             let (range, step) = match joint.kind {
                 JointKind::Prismatic => (c.prismatic_range, c.prismatic_step),
                 _ => (c.revolute_range, c.revolute_step),
@@ -377,15 +378,15 @@ impl Sim {
 
     fn effort_scale(&self, k: usize) -> f64 {
         match self.model.joint_of_dof(k).kind {
-            JointKind::Prismatic => self.config.action.prismatic_effort,
-            _ => self.config.action.revolute_effort,
+            JointKind::Prismatic => self.shared.config.action.prismatic_effort,
+            _ => self.shared.config.action.revolute_effort,
         }
     }
 
     /// The task's reward term; `log_reduction` is the excitation task's (see
     /// `update_estimate`).
     fn task_reward(&mut self, action: &[f32], log_reduction: f64) -> f64 {
-        match (&self.config.task, &self.prior) {
+        match (&self.shared.config.task, &self.shared.prior) {
             (TaskConfig::Excite { .. }, _) => log_reduction,
             (TaskConfig::Sysid { .. }, Some(prior)) => {
                 let estimate = prior.decode(&action[self.slots..]);

@@ -7,15 +7,15 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from aaria import _core
 from aaria._render import RenderSettings
 from aaria.envs import docs
-from aaria.envs.native import checked_actions, checked_options, checked_seed, control_fps, draw_seed, spaces_of, spec_name
+from aaria.envs.native import checked_actions, checked_options, checked_seed, control_fps, spaces_of, spec_name
 from aaria.envs.options import start_options
+from aaria.envs.seeds import SeedStreams
 from aaria.errors import ArgumentError
 from aaria.specs import spec_text
 
@@ -50,7 +50,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.layout = self._batch.layout()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
+        self._seeds = SeedStreams(self.num_envs)
         self._done = np.zeros(self.num_envs, dtype=bool)
         self._needs_reset = True
 
@@ -98,9 +98,9 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     def _reset_one(self, i: int, seed: int | None, options: dict[str, Any] | None = None) -> None:
         self._render.new_episode(i)
         if seed is not None:
-            self._rngs[i] = seeding.np_random(seed)[0]
+            self._seeds.seed(i, seed)
         else:
-            seed = draw_seed(self._rngs[i])
+            seed = self._seeds.draw(i)
         self._batch.reset(i, seed, **start_options(self._spec, options, seed))
         self._done[i] = False
 

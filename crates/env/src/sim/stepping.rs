@@ -30,7 +30,7 @@ impl Sim {
     }
 
     fn step_options(&self) -> StepOptions {
-        let sim = &self.config.simulation;
+        let sim = &self.shared.config.simulation;
         StepOptions { dt: sim.dt, substeps: sim.substeps, integrator: sim.integrator }
     }
 
@@ -65,8 +65,8 @@ impl Sim {
         let reduction = if diverged { 0.0 } else { self.update_estimate() };
         self.remember();
         let reward_task = self.task_reward(action, reduction);
-        let reward_ctrl = -self.config.task.effort_cost() * pending.mean_action_sq;
-        let truncated = diverged || self.steps >= self.config.episode_steps();
+        let reward_ctrl = -self.shared.config.task.effort_cost() * pending.mean_action_sq;
+        let truncated = diverged || self.steps >= self.shared.config.episode_steps();
         StepOutcome {
             reward: reward_task + reward_ctrl,
             reward_task,
@@ -99,7 +99,7 @@ pub(crate) struct Member<'a> {
 pub(crate) fn step_group(group: &mut [Option<Member<'_>>]) {
     debug_assert!(group.len() <= LANES);
     let members = || group.iter().flatten();
-    if members().any(|m| m.sim.config.simulation.integrator != Integrator::Exponential) {
+    if members().any(|m| m.sim.shared.config.simulation.integrator != Integrator::Exponential) {
         for m in group.iter_mut().flatten() {
             *m.outcome = with_work(&mut *m.sim, |sim| &sim.model, |sim, data| sim.step_scalar(data, m.action));
         }
