@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
 
 import aaria
 from aaria.envs import AariaEnv, AariaVectorEnv
@@ -179,3 +180,19 @@ def test_labels_record_the_noise_seed_and_every_mount() -> None:
     present = {k: v[mounts["body"] >= 0] for k, v in mounts.items()}
     rate, force = robot.ideal_imu(zeros, zeros, zeros, present)
     assert rate.shape == force.shape == (4 * info["dof"], 3)
+
+
+def test_batched_spaces_are_gymnasiums_batch_space_without_per_env_copies() -> None:
+    venv = AariaVectorEnv(num_envs=5)
+    for batched, single in [(venv.observation_space, venv.single_observation_space), (venv.action_space, venv.single_action_space)]:
+        reference = batch_space(single, 5)
+        assert batched == reference and batched.shape == reference.shape == (5, *single.shape)
+        for name in ("low", "high", "bounded_below", "bounded_above"):
+            np.testing.assert_array_equal(getattr(batched, name), getattr(reference, name))
+            assert np.shares_memory(getattr(batched, name), getattr(single, name)), name
+        batched.seed(3)
+        sample = batched.sample()
+        assert sample.shape == batched.shape and batched.contains(sample) and reference.contains(sample)
+        outside = sample.copy()
+        outside[-1, 0] = np.nan  # the last sub-env's row is checked too
+        assert not batched.contains(outside)

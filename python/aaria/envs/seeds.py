@@ -1,9 +1,12 @@
-"""The episode-seed generators of a vector env's sub-envs, kept compact."""
+"""What a vector env keeps per sub-env beside the native batch, kept compact: the episode-seed
+generators and the batched spaces' bounds."""
 
 from __future__ import annotations
 
 import numpy as np
+from gymnasium.spaces import Box
 from gymnasium.utils import seeding
+from gymnasium.vector.utils import batch_space
 
 from aaria.envs.native import draw_seed
 
@@ -49,3 +52,18 @@ class SeedStreams:
         s, inc = state["state"]["state"], state["state"]["inc"]
         self._pcg[i] = (s >> 64, s & _MASK64, inc >> 64, inc & _MASK64)
         self._buffered[i] = (state["has_uint32"], state["uinteger"])
+
+
+def batched_box(single: Box, num_envs: int) -> Box:
+    """``batch_space(single, num_envs)`` whose bounds (``low``, ``high``, ``bounded_below``,
+    ``bounded_above``) are read-only views of `single`'s broadcast over the sub-envs instead of
+    `num_envs` copies: the same space (equal, same samples and ``contains``) without ~10 bytes per
+    observation value and sub-env (1.1 KiB per sub-env for ``Aaria-v0``'s 111 values)."""
+    space = batch_space(single, num_envs)
+    assert isinstance(space, Box)
+    shape = (num_envs, *single.shape)
+    space.low = np.broadcast_to(single.low, shape)
+    space.high = np.broadcast_to(single.high, shape)
+    space.bounded_below = np.broadcast_to(single.bounded_below, shape)
+    space.bounded_above = np.broadcast_to(single.bounded_above, shape)
+    return space

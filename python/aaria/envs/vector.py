@@ -8,14 +8,13 @@ from typing import Any
 
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
-from gymnasium.vector.utils import batch_space
 
 from aaria import _core
 from aaria._render import RenderSettings
 from aaria.envs import docs
 from aaria.envs.native import checked_actions, checked_options, checked_seed, control_fps, spaces_of, spec_name
 from aaria.envs.options import start_options
-from aaria.envs.seeds import SeedStreams
+from aaria.envs.seeds import SeedStreams, batched_box
 from aaria.errors import ArgumentError
 from aaria.specs import spec_text
 
@@ -48,8 +47,8 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise ArgumentError(f"max_episode_steps: the spec's episodes are {self._batch.episode_steps} steps")
         self.single_observation_space, self.single_action_space = spaces_of(self._batch)
         self.layout = self._batch.layout()
-        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batched_box(self.single_observation_space, self.num_envs)
+        self.action_space = batched_box(self.single_action_space, self.num_envs)
         self._seeds = SeedStreams(self.num_envs)
         self._done = np.zeros(self.num_envs, dtype=bool)
         self._needs_reset = True
