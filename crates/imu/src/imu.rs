@@ -92,7 +92,7 @@ pub struct SensorConstants {
 /// 4. quantise, y ← round_half_even(y·(1/LSB))·LSB, then clamp to ±range.
 ///
 /// Nothing is allocated per sample. A sensor keeps its options, the shared plan's handle, two
-/// running streams, its drawn constants as `f32` and 32 bytes per knot-stepped process (~0.85 KiB
+/// running streams, its drawn constants as `f32` and 28 bytes per knot-stepped process (~0.8 KiB
 /// for the ADIS16485 preset at 100 Hz).
 #[derive(Clone, Debug)]
 pub struct Imu {

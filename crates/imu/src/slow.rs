@@ -20,12 +20,12 @@
 //! [`Bank`] (its value and slope between events as `f32`, and the index of its next event, 32
 //! bytes) and per process a [`Knots`]: its last and next knot values as `f32` (the processes' own
 //! relative rounding, ~6·10⁻⁸, is far below any sensor's resolution) and the index of its next
-//! knot, 32 bytes. The draws come from the channel's running stream (see `crate::stream`): at each
-//! knot the processes that step draw their x, y, z normals in process order. A bank whose term is
-//! off still draws (and keeps zero), so turning a term off leaves every other term's draws as
-//! they were. The bias instability and the rate random walk are two banks: a bank's event visits
-//! all its processes, and a fast random walk (a knot every 3 samples for the BMI088's
-//! accelerometer at 1 kHz) must not visit the GM ladder with it.
+//! knot modulo 2³², 28 bytes. The draws come from the channel's running stream (see
+//! `crate::stream`): at each knot the processes that step draw their x, y, z normals in process
+//! order. A bank whose term is off still draws (and keeps zero), so turning a term off leaves
+//! every other term's draws as they were. The bias instability and the rate random walk are two
+//! banks: a bank's event visits all its processes, and a fast random walk (a knot every 3 samples
+//! for the BMI088's accelerometer at 1 kHz) must not visit the GM ladder with it.
 
 use crate::stream::normal3;
 use glam::DVec3;
@@ -42,13 +42,18 @@ pub const RRW_KNOT_FACTOR: f64 = 0.017_320_508_075_688_773;
 struct ProcessPlan {
     phi: f64,
     drive: f64,
-    period: u64,
+    period: u32,
     inv_period: f64,
 }
 
+/// The longest knot period [samples]: the knots' indices are kept modulo 2³² (a period that
+/// long is 248 days at 100 Hz, far past the slowest process's correlation time).
+const MAX_PERIOD: u64 = 1 << 31;
+
 impl ProcessPlan {
     fn new(phi: f64, drive: f64, period: u64) -> Self {
-        ProcessPlan { phi, drive, period, inv_period: 1.0 / period as f64 }
+        let period = period.clamp(1, MAX_PERIOD) as u32;
+        ProcessPlan { phi, drive, period, inv_period: 1.0 / f64::from(period) }
     }
 }
 
@@ -68,7 +73,7 @@ impl BankPlan {
         let procs = taus
             .iter()
             .map(|&t| {
-                let period = ((t / (GM_STEPS_PER_TIME_CONSTANT * dt)).floor() as u64).max(1);
+                let period = ((t / (GM_STEPS_PER_TIME_CONSTANT * dt)).floor() as u64).clamp(1, MAX_PERIOD);
                 let h = period as f64 * dt;
                 ProcessPlan::new((-h / t).exp(), sigma * (-(-2.0 * h / t).exp_m1()).sqrt(), period)
             })
@@ -81,7 +86,7 @@ impl BankPlan {
     pub(crate) fn random_walk(k: f64, n: f64, dt: f64) -> Self {
         let mut procs = Vec::new();
         if k > 0.0 {
-            let period = ((RRW_KNOT_FACTOR * n / (k * dt)).floor() as u64).max(1);
+            let period = ((RRW_KNOT_FACTOR * n / (k * dt)).floor() as u64).clamp(1, MAX_PERIOD);
             procs.push(ProcessPlan::new(1.0, k * (period as f64 * dt).sqrt(), period));
         }
         BankPlan { procs, start_sigma: 0.0 }
@@ -95,17 +100,18 @@ impl BankPlan {
     /// Knot periods of the processes [samples] (for tests).
     #[cfg(test)]
     fn periods(&self) -> Vec<u64> {
-        self.procs.iter().map(|p| p.period).collect()
+        self.procs.iter().map(|p| u64::from(p.period)).collect()
     }
 }
 
 /// One process's draws on three axes: its values at the last and the next knot, and the index of
-/// the next knot.
+/// the next knot modulo 2³² (it is less than a period ahead of the bank's sample, so that is
+/// exact), 28 bytes.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub(crate) struct Knots {
     prev: [f32; 3],
     next: [f32; 3],
-    next_knot: u64,
+    next_knot: u32,
 }
 
 fn to_f32(v: DVec3) -> [f32; 3] {
@@ -156,23 +162,25 @@ impl Bank {
     #[cold]
     #[inline(never)]
     fn event(&mut self, k: u64, plan: &BankPlan, on: bool, rng: &mut Pcg64, knots: &mut [Knots]) {
-        let (mut value, mut slope, mut next_event) = (DVec3::ZERO, DVec3::ZERO, u64::MAX);
+        let (mut value, mut slope, mut until_next) = (DVec3::ZERO, DVec3::ZERO, u32::MAX);
+        let here = k as u32; // k modulo 2³², as the knots' indices
         for (p, c) in knots.iter_mut().zip(&plan.procs) {
-            if p.next_knot == k {
+            if p.next_knot == here {
                 let draw = c.phi * to_f64(p.next) + c.drive * normal3(rng);
                 p.prev = p.next;
                 p.next = to_f32(if on { draw } else { DVec3::ZERO });
-                p.next_knot = k + c.period;
+                p.next_knot = here.wrapping_add(c.period);
             }
-            let (prev, last_knot) = (to_f64(p.prev), p.next_knot - c.period);
+            let ahead = p.next_knot.wrapping_sub(here); // in [1, period]
+            let prev = to_f64(p.prev);
             let s = (to_f64(p.next) - prev) * c.inv_period;
-            value += prev + s * (k - last_knot) as f64;
+            value += prev + s * f64::from(c.period - ahead);
             slope += s;
-            next_event = next_event.min(p.next_knot);
+            until_next = until_next.min(ahead);
         }
         self.value = to_f32(value);
         self.slope = to_f32(slope);
-        self.next_event = next_event;
+        self.next_event = k + u64::from(until_next);
     }
 }
 
@@ -230,16 +238,37 @@ mod tests {
         for k in 0..2000u64 {
             let mut expected = DVec3::ZERO;
             for ((prev, next), c) in exact.iter_mut().zip(&plan.procs) {
-                if k % c.period == 0 {
+                if k % u64::from(c.period) == 0 {
                     *prev = *next;
                     *next = c.phi * *next + c.drive * normal3(&mut rng);
                 }
-                expected += *prev + (*next - *prev) * ((k % c.period) as f64 / c.period as f64);
+                expected += *prev + (*next - *prev) * ((k % u64::from(c.period)) as f64 * c.inv_period);
             }
             let got = bank.step(k, &plan, ON, &mut stream, &mut knots);
             assert!((got - expected).abs().max_element() < 1e-6 * sigma, "k {k}: {got} vs {expected}");
         }
-        assert_eq!(std::mem::size_of::<Knots>(), 32);
+        assert_eq!(std::mem::size_of::<Knots>(), 28);
+    }
+
+    /// The knots' indices are kept modulo 2³²: a bank whose samples run across k = 2³² gives the
+    /// same values as one started at 0.
+    #[test]
+    fn knot_indices_wrap_at_two_to_the_32() {
+        let plan = gauss_markov(1e-3, &[0.05, 0.7, 9.0], 0.01);
+        let offset = (1u64 << 32) - 37;
+        let (mut a, mut b) = (running_rng(1, 0, Channel::Gyro), running_rng(1, 0, Channel::Gyro));
+        let (mut ka, mut kb) = (vec![Knots::default(); plan.len()], vec![Knots::default(); plan.len()]);
+        let mut from_zero = Bank::start(&plan, ON, &mut a, &mut ka);
+        let mut across = Bank::start(&plan, ON, &mut b, &mut kb);
+        across.next_event = offset;
+        for k in kb.iter_mut() {
+            k.next_knot = offset as u32;
+        }
+        for k in 0..200u64 {
+            let (x, y) =
+                (from_zero.step(k, &plan, ON, &mut a, &mut ka), across.step(offset + k, &plan, ON, &mut b, &mut kb));
+            assert_eq!(x, y, "sample {k}");
+        }
     }
 
     /// The reference's test 3: T_c = 10 s over 2000·T_c, at 1 Hz (a knot every sample), 10 Hz
