@@ -4,10 +4,10 @@
 use crate::MAX_DOF;
 use crate::description::RobotDescription;
 use crate::error::SpecError;
-use crate::mounts::{Placement, default_mounts, ideal_readings};
+use crate::mounts::{Placement, body_motion, default_mounts};
 use crate::spec::Stream;
-use aaria_dynamics::{Data, DynamicsError, Model};
-use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel, NoisePlan, Progress};
+use aaria_dynamics::{Data, DynamicsError, Model, forward_accelerations};
+use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel, NoisePlan, Progress, ideal_reading};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, OnceLock};
@@ -71,8 +71,6 @@ pub struct SensorSuite {
     imus: Vec<Imu>,
     /// Per mount: its slot (`body · per_link + index on the link`).
     slots: Vec<usize>,
-    rate: Vec<f64>,
-    force: Vec<f64>,
     /// Per slot: gyro xyz (rad/s), accel xyz (m/s²) of the last reading.
     pub readings: Vec<f32>,
     /// Per slot: 1 when a sensor is there.
@@ -116,17 +114,7 @@ impl SensorSuite {
         for &s in &slots {
             mask[s] = 1.0;
         }
-        let m = mounts.len();
-        Ok(Self {
-            mounts,
-            imus,
-            slots,
-            rate: vec![0.0; 3 * m],
-            force: vec![0.0; 3 * m],
-            readings: vec![0.0; 6 * slots_total],
-            mask,
-            noise_seed,
-        })
+        Ok(Self { mounts, imus, slots, readings: vec![0.0; 6 * slots_total], mask, noise_seed })
     }
 
     /// The mounts, in sensor order.
@@ -169,10 +157,11 @@ impl SensorSuite {
 
     /// Reads every sensor at the state `(q, qd, qdd)`: one output sample each.
     pub fn sample(&mut self, model: &Model, data: &mut Data, state: [&[f64]; 3]) -> Result<(), DynamicsError> {
-        ideal_readings(model, data, state, &self.mounts, &mut self.rate, &mut self.force)?;
-        for (k, imu) in self.imus.iter_mut().enumerate() {
-            let r = aaria_dynamics::glam::DVec3::from_slice(&self.rate[3 * k..]);
-            let f = aaria_dynamics::glam::DVec3::from_slice(&self.force[3 * k..]);
+        let [q, qd, qdd] = state;
+        forward_accelerations(model, data, q, qd, qdd)?;
+        let gravity = model.gravity();
+        for (k, (imu, m)) in self.imus.iter_mut().zip(&self.mounts).enumerate() {
+            let (r, f) = ideal_reading(&body_motion(data, m.body), m, gravity);
             let reading = imu.sample(r, f);
             let out = &mut self.readings[6 * self.slots[k]..6 * self.slots[k] + 6];
             for (o, v) in out.iter_mut().zip(reading.gyro.to_array().into_iter().chain(reading.accel.to_array())) {
