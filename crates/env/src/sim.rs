@@ -167,7 +167,7 @@ impl Sim {
             estimate_error: 0.0,
         };
         sim.truth = truth(&sim.robot, &sim.model, slots);
-        sim.start_estimator(shared, seed)?;
+        sim.start_estimator(seed)?;
         with_work(&mut sim, |sim| &sim.model, |sim, data| sim.start_episode(data, seed, initial))?;
         Ok(sim)
     }
@@ -184,9 +184,10 @@ impl Sim {
     }
 
     /// The excitation task's estimator for this episode's robot.
-    fn start_estimator(&mut self, shared: &Shared, seed: u64) -> Result<(), SpecError> {
+    fn start_estimator(&mut self, seed: u64) -> Result<(), SpecError> {
+        let shared = Arc::clone(&self.shared);
         let (TaskConfig::Excite { effort_noise, validation_states, .. }, Some(nominal)) =
-            (self.shared.config.task, &shared.nominal)
+            (shared.config.task, &shared.nominal)
         else {
             return Ok(());
         };

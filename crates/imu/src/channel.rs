@@ -34,11 +34,14 @@ pub(crate) struct ChannelPlan {
     inv_lsb: f64,
     /// Range (u).
     range: f64,
+    /// Sensitivity to the specific force (gyro: rad/s per m/s²; 0 for the accelerometer).
+    g_sensitivity: f64,
 }
 
 impl ChannelPlan {
-    /// The processes of `model` (realised from `spec`) at output step `dt` (s).
-    pub(crate) fn new(spec: &ChannelSpec, model: &ChannelModel, dt: f64) -> Self {
+    /// The processes of `model` (realised from `spec`) at output step `dt` (s), with
+    /// `g_sensitivity` to the specific force.
+    pub(crate) fn new(spec: &ChannelSpec, model: &ChannelModel, dt: f64, g_sensitivity: f64) -> Self {
         let taus: &[f64] = if model.gm_sigma > 0.0 { &model.gm_time_constants } else { &[] };
         let lsb = spec.resolution;
         ChannelPlan {
@@ -49,6 +52,7 @@ impl ChannelPlan {
             lsb,
             inv_lsb: if lsb > 0.0 { 1.0 / lsb } else { 0.0 },
             range: spec.range,
+            g_sensitivity,
         }
     }
 
@@ -131,16 +135,15 @@ impl ChannelNoise {
     }
 
     /// The reading of output sample `k` (time k·`dt`) of the channel of `plan` (the plan it was
-    /// built with, `knots` and `rng` the sensor's) for the averaged ideal input `x`; `g_force` is
-    /// the gyro's g-sensitivity times the averaged ideal specific force (zero for the
-    /// accelerometer). The additive error terms are summed among themselves first, as
+    /// built with, `knots` and `rng` the sensor's) for the averaged ideal input `x`; `force` is
+    /// the averaged ideal specific force (for the g-sensitivity term). The additive error terms are summed among themselves first, as
     /// (turn-on + drift + GM) + (rate random walk + white), then added to the (scaled) signal.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn apply(
         &mut self,
         x: DVec3,
-        g_force: DVec3,
+        force: DVec3,
         k: u64,
         dt: f64,
         plan: &ChannelPlan,
@@ -152,8 +155,8 @@ impl ChannelNoise {
         if on.scale_factor || on.cross_axis {
             y += Mat3::from_cols_array(&self.deviation).as_dmat3() * x;
         }
-        if on.g_sensitivity {
-            y += g_force;
+        if on.g_sensitivity && plan.g_sensitivity != 0.0 {
+            y += plan.g_sensitivity * force;
         }
         let mut slow = if on.turn_on_bias { Vec3::from_array(self.bias).as_dvec3() } else { DVec3::ZERO };
         if on.bias_drift && plan.drift != 0.0 {

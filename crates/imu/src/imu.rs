@@ -261,18 +261,9 @@ impl Imu {
         let (k, plan, on) = (self.k, &*self.plan, &self.options.components);
         self.k += 1;
         let (gyro_knots, accel_knots) = self.knots.split_at_mut(plan.gyro.processes());
-        let g_force = plan.model().spec.g_sensitivity * specific_force;
-        let gyro = self.gyro.apply(rate, g_force, k, plan.dt(), &plan.gyro, on, &mut self.rngs[0], gyro_knots);
-        let accel = self.accel.apply(
-            specific_force,
-            DVec3::ZERO,
-            k,
-            plan.dt(),
-            &plan.accel,
-            on,
-            &mut self.rngs[1],
-            accel_knots,
-        );
+        let (dt, [gyro_rng, accel_rng]) = (plan.dt(), &mut self.rngs);
+        let gyro = self.gyro.apply(rate, specific_force, k, dt, &plan.gyro, on, gyro_rng, gyro_knots);
+        let accel = self.accel.apply(specific_force, specific_force, k, dt, &plan.accel, on, accel_rng, accel_knots);
         Reading { gyro, accel }
     }
 

@@ -26,8 +26,8 @@ impl NoisePlan {
         }
         let dt = 1.0 / rate_hz;
         let spec = &model.spec;
-        let gyro = ChannelPlan::new(&spec.gyro, &model.gyro, dt);
-        let accel = ChannelPlan::new(&spec.accel, &model.accel, dt);
+        let gyro = ChannelPlan::new(&spec.gyro, &model.gyro, dt, spec.g_sensitivity);
+        let accel = ChannelPlan::new(&spec.accel, &model.accel, dt, 0.0);
         Ok(Arc::new(NoisePlan { model, rate_hz, dt, gyro, accel }))
     }
 

@@ -50,9 +50,14 @@ struct ProcessPlan {
 /// long is 248 days at 100 Hz, far past the slowest process's correlation time).
 const MAX_PERIOD: u64 = 1 << 31;
 
+/// The knot period [samples] of `samples` output steps (rounded down, within 1 and
+/// [`MAX_PERIOD`]).
+fn knot_period(samples: f64) -> u32 {
+    (samples.floor() as u64).clamp(1, MAX_PERIOD) as u32
+}
+
 impl ProcessPlan {
-    fn new(phi: f64, drive: f64, period: u64) -> Self {
-        let period = period.clamp(1, MAX_PERIOD) as u32;
+    fn new(phi: f64, drive: f64, period: u32) -> Self {
         ProcessPlan { phi, drive, period, inv_period: 1.0 / f64::from(period) }
     }
 }
@@ -73,8 +78,8 @@ impl BankPlan {
         let procs = taus
             .iter()
             .map(|&t| {
-                let period = ((t / (GM_STEPS_PER_TIME_CONSTANT * dt)).floor() as u64).clamp(1, MAX_PERIOD);
-                let h = period as f64 * dt;
+                let period = knot_period(t / (GM_STEPS_PER_TIME_CONSTANT * dt));
+                let h = f64::from(period) * dt;
                 ProcessPlan::new((-h / t).exp(), sigma * (-(-2.0 * h / t).exp_m1()).sqrt(), period)
             })
             .collect();
@@ -86,8 +91,8 @@ impl BankPlan {
     pub(crate) fn random_walk(k: f64, n: f64, dt: f64) -> Self {
         let mut procs = Vec::new();
         if k > 0.0 {
-            let period = ((RRW_KNOT_FACTOR * n / (k * dt)).floor() as u64).clamp(1, MAX_PERIOD);
-            procs.push(ProcessPlan::new(1.0, k * (period as f64 * dt).sqrt(), period));
+            let period = knot_period(RRW_KNOT_FACTOR * n / (k * dt));
+            procs.push(ProcessPlan::new(1.0, k * (f64::from(period) * dt).sqrt(), period));
         }
         BankPlan { procs, start_sigma: 0.0 }
     }
@@ -193,12 +198,8 @@ mod tests {
 
     const ON: bool = true;
 
-    fn gauss_markov(sigma: f64, taus: &[f64], dt: f64) -> BankPlan {
-        BankPlan::gauss_markov(sigma, taus, dt)
-    }
-
     fn run(sigma: f64, t_c: f64, dt: f64, n: usize, seed: u64) -> [Vec<f64>; 3] {
-        let plan = gauss_markov(sigma, &[t_c], dt);
+        let plan = BankPlan::gauss_markov(sigma, &[t_c], dt);
         let mut rng = running_rng(seed, 0, Channel::Gyro);
         let mut knots = vec![Knots::default(); plan.len()];
         let mut bank = Bank::start(&plan, ON, &mut rng, &mut knots);
@@ -228,7 +229,7 @@ mod tests {
     #[test]
     fn bank_is_the_recursion_of_its_stream() {
         let (sigma, taus, dt) = (1e-3, [0.05, 0.7, 9.0], 0.01);
-        let plan = gauss_markov(sigma, &taus, dt);
+        let plan = BankPlan::gauss_markov(sigma, &taus, dt);
         assert_eq!(plan.periods(), vec![1, 2, 30]);
         let mut stream = running_rng(5, 2, Channel::Accel);
         let mut knots = vec![Knots::default(); plan.len()];
@@ -254,7 +255,7 @@ mod tests {
     /// same values as one started at 0.
     #[test]
     fn knot_indices_wrap_at_two_to_the_32() {
-        let plan = gauss_markov(1e-3, &[0.05, 0.7, 9.0], 0.01);
+        let plan = BankPlan::gauss_markov(1e-3, &[0.05, 0.7, 9.0], 0.01);
         let offset = (1u64 << 32) - 37;
         let (mut a, mut b) = (running_rng(1, 0, Channel::Gyro), running_rng(1, 0, Channel::Gyro));
         let (mut ka, mut kb) = (vec![Knots::default(); plan.len()], vec![Knots::default(); plan.len()]);
@@ -278,7 +279,7 @@ mod tests {
         let (sigma, t_c) = (2.0, 10.0);
         for &(dt, knots) in &[(1.0, 1u64), (0.1, 3), (0.005, 66)] {
             let n = (2000.0 * t_c / dt) as usize;
-            assert_eq!(gauss_markov(sigma, &[t_c], dt).periods(), vec![knots]);
+            assert_eq!(BankPlan::gauss_markov(sigma, &[t_c], dt).periods(), vec![knots]);
             let axes = run(sigma, t_c, dt, n, 11);
             let var = axes.iter().map(|a| variance(a)).sum::<f64>() / 3.0;
             assert!((var / (sigma * sigma) - 1.0).abs() < 0.10, "dt {dt}: variance {var}");

@@ -4,10 +4,10 @@
 use crate::MAX_DOF;
 use crate::description::RobotDescription;
 use crate::error::SpecError;
-use crate::mounts::{Placement, body_motion, default_mounts};
+use crate::mounts::{Placement, default_mounts, each_ideal_reading};
 use crate::spec::Stream;
-use aaria_dynamics::{Data, DynamicsError, Model, forward_accelerations};
-use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel, NoisePlan, Progress, ideal_reading};
+use aaria_dynamics::{Data, DynamicsError, Model};
+use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel, NoisePlan, Progress};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, OnceLock};
@@ -157,18 +157,14 @@ impl SensorSuite {
 
     /// Reads every sensor at the state `(q, qd, qdd)`: one output sample each.
     pub fn sample(&mut self, model: &Model, data: &mut Data, state: [&[f64]; 3]) -> Result<(), DynamicsError> {
-        let [q, qd, qdd] = state;
-        forward_accelerations(model, data, q, qd, qdd)?;
-        let gravity = model.gravity();
-        for (k, (imu, m)) in self.imus.iter_mut().zip(&self.mounts).enumerate() {
-            let (r, f) = ideal_reading(&body_motion(data, m.body), m, gravity);
-            let reading = imu.sample(r, f);
-            let out = &mut self.readings[6 * self.slots[k]..6 * self.slots[k] + 6];
+        let Self { mounts, imus, slots, readings, .. } = self;
+        each_ideal_reading(model, data, state, mounts, |k, r, f| {
+            let reading = imus[k].sample(r, f);
+            let out = &mut readings[6 * slots[k]..6 * slots[k] + 6];
             for (o, v) in out.iter_mut().zip(reading.gyro.to_array().into_iter().chain(reading.accel.to_array())) {
                 *o = v as f32;
             }
-        }
-        Ok(())
+        })
     }
 }
 

@@ -47,7 +47,9 @@ pub use description::{
 pub use error::{SpecError, closest, from_json_text, unknown_message, with_suggestion};
 pub use export::{to_mjcf, to_urdf};
 pub use imu_suite::{ImuConfig, SensorProgress, SensorSetup, SensorSuite};
-pub use mounts::{DEFAULT_SECTION, Placement, body_motion, default_mounts, ideal_readings, link_box};
+pub use mounts::{
+    DEFAULT_SECTION, Placement, body_motion, default_mounts, each_ideal_reading, ideal_readings, link_box,
+};
 pub use sections::{SPEC_SECTIONS, SpecFile, check_sections};
 pub use setup::{ActionConfig, MAX_EPISODE_STEPS, MotionTargets, Setup, SimulationConfig};
 pub use spec::{RobotSpec, Stream, check_choices, check_choices_of, sample_robot, sample_value};

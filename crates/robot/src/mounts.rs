@@ -80,13 +80,31 @@ pub fn ideal_readings(
     rate: &mut [f64],
     force: &mut [f64],
 ) -> Result<(), DynamicsError> {
+    let mut rows = rate.chunks_exact_mut(3).zip(force.chunks_exact_mut(3));
+    each_ideal_reading(model, data, state, mounts, |_, w, a| {
+        if let Some((r, f)) = rows.next() {
+            w.write_to_slice(r);
+            a.write_to_slice(f);
+        }
+    })
+}
+
+/// Ideal readings of `mounts` at the state `(q, qd, qdd)`, handed one at a time to
+/// `reading(k, rate, specific_force)` for mount `k` (rad/s and m/s², sensor frame), without
+/// keeping them.
+pub fn each_ideal_reading(
+    model: &Model,
+    data: &mut Data,
+    state: [&[f64]; 3],
+    mounts: &[Mount],
+    mut reading: impl FnMut(usize, DVec3, DVec3),
+) -> Result<(), DynamicsError> {
     let [q, qd, qdd] = state;
     forward_accelerations(model, data, q, qd, qdd)?;
     let gravity: DVec3 = model.gravity();
-    for ((m, r), f) in mounts.iter().zip(rate.chunks_exact_mut(3)).zip(force.chunks_exact_mut(3)) {
+    for (k, m) in mounts.iter().enumerate() {
         let (w, a) = ideal_reading(&body_motion(data, m.body), m, gravity);
-        w.write_to_slice(r);
-        a.write_to_slice(f);
+        reading(k, w, a);
     }
     Ok(())
 }
