@@ -126,7 +126,7 @@ fn forward_pass_1(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], sweep: 
         let o_m_i = o_m_parent.compose(&x);
         data.world_m_body[i] = o_m_i;
         data.axis[i] = world_axis(j.kind, &o_m_i);
-        let inertia = model.inertias[i].transformed(&o_m_i);
+        let inertia = model.body_inertia(i).transformed(&o_m_i);
         data.ia[i] = inertia.to_spatial();
         if !sweep.bias {
             data.c[i] = Motion::ZERO;

@@ -19,7 +19,7 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> Result<&'a [f64
 /// Composite inertia of every subtree, in its root body's coordinates, into `data.ia`.
 fn composite_inertias(model: &Model, data: &mut Data) {
     for i in 0..model.n_bodies() {
-        data.ia[i] = model.spatial_inertias[i];
+        data.ia[i] = model.body_inertia(i).to_spatial();
     }
     for i in (0..model.n_bodies()).rev() {
         if let Some(p) = model.joints[i].parent {

@@ -16,7 +16,7 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> 
         let vp = j.parent.map_or(data.base.velocity, |p| data.v[p]);
         let v = data.parent_m_body[i].inv_act_motion(vp) + j.axis() * dof_value(model, i, qd);
         data.v[i] = v;
-        energy += model.inertias[i].kinetic_energy(v);
+        energy += model.body_inertia(i).kinetic_energy(v);
     }
     Ok(energy)
 }
@@ -29,7 +29,7 @@ pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64
     let g = model.gravity;
     let energy = (0..model.n_bodies())
         .map(|i| {
-            let b = &model.inertias[i];
+            let b = model.body_inertia(i);
             -b.mass * g.dot(data.world_m_body[i].transform_point(b.com))
         })
         .sum();

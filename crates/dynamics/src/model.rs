@@ -139,10 +139,9 @@ pub struct Model {
     pub(crate) dof_index: Vec<usize>,
     /// Per degree of freedom: the body its joint moves.
     pub(crate) dof_body: Vec<usize>,
-    /// Per body: inertia including the payload, in the joint frame.
-    pub(crate) inertias: Vec<BodyInertia>,
-    /// Per body: `inertias` as 6×6 spatial matrices about the joint frame origin.
-    pub(crate) spatial_inertias: Vec<crate::inertia::SymMat6>,
+    /// The inertia of the body carrying the tool with the payload, in its joint frame (every
+    /// other body's is its joint's `body`; see [`Model::body_inertia`]).
+    pub(crate) tool_inertia: BodyInertia,
     pub(crate) nv: usize,
 }
 
@@ -183,12 +182,9 @@ impl Model {
                 nv += 1;
             }
         }
-        let mut inertias: Vec<BodyInertia> = joints.iter().map(|j| j.body).collect();
-        let tool_body = &mut inertias[tool.body];
-        *tool_body = tool_body.combined(&payload.transformed(&tool.placement));
-        let spatial_inertias = inertias.iter().map(BodyInertia::to_spatial).collect();
+        let tool_inertia = joints[tool.body].body.combined(&payload.transformed(&tool.placement));
         let dof_body = (0..joints.len()).filter(|&b| dof_index[b] != usize::MAX).collect();
-        Ok(Self { joints, gravity, tool, payload, dof_index, dof_body, inertias, spatial_inertias, nv })
+        Ok(Self { joints, gravity, tool, payload, dof_index, dof_body, tool_inertia, nv })
     }
 
     /// Number of bodies (movable and fixed joints).
@@ -228,8 +224,9 @@ impl Model {
     }
 
     /// Inertia of body `i` including the payload when it carries the tool, in its joint frame.
+    #[inline]
     pub fn body_inertia(&self, body: usize) -> &BodyInertia {
-        &self.inertias[body]
+        if body == self.tool.body { &self.tool_inertia } else { &self.joints[body].body }
     }
 
     /// The joint driving degree of freedom `k` (`k < nv`; panics otherwise).

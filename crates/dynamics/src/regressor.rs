@@ -20,7 +20,7 @@ fn body_parameters(b: &BodyInertia) -> [f64; PARAMS_PER_BODY] {
 /// the order of [`PARAMS_PER_BODY`], such that `regressor(..) · π == rnea(..)`. The payload is
 /// part of the parameters of the body carrying the tool.
 pub fn inertial_parameters(model: &Model) -> Vec<f64> {
-    model.inertias.iter().flat_map(body_parameters).collect()
+    (0..model.n_bodies()).flat_map(|i| body_parameters(model.body_inertia(i))).collect()
 }
 
 /// `I(π)·m` for the parameters `π` of one body, any values (a unit vector included): with

@@ -31,8 +31,8 @@ pub fn rnea<'a>(
 fn rnea_forward(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f64]) {
     let a0 = base_acceleration_with_gravity(model, data);
     motion_pass(model, data, qd, qdd, a0);
-    for (i, inertia) in model.inertias.iter().enumerate() {
-        let (v, a) = (data.v[i], data.a[i]);
+    for i in 0..model.n_bodies() {
+        let (inertia, v, a) = (model.body_inertia(i), data.v[i], data.a[i]);
         data.f[i] = inertia.mul_motion(a) + v.cross_force(inertia.mul_motion(v));
     }
 }

@@ -1,15 +1,14 @@
 //! One simulated IMU: decimates ideal physics-rate samples to the output rate and adds its errors.
 
-use crate::channel::{ChannelConstants, ChannelNoise, ChannelSetup};
+use crate::channel::ChannelConstants;
 use crate::components::Components;
 use crate::error::{ImuError, check_len};
 use crate::model::NoiseModel;
+use crate::noise::{DrawKey, SensorNoise, constants, knots_per_sensor};
 use crate::plan::NoisePlan;
 use crate::slow::Knots;
 use crate::spec::ImuSpec;
-use crate::stream::{Channel, running_rng};
 use glam::DVec3;
-use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -93,14 +92,12 @@ pub struct SensorConstants {
 ///
 /// Nothing is allocated per sample. A sensor keeps its options, the shared plan's handle, two
 /// running streams, its drawn constants as `f32` and 28 bytes per knot-stepped process (~0.8 KiB
-/// for the ADIS16485 preset at 100 Hz).
+/// for the ADIS16485 preset at 100 Hz); [`crate::Sensors`] keeps many sensors of one plan in
+/// less.
 #[derive(Clone, Debug)]
 pub struct Imu {
     options: ImuOptions,
-    gyro: ChannelNoise,
-    accel: ChannelNoise,
-    /// The running terms' streams of the gyro and the accelerometer (see `crate::stream`).
-    rngs: [Pcg64; 2],
+    noise: SensorNoise,
     /// The gyro's processes' knots, then the accelerometer's.
     knots: Box<[Knots]>,
     /// The realised model at this sensor's rate, which the channels were drawn from (shared).
@@ -108,39 +105,6 @@ pub struct Imu {
     sum_rate: DVec3,
     sum_force: DVec3,
     count: usize,
-    k: u64,
-}
-
-/// How channel `channel` of the sensor `options` under `plan` is built.
-fn channel_setup<'a>(plan: &'a NoisePlan, options: &ImuOptions, channel: Channel) -> ChannelSetup<'a> {
-    let s = &plan.model().spec;
-    let (spec, plan_of) = match channel {
-        Channel::Gyro => (&s.gyro, &plan.gyro),
-        _ => (&s.accel, &plan.accel),
-    };
-    ChannelSetup {
-        spec,
-        plan: plan_of,
-        channel,
-        seed: options.seed,
-        sensor: options.sensor as u64,
-        on: options.components,
-    }
-}
-
-/// The gyro and accelerometer noise of `plan` at t = 0 for the sensor `options` seed and name,
-/// their processes started into `knots` (gyro's first): a pure function of its arguments (the
-/// same give the same draws bit for bit).
-fn start_channels(
-    plan: &NoisePlan,
-    options: &ImuOptions,
-    knots: &mut [Knots],
-) -> (ChannelNoise, ChannelNoise, [Pcg64; 2]) {
-    let mut rngs = [Channel::Gyro, Channel::Accel].map(|c| running_rng(options.seed, options.sensor as u64, c));
-    let (gyro_knots, accel_knots) = knots.split_at_mut(plan.gyro.processes());
-    let gyro = ChannelNoise::new(&channel_setup(plan, options, Channel::Gyro), &mut rngs[0], gyro_knots);
-    let accel = ChannelNoise::new(&channel_setup(plan, options, Channel::Accel), &mut rngs[1], accel_knots);
-    (gyro, accel, rngs)
 }
 
 impl Imu {
@@ -166,20 +130,9 @@ impl Imu {
             let reason = format!("must be the noise plan's rate {} Hz, got {}", plan.rate_hz(), options.rate_hz);
             return Err(ImuError::invalid("rate_hz", reason));
         }
-        let mut knots = vec![Knots::default(); plan.gyro.processes() + plan.accel.processes()].into_boxed_slice();
-        let (gyro, accel, rngs) = start_channels(&plan, options, &mut knots);
-        Ok(Imu {
-            options: *options,
-            gyro,
-            accel,
-            rngs,
-            knots,
-            plan,
-            sum_rate: DVec3::ZERO,
-            sum_force: DVec3::ZERO,
-            count: 0,
-            k: 0,
-        })
+        let mut knots = vec![Knots::default(); knots_per_sensor(&plan)].into_boxed_slice();
+        let noise = SensorNoise::start(&plan, DrawKey::from(options), &mut knots);
+        Ok(Imu { options: *options, noise, knots, plan, sum_rate: DVec3::ZERO, sum_force: DVec3::ZERO, count: 0 })
     }
 
     /// Validates `spec`, realises it and builds the sensor (see [`NoiseModel::new`]).
@@ -199,18 +152,22 @@ impl Imu {
 
     /// Number of output samples produced so far.
     pub fn output_count(&self) -> u64 {
-        self.k
+        self.noise.readings()
     }
 
     /// The drawn per-run constants (turn-on biases, scale factors, cross-axis matrices).
     pub fn constants(&self) -> SensorConstants {
-        let channel = |c| ChannelConstants::draw(&channel_setup(&self.plan, &self.options, c));
-        SensorConstants { gyro: channel(Channel::Gyro), accel: channel(Channel::Accel) }
+        constants(&self.plan, DrawKey::from(&self.options))
     }
 
     /// How far the sensor is into its run (see [`Imu::resume`]).
     pub fn progress(&self) -> Progress {
-        Progress { readings: self.k, window: self.count, sum_rate: self.sum_rate, sum_force: self.sum_force }
+        Progress {
+            readings: self.noise.readings(),
+            window: self.count,
+            sum_rate: self.sum_rate,
+            sum_force: self.sum_force,
+        }
     }
 
     /// Puts the sensor where `progress` says, from t = 0 with the same draws: the noise processes
@@ -232,8 +189,8 @@ impl Imu {
 
     /// Back to t = 0 with the same draws: the next readings repeat the first ones bit for bit.
     pub fn reset(&mut self) {
-        (self.gyro, self.accel, self.rngs) = start_channels(&self.plan, &self.options, &mut self.knots);
-        (self.sum_rate, self.sum_force, self.count, self.k) = (DVec3::ZERO, DVec3::ZERO, 0, 0);
+        self.noise = SensorNoise::start(&self.plan, DrawKey::from(&self.options), &mut self.knots);
+        (self.sum_rate, self.sum_force, self.count) = (DVec3::ZERO, DVec3::ZERO, 0);
     }
 
     /// Adds one physics-rate ideal sample (rate [rad/s], specific force [m/s²], sensor frame);
@@ -258,13 +215,7 @@ impl Imu {
     /// One output sample from an already averaged ideal input (skips the decimation window).
     #[inline]
     pub fn sample(&mut self, rate: DVec3, specific_force: DVec3) -> Reading {
-        let (k, plan, on) = (self.k, &*self.plan, &self.options.components);
-        self.k += 1;
-        let (gyro_knots, accel_knots) = self.knots.split_at_mut(plan.gyro.processes());
-        let (dt, [gyro_rng, accel_rng]) = (plan.dt(), &mut self.rngs);
-        let gyro = self.gyro.apply(rate, specific_force, k, dt, &plan.gyro, on, gyro_rng, gyro_knots);
-        let accel = self.accel.apply(specific_force, specific_force, k, dt, &plan.accel, on, accel_rng, accel_knots);
-        Reading { gyro, accel }
+        self.noise.sample(&self.plan, &self.options.components, &mut self.knots, rate, specific_force)
     }
 
     /// Number of readings that `physics_samples` more pushes would produce.

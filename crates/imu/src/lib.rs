@@ -8,6 +8,7 @@ mod imu;
 mod kinematics;
 mod model;
 mod mount;
+mod noise;
 mod plan;
 mod presets;
 mod rig;
@@ -28,6 +29,7 @@ pub use model::{
 pub use mount::{
     LinkBox, Mount, THESIS_FRACTIONS, misalignment, mounts_at_distances, mounts_at_fractions, thesis_mounts,
 };
+pub use noise::Sensors;
 pub use plan::NoisePlan;
 pub use presets::PRESET_NAMES;
 pub use rig::Rig;

@@ -7,7 +7,7 @@ use crate::error::SpecError;
 use crate::mounts::{Placement, default_mounts, each_ideal_reading};
 use crate::spec::Stream;
 use aaria_dynamics::{Data, DynamicsError, Model};
-use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel, NoisePlan, Progress};
+use aaria_imu::{Components, Imu, ImuOptions, Mount, NoiseModel, NoisePlan, Progress, Sensors};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, OnceLock};
@@ -52,6 +52,13 @@ impl SensorSetup {
         Imu::planned(self.plan_at(rate_hz).map_err(invalid)?, &options).map_err(invalid)
     }
 
+    /// `count` sensors of the preset reading at `rate_hz`, sensor `k` from stream `k` of `seed`
+    /// (each as [`SensorSetup::imu`] with `sensor = k`, kept compactly).
+    pub fn sensors(&self, rate_hz: f64, seed: u64, count: usize) -> Result<Sensors, SpecError> {
+        let invalid = |e: aaria_imu::ImuError| SpecError::invalid("imu", e.to_string());
+        Sensors::new(self.plan_at(rate_hz).map_err(invalid)?, seed, Components::ALL, count).map_err(invalid)
+    }
+
     /// The noise plan at `rate_hz` (Hz): the cached one when it has that rate.
     fn plan_at(&self, rate_hz: f64) -> Result<Arc<NoisePlan>, aaria_imu::ImuError> {
         match self.plan.get() {
@@ -68,7 +75,8 @@ impl SensorSetup {
 #[derive(Clone, Debug)]
 pub struct SensorSuite {
     mounts: Vec<Mount>,
-    imus: Vec<Imu>,
+    /// Sensor `k` reads at mount `k`.
+    sensors: Sensors,
     /// Per mount: its slot (`body · per_link + index on the link`).
     slots: Vec<usize>,
     /// Per slot: gyro xyz (rad/s), accel xyz (m/s²) of the last reading.
@@ -106,15 +114,12 @@ impl SensorSuite {
             slots.push(m.body * setup.per_link + per_body[m.body]);
             per_body[m.body] += 1;
         }
-        let mut imus = Vec::with_capacity(mounts.len()); // kept per env: no spare capacity
-        for k in 0..mounts.len() {
-            imus.push(setup.imu(rate_hz, noise_seed, k as u32)?);
-        }
+        let sensors = setup.sensors(rate_hz, noise_seed, mounts.len())?;
         let mut mask = vec![0.0; slots_total];
         for &s in &slots {
             mask[s] = 1.0;
         }
-        Ok(Self { mounts, imus, slots, readings: vec![0.0; 6 * slots_total], mask, noise_seed })
+        Ok(Self { mounts, sensors, slots, readings: vec![0.0; 6 * slots_total], mask, noise_seed })
     }
 
     /// The mounts, in sensor order.
@@ -127,39 +132,42 @@ impl SensorSuite {
         &self.slots
     }
 
-    /// Per sensor (in mount order), how far it is into its run.
+    /// Per sensor (in mount order), how far it is into its run (the suite reads whole output
+    /// samples: no partial decimation window).
     pub fn progress(&self) -> Vec<SensorProgress> {
-        self.imus.iter().map(|imu| SensorProgress::from(imu.progress())).collect()
+        let progress = |k| Progress { readings: self.sensors.readings(k), ..Progress::default() };
+        (0..self.sensors.len()).map(|k| SensorProgress::from(progress(k))).collect()
     }
 
-    /// Puts every sensor where `progress` says (one entry per mount, see [`Imu::resume`]) with
-    /// `readings` as the last reading of every slot: the suite then continues bit for bit like
-    /// the one `progress` and `readings` were taken from. Costs one noise step per reading made.
-    /// On error nothing changes.
+    /// Puts every sensor where `progress` says (one entry per mount, see [`Imu::resume`]; no
+    /// partial window) with `readings` as the last reading of every slot: the suite then
+    /// continues bit for bit like the one `progress` and `readings` were taken from. Costs one
+    /// noise step per reading made. On error nothing changes.
     pub fn resume(&mut self, progress: &[SensorProgress], readings: &[f32]) -> Result<(), SpecError> {
-        if progress.len() != self.imus.len() {
-            let message = format!("expected {} sensors, got {}", self.imus.len(), progress.len());
+        if progress.len() != self.sensors.len() {
+            let message = format!("expected {} sensors, got {}", self.sensors.len(), progress.len());
             return Err(SpecError::invalid("sensors.progress", message));
         }
         if readings.len() != self.readings.len() {
             let message = format!("expected {} values, got {}", self.readings.len(), readings.len());
             return Err(SpecError::invalid("sensors.readings", message));
         }
-        let mut imus = self.imus.clone();
-        for (k, (imu, p)) in imus.iter_mut().zip(progress).enumerate() {
-            imu.resume(&Progress::from(*p))
-                .map_err(|e| SpecError::invalid(format!("sensors.progress[{k}]"), e.to_string()))?;
+        if let Some(k) = progress.iter().position(|p| p.window != 0) {
+            let message = "must be 0: the suite's sensors read whole output samples (decimation 1)";
+            return Err(SpecError::invalid(format!("sensors.progress[{k}].window"), message));
         }
-        self.imus = imus;
+        for (k, p) in progress.iter().enumerate() {
+            self.sensors.resume(k, p.readings);
+        }
         self.readings.copy_from_slice(readings);
         Ok(())
     }
 
     /// Reads every sensor at the state `(q, qd, qdd)`: one output sample each.
     pub fn sample(&mut self, model: &Model, data: &mut Data, state: [&[f64]; 3]) -> Result<(), DynamicsError> {
-        let Self { mounts, imus, slots, readings, .. } = self;
+        let Self { mounts, sensors, slots, readings, .. } = self;
         each_ideal_reading(model, data, state, mounts, |k, r, f| {
-            let reading = imus[k].sample(r, f);
+            let reading = sensors.sample(k, r, f);
             let out = &mut readings[6 * slots[k]..6 * slots[k] + 6];
             for (o, v) in out.iter_mut().zip(reading.gyro.to_array().into_iter().chain(reading.accel.to_array())) {
                 *o = v as f32;

@@ -135,9 +135,9 @@ where
         for i in 0..structure.n_bodies() {
             self.rot0[i] = M3::from_lanes(models.map(|m| m.joints[i].placement.rot));
             self.trans0[i] = lanes(&|m| m.joints[i].placement.trans);
-            self.mass[i] = L::new(models.map(|m| m.inertias[i].mass));
-            self.com[i] = lanes(&|m| m.inertias[i].com);
-            self.inertia[i] = M3::from_lanes(models.map(|m| m.inertias[i].inertia));
+            self.mass[i] = L::new(models.map(|m| m.body_inertia(i).mass));
+            self.com[i] = lanes(&|m| m.body_inertia(i).com);
+            self.inertia[i] = M3::from_lanes(models.map(|m| m.body_inertia(i).inertia));
         }
         self.gravity = lanes(&|m| m.gravity);
     }
@@ -288,7 +288,7 @@ where
                 joint.map_or((glam::DMat3::IDENTITY, glam::DVec3::ZERO), |j| (j.placement.rot, j.placement.trans));
             set33(&mut self.rot0[i], rot);
             set3(&mut self.trans0[i], trans);
-            let body = model.inertias.get(i);
+            let body = (i < nb).then(|| model.body_inertia(i));
             set(&mut self.mass[i], body.map_or(0.0, |b| b.mass));
             set3(&mut self.com[i], body.map_or(glam::DVec3::ZERO, |b| b.com));
             set33(&mut self.inertia[i], body.map_or(glam::DMat3::ZERO, |b| b.inertia));
