@@ -1,6 +1,7 @@
-//! Heap bytes per environment of the shipped `aaria-v0` spec, and of its parts (robot
-//! description, dynamics model, a dynamics work space, the IMU suite), counted by a counting
-//! allocator: `cargo run --release -p aaria-env --example memory_per_env`. (The RSS figures of
+//! Heap bytes per environment of the shipped `aaria-v0` spec, and of its parts (the robot
+//! description an env draws but does not keep, dynamics model, a dynamics work space, the IMU
+//! suite), counted by a counting allocator:
+//! `cargo run --release -p aaria-env --example memory_per_env`. (The RSS figures of
 //! `benches/envs_vs_mujoco.py` also count the allocator's own overhead.)
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -71,7 +72,7 @@ fn main() {
     }
     let d = draws as usize;
     println!(
-        "per env: robot {:.2} KiB, model {:.2} KiB, IMU suite {:.2} KiB; a work space (one per thread) {:.2} KiB + {} B",
+        "per env: robot description {:.2} KiB (drawn at reset and on request, not kept), model {:.2} KiB, IMU suite {:.2} KiB; a work space (one per thread) {:.2} KiB + {} B",
         kib(robot_bytes, d),
         kib(model_bytes, d),
         kib(suite_bytes, d),

@@ -108,7 +108,7 @@ impl EnvState {
 pub struct Batch {
     spec: String,
     /// The spec's robot section, read once.
-    robots: RobotSpec,
+    robots: Arc<RobotSpec>,
     shared: Arc<Shared>,
     sims: Vec<Sim>,
     episodes: Vec<Episode>,
@@ -175,7 +175,7 @@ impl Batch {
         let config = EnvConfig::from_file(&file)?;
         aaria_robot::check_choices_of(file.document())?;
         let sensors = ImuConfig::from_file(&file)?.map(|c| SensorSetup::new(&c)).transpose()?;
-        let robots = RobotSpec::from_file(&file)?;
+        let robots = Arc::new(RobotSpec::from_file(&file)?);
         let slots = robots.joint_slots()?;
         let prior =
             matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_robots(&robots, slots)).transpose()?;
@@ -246,7 +246,7 @@ impl Batch {
         if i >= self.sims.len() {
             return Err(BatchError::Index { index: i, num_envs: self.sims.len() });
         }
-        let given = robot.map(RobotSpec::parse).transpose()?;
+        let given = robot.map(RobotSpec::parse).transpose()?.map(Arc::new);
         let robots = given.as_ref().unwrap_or(&self.robots);
         self.sims[i] = Sim::with_start(robots, &self.shared, seed, initial)?;
         self.episodes[i] = Episode { seed, robot: robot.map(str::to_string), initial: initial.cloned() };

@@ -87,7 +87,12 @@ pub struct InitialState {
 pub struct Sim {
     /// What every env of the spec shares (settings, prior, layout): one copy per batch.
     shared: Arc<Shared>,
-    robot: RobotDescription,
+    /// The robot spec this episode's robot was drawn from, and the seed: the robot's description
+    /// is drawn again from the two when asked for (labels, pictures), not kept.
+    robots: Arc<RobotSpec>,
+    seed: u64,
+    /// The known kinematics the `dh` part shows (excitation task only; empty otherwise).
+    kinematics: Box<[f32]>,
     model: Model,
     state: State,
     /// Joint accelerations and actuator efforts of the last evaluation (the first `nv` entries).
@@ -118,14 +123,14 @@ pub struct Sim {
 impl Sim {
     /// Draws the robot (from `robots`), initial state, target (and sensors, with `sensors`) of
     /// `seed`.
-    pub fn new(robots: &RobotSpec, shared: &Arc<Shared>, seed: u64) -> Result<Self, SpecError> {
+    pub fn new(robots: &Arc<RobotSpec>, shared: &Arc<Shared>, seed: u64) -> Result<Self, SpecError> {
         Self::with_start(robots, shared, seed, None)
     }
 
     /// As [`Sim::new`], starting at `initial = (q, qd)` instead of the drawn initial state when
     /// given (each of the robot's length, finite). A concrete robot spec draws itself.
     pub fn with_start(
-        robots: &RobotSpec,
+        robots: &Arc<RobotSpec>,
         shared: &Arc<Shared>,
         seed: u64,
         initial: Option<&InitialState>,
@@ -146,9 +151,16 @@ impl Sim {
             *m = model.joint_of_dof(k).actuation == Actuation::Motion;
         }
         let targets = JointTargets::new(motion, config.action.motion_bandwidth);
+        let mut kinematics = Box::default();
+        if matches!(config.task, TaskConfig::Excite { .. }) {
+            kinematics = vec![0.0; crate::task::excite::kinematics_size(slots)].into_boxed_slice();
+            crate::task::excite::write_kinematics(&robot, &mut kinematics);
+        }
         let mut sim = Self {
             shared: Arc::clone(shared),
-            robot,
+            robots: Arc::clone(robots),
+            seed,
+            kinematics,
             model,
             qdd: [0.0; MAX_DOF],
             tau: [0.0; MAX_DOF],
@@ -166,8 +178,8 @@ impl Sim {
             estimator: None,
             estimate_error: 0.0,
         };
-        sim.truth = truth(&sim.robot, &sim.model, slots);
-        sim.start_estimator(seed)?;
+        sim.truth = truth(&robot, &sim.model, slots);
+        sim.start_estimator(&robot, seed)?;
         with_work(&mut sim, |sim| &sim.model, |sim, data| sim.start_episode(data, seed, initial))?;
         Ok(sim)
     }
@@ -184,14 +196,14 @@ impl Sim {
     }
 
     /// The excitation task's estimator for this episode's robot.
-    fn start_estimator(&mut self, seed: u64) -> Result<(), SpecError> {
+    fn start_estimator(&mut self, robot: &RobotDescription, seed: u64) -> Result<(), SpecError> {
         let shared = Arc::clone(&self.shared);
         let (TaskConfig::Excite { effort_noise, validation_states, .. }, Some(nominal)) =
             (shared.config.task, &shared.nominal)
         else {
             return Ok(());
         };
-        let nominal_model = nominal.robot(&self.robot).to_model()?;
+        let nominal_model = nominal.robot(robot).to_model()?;
         let effort_scale = std::array::from_fn(|k| if k < self.model.nv() { self.effort_scale(k) } else { 1.0 });
         let settings = EstimatorSettings { effort_noise, validation_states, effort_scale };
         let estimator = Estimator::new(&self.model, &nominal_model, &settings, seed)?;
@@ -338,14 +350,15 @@ impl Sim {
         self.targets.start(self.state.t, &self.state.q, &self.state.qd, &target);
     }
 
-    /// The concrete robot of this episode.
-    pub fn robot(&self) -> &RobotDescription {
-        &self.robot
+    /// The concrete robot of this episode, drawn again from its spec and seed at each call (a
+    /// few microseconds; the draw cannot fail after the one that made the episode).
+    pub fn robot(&self) -> Result<RobotDescription, SpecError> {
+        self.robots.sample(self.seed)
     }
 
     /// The concrete robot of this episode as JSON text (made at each call, for the labels).
-    pub fn robot_json(&self) -> String {
-        self.robot.to_json()
+    pub fn robot_json(&self) -> Result<String, SpecError> {
+        Ok(self.robot()?.to_json())
     }
 
     /// The dynamics model of this episode's robot.
@@ -447,7 +460,7 @@ impl Sim {
             "target" => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
             "imu" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
             "imu_mask" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
-            "dh" => crate::task::excite::write_kinematics(&self.robot, dst),
+            "dh" => dst.copy_from_slice(&self.kinematics),
             "information" => {
                 if let Some(estimator) = &self.estimator {
                     estimator.write_information(dst);

@@ -69,9 +69,9 @@ fn episodes_truncate_at_the_time_limit_and_reset_draws_a_new_robot() {
         assert_eq!(batch.outcomes[0].truncated, t + 1 == steps, "step {t}");
         assert!(batch.obs.iter().all(|v| v.is_finite()));
     }
-    let old = batch.sim(0).robot().clone();
+    let old = batch.sim(0).robot().unwrap();
     batch.reset(0, 4).unwrap();
-    assert_ne!(batch.sim(0).robot(), &old);
+    assert_ne!(batch.sim(0).robot().unwrap(), old);
 }
 
 const SYSID: &str = include_str!("../../../python/aaria/specs/aaria-v0.json");
@@ -178,7 +178,7 @@ fn a_batch_restored_from_its_states_continues_bit_for_bit() {
         let mut restored = Batch::restore(spec, through_json).unwrap();
         assert_eq!(restored.obs, batch.obs);
         assert_eq!(restored.outcomes, batch.outcomes);
-        assert_eq!(restored.sim(1).robot_json(), batch.sim(1).robot_json());
+        assert_eq!(restored.sim(1).robot_json().unwrap(), batch.sim(1).robot_json().unwrap());
         let dim = batch.action_dim();
         for t in 22..60 {
             let a: Vec<f32> = (0..3 * dim).map(|i| ((i * 5 + t * 3) % 11) as f32 / 5.0 - 1.0).collect();

@@ -42,7 +42,7 @@ fn motion_controlled_joints_reach_their_targets_and_report_the_torque_they_need(
     assert!((q[0] - PI / 2.0).abs() < 1e-6, "-1..1 spans ±π without limits: {}", q[0]);
     assert!((q[1] + 0.5).abs() < 1e-6, "-1..1 spans the limits: {}", q[1]);
     assert!(qd[..2].iter().all(|v| v.abs() < 1e-5));
-    let model = batch.sim(0).robot().to_model().unwrap();
+    let model = batch.sim(0).robot().unwrap().to_model().unwrap();
     let mut data = Data::new(&model);
     let gravity = rnea(&model, &mut data, &q[..2], &[0.0; 2], &[0.0; 2]).unwrap().to_vec();
     let effort = column(&batch, "effort");

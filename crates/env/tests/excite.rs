@@ -88,7 +88,7 @@ fn the_information_part_starts_at_zero_and_grows() {
 fn the_kinematics_part_shows_the_dh_table() {
     let batch = Batch::new(SPEC, 1, 9).unwrap();
     let start = batch.layout().start("dh").unwrap();
-    let robot = batch.sim(0).robot();
+    let robot = batch.sim(0).robot().unwrap();
     let dh = &batch.obs[start..start + 34];
     for (k, joint) in robot.joints.iter().enumerate() {
         assert_eq!(dh[5 * k + 2], joint.a as f32);

@@ -1,10 +1,9 @@
 //! One simulated IMU: decimates ideal physics-rate samples to the output rate and adds its errors.
 
-use crate::channel::ChannelConstants;
 use crate::components::Components;
 use crate::error::{ImuError, check_len};
 use crate::model::NoiseModel;
-use crate::noise::{DrawKey, SensorNoise, constants, knots_per_sensor};
+use crate::noise::{DrawKey, Reading, SensorConstants, SensorNoise, constants, knots_per_sensor};
 use crate::plan::NoisePlan;
 use crate::slow::Knots;
 use crate::spec::ImuSpec;
@@ -48,15 +47,6 @@ impl ImuOptions {
     }
 }
 
-/// One sensor's output sample, in the sensor frame.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct Reading {
-    /// Gyro [rad/s].
-    pub gyro: DVec3,
-    /// Accelerometer (specific force) [m/s²].
-    pub accel: DVec3,
-}
-
 /// How far a sensor is into its run: what [`Imu::resume`] needs to continue it exactly.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Progress {
@@ -70,13 +60,10 @@ pub struct Progress {
     pub sum_force: DVec3,
 }
 
-/// Drawn per-run constants of a sensor (regenerable from the seed; for labels and inspection).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SensorConstants {
-    /// Gyro constants [rad/s].
-    pub gyro: ChannelConstants,
-    /// Accelerometer constants [m/s²].
-    pub accel: ChannelConstants,
+impl From<&ImuOptions> for DrawKey {
+    fn from(o: &ImuOptions) -> Self {
+        DrawKey { seed: o.seed, sensor: o.sensor, on: o.components }
+    }
 }
 
 /// A simulated 6-axis IMU.

@@ -20,7 +20,7 @@ pub use allan::{allan_deviation, allan_deviation_curve, octave_cluster_sizes};
 pub use channel::ChannelConstants;
 pub use components::Components;
 pub use error::ImuError;
-pub use imu::{Imu, ImuOptions, Progress, Reading, SensorConstants};
+pub use imu::{Imu, ImuOptions, Progress};
 pub use kinematics::{BodyMotion, IdealReading, ideal_reading};
 pub use model::{
     ChannelModel, FLOOR_END_S, MIN_GM_COUNT, MIN_T0_S, NoiseModel, bias_time_constants, gauss_markov_allan_variance,
@@ -29,7 +29,7 @@ pub use model::{
 pub use mount::{
     LinkBox, Mount, THESIS_FRACTIONS, misalignment, mounts_at_distances, mounts_at_fractions, thesis_mounts,
 };
-pub use noise::Sensors;
+pub use noise::{Reading, SensorConstants, Sensors};
 pub use plan::NoisePlan;
 pub use presets::PRESET_NAMES;
 pub use rig::Rig;

@@ -9,7 +9,6 @@
 use crate::channel::{ChannelConstants, ChannelNoise, ChannelSetup};
 use crate::components::Components;
 use crate::error::ImuError;
-use crate::imu::{ImuOptions, Reading, SensorConstants};
 use crate::plan::NoisePlan;
 use crate::slow::Knots;
 use crate::stream::{Channel, running_rng};
@@ -17,18 +16,30 @@ use glam::DVec3;
 use rand_pcg::Pcg64;
 use std::sync::Arc;
 
+/// One sensor's output sample, in the sensor frame.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Reading {
+    /// Gyro [rad/s].
+    pub gyro: DVec3,
+    /// Accelerometer (specific force) [m/s²].
+    pub accel: DVec3,
+}
+
+/// Drawn per-run constants of a sensor (regenerable from the seed; for labels and inspection).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorConstants {
+    /// Gyro constants [rad/s].
+    pub gyro: ChannelConstants,
+    /// Accelerometer constants [m/s²].
+    pub accel: ChannelConstants,
+}
+
 /// Which sensor's draws: the run's seed, the sensor's stream index and the terms that are on.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct DrawKey {
     pub(crate) seed: u64,
     pub(crate) sensor: u32,
     pub(crate) on: Components,
-}
-
-impl From<&ImuOptions> for DrawKey {
-    fn from(o: &ImuOptions) -> Self {
-        DrawKey { seed: o.seed, sensor: o.sensor, on: o.components }
-    }
 }
 
 /// How channel `channel` of the sensor `key` under `plan` is built.
@@ -148,10 +159,14 @@ impl Sensors {
         &self.plan
     }
 
-    /// The options of an [`crate::Imu`] that reads as sensor `i` (`i < len`).
-    pub fn options(&self, i: usize) -> ImuOptions {
-        let (seed, components) = (self.seed, self.components);
-        ImuOptions { rate_hz: self.plan.rate_hz(), decimation: 1, seed, sensor: i as u32, components }
+    /// Master noise seed: sensor `i` draws stream index `i` of it.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The error terms applied.
+    pub fn components(&self) -> Components {
+        self.components
     }
 
     fn key(&self, i: usize) -> DrawKey {

@@ -2,10 +2,11 @@
 //! readings, from the bodies' motions.
 
 use crate::error::ImuError;
-use crate::imu::{Imu, ImuOptions, Reading};
+use crate::imu::{Imu, ImuOptions};
 use crate::kinematics::{BodyMotion, IdealReading, ideal_reading};
 use crate::model::NoiseModel;
 use crate::mount::Mount;
+use crate::noise::Reading;
 use crate::plan::NoisePlan;
 use glam::DVec3;
 use std::sync::Arc;

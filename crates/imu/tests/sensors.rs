@@ -31,12 +31,9 @@ fn each_sensor_reads_as_its_imu() {
     ] {
         let plan = plan(&spec, rate);
         let mut sensors = Sensors::new(Arc::clone(&plan), 41, on, 5).unwrap();
-        let mut imus: Vec<Imu> =
-            (0..5).map(|i| Imu::planned(Arc::clone(&plan), &sensors.options(i)).unwrap()).collect();
-        assert_eq!(
-            sensors.options(3),
-            ImuOptions { rate_hz: rate, decimation: 1, seed: 41, sensor: 3, components: on }
-        );
+        assert_eq!((sensors.seed(), sensors.components(), sensors.len()), (41, on, 5));
+        let options = |sensor| ImuOptions { rate_hz: rate, decimation: 1, seed: 41, sensor, components: on };
+        let mut imus: Vec<Imu> = (0..5).map(|i| Imu::planned(Arc::clone(&plan), &options(i)).unwrap()).collect();
         for i in 0..3000 {
             // Interleaved, the sensors must not share any state.
             for (s, imu) in imus.iter_mut().enumerate().rev() {

@@ -270,7 +270,7 @@ impl PyBatch {
     /// Labels of environment `i`: its robot (JSON text), degrees of freedom and target (m).
     fn labels<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyDict>> {
         self.check_index(i)?;
-        let (robot, dof, target, truth, error, prior, sensors, excite) = self.with(|b| {
+        let (robot, dof, target, truth, error, prior, sensors, excite) = self.with(|b| -> PyResult<_> {
             let s = b.sim(i);
             let excite = s.estimator().is_some();
             let prior = b.prior().map(|p| (p.lo[..p.n_estimates()].to_vec(), p.hi[..p.n_estimates()].to_vec()));
@@ -278,8 +278,9 @@ impl PyBatch {
             let error = s.estimate_error;
             let (values, valid) = s.truth();
             let truth = (values.to_vec(), valid.to_vec());
-            (s.robot_json(), s.dof(), s.target().to_array(), truth, error, prior, sensors, excite)
-        });
+            let robot = s.robot_json().map_err(py_err)?;
+            Ok((robot, s.dof(), s.target().to_array(), truth, error, prior, sensors, excite))
+        })?;
         let dict = PyDict::new(py);
         if let Some((mounts, slots, n_slots, noise_seed)) = sensors {
             dict.set_item("imu_mounts", crate::sensors::padded_mounts_to_dict(py, &mounts, &slots, n_slots)?)?;
@@ -322,13 +323,13 @@ impl PyBatch {
             })
             .transpose()?;
         let image = detached(py, || {
-            self.with(|b| {
-                let shapes = scene_of(b, i, aaria_render::Extras { frames, imus });
+            self.with(|b| -> Result<_, String> {
+                let shapes = scene_of(b, i, aaria_render::Extras { frames, imus }).map_err(|e| e.to_string())?;
                 let camera = camera.unwrap_or_else(|| aaria_render::scene::framing(&shapes));
-                aaria_render::draw(&shapes, &camera, width, height)
+                aaria_render::draw(&shapes, &camera, width, height).map_err(|e| e.to_string())
             })
         })?;
-        let image = image.map_err(|e| classes::ArgumentError::new_err(e.to_string()))?;
+        let image = image.map_err(classes::ArgumentError::new_err)?;
         let array = numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), image.rgb)
             .expect("image size");
         Ok(array.into_pyarray(py))
@@ -345,8 +346,8 @@ impl PyBatch {
     /// The camera that frames environment `i`'s robot at its current pose, as JSON text.
     fn default_camera(&self, i: usize) -> PyResult<String> {
         self.check_index(i)?;
-        let camera = self.with(|b| aaria_render::scene::framing(&scene_of(b, i, aaria_render::Extras::default())));
-        Ok(camera.to_json())
+        let shapes = self.with(|b| scene_of(b, i, aaria_render::Extras::default())).map_err(py_err)?;
+        Ok(aaria_render::scene::framing(&shapes).to_json())
     }
 }
 
@@ -386,12 +387,16 @@ fn reward_term_arrays<'py>(
 }
 
 /// The shapes of environment `i`: its robot, and the reach task's target.
-fn scene_of(b: &Batch, i: usize, extras: aaria_render::Extras) -> Vec<aaria_render::Shape> {
+fn scene_of(
+    b: &Batch,
+    i: usize,
+    extras: aaria_render::Extras,
+) -> Result<Vec<aaria_render::Shape>, aaria_robot::SpecError> {
     let sim = b.sim(i);
     let mounts = sim.sensors().map_or(&[][..], |s| s.mounts());
-    let mut shapes = aaria_render::scene::robot_shapes(sim.robot(), sim.model(), &sim.posed(), mounts, extras);
+    let mut shapes = aaria_render::scene::robot_shapes(&sim.robot()?, sim.model(), &sim.posed(), mounts, extras);
     if matches!(b.config().task, aaria_env::TaskConfig::Reach { .. }) {
         shapes.push(aaria_render::scene::target_ball(sim.target()));
     }
-    shapes
+    Ok(shapes)
 }
