@@ -1,6 +1,7 @@
 //! One control step of a batch of the Aaria-v0 benchmark variant (6 revolute joints, 24 ADIS16485
 //! IMUs, 5 × 2 ms semi-implicit Euler steps): per env and thread, and for the whole batch on the
-//! global rayon pool.
+//! global rayon pool; and a reset of one env of the shipped `aaria-v0` spec, with the draw of its
+//! robot description that the labels make again.
 
 use aaria_env::Batch;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -25,5 +26,21 @@ fn bench_batch(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_batch);
+const SHIPPED: &str = include_str!("../../../python/aaria/specs/aaria-v0.json");
+
+fn bench_reset(c: &mut Criterion) {
+    let mut group = c.benchmark_group("env_reset");
+    let mut batch = Batch::new(SHIPPED, 1, 0).unwrap();
+    let mut seed = 0;
+    group.bench_function("aaria_v0_reset", |b| {
+        b.iter(|| {
+            seed += 1;
+            batch.reset(0, black_box(seed)).unwrap()
+        });
+    });
+    group.bench_function("aaria_v0_robot_description", |b| b.iter(|| batch.sim(0).robot().unwrap()));
+    group.finish();
+}
+
+criterion_group!(benches, bench_batch, bench_reset);
 criterion_main!(benches);

@@ -134,7 +134,8 @@ impl RobotSpec {
         let mut sampled = sample_value(&self.value, prefix, &mut rng)?;
         let under = |e: SpecError| if prefix.is_empty() { e } else { e.within(prefix) };
         drop_empty_joints(&mut sampled).map_err(under)?;
-        let robot = RobotDescription::from_json(&sampled.to_string()).map_err(under)?;
+        let robot: RobotDescription =
+            serde_path_to_error::deserialize(sampled).map_err(|e| under(SpecError::from(e)))?;
         robot.to_model().map_err(under)?;
         Ok(robot)
     }
@@ -240,19 +241,47 @@ fn collect_choices(v: &Value, at: String, fixed: &[(String, usize)], out: &mut V
 /// One value of a spec drawn with `rng`: a distribution object (`{"uniform": [lo, hi]}`, ...) is
 /// sampled, objects and arrays recursively, anything else kept; errors name `path`.
 pub fn sample_value(v: &Value, path: &str, rng: &mut Pcg64) -> Result<Value, SpecError> {
+    sample_at(v, &At::Root(path), rng)
+}
+
+/// Where a value sits in the spec: its path is written only when an error names it (a draw
+/// visits every field, and formatting each path was a third of the draw's time).
+#[derive(Clone, Copy)]
+enum At<'a> {
+    Root(&'a str),
+    Key(&'a At<'a>, &'a str),
+    Index(&'a At<'a>, usize),
+}
+
+impl At<'_> {
+    fn path(&self) -> String {
+        match self {
+            At::Root(path) => path.to_string(),
+            At::Key(parent, key) => field_path(&parent.path(), key),
+            At::Index(parent, i) => format!("{}[{i}]", parent.path()),
+        }
+    }
+
+    /// The path of field `key` under this value.
+    fn field(&self, key: &str) -> String {
+        field_path(&self.path(), key)
+    }
+}
+
+fn sample_at(v: &Value, at: &At<'_>, rng: &mut Pcg64) -> Result<Value, SpecError> {
     match v {
-        Value::Object(map) if is_distribution(map) => sample_distribution(map, path, rng),
+        Value::Object(map) if is_distribution(map) => sample_distribution(map, at, rng),
         Value::Object(map) => {
             let mut out = Map::new();
             for (k, x) in map {
-                out.insert(k.clone(), sample_value(x, &field_path(path, k), rng)?);
+                out.insert(k.clone(), sample_at(x, &At::Key(at, k), rng)?);
             }
             Ok(Value::Object(out))
         }
         Value::Array(items) => items
             .iter()
             .enumerate()
-            .map(|(i, x)| sample_value(x, &format!("{path}[{i}]"), rng))
+            .map(|(i, x)| sample_at(x, &At::Index(at, i), rng))
             .collect::<Result<Vec<_>, _>>()
             .map(Value::Array),
         other => Ok(other.clone()),
@@ -266,39 +295,39 @@ fn is_distribution(map: &Map<String, Value>) -> bool {
 /// The largest integer every `f64` below it represents exactly (2^53): the bound of `int` draws.
 const MAX_EXACT_INT: f64 = 9_007_199_254_740_992.0;
 
-fn pair(map: &Map<String, Value>, key: &str, path: &str) -> Result<(f64, f64), SpecError> {
-    let p = field_path(path, key);
-    let arr = map.get(key).and_then(Value::as_array).ok_or_else(|| SpecError::invalid(&p, "must be [lo, hi]"))?;
+fn pair(map: &Map<String, Value>, key: &str, at: &At<'_>) -> Result<(f64, f64), SpecError> {
+    let p = || at.field(key);
+    let arr = map.get(key).and_then(Value::as_array).ok_or_else(|| SpecError::invalid(p(), "must be [lo, hi]"))?;
     match arr.as_slice() {
         [a, b] => match (a.as_f64(), b.as_f64()) {
             // A finite width too: a range as wide as [-1e308, 1e308] cannot be sampled.
             (Some(lo), Some(hi)) if lo <= hi && (hi - lo).is_finite() => Ok((lo, hi)),
-            _ => Err(SpecError::invalid(p, "must be two finite numbers with lo <= hi and a finite width hi - lo")),
+            _ => Err(SpecError::invalid(p(), "must be two finite numbers with lo <= hi and a finite width hi - lo")),
         },
-        _ => Err(SpecError::invalid(p, "must be [lo, hi]")),
+        _ => Err(SpecError::invalid(p(), "must be [lo, hi]")),
     }
 }
 
-fn sample_distribution(map: &Map<String, Value>, path: &str, rng: &mut Pcg64) -> Result<Value, SpecError> {
+fn sample_distribution(map: &Map<String, Value>, at: &At<'_>, rng: &mut Pcg64) -> Result<Value, SpecError> {
     let allowed = ["uniform", "resolution", "int", "choice"];
     if let Some(k) = map.keys().find(|k| !allowed.contains(&k.as_str())) {
-        return Err(SpecError::unknown_field(path, k, &allowed));
+        return Err(SpecError::unknown_field(&at.path(), k, &allowed));
     }
     if map.len() > 1 && !(map.len() == 2 && map.contains_key("uniform") && map.contains_key("resolution")) {
         return Err(SpecError::invalid(
-            path,
+            at.path(),
             "a distribution has one of uniform (with optional resolution), int, choice",
         ));
     }
     if map.contains_key("uniform") {
-        let (lo, hi) = pair(map, "uniform", path)?;
+        let (lo, hi) = pair(map, "uniform", at)?;
         let x = match map.get("resolution") {
             None => rng.random_range(lo..=hi),
             Some(r) => {
                 let r = r
                     .as_f64()
                     .filter(|r| r.is_finite() && *r > 0.0)
-                    .ok_or_else(|| SpecError::invalid(field_path(path, "resolution"), "must be a number > 0"))?;
+                    .ok_or_else(|| SpecError::invalid(at.field("resolution"), "must be a number > 0"))?;
                 let steps = ((hi - lo) / r + 1e-9).floor() as u64;
                 lo + r * rng.random_range(0..=steps) as f64
             }
@@ -306,12 +335,12 @@ fn sample_distribution(map: &Map<String, Value>, path: &str, rng: &mut Pcg64) ->
         return Ok(Value::from(x));
     }
     if map.contains_key("int") {
-        let (lo, hi) = pair(map, "int", path)?;
+        let (lo, hi) = pair(map, "int", at)?;
         if lo.fract() != 0.0 || hi.fract() != 0.0 {
-            return Err(SpecError::invalid(field_path(path, "int"), "bounds must be integers"));
+            return Err(SpecError::invalid(at.field("int"), "bounds must be integers"));
         }
         if lo.abs().max(hi.abs()) > MAX_EXACT_INT {
-            return Err(SpecError::invalid(field_path(path, "int"), "bounds must be within ±2^53"));
+            return Err(SpecError::invalid(at.field("int"), "bounds must be within ±2^53"));
         }
         return Ok(Value::from(rng.random_range(lo as i64..=hi as i64)));
     }
@@ -319,9 +348,9 @@ fn sample_distribution(map: &Map<String, Value>, path: &str, rng: &mut Pcg64) ->
         .get("choice")
         .and_then(Value::as_array)
         .filter(|a| !a.is_empty())
-        .ok_or_else(|| SpecError::invalid(field_path(path, "choice"), "must be a non-empty array"))?;
+        .ok_or_else(|| SpecError::invalid(at.field("choice"), "must be a non-empty array"))?;
     let i = rng.random_range(0..options.len());
-    sample_value(&options[i], &format!("{}[{i}]", field_path(path, "choice")), rng)
+    sample_at(&options[i], &At::Index(&At::Key(at, "choice"), i), rng)
 }
 
 /// Removes the joints of type `none` (an empty row shortens the chain). The other fields of such
