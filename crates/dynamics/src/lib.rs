@@ -62,7 +62,7 @@ pub use integrate::{
 pub use kinematics::{forward_accelerations, forward_kinematics};
 pub use lanes::{
     BatchData, LANES, LaneData, LaneResults, LaneRobot, Lanes, Width, aba_batch, aba_lanes, advance_lanes,
-    damped_net_lanes, euler_step_lanes, hybrid_lanes,
+    damped_net_lanes, euler_step_lanes, evaluate_lanes, hybrid_lanes,
 };
 pub use mdh::{LinkGeometry, MdhRow, geometric_link};
 pub use model::{Actuation, Joint, JointKind, MAX_BODIES, Model, ModelError, Tool};

@@ -129,8 +129,11 @@ pub struct Tool {
 
 /// An immutable robot: a tree of joints in topological order (`parent < index`), gravity,
 /// a tool frame and a payload at the tool.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Model {
+    /// Unique to the [`Model::new`] call that built it (its clones share it: a model never
+    /// changes), so a work space can tell that it already holds this model.
+    pub(crate) id: u64,
     pub(crate) joints: Vec<Joint>,
     pub(crate) gravity: DVec3,
     pub(crate) tool: Tool,
@@ -147,6 +150,27 @@ pub struct Model {
 
 /// Largest number of bodies a model may have.
 pub const MAX_BODIES: usize = 64;
+
+/// The id of the next model built.
+static NEXT_MODEL_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Models are equal when they describe the same robot, whichever call built them.
+impl PartialEq for Model {
+    fn eq(&self, other: &Self) -> bool {
+        let Self { id: _, joints, gravity, tool, payload, dof_index, dof_body, tool_inertia, nv } = self;
+        (joints, gravity, tool, payload, dof_index, dof_body, tool_inertia, nv)
+            == (
+                &other.joints,
+                &other.gravity,
+                &other.tool,
+                &other.payload,
+                &other.dof_index,
+                &other.dof_body,
+                &other.tool_inertia,
+                &other.nv,
+            )
+    }
+}
 
 impl Model {
     /// Builds and validates a model. The tool defaults to the last body with an identity
@@ -184,7 +208,8 @@ impl Model {
         }
         let tool_inertia = joints[tool.body].body.combined(&payload.transformed(&tool.placement));
         let dof_body = (0..joints.len()).filter(|&b| dof_index[b] != usize::MAX).collect();
-        Ok(Self { joints, gravity, tool, payload, dof_index, dof_body, tool_inertia, nv })
+        let id = NEXT_MODEL_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Ok(Self { id, joints, gravity, tool, payload, dof_index, dof_body, tool_inertia, nv })
     }
 
     /// Number of bodies (movable and fixed joints).

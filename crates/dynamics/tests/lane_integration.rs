@@ -1,12 +1,14 @@
-//! The exponential integrator on lanes ([`advance_lanes`]): each robot of a group of mixed
-//! structure follows its own scalar [`advance`] up to rounding, its bits do not depend on the
-//! group (its lane count, its neighbours, their failures), and a failure stays its own.
+//! The exponential integrator on lanes ([`advance_lanes`]) and the evaluation at a step's end
+//! ([`evaluate_lanes`]): each robot of a group of mixed structure follows its own scalar
+//! [`advance`] and [`evaluate_state`] up to rounding, its bits do not depend on the group (its
+//! lane count, its neighbours, their failures, what its lane held before), and a failure stays its
+//! own.
 
 mod common;
 
 use aaria_dynamics::{
     Actuation, Data, Drive, Integrator, JointKind, LaneData, LaneRobot, Lanes, Model, State, StepOptions, Width,
-    advance, advance_lanes,
+    advance, advance_lanes, evaluate_lanes, evaluate_state, hybrid_lanes,
 };
 use common::Rng;
 
@@ -141,4 +143,129 @@ fn a_diverging_robot_fails_alone() {
     let alone = grouped::<1>(&others, &[0, 1, 2], 1, &opts);
     states.remove(2);
     assert_eq!(bits(&states), bits(&alone), "its neighbours step as if it were not there");
+}
+
+/// A chain of 2-6 torque-controlled joints with damping, friction and limits.
+fn free_robot(seed: u64) -> Model {
+    let mut rng = Rng(seed ^ 0xcd);
+    let n = 2 + (rng.next_u64() % 5) as usize;
+    common::chain_with(n, seed, |_, j| {
+        j.damping = rng.uniform(0.0, 50.0);
+        j.friction = if rng.uniform(0.0, 1.0) < 0.5 { rng.uniform(0.01, 0.5) } else { 0.0 };
+        j.limits = [-0.3, 0.3];
+    })
+}
+
+/// Robots 50.. (the odd ones all torque-controlled) advanced `calls` scalar steps from rest (so that every evaluation input is set):
+/// their models, states and work spaces.
+fn advanced_robots(count: u64, calls: usize) -> (Vec<Model>, Vec<State>, Vec<Data>) {
+    let models: Vec<Model> =
+        (50..50 + count).map(|seed| if seed % 2 == 0 { robot(seed) } else { free_robot(seed) }).collect();
+    let mut states: Vec<State> = models.iter().map(State::zeros).collect();
+    let mut datas: Vec<Data> = models.iter().map(Data::new).collect();
+    for ((m, s), d) in models.iter().zip(&mut states).zip(&mut datas) {
+        for call in 0..calls {
+            advance(m, d, s, &effort(m, call), &Sine, &OPTS).unwrap();
+        }
+    }
+    (models, states, datas)
+}
+
+/// `evaluate_lanes` of the robots grouped `W` at a time in `order`: per robot its result and
+/// its (qdd, tau) bits.
+fn evaluated<const W: usize>(
+    lanes: &mut LaneData<W>,
+    models: &[Model],
+    states: &[State],
+    datas: &[Data],
+    order: &[usize],
+) -> Vec<(bool, Vec<u64>)>
+where
+    Lanes<W>: Width,
+{
+    let (mut states, mut datas) = (states.to_vec(), datas.to_vec());
+    let mut out = vec![(false, Vec::new()); models.len()];
+    for group in order.chunks(W) {
+        let mut picked: Vec<(usize, &mut State, &mut Data)> = Vec::new();
+        for (i, (s, d)) in states.iter_mut().zip(datas.iter_mut()).enumerate() {
+            if group.contains(&i) {
+                picked.push((i, s, d));
+            }
+        }
+        picked.sort_by_key(|(i, ..)| group.iter().position(|g| g == i));
+        let ids: Vec<usize> = picked.iter().map(|p| p.0).collect();
+        let mut robots: Vec<Option<LaneRobot<'_>>> = picked
+            .into_iter()
+            .map(|(i, state, data)| Some(LaneRobot { model: &models[i], data, state, effort: &[], drive: &Sine }))
+            .collect();
+        let results = evaluate_lanes(lanes, &mut robots);
+        for (l, r) in robots.iter().enumerate() {
+            let r = r.as_ref().expect("present");
+            let values = r.data.qdd.iter().chain(&r.data.tau).map(|v| v.to_bits()).collect();
+            out[ids[l]] = (results[l].is_ok(), values);
+        }
+    }
+    out
+}
+
+#[test]
+fn the_lane_evaluation_is_the_scalar_one() {
+    let (models, states, datas) = advanced_robots(9, 6);
+    assert!(models.iter().any(|m| m.joints().iter().any(|j| j.actuation == Actuation::Motion)));
+    assert!(models.iter().any(|m| m.joints().iter().all(|j| j.actuation != Actuation::Motion)));
+    let order: Vec<usize> = (0..9).collect();
+    let lanes = evaluated(&mut LaneData::<4>::for_chains(6), &models, &states, &datas, &order);
+    for (i, model) in models.iter().enumerate() {
+        let (mut state, mut data) = (states[i].clone(), datas[i].clone());
+        evaluate_state(model, &mut data, &mut state, &Sine).unwrap();
+        let (ok, bits) = &lanes[i];
+        assert!(ok, "robot {i}");
+        for (k, (a, b)) in data.qdd.iter().chain(&data.tau).zip(bits).enumerate() {
+            let b = f64::from_bits(*b);
+            assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "robot {i} entry {k}: scalar {a}, lanes {b}");
+        }
+    }
+    let alone = evaluated(&mut LaneData::<1>::for_chains(6), &models, &states, &datas, &order);
+    let shuffled = [4, 8, 0, 2, 7, 1, 6, 3, 5];
+    assert_eq!(lanes, alone, "one lane and four give the same bits");
+    assert_eq!(evaluated(&mut LaneData::<4>::for_chains(6), &models, &states, &datas, &shuffled), alone);
+}
+
+#[test]
+fn a_non_finite_robot_fails_its_evaluation_alone() {
+    let (models, mut states, datas) = advanced_robots(4, 3);
+    states[1].q.fill(f64::NAN);
+    let mut lanes = LaneData::<4>::for_chains(6);
+    let got = evaluated(&mut lanes, &models, &states, &datas, &[0, 1, 2, 3]);
+    let alone = evaluated(&mut LaneData::<1>::for_chains(6), &models, &states, &datas, &[0, 1, 2, 3]);
+    for (i, (ok, bits)) in got.iter().enumerate() {
+        assert_eq!(*ok, i != 1, "robot {i}");
+        if i != 1 {
+            assert_eq!(bits, &alone[i].1, "robot {i} evaluates as if robot 1 were not there");
+        }
+    }
+}
+
+/// The lanes' accelerations of `model` loaded in lane 0 of `lanes` at a fixed state.
+fn lane_qdd(lanes: &mut LaneData<1>, model: &Model) -> Vec<u64> {
+    lanes.load_chain(0, model, true).unwrap();
+    let rows: Vec<[f64; 1]> = (0..6).map(|i| [0.1 * i as f64 - 0.2]).collect();
+    let mut qdd = vec![[0.0]; 6];
+    hybrid_lanes(lanes, &rows, &rows, &rows, &mut qdd).unwrap();
+    qdd.iter().map(|v| v[0].to_bits()).collect()
+}
+
+#[test]
+fn a_lane_reloads_whatever_it_held() {
+    let (a, b) = (robot(3), robot(4));
+    let fresh = |m: &Model| lane_qdd(&mut LaneData::for_chains(6), m);
+    let mut lanes = LaneData::<1>::for_chains(6);
+    assert_eq!(lane_qdd(&mut lanes, &a), fresh(&a));
+    assert_eq!(lane_qdd(&mut lanes, &a.clone()), fresh(&a), "a clone is the same robot");
+    assert_eq!(lane_qdd(&mut lanes, &b), fresh(&b), "another robot replaces it");
+    assert_eq!(lane_qdd(&mut lanes, &a), fresh(&a), "and back");
+    let rebuilt = common::chain_with(1, 3, |_, _| {}); // a new model: a new load
+    assert_eq!(lane_qdd(&mut lanes, &rebuilt), fresh(&rebuilt));
+    lanes.set_armature(&rebuilt, &[[5.0]]).unwrap();
+    assert_eq!(lane_qdd(&mut lanes, &rebuilt), fresh(&rebuilt), "loading again clears the armature");
 }

@@ -10,6 +10,7 @@
 //! so a robot stepped alone (`W` = 1) and in a group of four give the same trajectory. On x86-64
 //! CPUs with AVX2 the four-lane sweep runs in a build for them, chosen at run time.
 
+mod evaluate;
 mod integrate;
 mod simd;
 mod spatial;
@@ -18,6 +19,7 @@ mod sweep;
 
 use crate::error::{DynamicsError, check_len};
 use crate::model::{Actuation, Model};
+pub use evaluate::evaluate_lanes;
 pub use integrate::{LaneResults, LaneRobot, advance_lanes};
 use simd::{L, M3, V3};
 pub use simd::{Lanes, Width};
@@ -60,6 +62,9 @@ where
     /// Per body, per lane: extra inertia on the joint's diagonal (implicit damping).
     armature: Vec<L<W>>,
     gravity: V3<W>,
+    /// Per lane, the model [`LaneData::load_chain`] last loaded (its id) and how (`hybrid`):
+    /// loading it again changes nothing and is skipped. `None` after anything else wrote the lane.
+    loaded: [Option<(u64, bool)>; W],
 }
 
 /// The four-lane work space of [`aba_lanes`] and [`aba_batch`].
@@ -93,6 +98,7 @@ where
             inertia: vec![M3::default(); nb],
             armature: vec![L::ZERO; nb],
             gravity: V3::ZERO,
+            loaded: [None; W],
         }
     }
 
@@ -119,6 +125,7 @@ where
         self.set_plan(structure);
         self.set_numbers(structure, &models);
         self.armature.fill(L::ZERO);
+        self.loaded = [None; W];
         Ok(())
     }
 
@@ -146,6 +153,7 @@ where
     /// kg·m² or kg): `h·damping` makes viscous damping implicit over a step `h`.
     pub fn set_armature(&mut self, structure: &Model, armature: &[[f64; W]]) -> Result<(), DynamicsError> {
         check_len("armature", armature.as_flattened(), W * structure.nv())?;
+        self.loaded = [None; W];
         for i in 0..structure.n_bodies() {
             self.armature[i] = structure.dof_of(i).map_or(L::ZERO, |k| L::new(armature[k]));
         }
@@ -264,13 +272,19 @@ where
     /// Loads `model`, a serial chain of at most [`LaneData::for_chains`]' bodies, into `lane`;
     /// the bodies past its own are absent. With `hybrid`, its motion-controlled joints follow the
     /// prescribed accelerations of [`hybrid_lanes`]; otherwise every movable joint is free.
-    /// Returns [`DynamicsError::WrongData`] for a model that does not fit.
+    /// Returns [`DynamicsError::WrongData`] for a model that does not fit. Loading the model the
+    /// lane already holds the same way (the same [`Model::new`] result or a clone of it) costs
+    /// nothing: an environment's robot stays in its lane from step to step.
     pub fn load_chain(&mut self, lane: usize, model: &Model, hybrid: bool) -> Result<(), DynamicsError> {
         let nb = model.n_bodies();
         let chain = model.joints.iter().enumerate().all(|(i, j)| j.parent == i.checked_sub(1));
         if lane >= W || nb > self.plan.len() || !chain || self.nv != self.plan.len() {
             return Err(DynamicsError::WrongData);
         }
+        if self.loaded[lane] == Some((model.id, hybrid)) {
+            return Ok(());
+        }
+        self.loaded[lane] = Some((model.id, hybrid));
         for (i, plan) in self.plan.iter_mut().enumerate() {
             let joint = model.joints.get(i);
             let mut lanes: [LaneJoint; W] = std::array::from_fn(|l| plan.lane(l));

@@ -8,7 +8,7 @@ use super::{Sim, StepOutcome};
 use crate::work::{GroupWork, with_group_work, with_work};
 use aaria_dynamics::{
     Data, DynamicsError, Integrator, LANES, LaneData, LaneResults, LaneRobot, Lanes, StepOptions, Width, advance,
-    advance_lanes, evaluate_state,
+    advance_lanes, evaluate_lanes, evaluate_state,
 };
 use aaria_robot::MAX_DOF;
 
@@ -44,16 +44,17 @@ impl Sim {
         Pending { effort, mean_action_sq }
     }
 
-    /// The step after the integration (`advanced`): evaluation, sensors, tool, estimate, memory
-    /// and reward; a failure (divergence) restores the state before the step and truncates.
+    /// The step after the integration and the evaluation at its end (`evaluated`: accelerations
+    /// and efforts in `data`): sensors, tool, estimate, memory and reward; a failure (divergence)
+    /// restores the state before the step and truncates.
     fn finish_step(
         &mut self,
         data: &mut Data,
         action: &[f32],
         pending: &Pending,
-        advanced: Result<(), DynamicsError>,
+        evaluated: Result<(), DynamicsError>,
     ) -> StepOutcome {
-        let result = advanced.and_then(|()| evaluate_state(&self.model, data, &mut self.state, &self.targets));
+        let result = evaluated;
         self.steps += 1;
         let diverged = result.is_err() || self.read_sensors(data).is_err();
         if diverged {
@@ -82,7 +83,8 @@ impl Sim {
         let pending = self.begin_step(data, action);
         let (n, opts) = (self.model.nv(), self.step_options());
         let advanced = advance(&self.model, data, &mut self.state, &pending.effort[..n], &self.targets, &opts);
-        self.finish_step(data, action, &pending, advanced)
+        let evaluated = advanced.and_then(|()| evaluate_state(&self.model, data, &mut self.state, &self.targets));
+        self.finish_step(data, action, &pending, evaluated)
     }
 }
 
@@ -119,10 +121,12 @@ pub(crate) fn step_group(group: &mut [Option<Member<'_>>]) {
             let l = pending.iter().position(Option::is_some).expect("one member");
             let (lanes, datas) = work.one(bodies);
             let [r] = advance_group(lanes, &mut group[l..=l], &mut datas[l..=l], &pending[l..=l]);
+            let [r] = evaluate_group(lanes, &mut group[l..=l], &mut datas[l..=l], &pending[l..=l], [r]);
             std::array::from_fn(|k| if k == l { r.clone() } else { Ok(()) })
         } else {
             let (lanes, datas) = work.four(bodies);
-            advance_group(lanes, group, datas, &pending)
+            let advanced = advance_group(lanes, group, datas, &pending);
+            evaluate_group(lanes, group, datas, &pending, advanced)
         };
         let datas = &mut work.datas;
         for (l, m) in group.iter_mut().enumerate() {
@@ -148,15 +152,42 @@ where
     let Some(opts) = group.iter().flatten().next().map(|m| m.sim.step_options()) else {
         return std::array::from_fn(|_| Ok(()));
     };
-    let mut robots = group.iter_mut().zip(datas.iter_mut()).zip(pending).map(|((m, data), p)| {
-        let (m, p) = (m.as_mut()?, p.as_ref()?);
-        let sim = &mut *m.sim;
-        let n = sim.model.nv();
-        Some(LaneRobot { model: &sim.model, data, state: &mut sim.state, effort: &p.effort[..n], drive: &sim.targets })
-    });
-    let mut lanes_of: [Option<LaneRobot<'_>>; W] = std::array::from_fn(|_| robots.next().flatten());
+    let mut lanes_of = lane_robots::<W>(group, datas, pending, &std::array::from_fn(|_| Ok(())));
     match advance_lanes(lanes, &mut lanes_of, &opts) {
         Ok(results) => results,
         Err(e) => std::array::from_fn(|_| Err(e.clone())),
     }
+}
+
+/// The evaluation at the end of the step of the members whose integration succeeded
+/// (`advanced`), on `W` lanes; per member its integration's error or its evaluation's result.
+fn evaluate_group<const W: usize>(
+    lanes: &mut LaneData<W>,
+    group: &mut [Option<Member<'_>>],
+    datas: &mut [Data],
+    pending: &[Option<Pending>],
+    advanced: LaneResults<W>,
+) -> LaneResults<W>
+where
+    Lanes<W>: Width,
+{
+    let evaluated = evaluate_lanes(lanes, &mut lane_robots::<W>(group, datas, pending, &advanced));
+    std::array::from_fn(|l| advanced[l].clone().and(evaluated[l].clone()))
+}
+
+/// The group's members as lane robots (member `l` in lane `l`), those whose `results` entry is
+/// an error left out.
+fn lane_robots<'a, const W: usize>(
+    group: &'a mut [Option<Member<'_>>],
+    datas: &'a mut [Data],
+    pending: &'a [Option<Pending>],
+    results: &LaneResults<W>,
+) -> [Option<LaneRobot<'a>>; W] {
+    let mut robots = group.iter_mut().zip(datas.iter_mut()).zip(pending).zip(results).map(|(((m, data), p), r)| {
+        let (m, p, ()) = (m.as_mut()?, p.as_ref()?, r.as_ref().ok()?);
+        let sim = &mut *m.sim;
+        let n = sim.model.nv();
+        Some(LaneRobot { model: &sim.model, data, state: &mut sim.state, effort: &p.effort[..n], drive: &sim.targets })
+    });
+    std::array::from_fn(|_| robots.next().flatten())
 }
