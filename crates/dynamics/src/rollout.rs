@@ -62,7 +62,7 @@ pub fn rollout(
 /// Integration steps (substeps) between two looks at the stop flag of [`rollout_until`].
 const STOP_CHECK_STEPS: usize = 256;
 
-/// [`rollout`], looking at `stop` every [`STOP_CHECK_STEPS`] substeps (or every step when a step
+/// [`rollout`], looking at `stop` every `STOP_CHECK_STEPS` substeps (or every step when a step
 /// has more substeps than that): once it is raised the run
 /// ends with [`DynamicsError::Stopped`] (how a caller interrupts a long simulation).
 #[allow(clippy::too_many_arguments)]
