@@ -11,6 +11,7 @@ from gymnasium.vector.utils import batch_space
 
 import aaria
 from aaria.envs import AariaEnv, AariaVectorEnv
+from aaria.specs import spec_text
 
 ENV_ID = "AariaReach-v0"
 OBS = 30 + 6 * 4 * 6 + 6 * 4  # joints, tool, target; 4 IMUs per link slot; their mask
@@ -196,3 +197,23 @@ def test_batched_spaces_are_gymnasiums_batch_space_without_per_env_copies() -> N
         outside = sample.copy()
         outside[-1, 0] = np.nan  # the last sub-env's row is checked too
         assert not batched.contains(outside)
+
+
+def test_step_one_is_step_of_a_batch_of_one() -> None:
+    """The single env's one-array step gives what the batch step gives, as scalars, and is
+    refused for a batch of more than one env."""
+    one, twin = (aaria._core.Batch(spec_text("aaria-v0"), 1, 5) for _ in range(2))
+    rng = np.random.default_rng(0)
+    for t in range(30):
+        action = rng.uniform(-1, 1, one.action_dim).astype(np.float32)
+        got = one.step_one(action, t % 2 == 0)
+        want = twin.step(action[None, :], None, 0 if t % 2 == 0 else None)
+        np.testing.assert_array_equal(got[0], want[0][0])
+        assert got[0].shape == want[0][0].shape and got[0].dtype == np.float32
+        for g, w in zip(got[1:8], want[1:8]):
+            assert type(g) in (float, bool) and g == w[0]
+        if t % 2 == 0:
+            assert got[8].keys() == want[8].keys() and got[8]["robot"] == want[8]["robot"]
+    pair = aaria._core.Batch(spec_text("aaria-v0"), 2, 5)
+    with pytest.raises(aaria.ArgumentError, match="batch of one env"):
+        pair.step_one(np.zeros(pair.action_dim, np.float32))

@@ -201,6 +201,37 @@ impl PyBatch {
         }
     }
 
+    /// Steps the one environment of a batch of one under `action` (its action row, float32), for
+    /// the single env: `(observation (obs_size,) float32, reward, terminated, truncated,
+    /// diverged, reward_task, reward_ctrl, estimate_error)` with the outcomes as Python scalars
+    /// (one array per step where [`step`](Self::step) makes eight), then with `labels=True` its
+    /// labels after the step (as `labels(0)`).
+    #[pyo3(signature = (action, labels=false))]
+    fn step_one<'py>(
+        &self,
+        py: Python<'py>,
+        action: PyReadonlyArrayDyn<'_, f32>,
+        labels: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let a = action.as_slice().map_err(|_| classes::ShapeError::new_err("action: must be C-contiguous float32"))?;
+        let (obs, o, error) = self.with(|b| {
+            if b.num_envs() != 1 {
+                let message = format!("step_one steps a batch of one env; this one has {}", b.num_envs());
+                return Err(classes::ArgumentError::new_err(message));
+            }
+            detached(py, || b.step(a, None))?.map_err(py_err)?;
+            Ok((b.obs.clone(), b.outcomes[0], b.sim(0).estimate_error))
+        })?;
+        let obs = Array1::from_vec(obs).into_pyarray(py);
+        let outcome = (o.reward, o.terminated, o.truncated, o.diverged, o.reward_task, o.reward_ctrl, error);
+        let (r, te, tr, d, task, ctrl, e) = outcome;
+        if labels {
+            (obs, r, te, tr, d, task, ctrl, e, self.labels(py, 0)?).into_pyobject(py)
+        } else {
+            (obs, r, te, tr, d, task, ctrl, e).into_pyobject(py)
+        }
+    }
+
     /// A fresh copy of the observations, `(num_envs, obs_size)` float32.
     fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f32>> {
         obs_array(py, self.with(|b| obs_array_parts(b)))

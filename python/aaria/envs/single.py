@@ -104,13 +104,13 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             raise ArgumentError("step() before reset(): call reset() first (and again after close())")
         a = checked_actions(action, self.action_space.shape, "action")
         if self.step_labels:
-            obs, reward, terminated, truncated, diverged, task, ctrl, errors, info = self._batch.step(a[None, :], None, 0)
+            obs, reward, terminated, truncated, diverged, task, ctrl, error, info = self._batch.step_one(a, True)
         else:
-            obs, reward, terminated, truncated, diverged, task, ctrl, errors = self._batch.step(a[None, :])
-            info = {"estimate_error": float(errors[0])} if self._estimates else {}
-        info["diverged"] = bool(diverged[0])
+            obs, reward, terminated, truncated, diverged, task, ctrl, error = self._batch.step_one(a)
+            info = {"estimate_error": error} if self._estimates else {}
+        info["diverged"] = diverged
         for name, term in zip(self._reward_terms, (task, ctrl)):
-            info[name] = float(term[0])
+            info[name] = term
         if self.render_mode == "human":
             self.render()
-        return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+        return obs, reward, terminated, truncated, info
