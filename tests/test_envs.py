@@ -213,7 +213,8 @@ def test_step_one_is_step_of_a_batch_of_one() -> None:
         for g, w in zip(got[1:8], want[1:8]):
             assert type(g) in (float, bool) and g == w[0]
         if t % 2 == 0:
-            assert got[8].keys() == want[8].keys() and got[8]["robot"] == want[8]["robot"]
+            assert "robot" not in got[8] and got[8].keys() | {"robot"} == want[8].keys()
+            assert got[8]["dof"] == want[8]["dof"]
     pair = aaria._core.Batch(spec_text("aaria-v0"), 2, 5)
     with pytest.raises(aaria.ArgumentError, match="batch of one env"):
         pair.step_one(np.zeros(pair.action_dim, np.float32))

@@ -198,7 +198,7 @@ where
             .into_iter()
             .map(|(i, state, data)| Some(LaneRobot { model: &models[i], data, state, effort: &[], drive: &Sine }))
             .collect();
-        let results = evaluate_lanes(lanes, &mut robots);
+        let results = evaluate_lanes(lanes, &mut robots).unwrap();
         for (l, r) in robots.iter().enumerate() {
             let r = r.as_ref().expect("present");
             let values = r.data.qdd.iter().chain(&r.data.tau).map(|v| v.to_bits()).collect();

@@ -350,8 +350,8 @@ impl Sim {
         self.targets.start(self.state.t, &self.state.q, &self.state.qd, &target);
     }
 
-    /// The concrete robot of this episode, drawn again from its spec and seed at each call (a
-    /// few microseconds; the draw cannot fail after the one that made the episode).
+    /// The concrete robot of this episode, drawn again from its spec and seed at each call (about
+    /// 25–35 µs for `aaria-v0`; the draw cannot fail after the one that made the episode).
     pub fn robot(&self) -> Result<RobotDescription, SpecError> {
         self.robots.sample(self.seed)
     }

@@ -197,7 +197,10 @@ impl PyBatch {
         ];
         match labels_of {
             None => PyTuple::new(py, items),
-            Some(i) => PyTuple::new(py, items.into_iter().chain([self.labels(py, i)?.into_any()]).collect::<Vec<_>>()),
+            Some(i) => {
+                let labels = self.labels(py, i, true)?.into_any();
+                PyTuple::new(py, items.into_iter().chain([labels]).collect::<Vec<_>>())
+            }
         }
     }
 
@@ -205,7 +208,8 @@ impl PyBatch {
     /// the single env: `(observation (obs_size,) float32, reward, terminated, truncated,
     /// diverged, reward_task, reward_ctrl, estimate_error)` with the outcomes as Python scalars
     /// (one array per step where [`step`](Self::step) makes eight), then with `labels=True` its
-    /// labels after the step (as `labels(0)`).
+    /// labels after the step but the robot, which a step does not change (as `labels(0,
+    /// robot=False)`).
     #[pyo3(signature = (action, labels=false))]
     fn step_one<'py>(
         &self,
@@ -226,7 +230,7 @@ impl PyBatch {
         let outcome = (o.reward, o.terminated, o.truncated, o.diverged, o.reward_task, o.reward_ctrl, error);
         let (r, te, tr, d, task, ctrl, e) = outcome;
         if labels {
-            (obs, r, te, tr, d, task, ctrl, e, self.labels(py, 0)?).into_pyobject(py)
+            (obs, r, te, tr, d, task, ctrl, e, self.labels(py, 0, false)?).into_pyobject(py)
         } else {
             (obs, r, te, tr, d, task, ctrl, e).into_pyobject(py)
         }
@@ -298,8 +302,10 @@ impl PyBatch {
         Ok(Some(dict))
     }
 
-    /// Labels of environment `i`: its robot (JSON text), degrees of freedom and target (m).
-    fn labels<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyDict>> {
+    /// Labels of environment `i`: its robot (JSON text; drawn again from the spec and seed, ~30
+    /// µs, so `robot=False` leaves it out), degrees of freedom and target (m).
+    #[pyo3(signature = (i, robot=true))]
+    fn labels<'py>(&self, py: Python<'py>, i: usize, robot: bool) -> PyResult<Bound<'py, PyDict>> {
         self.check_index(i)?;
         let (robot, dof, target, truth, error, prior, sensors, excite) = self.with(|b| -> PyResult<_> {
             let s = b.sim(i);
@@ -309,7 +315,7 @@ impl PyBatch {
             let error = s.estimate_error;
             let (values, valid) = s.truth();
             let truth = (values.to_vec(), valid.to_vec());
-            let robot = s.robot_json().map_err(py_err)?;
+            let robot = robot.then(|| s.robot_json()).transpose().map_err(py_err)?;
             Ok((robot, s.dof(), s.target().to_array(), truth, error, prior, sensors, excite))
         })?;
         let dict = PyDict::new(py);
@@ -317,7 +323,9 @@ impl PyBatch {
             dict.set_item("imu_mounts", crate::sensors::padded_mounts_to_dict(py, &mounts, &slots, n_slots)?)?;
             dict.set_item("noise_seed", noise_seed)?;
         }
-        dict.set_item("robot", robot)?;
+        if let Some(robot) = robot {
+            dict.set_item("robot", robot)?;
+        }
         dict.set_item("dof", dof)?;
         dict.set_item("target", output(py, target.to_vec(), None, &[3]))?;
         if let Some((lo, hi)) = prior {

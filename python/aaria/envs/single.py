@@ -47,6 +47,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.observation_space, self.action_space = spaces_of(self._batch)
         self.layout = self._batch.layout()
         self._needs_reset = True
+        self._robot_json = ""  # the episode's robot (JSON text), from the reset's labels
         # The class lists every mode (so gym.make passes "human" on, and a headless machine gets a
         # clear NoDisplayError); an instance lists the modes that work here.
         self.metadata = {**self.metadata, "render_modes": available_render_modes(), "render_fps": control_fps(self._batch)}
@@ -77,11 +78,14 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._needs_reset = True
 
     def __repr__(self) -> str:
-        dof = self._batch.labels(0)["dof"]
+        dof = self._batch.labels(0, False)["dof"]
         return f"{type(self).__name__}(spec={self._spec_name!r}, dof={dof}, obs={self.observation_space.shape}, action={self.action_space.shape})"
 
     def _info(self) -> dict[str, Any]:
-        return self._batch.labels(0)
+        """The episode's labels; its robot (drawn again natively, ~30 µs) kept for the steps'."""
+        labels = self._batch.labels(0)
+        self._robot_json = labels["robot"]
+        return labels
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Starts an episode: a new robot drawn with `seed` (or the next seed of the env's
@@ -105,6 +109,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         a = checked_actions(action, self.action_space.shape, "action")
         if self.step_labels:
             obs, reward, terminated, truncated, diverged, task, ctrl, error, info = self._batch.step_one(a, True)
+            info["robot"] = self._robot_json
         else:
             obs, reward, terminated, truncated, diverged, task, ctrl, error = self._batch.step_one(a)
             info = {"estimate_error": error} if self._estimates else {}

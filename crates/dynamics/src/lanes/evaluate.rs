@@ -5,6 +5,7 @@ use super::integrate::{LaneResults, LaneRobot};
 use super::simd::{Lanes, Width};
 use super::{LaneData, hybrid_lanes};
 use crate::data::BaseMotion;
+use crate::error::DynamicsError;
 use crate::exponential::MAX_DOF as N;
 use crate::integrate::evaluate_state;
 use crate::model::{Actuation, Model};
@@ -14,7 +15,7 @@ use crate::passive::passive_forces;
 /// accelerations, not the efforts a prescribed joint needs), the base fixed, at most [`N`] dofs.
 fn on_lanes(r: &LaneRobot<'_>) -> bool {
     let free = r.model.joints().iter().all(|j| j.actuation != Actuation::Motion);
-    free && r.model.nv() <= N && r.drive.base(r.state.t) == BaseMotion::FIXED
+    free && r.model.n_bodies() <= N && r.drive.base(r.state.t) == BaseMotion::FIXED
 }
 
 /// [`evaluate_state`] of each robot (lane `l` evaluates `robots[l]`; `None` leaves the lane
@@ -24,26 +25,35 @@ fn on_lanes(r: &LaneRobot<'_>) -> bool {
 /// one lane sweep, each lane equal to its scalar evaluation up to rounding and the same bits
 /// whatever the other lanes hold. When the lane sweep fails (a non-finite state), each of its
 /// robots is swept again alone, and one that fails (or gives non-finite accelerations) alone is
-/// evaluated by the scalar sweep: a failure is its robot's own, with the scalar error.
-pub fn evaluate_lanes<const W: usize>(lanes: &mut LaneData<W>, robots: &mut [Option<LaneRobot<'_>>]) -> LaneResults<W>
+/// evaluated by the scalar sweep: a failure is its robot's own, with the scalar error. More
+/// than `W` robots is an error of the group (nothing is evaluated).
+pub fn evaluate_lanes<const W: usize>(
+    lanes: &mut LaneData<W>,
+    robots: &mut [Option<LaneRobot<'_>>],
+) -> Result<LaneResults<W>, DynamicsError>
 where
     Lanes<W>: Width,
 {
+    if robots.len() > W {
+        return Err(DynamicsError::BadOption("evaluate_lanes: at most W robots"));
+    }
     let mut results: LaneResults<W> = std::array::from_fn(|_| Ok(()));
     let mut rows = Rows::<W>::default();
-    for (l, slot) in robots.iter_mut().enumerate().take(W) {
+    // A work space longer than the rows the evaluation keeps leaves every robot to the scalar sweep.
+    let fits = lanes.nv <= N;
+    for (l, slot) in robots.iter_mut().enumerate() {
         let Some(r) = slot.as_mut() else { continue };
-        if !on_lanes(r) || lanes.load_chain(l, r.model, true).is_err() {
+        if !(fits && on_lanes(r)) || lanes.load_chain(l, r.model, true).is_err() {
             results[l] = evaluate_state(r.model, r.data, r.state, r.drive);
             continue;
         }
         rows.load(l, r);
     }
     if !rows.swept.contains(&true) {
-        return results;
+        return Ok(results);
     }
     let (qdd, lane_ok) = rows.sweep(lanes);
-    for (l, slot) in robots.iter_mut().enumerate().take(W) {
+    for (l, slot) in robots.iter_mut().enumerate() {
         let Some(r) = slot.as_mut().filter(|_| rows.swept[l]) else { continue };
         let finite = dof_rows(r.model).all(|(i, _)| qdd[i][l].is_finite());
         if !(lane_ok[l] && finite) {
@@ -56,7 +66,7 @@ where
             r.data.tau[k] = rows.u[i][l] - rows.passive[l][k];
         }
     }
-    results
+    Ok(results)
 }
 
 /// The lane sweep's inputs, per body row and lane, and per lane its passive forces (per dof).

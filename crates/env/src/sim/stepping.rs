@@ -171,7 +171,10 @@ fn evaluate_group<const W: usize>(
 where
     Lanes<W>: Width,
 {
-    let evaluated = evaluate_lanes(lanes, &mut lane_robots::<W>(group, datas, pending, &advanced));
+    let evaluated = match evaluate_lanes(lanes, &mut lane_robots::<W>(group, datas, pending, &advanced)) {
+        Ok(results) => results,
+        Err(e) => std::array::from_fn(|_| Err(e.clone())),
+    };
     std::array::from_fn(|l| advanced[l].clone().and(evaluated[l].clone()))
 }
 
