@@ -227,12 +227,12 @@ impl PyBatch {
             Ok((b.obs.clone(), b.outcomes[0], b.sim(0).estimate_error))
         })?;
         let obs = Array1::from_vec(obs).into_pyarray(py);
-        let outcome = (o.reward, o.terminated, o.truncated, o.diverged, o.reward_task, o.reward_ctrl, error);
-        let (r, te, tr, d, task, ctrl, e) = outcome;
+        let (r, te, tr, d, task, ctrl) =
+            (o.reward, o.terminated, o.truncated, o.diverged, o.reward_task, o.reward_ctrl);
         if labels {
-            (obs, r, te, tr, d, task, ctrl, e, self.labels(py, 0, false)?).into_pyobject(py)
+            (obs, r, te, tr, d, task, ctrl, error, self.labels(py, 0, false)?).into_pyobject(py)
         } else {
-            (obs, r, te, tr, d, task, ctrl, e).into_pyobject(py)
+            (obs, r, te, tr, d, task, ctrl, error).into_pyobject(py)
         }
     }
 

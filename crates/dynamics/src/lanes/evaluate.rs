@@ -12,7 +12,7 @@ use crate::model::{Actuation, Model};
 use crate::passive::passive_forces;
 
 /// Whether a robot is evaluated on the lanes: every movable joint free (the lanes give the
-/// accelerations, not the efforts a prescribed joint needs), the base fixed, at most [`N`] dofs.
+/// accelerations, not the efforts a prescribed joint needs), the base fixed, at most [`N`] bodies.
 fn on_lanes(r: &LaneRobot<'_>) -> bool {
     let free = r.model.joints().iter().all(|j| j.actuation != Actuation::Motion);
     free && r.model.n_bodies() <= N && r.drive.base(r.state.t) == BaseMotion::FIXED

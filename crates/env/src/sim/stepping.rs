@@ -54,9 +54,8 @@ impl Sim {
         pending: &Pending,
         evaluated: Result<(), DynamicsError>,
     ) -> StepOutcome {
-        let result = evaluated;
         self.steps += 1;
-        let diverged = result.is_err() || self.read_sensors(data).is_err();
+        let diverged = evaluated.is_err() || self.read_sensors(data).is_err();
         if diverged {
             std::mem::swap(&mut self.state, &mut self.backup);
         } else {
