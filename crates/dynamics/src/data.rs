@@ -149,7 +149,18 @@ impl Data {
     /// the largest model it has fitted. One work space then serves models of any size in turn
     /// (one per thread), and what a call computes never depends on the model before.
     pub fn fit(&mut self, model: &Model) {
-        let (nb, nv) = (model.n_bodies(), model.nv());
+        self.fit_sizes(model.n_bodies(), model.nv());
+    }
+
+    /// Grows this work space's buffers to serve models of up to `bodies` bodies and `dofs`
+    /// degrees of freedom without allocating (its contents are then those of an unfitted space:
+    /// [`Data::fit`] it to a model before use).
+    pub fn reserve(&mut self, bodies: usize, dofs: usize) {
+        self.fit_sizes(bodies, dofs);
+    }
+
+    /// [`Data::fit`] by sizes: `nb` bodies, `nv` degrees of freedom.
+    fn fit_sizes(&mut self, nb: usize, nv: usize) {
         fn refill<T: Clone>(buffer: &mut Vec<T>, len: usize, value: T) {
             buffer.clear();
             buffer.resize(len, value);

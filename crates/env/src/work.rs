@@ -10,27 +10,35 @@ use std::cell::RefCell;
 /// What a thread steps a group of environments with: a work space per lane (its robot's modal
 /// decomposition, friction, limits, evaluation) and the lane kernels' spaces for a group of
 /// [`LANES`] and for one environment alone, one per chain length (a sweep costs its rows, so a
-/// group's is its longest robot's, not [`MAX_DOF`]).
+/// group's is its longest robot's, not [`MAX_DOF`]), all made with the thread's first group.
 pub(crate) struct GroupWork {
     pub(crate) datas: [Data; LANES],
-    four: [Option<LaneData<LANES>>; MAX_DOF + 1],
-    one: [Option<LaneData<1>>; MAX_DOF + 1],
+    four: [LaneData<LANES>; MAX_DOF + 1],
+    one: [LaneData<1>; MAX_DOF + 1],
 }
 
 impl GroupWork {
     /// The four-lane space for chains of `bodies` bodies (at most [`MAX_DOF`]).
     pub(crate) fn four(&mut self, bodies: usize) -> (&mut LaneData<LANES>, &mut [Data; LANES]) {
-        (self.four[bodies].get_or_insert_with(|| LaneData::for_chains(bodies)), &mut self.datas)
+        (&mut self.four[bodies], &mut self.datas)
     }
 
     /// The one-lane space for a chain of `bodies` bodies (at most [`MAX_DOF`]).
     pub(crate) fn one(&mut self, bodies: usize) -> (&mut LaneData<1>, &mut [Data; LANES]) {
-        (self.one[bodies].get_or_insert_with(|| LaneData::for_chains(bodies)), &mut self.datas)
+        (&mut self.one[bodies], &mut self.datas)
     }
 }
 
+/// A work space that serves every generated robot ([`MAX_DOF`] joints) without allocating:
+/// steps allocate nothing (a bigger model, a URDF robot, grows it once).
+fn reserved() -> Data {
+    let mut data = Data::empty();
+    data.reserve(MAX_DOF, MAX_DOF);
+    data
+}
+
 thread_local! {
-    static WORK: RefCell<Data> = RefCell::new(Data::empty());
+    static WORK: RefCell<Data> = RefCell::new(reserved());
     static GROUP: RefCell<Option<GroupWork>> = const { RefCell::new(None) };
 }
 
@@ -39,9 +47,9 @@ thread_local! {
 pub(crate) fn with_group_work<T>(f: impl FnOnce(&mut GroupWork) -> T) -> T {
     GROUP.with_borrow_mut(|work| {
         let work = work.get_or_insert_with(|| GroupWork {
-            datas: std::array::from_fn(|_| Data::empty()),
-            four: Default::default(),
-            one: Default::default(),
+            datas: std::array::from_fn(|_| reserved()),
+            four: std::array::from_fn(LaneData::for_chains),
+            one: std::array::from_fn(LaneData::for_chains),
         });
         f(work)
     })

@@ -25,9 +25,17 @@ fn check_spec(py: Python<'_>, spec: &str) -> PyResult<()> {
     guard::detached(py, check)?.map_err(errors::py_err)
 }
 
+/// Loads numpy's C API capsule now, at import. rust-numpy loads it lazily on the first array
+/// it makes, which runs Python code (numpy imports its modules); a Ctrl-C pending then (a long
+/// native call just returned its arrays) raised inside that import and became a panic.
+fn load_numpy_api(py: Python<'_>) {
+    numpy::PyArray1::<f64>::zeros(py, 0, false);
+}
+
 /// The native module.
 #[pymodule(gil_used = false)]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    load_numpy_api(m.py());
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<imu::PyImu>()?;
