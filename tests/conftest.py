@@ -61,3 +61,16 @@ def random_robot(rng: np.random.Generator, dof: int | None = None) -> dict[str, 
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(12345)
+
+
+# The learning tests take minutes each (test_sysid_learns most of the suite's time): first, so that
+# on two workers (scripts/test runs `pytest -n 2 --dist worksteal`) the rest of the suite runs
+# beside them, the other worker taking its tests, instead of after them.
+LEARNING_TESTS = ("test_sysid_learns.py", "test_excite_learns.py", "test_ppo_learns.py")
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    def rank(item: pytest.Item) -> int:
+        return LEARNING_TESTS.index(item.path.name) if item.path.name in LEARNING_TESTS else len(LEARNING_TESTS)
+
+    items.sort(key=rank)
