@@ -3,16 +3,13 @@
 //! Environment `i` reset with seed `s` is the same as a batch of one reset with seed `s`: nothing
 //! depends on the batch size or the number of threads.
 
-use crate::config::{EnvConfig, TaskConfig};
-use crate::observation::{ObsConfig, ObsLayout};
+use crate::config::EnvConfig;
+use crate::observation::ObsLayout;
 use crate::sim::{InitialState, Member, Shared, Sim, SimState, StepOutcome, action_dim, step_group};
-use crate::task::excite::Nominal;
 use crate::task::sysid::Prior;
 use aaria_dynamics::LANES;
-use aaria_robot::ImuConfig;
-use aaria_robot::SensorSetup;
+use aaria_robot::RobotSpec;
 use aaria_robot::SpecError;
-use aaria_robot::{RobotSpec, SpecFile};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -171,20 +168,8 @@ impl Batch {
         if num_envs > MAX_ENVS {
             return Err(BatchError::TooManyEnvs { got: num_envs, max: MAX_ENVS });
         }
-        let file = SpecFile::parse(spec)?;
-        let config = EnvConfig::from_file(&file)?;
-        aaria_robot::check_choices_of(file.document())?;
-        let sensors = ImuConfig::from_file(&file)?.map(|c| SensorSetup::new(&c)).transpose()?;
-        let robots = Arc::new(RobotSpec::from_file(&file)?);
-        let slots = robots.joint_slots()?;
-        let prior =
-            matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_robots(&robots, slots)).transpose()?;
-        let nominal =
-            matches!(config.task, TaskConfig::Excite { .. }).then(|| Nominal::from_robots(&robots)).transpose()?;
-        let per_link = sensors.as_ref().map(|s| s.per_link);
-        let layout = ObsLayout::new(&config.task, per_link, slots, &ObsConfig::from_file(&file)?)?;
-        let obs = vec![0.0; num_envs * layout.size];
-        let shared = Arc::new(Shared { config, sensors, prior, nominal, layout });
+        let crate::built::Built { robots, shared } = crate::built::built(spec)?;
+        let obs = vec![0.0; num_envs * shared.layout.size];
         let sims = seeds.iter().map(|&seed| Sim::new(&robots, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
         let episodes = seeds.iter().map(|&seed| Episode { seed, ..Episode::default() }).collect();
         let mut batch = Self {

@@ -14,6 +14,7 @@
 //! The modules are private; this list is the crate's surface.
 
 mod batch;
+mod built;
 mod config;
 mod memory;
 mod motion;
