@@ -123,19 +123,24 @@ pub(super) fn forward_pass_1<const W: usize>(d: &mut LaneData<W>)
 where
     Lanes<W>: Width,
 {
+    // Every per-body array re-sliced to the chain's length, so its index needs no bounds check.
+    let n = d.plan.len();
     let [q, qd, _] = &d.lanes_in;
+    let (rot0, trans0, mass, com, inertia) = (&d.rot0[..n], &d.trans0[..n], &d.mass[..n], &d.com[..n], &d.inertia[..n]);
+    let (rot, trans, axes, v, c) = (&mut d.rot[..n], &mut d.trans[..n], &mut d.axis[..n], &mut d.v[..n], &mut d.c[..n]);
+    let (pa, ias) = (&mut d.pa[..n], &mut d.ia[..n]);
     for (i, plan) in d.plan.iter().enumerate() {
-        let (rot, trans) = joint_transform(plan, d.rot0[i], d.trans0[i], input(plan, q));
+        let (jrot, jtrans) = joint_transform(plan, rot0[i], trans0[i], input(plan, q));
         let (orot, otrans) = match plan.parent {
-            Some(p) => (d.rot[p].mul_mat(&rot), d.rot[p].mul_vec(trans) + d.trans[p]),
-            None => (rot, trans),
+            Some(p) => (rot[p].mul_mat(&jrot), rot[p].mul_vec(jtrans) + trans[p]),
+            None => (jrot, jtrans),
         };
         let z = orot.c[2];
         let axis = pick!(&plan.revolute, S6 { ang: z, lin: otrans.cross(z) }, S6::ZERO);
         let axis = pick!(&plan.prismatic, S6 { ang: V3::ZERO, lin: z }, axis);
-        let m = d.mass[i];
-        let com = orot.mul_vec(d.com[i]) + otrans;
-        let inertia = orot.mul_mat(&d.inertia[i]).mul_mat(&orot.transpose());
+        let m = mass[i];
+        let com = orot.mul_vec(com[i]) + otrans;
+        let inertia = orot.mul_mat(&inertia[i]).mul_mat(&orot.transpose());
         let mc = com * m;
         let ia = Sym6 {
             aa: inertia + M3::diagonal(mc.dot(com)) - M3::outer(mc, com),
@@ -143,14 +148,14 @@ where
             ll: M3::diagonal(m),
         };
         let sqd = axis.scale(input(plan, qd));
-        let v = plan.parent.map_or(S6::ZERO, |p| d.v[p]) + sqd;
-        d.rot[i] = orot;
-        d.trans[i] = otrans;
-        d.axis[i] = axis;
-        d.v[i] = v;
-        d.c[i] = v.cross_motion(sqd);
-        d.pa[i] = v.cross_force(ia.mul(v));
-        d.ia[i] = ia;
+        let vi = plan.parent.map_or(S6::ZERO, |p| v[p]) + sqd;
+        rot[i] = orot;
+        trans[i] = otrans;
+        axes[i] = axis;
+        v[i] = vi;
+        c[i] = vi.cross_motion(sqd);
+        pa[i] = vi.cross_force(ia.mul(vi));
+        ias[i] = ia;
     }
 }
 
@@ -162,18 +167,24 @@ pub(super) fn backward_pass<const W: usize>(d: &mut LaneData<W>) -> Result<(), D
 where
     Lanes<W>: Width,
 {
-    for i in (0..d.plan.len()).rev() {
-        let plan = d.plan[i];
-        let (s, c, pa) = (d.axis[i], d.c[i], d.pa[i]);
-        let u_in = input(&plan, &d.lanes_in[2]);
-        let (head, tail) = d.ia.split_at_mut(i);
+    // Every per-body array re-sliced to the chain's length, so its index needs no bounds check.
+    let n = d.plan.len();
+    let (plans, axes, cs, armature) = (&d.plan[..n], &d.axis[..n], &d.c[..n], &d.armature[..n]);
+    let (pas, ias) = (&mut d.pa[..n], &mut d.ia[..n]);
+    let (u_col, d_invs, us) = (&mut d.u_col[..n], &mut d.d_inv[..n], &mut d.u[..n]);
+    let efforts = &d.lanes_in[2];
+    for i in (0..n).rev() {
+        let plan = plans[i];
+        let (s, c, pa) = (axes[i], cs[i], pas[i]);
+        let u_in = input(&plan, efforts);
+        let (head, tail) = ias.split_at_mut(i);
         let ia = &tail[0];
         let mut pa_out = pa;
         let (mut uc, mut d_inv) = (S6::ZERO, L::ZERO);
         if plan.free.any() {
             // The joint's own articulated inertia D.
             uc = ia.mul(s);
-            let dd = s.dot(uc) + d.armature[i];
+            let dd = s.dot(uc) + armature[i];
             let free = plan.free.lanes();
             for (l, dd) in dd.0.iter().enumerate() {
                 if free[l] && !(*dd > 0.0 && *dd < f64::INFINITY) {
@@ -182,9 +193,9 @@ where
             }
             d_inv = pick!(&plan.free, dd.recip(), L::ZERO);
             let ui = u_in - s.dot(pa);
-            d.u_col[i] = uc;
-            d.d_inv[i] = d_inv;
-            d.u[i] = ui;
+            u_col[i] = uc;
+            d_invs[i] = d_inv;
+            us[i] = ui;
             // (Ia − U·Uᵀ/D)·c + U·u/D, without forming the reduced inertia.
             pa_out = pick!(&plan.free, pa + (ia.mul(c) + uc.scale((ui - c.dot(uc)) * d_inv)), pa_out);
         }
@@ -196,8 +207,8 @@ where
         }
         if let Some(p) = plan.parent {
             pass_inertia(&mut head[p], ia, (&plan.free, &rigid), uc, d_inv);
-            let summed = d.pa[p] + pa_out;
-            d.pa[p] = pick!(&plan.present, summed, d.pa[p]);
+            let summed = pas[p] + pa_out;
+            pas[p] = pick!(&plan.present, summed, pas[p]);
         }
     }
     Ok(())
@@ -244,15 +255,19 @@ where
     Lanes<W>: Width,
 {
     let a0 = S6 { ang: V3::ZERO, lin: -d.gravity };
+    // Every per-body array re-sliced to the chain's length, so its index needs no bounds check.
+    let n = d.plan.len();
+    let (cs, axes, u_col, d_inv, u) = (&d.c[..n], &d.axis[..n], &d.u_col[..n], &d.d_inv[..n], &d.u[..n]);
+    let (a, prescribed_qdd) = (&mut d.a[..n], &d.lanes_in[2]);
     for (i, plan) in d.plan.iter().enumerate() {
-        let a_in = plan.parent.map_or(a0, |p| d.a[p]) + d.c[i];
+        let a_in = plan.parent.map_or(a0, |p| a[p]) + cs[i];
         let Some(k) = plan.input else {
-            d.a[i] = a_in;
+            a[i] = a_in;
             continue;
         };
-        let free_qdd = d.d_inv[i] * (d.u[i] - a_in.dot(d.u_col[i]));
-        let qdd = pick!(&plan.free, free_qdd, pick!(&plan.prescribed, d.lanes_in[2][k], L::ZERO));
+        let free_qdd = d_inv[i] * (u[i] - a_in.dot(u_col[i]));
+        let qdd = pick!(&plan.free, free_qdd, pick!(&plan.prescribed, prescribed_qdd[k], L::ZERO));
         d.qdd[k] = qdd;
-        d.a[i] = pick!(&plan.moving, a_in + d.axis[i].scale(qdd), a_in);
+        a[i] = pick!(&plan.moving, a_in + axes[i].scale(qdd), a_in);
     }
 }
