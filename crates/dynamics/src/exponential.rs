@@ -127,7 +127,9 @@ fn is_damped(model: &Model, dof: usize) -> bool {
 #[derive(Clone, Debug)]
 pub(crate) struct Modes {
     n: usize,
+    /// `T` by columns (`from_modal[c][r] = T[r][c]`: a product with it sums all rows at once).
     from_modal: [[f64; N]; N],
+    /// `T⁻¹` by columns.
     to_modal: [[f64; N]; N],
     rates: [f64; N],
     /// The weights of each mode for the step `h` they were made for.
@@ -166,13 +168,29 @@ macro_rules! decompose {
         let to = eigen.eigenvectors.transpose() * l.transpose();
         for r in 0..$k {
             for c in 0..$k {
-                modes.from_modal[r][c] = from[(r, c)];
-                modes.to_modal[r][c] = to[(r, c)];
+                modes.from_modal[c][r] = from[(r, c)];
+                modes.to_modal[c][r] = to[(r, c)];
             }
             modes.rates[r] = eigen.eigenvalues[r].max(0.0);
         }
         Ok(())
     }};
+}
+
+/// The product of the matrix with columns `columns[..n]` (row `r` of column `c` at
+/// `columns[c][r]`) and `x` (its first `n` entries): each row's sum starts at −0.0 and adds its
+/// products in column order, as `Iterator::sum` of the row would, so the bits are the row sums'
+/// — but all rows at once, a loop over whole columns the compiler vectorises. Rows past `n` are
+/// whatever the columns hold there.
+#[inline(always)]
+fn columns_times(columns: &[[f64; N]; N], n: usize, x: &[f64]) -> [f64; N] {
+    let mut sum = [-0.0; N];
+    for (column, &v) in columns[..n].iter().zip(x) {
+        for (s, t) in sum.iter_mut().zip(column) {
+            *s += t * v;
+        }
+    }
+    sum
 }
 
 impl Modes {
@@ -235,18 +253,14 @@ impl Modes {
             y[..x.len()].copy_from_slice(x);
             return y;
         }
-        for (yr, row) in y.iter_mut().zip(&self.to_modal[..self.n]) {
-            *yr = row[..self.n].iter().zip(x).map(|(t, v)| t * v).sum();
-        }
-        y
+        columns_times(&self.to_modal, self.n, x)
     }
 
     /// `out = T·y` (`out` of length n), plus `base` when given.
     fn physical(&self, y: &[f64; N], base: Option<&[f64]>, out: &mut [f64]) {
+        let x = if self.undamped { *y } else { columns_times(&self.from_modal, self.n, y) };
         for (r, o) in out.iter_mut().enumerate() {
-            let x =
-                if self.undamped { y[r] } else { self.from_modal[r][..self.n].iter().zip(y).map(|(t, v)| t * v).sum() };
-            *o = x + base.map_or(0.0, |b| b[r]);
+            *o = x[r] + base.map_or(0.0, |b| b[r]);
         }
     }
 
