@@ -4,13 +4,12 @@
 //! the parse and the checks, which cost tens of milliseconds: the identification prior draws
 //! [`crate::task::sysid::PRIOR_DRAWS`] robots, the choice check draws every alternative.
 
-use crate::batch::BatchError;
 use crate::config::{EnvConfig, TaskConfig};
 use crate::observation::{ObsConfig, ObsLayout};
 use crate::sim::Shared;
 use crate::task::excite::Nominal;
 use crate::task::sysid::Prior;
-use aaria_robot::{ImuConfig, RobotSpec, SensorSetup, SpecFile};
+use aaria_robot::{ImuConfig, RobotSpec, SensorSetup, SpecError, SpecFile};
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, PoisonError};
 
@@ -30,7 +29,7 @@ static BUILDS: Mutex<VecDeque<(String, Built)>> = Mutex::new(VecDeque::new());
 
 /// The build of `spec` (JSON text): the kept one when this text was built before, else a new
 /// one, kept. Two threads building the same new text at once both build it (the same build).
-pub(crate) fn built(spec: &str) -> Result<Built, BatchError> {
+pub(crate) fn built(spec: &str) -> Result<Built, SpecError> {
     let kept = || BUILDS.lock().unwrap_or_else(PoisonError::into_inner);
     {
         let mut builds = kept();
@@ -51,7 +50,7 @@ pub(crate) fn built(spec: &str) -> Result<Built, BatchError> {
 }
 
 /// Parses and checks `spec` and builds what its environments share.
-fn build(spec: &str) -> Result<Built, BatchError> {
+fn build(spec: &str) -> Result<Built, SpecError> {
     let file = SpecFile::parse(spec)?;
     let config = EnvConfig::from_file(&file)?;
     aaria_robot::check_choices_of(file.document())?;
@@ -83,7 +82,7 @@ mod tests {
         assert_eq!(format!("{:?}", fresh.shared), format!("{:?}", first.shared), "the kept build is a fresh one");
         let bad = SPEC.replacen("\"task\"", "\"tusk\"", 1);
         for _ in 0..2 {
-            assert!(matches!(built(&bad), Err(BatchError::Spec(_))), "a bad spec is refused each time");
+            assert!(built(&bad).is_err(), "a bad spec is refused each time");
         }
         let texts: Vec<String> = (0..=KEPT).map(|i| format!("{}{}", SPEC, " ".repeat(i + 1))).collect();
         let first = built(&texts[0]).expect("builds");
