@@ -119,25 +119,31 @@ pub(crate) fn sweep_unchecked(
 fn forward_pass_1(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], sweep: Sweep) {
     let base = data.base.pose;
     let v0 = if sweep.bias { base.act_motion(data.base.velocity) } else { Motion::ZERO };
+    // Every per-body array re-sliced to the model's length, so its index needs no bounds check.
+    let n = model.joints.len();
+    let (parent_m_body, world_m_body, axes) =
+        (&mut data.parent_m_body[..n], &mut data.world_m_body[..n], &mut data.axis[..n]);
+    let (ia, c, pa, ov) = (&mut data.ia[..n], &mut data.c[..n], &mut data.pa[..n], &mut data.ov[..n]);
     for (i, j) in model.joints.iter().enumerate() {
         let x = j.transform(dof_value(model, i, q));
-        data.parent_m_body[i] = x;
-        let o_m_parent = j.parent.map_or(base, |p| data.world_m_body[p]);
+        parent_m_body[i] = x;
+        let o_m_parent = j.parent.map_or(base, |p| world_m_body[p]);
         let o_m_i = o_m_parent.compose(&x);
-        data.world_m_body[i] = o_m_i;
-        data.axis[i] = world_axis(j.kind, &o_m_i);
+        world_m_body[i] = o_m_i;
+        let axis = world_axis(j.kind, &o_m_i);
+        axes[i] = axis;
         let inertia = model.body_inertia(i).transformed(&o_m_i);
-        data.ia[i] = inertia.to_spatial();
+        ia[i] = inertia.to_spatial();
         if !sweep.bias {
-            data.c[i] = Motion::ZERO;
-            data.pa[i] = Force::ZERO;
+            c[i] = Motion::ZERO;
+            pa[i] = Force::ZERO;
             continue;
         }
-        let sqd = data.axis[i] * dof_value(model, i, qd);
-        let v = j.parent.map_or(v0, |p| data.ov[p]) + sqd;
-        data.ov[i] = v;
-        data.c[i] = v.cross_motion(sqd);
-        data.pa[i] = v.cross_force(inertia.mul_motion(v));
+        let sqd = axis * dof_value(model, i, qd);
+        let v = j.parent.map_or(v0, |p| ov[p]) + sqd;
+        ov[i] = v;
+        c[i] = v.cross_motion(sqd);
+        pa[i] = v.cross_force(inertia.mul_motion(v));
     }
 }
 
@@ -154,12 +160,15 @@ fn world_axis(kind: JointKind, o_m_i: &crate::spatial::Transform) -> Motion {
 
 /// Articulated inertias and bias forces, from the leaves to the base.
 fn backward_pass(model: &Model, data: &mut Data, u: &[f64], sweep: Sweep) -> Result<(), DynamicsError> {
-    for i in (0..model.n_bodies()).rev() {
-        let j = &model.joints[i];
-        let s = data.axis[i];
-        let c = data.c[i];
-        let mut pa = data.pa[i];
-        let (head, tail) = data.ia.split_at_mut(i);
+    // Every per-body array re-sliced to the model's length, so its index needs no bounds check.
+    let n = model.joints.len();
+    let (axes, cs, pas, ias) = (&data.axis[..n], &data.c[..n], &mut data.pa[..n], &mut data.ia[..n]);
+    let (u_col, d_invs, us) = (&mut data.u_col[..n], &mut data.d_inv[..n], &mut data.u[..n]);
+    for (i, j) in model.joints.iter().enumerate().rev() {
+        let s = axes[i];
+        let c = cs[i];
+        let mut pa = pas[i];
+        let (head, tail) = ias.split_at_mut(i);
         let ia = &tail[0];
         if sweep.is_prescribed(model, i) {
             pa += ia.mul_motion(c + s * dof_value(model, i, u));
@@ -176,9 +185,9 @@ fn backward_pass(model: &Model, data: &mut Data, u: &[f64], sweep: Sweep) -> Res
             }
             let d_inv = 1.0 / d;
             let ui = u[k] - s.dot(pa);
-            data.u_col[i] = uc;
-            data.d_inv[i] = d_inv;
-            data.u[i] = ui;
+            u_col[i] = uc;
+            d_invs[i] = d_inv;
+            us[i] = ui;
             // (Ia − U·Uᵀ/D)·c + U·u/D, without forming the reduced inertia.
             pa += ia.mul_motion(c) + uc * ((ui - c.dot(uc)) * d_inv);
             if let Some(p) = j.parent {
@@ -187,7 +196,7 @@ fn backward_pass(model: &Model, data: &mut Data, u: &[f64], sweep: Sweep) -> Res
             }
         }
         if let Some(p) = j.parent {
-            data.pa[p] += pa;
+            pas[p] += pa;
         }
     }
     Ok(())
@@ -202,21 +211,25 @@ fn forward_pass_2(model: &Model, data: &mut Data, u: &[f64], sweep: Sweep) {
     } else {
         Motion::ZERO
     };
+    // Every per-body array re-sliced to the model's length, so its index needs no bounds check.
+    let n = model.joints.len();
+    let (oa, cs, axes, ias, pas) = (&mut data.oa[..n], &data.c[..n], &data.axis[..n], &data.ia[..n], &data.pa[..n]);
+    let (u_col, d_inv, us) = (&data.u_col[..n], &data.d_inv[..n], &data.u[..n]);
     for (i, j) in model.joints.iter().enumerate() {
-        let a_in = j.parent.map_or(a0, |p| data.oa[p]) + data.c[i];
-        let s = data.axis[i];
+        let a_in = j.parent.map_or(a0, |p| oa[p]) + cs[i];
+        let s = axes[i];
         let k = model.dof_index[i];
         if sweep.is_prescribed(model, i) {
             let qdd = dof_value(model, i, u);
             let a = a_in + s * qdd;
-            data.oa[i] = a;
+            oa[i] = a;
             if j.kind != JointKind::Fixed {
                 data.qdd[k] = qdd;
-                data.tau[k] = s.dot(data.ia[i].mul_motion(a) + data.pa[i]);
+                data.tau[k] = s.dot(ias[i].mul_motion(a) + pas[i]);
             }
         } else {
-            let qdd = data.d_inv[i] * (data.u[i] - a_in.dot(data.u_col[i]));
-            data.oa[i] = a_in + s * qdd;
+            let qdd = d_inv[i] * (us[i] - a_in.dot(u_col[i]));
+            oa[i] = a_in + s * qdd;
             data.qdd[k] = qdd;
             data.tau[k] = u[k];
         }
