@@ -162,7 +162,9 @@ def test_ctrl_c_stops_dataset_generation_leaving_a_run_to_resume(tmp_path: Path)
     spec.write_text(json.dumps(noisy_swing(duration=20.0)))
     out = tmp_path / "ds"
     # One shard of 2 000 episodes of 20 s: one native call of a minute or more on two cores.
-    command = [sys.executable, "-u", "-c", "import sys; print('ready', flush=True); from aaria.cli import main; sys.exit(main(sys.argv[1:]))"]
+    # "ready" once imported: a Ctrl-C during the imports (slow when the other test worker loads
+    # both cores) would test nothing of the generation.
+    command = [sys.executable, "-u", "-c", "import sys; from aaria.cli import main; print('ready', flush=True); sys.exit(main(sys.argv[1:]))"]
     args = [*command, "generate", str(spec), "--episodes", "2000", "--shard-episodes", "2000", "--out", str(out), "--quiet"]
     done, seconds = interrupt_after(args, 1.5)
     assert done.returncode == 130 and "interrupted (run the same command again to resume)" in done.stderr, done.stderr

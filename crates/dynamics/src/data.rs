@@ -153,8 +153,9 @@ impl Data {
     }
 
     /// Grows this work space's buffers to serve models of up to `bodies` bodies and `dofs`
-    /// degrees of freedom without allocating (its contents are then those of an unfitted space:
-    /// [`Data::fit`] it to a model before use).
+    /// degrees of freedom without allocating (all but the regressor's, which only the
+    /// identification code fills). Its contents are then those of an unfitted space:
+    /// [`Data::fit`] it to a model before use.
     pub fn reserve(&mut self, bodies: usize, dofs: usize) {
         self.fit_sizes(bodies, dofs);
     }

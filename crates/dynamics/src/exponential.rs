@@ -246,7 +246,8 @@ impl Modes {
         }
     }
 
-    /// `T⁻¹·x` (`x` of length n; the entries past n are zero).
+    /// `T⁻¹·x` (`x` of length n; the entries past n are zero, of either sign, when the modes
+    /// were fitted afresh).
     fn modal(&self, x: &[f64]) -> [f64; N] {
         let mut y = [0.0; N];
         if self.undamped {

@@ -72,8 +72,8 @@ mod tests {
 
     const SPEC: &str = include_str!("../../../python/aaria/specs/aaria-v1.json");
 
-    /// One test (the builds are the process's): a spec is built once, a bad one every time, and
-    /// the least recently used build goes first.
+    /// One test (the builds are the process's): a spec is built once, a bad one refused each
+    /// time, and the least recently used build goes first.
     #[test]
     fn a_spec_is_built_once_and_a_bad_one_every_time() {
         let (first, again) = (built(SPEC).expect("builds"), built(SPEC).expect("builds"));
@@ -84,12 +84,15 @@ mod tests {
         for _ in 0..2 {
             assert!(built(&bad).is_err(), "a bad spec is refused each time");
         }
+        // Least recently used, not first in: `texts[0]` used again before the cache fills stays,
+        // `texts[1]` goes (distinct texts of the same spec: trailing spaces).
         let texts: Vec<String> = (0..=KEPT).map(|i| format!("{}{}", SPEC, " ".repeat(i + 1))).collect();
-        let first = built(&texts[0]).expect("builds");
-        for text in &texts[1..] {
+        let kept: Vec<Built> = texts[..KEPT - 1].iter().map(|t| built(t).expect("builds")).collect();
+        built(&texts[0]).expect("builds");
+        for text in &texts[KEPT - 1..] {
             built(text).expect("builds");
         }
-        let rebuilt = built(&texts[0]).expect("builds");
-        assert!(!Arc::ptr_eq(&first.shared, &rebuilt.shared), "the oldest build was dropped and made again");
+        assert!(Arc::ptr_eq(&kept[0].shared, &built(&texts[0]).expect("builds").shared), "used last: kept");
+        assert!(!Arc::ptr_eq(&kept[1].shared, &built(&texts[1]).expect("builds").shared), "least recent: made again");
     }
 }

@@ -65,15 +65,30 @@ fn allocations_per_run(spec: &str, num_envs: usize, steps: usize) -> usize {
     count
 }
 
+/// The shipped specs, and the first one under RK4 (the scalar step's path: every shipped spec
+/// runs the exponential integrator on the lanes).
+fn specs() -> Vec<(String, String)> {
+    let mut specs: Vec<(String, String)> = SPECS.iter().map(|(n, s)| (n.to_string(), s.to_string())).collect();
+    let rk4 = SPECS[0].1.replace("\"exponential\"", "\"rk4\"");
+    assert_ne!(rk4, SPECS[0].1, "the spec names its integrator");
+    specs.push(("aaria-v0 under rk4".into(), rk4));
+    specs
+}
+
 #[test]
 fn stepping_allocates_nothing() {
     // The runs go inside a pool of two threads, so a batch of 64 envs (more than the batch
     // steps in sequence) runs on them. Inside, rayon hands each step's chunks to the other
     // thread through its own deque; a batch stepped from outside the pool (as from Python) is
     // injected, and rayon's injector allocates one block of 63 jobs every 63 steps — rayon's,
-    // and amortised, so not counted here.
+    // and amortised, so not counted here. Every pool thread first steps each spec alone, which
+    // makes its work spaces (once per thread, not per step).
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a thread pool");
-    let runs = SPECS.iter().flat_map(|&(name, spec)| [(name, spec, 1), (name, spec, 64)]);
+    let specs = specs();
+    for (_, spec) in &specs {
+        pool.broadcast(|_| allocations_per_run(spec, 1, 4));
+    }
+    let runs = specs.iter().flat_map(|(name, spec)| [(name, spec, 1), (name, spec, 64)]);
     let counts: Vec<String> = runs
         .map(|(name, spec, n)| (name, n, pool.install(|| allocations_per_run(spec, n, 300))))
         .filter(|&(_, _, count)| count > 0)

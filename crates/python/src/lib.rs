@@ -25,17 +25,25 @@ fn check_spec(py: Python<'_>, spec: &str) -> PyResult<()> {
     guard::detached(py, check)?.map_err(errors::py_err)
 }
 
-/// Loads numpy's C API capsule now, at import. rust-numpy loads it lazily on the first array
-/// it makes, which runs Python code (numpy imports its modules); a Ctrl-C pending then (a long
-/// native call just returned its arrays) raised inside that import and became a panic.
-fn load_numpy_api(py: Python<'_>) {
-    numpy::PyArray1::<f64>::zeros(py, 0, false);
+/// Loads numpy and its C API capsules (the array API and rust-numpy's borrow checking) now, at
+/// import. rust-numpy loads them lazily, on the first array it makes or borrows, which runs
+/// Python code (numpy imports its modules); a Ctrl-C pending then (a long native call just
+/// returned its arrays) raised inside that import and became a panic. Here a failure is an
+/// `ImportError` (or the interrupt itself, raised by the import of numpy).
+fn load_numpy_api(py: Python<'_>) -> PyResult<()> {
+    py.import("numpy")?;
+    use numpy::PyArrayMethods;
+    let load = || numpy::PyArray1::<f64>::zeros(py, 0, false).readonly().as_slice().is_ok();
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(load)) {
+        Ok(true) => Ok(()),
+        _ => Err(pyo3::exceptions::PyImportError::new_err("aaria._core: numpy's C API could not be loaded")),
+    }
 }
 
 /// The native module.
 #[pymodule(gil_used = false)]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    load_numpy_api(m.py());
+    load_numpy_api(m.py())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<imu::PyImu>()?;
