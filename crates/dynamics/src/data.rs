@@ -92,6 +92,8 @@ pub(crate) struct Scratch {
     pub(crate) impulse: Vec<f64>,
     pub(crate) response: Vec<f64>,
     pub(crate) column: Vec<f64>,
+    /// Per dof, which limit it was put back on at the end of the last substep.
+    pub(crate) snapped: Vec<Snap>,
     pub(crate) k_q: [Vec<f64>; 4],
     pub(crate) k_qd: [Vec<f64>; 4],
     pub(crate) exp: crate::exponential::Modes,
@@ -137,6 +139,7 @@ impl Data {
                 impulse: Vec::new(),
                 response: Vec::new(),
                 column: Vec::new(),
+                snapped: Vec::new(),
                 k_q: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
                 k_qd: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
                 exp: crate::exponential::Modes::default(),
@@ -188,6 +191,7 @@ impl Data {
             refill(x, nv, 0.0);
         }
         refill(&mut s.column, nv, 0.0);
+        refill(&mut s.snapped, nv, Snap::None);
         for x in s.k_q.iter_mut().chain(s.k_qd.iter_mut()) {
             refill(x, nv, 0.0);
         }
@@ -202,4 +206,13 @@ impl Data {
     pub fn fits(&self, model: &Model) -> bool {
         self.v.len() == model.n_bodies() && self.qdd.len() == model.nv()
     }
+}
+
+/// Which limit a joint was put back on at the end of a substep, if any.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) enum Snap {
+    #[default]
+    None,
+    Lower,
+    Upper,
 }

@@ -3,7 +3,7 @@
 //! position limits. Both only ever remove kinetic energy.
 
 use crate::aba::{Armature, Sweep, sweep_unchecked};
-use crate::data::Data;
+use crate::data::{Data, Snap};
 use crate::error::DynamicsError;
 use crate::model::{Actuation, JointKind, Model};
 use crate::state::State;
@@ -76,28 +76,61 @@ pub(crate) fn apply_friction(
     Ok(())
 }
 
-/// Puts joints past a limit back on it and removes their outward velocity inelastically.
-pub(crate) fn enforce_limits(model: &Model, data: &mut Data, state: &mut State) -> Result<(), DynamicsError> {
+/// Puts every free joint past a limit back on it (positions only), each joint's side into
+/// `snapped` (per dof); true if any joint was put back.
+pub(crate) fn snap_limits(model: &Model, state: &mut State, snapped: &mut [Snap]) -> bool {
+    let mut any = false;
     for i in 0..model.n_bodies() {
-        if !is_free(model, i) {
-            continue;
-        }
-        let k = model.dof_index[i];
+        let Some(k) = model.dof_of(i).filter(|_| is_free(model, i)) else { continue };
         let [lo, hi] = model.joints[i].limits;
-        let (q, qd) = (state.q[k], state.qd[k]);
-        let outward = if q < lo {
+        snapped[k] = if state.q[k] < lo {
             state.q[k] = lo;
-            qd < 0.0
-        } else if q > hi {
+            Snap::Lower
+        } else if state.q[k] > hi {
             state.q[k] = hi;
-            qd > 0.0
+            Snap::Upper
         } else {
-            false
+            Snap::None
         };
-        if outward {
+        any |= snapped[k] != Snap::None;
+    }
+    any
+}
+
+/// Whether dof `k`, put back on a limit (`snap`), still moves outward.
+pub(crate) fn moves_outward(state: &State, k: usize, snap: Snap) -> bool {
+    match snap {
+        Snap::None => false,
+        Snap::Lower => state.qd[k] < 0.0,
+        Snap::Upper => state.qd[k] > 0.0,
+    }
+}
+
+/// Stops dof `k`'s outward velocity inelastically: the impulse on it that brings its velocity
+/// to zero, every joint's velocity changed by `response` (the free joints' response to a unit
+/// impulse on `k`, a column of their inverse mass matrix).
+pub(crate) fn stop_at_limit(state: &mut State, k: usize, response: &[f64]) {
+    apply_impulse(response, state, -state.qd[k] / response[k]);
+    state.qd[k] = 0.0;
+}
+
+/// Puts joints past a limit back on it and removes their outward velocity inelastically: every
+/// position first, then in joint order each joint still moving outward is stopped by an impulse
+/// at the corrected positions.
+pub(crate) fn enforce_limits(model: &Model, data: &mut Data, state: &mut State) -> Result<(), DynamicsError> {
+    let mut snapped = std::mem::take(&mut data.scratch.snapped);
+    let any = snap_limits(model, state, &mut snapped);
+    data.scratch.snapped = snapped;
+    if any { stop_outward(model, data, state) } else { Ok(()) }
+}
+
+/// Stops, in joint order, each joint put back on a limit (`data.scratch.snapped`) that still
+/// moves outward, by an impulse at the current positions.
+pub(crate) fn stop_outward(model: &Model, data: &mut Data, state: &mut State) -> Result<(), DynamicsError> {
+    for k in (0..model.n_bodies()).filter_map(|i| model.dof_of(i)) {
+        if moves_outward(state, k, data.scratch.snapped[k]) {
             unit_response(model, data, &state.q, k)?;
-            apply_impulse(&data.scratch.column, state, -qd / data.scratch.column[k]);
-            state.qd[k] = 0.0;
+            stop_at_limit(state, k, &data.scratch.column);
         }
     }
     Ok(())

@@ -10,8 +10,9 @@
 //!    accuracy and damping too fast for it stays stable, with its steady state `qd = tau/b` exact.
 //! 2. *friction* — Coulomb friction as impulses bounded by `friction·h`, which hold a joint whose
 //!    other forces are below the friction and only ever remove kinetic energy;
-//! 3. *limits* — a joint past a position limit is put back on it and its outward velocity is
-//!    removed by an inelastic impulse, which only removes kinetic energy.
+//! 3. *limits* — every joint past a position limit is put back on it, then each still moving
+//!    outward has that velocity removed by an inelastic impulse at the corrected positions,
+//!    which only removes kinetic energy.
 
 use crate::aba::{Armature, Sweep, sweep_unchecked};
 use crate::crba::crba;
@@ -198,11 +199,20 @@ pub(crate) fn finish_substep(
     h: f64,
     integrator: Integrator,
 ) -> Result<(), DynamicsError> {
-    // A constant friction force over the step moves q by h·Δqd (Euler's position update uses
-    // the new velocity) or ½·h·Δqd (exact integration, as RK4).
-    let weight = if integrator == Integrator::SemiImplicitEuler { 1.0 } else { 0.5 };
-    apply_friction(model, data, state, h, weight)?;
+    apply_friction(model, data, state, h, friction_weight(integrator))?;
     enforce_limits(model, data, state)?;
+    check_finite(state)
+}
+
+/// How much of a substep's friction velocity change moves the positions: a constant friction
+/// force over the step moves q by h·Δqd (Euler's position update uses the new velocity) or
+/// ½·h·Δqd (exact integration, as RK4).
+pub(crate) fn friction_weight(integrator: Integrator) -> f64 {
+    if integrator == Integrator::SemiImplicitEuler { 1.0 } else { 0.5 }
+}
+
+/// [`DynamicsError::Diverged`] unless the state is finite.
+pub(crate) fn check_finite(state: &State) -> Result<(), DynamicsError> {
     if !(state.q.iter().all(|x| x.is_finite()) && state.qd.iter().all(|x| x.is_finite())) {
         return Err(DynamicsError::Diverged { t: state.t });
     }

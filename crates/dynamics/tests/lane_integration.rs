@@ -106,6 +106,37 @@ fn each_lane_follows_its_scalar_advance() {
     }
 }
 
+/// Robots whose limits stop several coupled joints at once (each stop changes the others'
+/// velocities through the inverse mass matrix the lanes solve with) follow their scalar steps.
+#[test]
+fn limits_stop_coupled_joints_as_the_scalar_step() {
+    let limited = |seed: u64| {
+        let mut rng = Rng(seed ^ 0xef);
+        common::chain_with(2 + (seed % 5) as usize, seed, |_, j| {
+            j.damping = rng.uniform(0.0, 5.0);
+            j.limits = [-0.05, 0.05];
+        })
+    };
+    let models: Vec<Model> = (70..78).map(limited).collect();
+    let calls = 30;
+    let order: Vec<usize> = (0..models.len()).collect();
+    let mut at_limits = 0;
+    for calls in (5..=calls).step_by(5) {
+        let lanes = grouped::<4>(&models, &order, calls, &OPTS);
+        for (i, model) in models.iter().enumerate() {
+            let (mut state, mut data) = (State::zeros(model), Data::new(model));
+            for call in 0..calls {
+                advance(model, &mut data, &mut state, &effort(model, call), &Sine, &OPTS).unwrap();
+            }
+            for (a, b) in state.q.iter().chain(&state.qd).zip(lanes[i].q.iter().chain(&lanes[i].qd)) {
+                assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "robot {i} call {calls}: scalar {a}, lanes {b}");
+            }
+            at_limits += usize::from(lanes[i].q.iter().filter(|q| q.abs() == 0.05).count() >= 2);
+        }
+    }
+    assert!(at_limits >= 20, "the case: robots with two joints on a limit after a step, {at_limits} times");
+}
+
 #[test]
 fn a_robot_has_the_same_bits_in_any_group() {
     let models: Vec<Model> = (20..31).map(robot).collect();

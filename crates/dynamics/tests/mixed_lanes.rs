@@ -104,6 +104,60 @@ fn a_lane_has_the_same_bits_alone_padded_or_among_others() {
     }
 }
 
+/// A sweep at the positions of the one before reuses its placements and articulated inertias:
+/// the same bits as a work space that never swept, for other velocities and efforts; a lane
+/// loaded with another robot, or the same robot in another role, is factorised afresh.
+#[test]
+fn a_sweep_at_the_last_positions_has_the_bits_of_a_fresh_one() {
+    let rows = 6;
+    let lanes = |x: &[[Vec<f64>; 3]], part: usize| -> Vec<[f64; LANES]> {
+        (0..rows).map(|i| std::array::from_fn(|l| x[l][part][i])).collect()
+    };
+    let sweep = |data: &mut LaneData<LANES>, x: &[[Vec<f64>; 3]]| -> Vec<u64> {
+        let mut qdd = vec![[0.0; LANES]; rows];
+        hybrid_lanes(data, &lanes(x, 0), &lanes(x, 1), &lanes(x, 2), &mut qdd).unwrap();
+        qdd.iter().flatten().map(|v| v.to_bits()).collect()
+    };
+    let fresh = |models: &[Model], hybrid: bool, x: &[[Vec<f64>; 3]]| {
+        let mut data = LaneData::<LANES>::for_chains(rows);
+        for (l, m) in models.iter().enumerate() {
+            data.load_chain(l, m, hybrid).unwrap();
+        }
+        sweep(&mut data, x)
+    };
+    for seed in 0..50u64 {
+        let models: Vec<Model> = (0..LANES as u64).map(|l| mixed_chain(seed * 10 + l)).collect();
+        let x: Vec<[Vec<f64>; 3]> = (0..LANES).map(|l| inputs(&models[l], rows, seed * 31 + l as u64)).collect();
+        // The same positions, other velocities and efforts.
+        let y: Vec<[Vec<f64>; 3]> = (0..LANES)
+            .map(|l| {
+                let [_, qd, u] = inputs(&models[l], rows, seed * 77 + l as u64);
+                [x[l][0].clone(), qd, u]
+            })
+            .collect();
+        let mut data = LaneData::<LANES>::for_chains(rows);
+        for (l, m) in models.iter().enumerate() {
+            data.load_chain(l, m, true).unwrap();
+        }
+        sweep(&mut data, &x);
+        assert_eq!(sweep(&mut data, &y), fresh(&models, true, &y), "seed {seed}: reused");
+        data.load_chain(2, &models[2], false).unwrap();
+        let mut roles = models.clone();
+        let want = {
+            let mut d = LaneData::<LANES>::for_chains(rows);
+            for (l, m) in roles.iter().enumerate() {
+                d.load_chain(l, m, l != 2).unwrap();
+            }
+            sweep(&mut d, &y)
+        };
+        assert_eq!(sweep(&mut data, &y), want, "seed {seed}: a lane in another role");
+        roles[1] = mixed_chain(seed * 10 + 9);
+        data.load_chain(1, &roles[1], true).unwrap();
+        data.load_chain(2, &roles[2], true).unwrap();
+        assert_eq!(sweep(&mut data, &y), fresh(&roles, true, &y), "seed {seed}: another robot");
+    }
+}
+
 #[test]
 fn chains_that_do_not_fit_are_refused() {
     let long = common::chain(7, 1);

@@ -1,14 +1,15 @@
 //! [`crate::evaluate_state`] of up to `W` robots at once: the hybrid dynamics at the state a step
 //! ended in, one lane sweep for every robot whose joints are all free.
 
-use super::integrate::{LaneResults, LaneRobot};
+use super::limits::dof_rows;
+use super::robot::{LaneResults, LaneRobot};
 use super::simd::{Lanes, Width};
 use super::{LaneData, hybrid_lanes};
 use crate::data::BaseMotion;
 use crate::error::DynamicsError;
 use crate::exponential::MAX_DOF as N;
 use crate::integrate::evaluate_state;
-use crate::model::{Actuation, Model};
+use crate::model::Actuation;
 use crate::passive::passive_forces;
 
 /// Whether a robot is evaluated on the lanes: every movable joint free (the lanes give the
@@ -125,9 +126,4 @@ where
         }
         (qdd, ok)
     }
-}
-
-/// `(body row i, dof k)` of every movable body of `model`, in body order.
-fn dof_rows(model: &Model) -> impl Iterator<Item = (usize, usize)> + '_ {
-    (0..model.n_bodies()).filter_map(|i| model.dof_of(i).map(|k| (i, k)))
 }

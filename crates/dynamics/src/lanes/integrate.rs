@@ -2,36 +2,15 @@
 //! friction and limits stay scalar (in the lane's own [`Data`]), and each of a substep's four
 //! stages is one [`hybrid_lanes`] sweep for all lanes.
 
+use super::limits::finish_substep_lanes;
+use super::robot::{LaneResults, LaneRobot, present};
 use super::simd::{Lanes, Width};
 use super::{LaneData, hybrid_lanes};
-use crate::data::{BaseMotion, Data};
+use crate::data::BaseMotion;
 use crate::error::DynamicsError;
 use crate::exponential::{MAX_DOF as N, Modes, exponential_update_lanes};
-use crate::integrate::{Drive, Integrator, State, StepOptions, begin_advance, end_step, finish_substep, stage_input};
+use crate::integrate::{Drive, Integrator, StepOptions, begin_advance, end_step, stage_input};
 use crate::model::Model;
-
-/// One robot of a lane group and what it is stepped with (the arguments of [`crate::advance`]).
-pub struct LaneRobot<'a> {
-    /// The robot: a serial chain with a fixed base.
-    pub model: &'a Model,
-    /// Its scalar work space (the modal decomposition, friction, limits, the last stage's `qdd`).
-    pub data: &'a mut Data,
-    /// Its state, advanced in place.
-    pub state: &'a mut State,
-    /// Actuator efforts held over the call, one per dof (N·m or N).
-    pub effort: &'a [f64],
-    /// Its prescribed joints.
-    pub drive: &'a dyn Drive,
-}
-
-impl std::fmt::Debug for LaneRobot<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("LaneRobot").field("nv", &self.model.nv()).field("state", &self.state).finish_non_exhaustive()
-    }
-}
-
-/// Per robot of a group, the result of its advance.
-pub type LaneResults<const W: usize> = [Result<(), DynamicsError>; W];
 
 /// [`crate::advance`] under the exponential integrator for up to `W` robots at once (lane `l`
 /// steps `robots[l]`; `None` leaves the lane idle), `lanes` a work space of
@@ -109,17 +88,12 @@ where
     for _ in 0..opts.substeps {
         let active: [bool; W] = std::array::from_fn(|l| chosen[l] && results[l].is_ok());
         substep_lanes(lanes, robots, &active, opts.dt, idle)?;
-        for (l, r) in present(robots).filter(|&(l, _)| active[l]) {
+        for (_, r) in present(robots).filter(|&(l, _)| active[l]) {
             end_step(r.data, r.state, r.drive, opts.dt);
-            results[l] = finish_substep(r.model, r.data, r.state, opts.dt, opts.integrator);
         }
+        finish_substep_lanes(lanes, robots, &active, &mut results, opts.dt);
     }
     Ok(results)
-}
-
-/// The robots of the lanes that have one, with their lane.
-fn present<'r, 'a>(robots: &'r mut [Option<LaneRobot<'a>>]) -> impl Iterator<Item = (usize, &'r mut LaneRobot<'a>)> {
-    robots.iter_mut().enumerate().filter_map(|(l, r)| r.as_mut().map(|r| (l, r)))
 }
 
 /// The dynamics of one exponential substep of length `h` for the `active` robots, the other

@@ -12,6 +12,8 @@
 
 mod evaluate;
 mod integrate;
+mod limits;
+mod robot;
 mod simd;
 mod spatial;
 mod step;
@@ -20,7 +22,8 @@ mod sweep;
 use crate::error::{DynamicsError, check_len};
 use crate::model::{Actuation, Model};
 pub use evaluate::evaluate_lanes;
-pub use integrate::{LaneResults, LaneRobot, advance_lanes};
+pub use integrate::advance_lanes;
+pub use robot::{LaneResults, LaneRobot};
 use simd::{L, M3, V3};
 pub use simd::{Lanes, Width};
 use spatial::{S6, Sym6};
@@ -41,6 +44,8 @@ where
     axis: Vec<S6<W>>,
     v: Vec<S6<W>>,
     c: Vec<S6<W>>,
+    /// Per body, its rigid inertia (world frame) and its articulated inertia.
+    rigid: Vec<Sym6<W>>,
     ia: Vec<Sym6<W>>,
     pa: Vec<S6<W>>,
     u_col: Vec<S6<W>>,
@@ -65,6 +70,12 @@ where
     /// Per lane, the model [`LaneData::load_chain`] last loaded (its id) and how (`hybrid`):
     /// loading it again changes nothing and is skipped. `None` after anything else wrote the lane.
     loaded: [Option<(u64, bool)>; W],
+    /// The positions (per input row) the placements and articulated inertias were last
+    /// computed at: a sweep at the same positions (bit for bit) reuses them while `factored`.
+    factored_at: Vec<L<W>>,
+    /// The placements and articulated inertias hold for `factored_at`; cleared whenever the
+    /// robots, their plan or their armature change.
+    factored: bool,
 }
 
 /// The four-lane work space of [`aba_lanes`] and [`aba_batch`].
@@ -81,6 +92,7 @@ where
             axis: vec![S6::ZERO; nb],
             v: vec![S6::ZERO; nb],
             c: vec![S6::ZERO; nb],
+            rigid: vec![Sym6::default(); nb],
             ia: vec![Sym6::default(); nb],
             pa: vec![S6::ZERO; nb],
             u_col: vec![S6::ZERO; nb],
@@ -99,7 +111,14 @@ where
             armature: vec![L::ZERO; nb],
             gravity: V3::ZERO,
             loaded: [None; W],
+            factored_at: vec![L::ZERO; nv],
+            factored: false,
         }
+    }
+
+    /// Forgets the factorisation: the robots, their plan or their armature changed.
+    fn forget_factorisation(&mut self) {
+        self.factored = false;
     }
 
     /// Allocates the work space for `model`, every lane holding it.
@@ -126,6 +145,7 @@ where
         self.set_numbers(structure, &models);
         self.armature.fill(L::ZERO);
         self.loaded = [None; W];
+        self.forget_factorisation();
         Ok(())
     }
 
@@ -154,6 +174,7 @@ where
     pub fn set_armature(&mut self, structure: &Model, armature: &[[f64; W]]) -> Result<(), DynamicsError> {
         check_len("armature", armature.as_flattened(), W * structure.nv())?;
         self.loaded = [None; W];
+        self.forget_factorisation();
         for i in 0..structure.n_bodies() {
             self.armature[i] = structure.dof_of(i).map_or(L::ZERO, |k| L::new(armature[k]));
         }
@@ -175,7 +196,7 @@ pub fn aba_lanes(
     if data.nv != n || data.v.len() != structure.n_bodies() {
         return Err(DynamicsError::WrongData);
     }
-    sweep_rows(data, [("q", q), ("qd", qd), ("tau", tau)], qdd)
+    sweep_rows(data, [("q", q), ("qd", qd), ("tau", tau)], qdd, true)
 }
 
 /// Rigid-body forward dynamics of `rows` states of one robot on a fixed base: `q`, `qd`, `tau`
@@ -206,7 +227,7 @@ pub fn aba_batch(
                 *d = L::new([lanes[0][k], lanes[1][k], lanes[2][k], lanes[3][k]]);
             }
         }
-        sweep(data)?;
+        sweep(data, true)?;
         for lane in 0..LANES.min(rows - first) {
             for k in 0..n {
                 qdd[(first + lane) * n + k] = data.qdd[k].to_array()[lane];
@@ -216,37 +237,55 @@ pub fn aba_batch(
     Ok(())
 }
 
-fn sweep<const W: usize>(data: &mut LaneData<W>) -> Result<(), DynamicsError>
+/// The positions' part of the sweep (placements, articulated inertias) unless the last sweep
+/// was at the same positions, bit for bit, and nothing changed since; then the rest. With
+/// `bias` false, velocities and gravity are left out: the accelerations answer the efforts
+/// (or prescribed accelerations) of `lanes_in[2]` alone.
+fn sweep<const W: usize>(data: &mut LaneData<W>, bias: bool) -> Result<(), DynamicsError>
 where
     Lanes<W>: Width,
 {
+    let same_bits = |a: &L<W>, b: &L<W>| a.0.iter().zip(&b.0).all(|(x, y)| x.to_bits() == y.to_bits());
+    let factored = data.factored && data.factored_at.iter().zip(&data.lanes_in[0]).all(|(a, b)| same_bits(a, b));
+    // Unset while the positions' part runs: a failure leaves nothing to reuse.
+    data.factored = false;
     #[cfg(target_arch = "x86_64")]
     if W > 1 && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has the features the function is compiled for (checked just above).
-        return unsafe { sweep_avx2(data) };
+        return unsafe { sweep_avx2(data, factored, bias) };
     }
-    sweep_generic(data)
+    sweep_generic(data, factored, bias)
 }
 
 /// The sweep compiled for AVX2: the lane operations inline into 256-bit instructions (no FMA
 /// contraction, so the bits are those of every other build).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn sweep_avx2<const W: usize>(data: &mut LaneData<W>) -> Result<(), DynamicsError>
+unsafe fn sweep_avx2<const W: usize>(data: &mut LaneData<W>, factored: bool, bias: bool) -> Result<(), DynamicsError>
 where
     Lanes<W>: Width,
 {
-    sweep_generic(data)
+    sweep_generic(data, factored, bias)
 }
 
 #[inline(always)]
-fn sweep_generic<const W: usize>(data: &mut LaneData<W>) -> Result<(), DynamicsError>
+fn sweep_generic<const W: usize>(data: &mut LaneData<W>, factored: bool, bias: bool) -> Result<(), DynamicsError>
 where
     Lanes<W>: Width,
 {
-    sweep::forward_pass_1(data);
-    sweep::backward_pass(data)?;
-    sweep::forward_pass_2(data);
+    if !factored {
+        sweep::placements(data);
+        sweep::articulated_inertias(data)?;
+        data.factored_at.copy_from_slice(&data.lanes_in[0]);
+    }
+    data.factored = true;
+    if bias {
+        sweep::velocities(data);
+        sweep::backward_pass(data);
+    } else {
+        sweep::impulse_backward_pass(data);
+    }
+    sweep::forward_pass_2(data, bias);
     Ok(())
 }
 
@@ -285,6 +324,7 @@ where
             return Ok(());
         }
         self.loaded[lane] = Some((model.id, hybrid));
+        self.forget_factorisation();
         for (i, plan) in self.plan.iter_mut().enumerate() {
             let joint = model.joints.get(i);
             let mut lanes: [LaneJoint; W] = std::array::from_fn(|l| plan.lane(l));
@@ -336,19 +376,50 @@ pub fn hybrid_lanes<const W: usize>(
 where
     Lanes<W>: Width,
 {
+    check_chains(data)?;
+    sweep_rows(data, [("q", q), ("qd", qd), ("u", u)], qdd, true)
+}
+
+/// The joints' velocity responses to impulses on the chains loaded by [`LaneData::load_chain`]
+/// at positions `q` (as [`hybrid_lanes`]): per body row `i` and lane `l`, `impulse[i][l]` an
+/// impulse on a free joint (N·m·s or N·s; 0 on motion-controlled, fixed and absent rows, whose
+/// joints are held) and `dqd[i][l]` the velocity change it causes (rad/s or m/s): the
+/// bias-free hybrid dynamics, without gravity or velocities. At the positions of the last
+/// sweep it costs only the solve: a unit impulse gives a column of the free joints' inverse
+/// mass matrix for the price of one pass out and back.
+pub(crate) fn impulse_response_lanes<const W: usize>(
+    data: &mut LaneData<W>,
+    q: &[[f64; W]],
+    impulse: &[[f64; W]],
+    dqd: &mut [[f64; W]],
+) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
+    check_chains(data)?;
+    sweep_rows(data, [("q", q), ("qd", q), ("impulse", impulse)], dqd, false)
+}
+
+/// [`DynamicsError::WrongData`] unless `data` was made by [`LaneData::for_chains`].
+fn check_chains<const W: usize>(data: &LaneData<W>) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
     let n = data.plan.len();
     if data.nv != n || data.plan.iter().enumerate().any(|(i, p)| p.input != Some(i)) {
         return Err(DynamicsError::WrongData);
     }
-    sweep_rows(data, [("q", q), ("qd", qd), ("u", u)], qdd)
+    Ok(())
 }
 
 /// Checks that the three named lane inputs (one row of `W` values per input row of `data`) and
-/// `qdd` have `data`'s rows, loads the inputs, sweeps and writes the accelerations to `qdd`.
+/// `qdd` have `data`'s rows, loads the inputs, sweeps (with velocities and gravity if `bias`)
+/// and writes the accelerations to `qdd`.
 fn sweep_rows<const W: usize>(
     data: &mut LaneData<W>,
     inputs: [(&'static str, &[[f64; W]]); 3],
     qdd: &mut [[f64; W]],
+    bias: bool,
 ) -> Result<(), DynamicsError>
 where
     Lanes<W>: Width,
@@ -363,7 +434,7 @@ where
             *d = L::new(*s);
         }
     }
-    sweep(data)?;
+    sweep(data, bias)?;
     for (out, x) in qdd.iter_mut().zip(&data.qdd) {
         *out = x.to_array();
     }

@@ -118,17 +118,20 @@ where
     M3 { c: [px * c + py * s, py * c - px * s, pz] }
 }
 
+/// The joints' placements and axes and the bodies' rigid inertias (world frame) at the lane
+/// inputs' `q`, from the base to the leaves: the part of the first forward pass that depends on
+/// the positions alone. Each body's rigid inertia goes to `rigid` and starts its articulated one.
 #[inline(always)]
-pub(super) fn forward_pass_1<const W: usize>(d: &mut LaneData<W>)
+pub(super) fn placements<const W: usize>(d: &mut LaneData<W>)
 where
     Lanes<W>: Width,
 {
     // Every per-body array re-sliced to the chain's length, so its index needs no bounds check.
     let n = d.plan.len();
-    let [q, qd, _] = &d.lanes_in;
+    let q = &d.lanes_in[0];
     let (rot0, trans0, mass, com, inertia) = (&d.rot0[..n], &d.trans0[..n], &d.mass[..n], &d.com[..n], &d.inertia[..n]);
-    let (rot, trans, axes, v, c) = (&mut d.rot[..n], &mut d.trans[..n], &mut d.axis[..n], &mut d.v[..n], &mut d.c[..n]);
-    let (pa, ias) = (&mut d.pa[..n], &mut d.ia[..n]);
+    let (rot, trans, axes) = (&mut d.rot[..n], &mut d.trans[..n], &mut d.axis[..n]);
+    let (rigid, ias) = (&mut d.rigid[..n], &mut d.ia[..n]);
     for (i, plan) in d.plan.iter().enumerate() {
         let (jrot, jtrans) = joint_transform(plan, rot0[i], trans0[i], input(plan, q));
         let (orot, otrans) = match plan.parent {
@@ -147,44 +150,56 @@ where
             al: M3::skew(mc),
             ll: M3::diagonal(m),
         };
-        let sqd = axis.scale(input(plan, qd));
-        let vi = plan.parent.map_or(S6::ZERO, |p| v[p]) + sqd;
         rot[i] = orot;
         trans[i] = otrans;
         axes[i] = axis;
-        v[i] = vi;
-        c[i] = vi.cross_motion(sqd);
-        pa[i] = vi.cross_force(ia.mul(vi));
+        rigid[i] = ia;
         ias[i] = ia;
     }
 }
 
-/// Articulated inertias and bias forces, from the leaves to the base. A free lane passes its
-/// parent the reduced inertia `Ia − U·Uᵀ/D`, a prescribed or fixed one the whole `Ia`, an absent
-/// one nothing; uniform bodies update the parent in place (no copy of the 6×6 inertias).
+/// The bodies' velocities, velocity-product accelerations `c` and bias forces `pA = v ×* I·v`
+/// at the lane inputs' `qd`, from the base to the leaves (after [`placements`]).
 #[inline(always)]
-pub(super) fn backward_pass<const W: usize>(d: &mut LaneData<W>) -> Result<(), DynamicsError>
+pub(super) fn velocities<const W: usize>(d: &mut LaneData<W>)
+where
+    Lanes<W>: Width,
+{
+    let n = d.plan.len();
+    let (v, c, pa) = (&mut d.v[..n], &mut d.c[..n], &mut d.pa[..n]);
+    let (qd, axes, rigid) = (&d.lanes_in[1], &d.axis[..n], &d.rigid[..n]);
+    for (i, plan) in d.plan.iter().enumerate() {
+        let sqd = axes[i].scale(input(plan, qd));
+        let vi = plan.parent.map_or(S6::ZERO, |p| v[p]) + sqd;
+        v[i] = vi;
+        c[i] = vi.cross_motion(sqd);
+        pa[i] = vi.cross_force(rigid[i].mul(vi));
+    }
+}
+
+/// Articulated inertias from the leaves to the base (after [`placements`]): per body
+/// `U = Ia·S` and `D⁻¹` of its free lanes. A free lane passes its parent the reduced inertia
+/// `Ia − U·Uᵀ/D`, a prescribed or fixed one the whole `Ia`, an absent one nothing; uniform
+/// bodies update the parent in place (no copy of the 6×6 inertias). A free lane whose `D` is
+/// not positive and finite is [`DynamicsError::Singular`].
+#[inline(always)]
+pub(super) fn articulated_inertias<const W: usize>(d: &mut LaneData<W>) -> Result<(), DynamicsError>
 where
     Lanes<W>: Width,
 {
     // Every per-body array re-sliced to the chain's length, so its index needs no bounds check.
     let n = d.plan.len();
-    let (plans, axes, cs, armature) = (&d.plan[..n], &d.axis[..n], &d.c[..n], &d.armature[..n]);
-    let (pas, ias) = (&mut d.pa[..n], &mut d.ia[..n]);
-    let (u_col, d_invs, us) = (&mut d.u_col[..n], &mut d.d_inv[..n], &mut d.u[..n]);
-    let efforts = &d.lanes_in[2];
+    let (plans, axes, armature, ias) = (&d.plan[..n], &d.axis[..n], &d.armature[..n], &mut d.ia[..n]);
+    let (u_col, d_invs) = (&mut d.u_col[..n], &mut d.d_inv[..n]);
     for i in (0..n).rev() {
         let plan = plans[i];
-        let (s, c, pa) = (axes[i], cs[i], pas[i]);
-        let u_in = input(&plan, efforts);
         let (head, tail) = ias.split_at_mut(i);
         let ia = &tail[0];
-        let mut pa_out = pa;
         let (mut uc, mut d_inv) = (S6::ZERO, L::ZERO);
         if plan.free.any() {
             // The joint's own articulated inertia D.
-            uc = ia.mul(s);
-            let dd = s.dot(uc) + armature[i];
+            uc = ia.mul(axes[i]);
+            let dd = axes[i].dot(uc) + armature[i];
             let free = plan.free.lanes();
             for (l, dd) in dd.0.iter().enumerate() {
                 if free[l] && !(*dd > 0.0 && *dd < f64::INFINITY) {
@@ -192,9 +207,37 @@ where
                 }
             }
             d_inv = pick!(&plan.free, dd.recip(), L::ZERO);
-            let ui = u_in - s.dot(pa);
             u_col[i] = uc;
             d_invs[i] = d_inv;
+        }
+        if let Some(p) = plan.parent {
+            pass_inertia(&mut head[p], ia, (&plan.free, &plan.rigid), uc, d_inv);
+        }
+    }
+    Ok(())
+}
+
+/// Bias forces from the leaves to the base (after [`articulated_inertias`] and [`velocities`]):
+/// each body's `pA` plus what its joint passes on under the lane inputs' efforts (or
+/// prescribed accelerations), into its parent's; per free lane `u = τ − Sᵀ·pA`.
+#[inline(always)]
+pub(super) fn backward_pass<const W: usize>(d: &mut LaneData<W>)
+where
+    Lanes<W>: Width,
+{
+    // Every per-body array re-sliced to the chain's length, so its index needs no bounds check.
+    let n = d.plan.len();
+    let (plans, axes, cs, ias) = (&d.plan[..n], &d.axis[..n], &d.c[..n], &d.ia[..n]);
+    let (u_col, d_invs, pas, us) = (&d.u_col[..n], &d.d_inv[..n], &mut d.pa[..n], &mut d.u[..n]);
+    let efforts = &d.lanes_in[2];
+    for i in (0..n).rev() {
+        let plan = plans[i];
+        let (s, c, pa, ia) = (axes[i], cs[i], pas[i], &ias[i]);
+        let u_in = input(&plan, efforts);
+        let mut pa_out = pa;
+        if plan.free.any() {
+            let (uc, d_inv) = (u_col[i], d_invs[i]);
+            let ui = u_in - s.dot(pa);
             us[i] = ui;
             // (Ia − U·Uᵀ/D)·c + U·u/D, without forming the reduced inertia.
             pa_out = pick!(&plan.free, pa + (ia.mul(c) + uc.scale((ui - c.dot(uc)) * d_inv)), pa_out);
@@ -206,12 +249,40 @@ where
             pa_out = pick!(&rigid, pa + ia.mul(acc), pa_out);
         }
         if let Some(p) = plan.parent {
-            pass_inertia(&mut head[p], ia, (&plan.free, &rigid), uc, d_inv);
             let summed = pas[p] + pa_out;
             pas[p] = pick!(&plan.present, summed, pas[p]);
         }
     }
-    Ok(())
+}
+
+/// [`backward_pass`] for impulses alone (after [`articulated_inertias`]): no velocities, so no
+/// bias forces or `c`, and prescribed joints held (their input is not read). The forces each
+/// body passes on are the impulses its free joints do not take up, `U·u/D`.
+#[inline(always)]
+pub(super) fn impulse_backward_pass<const W: usize>(d: &mut LaneData<W>)
+where
+    Lanes<W>: Width,
+{
+    // Every per-body array re-sliced to the chain's length, so its index needs no bounds check.
+    let n = d.plan.len();
+    let (plans, axes, u_col, d_invs) = (&d.plan[..n], &d.axis[..n], &d.u_col[..n], &d.d_inv[..n]);
+    let (pas, us) = (&mut d.pa[..n], &mut d.u[..n]);
+    pas.fill(S6::ZERO);
+    let impulses = &d.lanes_in[2];
+    for i in (0..n).rev() {
+        let plan = plans[i];
+        let pa = pas[i];
+        let mut pa_out = pa;
+        if plan.free.any() {
+            let ui = input(&plan, impulses) - axes[i].dot(pa);
+            us[i] = ui;
+            pa_out = pick!(&plan.free, pa + u_col[i].scale(ui * d_invs[i]), pa);
+        }
+        if let Some(p) = plan.parent {
+            let summed = pas[p] + pa_out;
+            pas[p] = pick!(&plan.present, summed, pas[p]);
+        }
+    }
 }
 
 /// Adds a body's articulated inertia `ia` to its parent's, `parent`: reduced by `U·Uᵀ·d_inv` in
@@ -248,25 +319,29 @@ fn pass_inertia<const W: usize>(
     }
 }
 
-/// Accelerations from the base to the leaves, and the joint accelerations into `qdd`.
+/// Accelerations from the base to the leaves, and the joint accelerations into `qdd`; with
+/// `bias` the base accelerates against gravity and each body by its `c`, without (impulses
+/// alone) neither, and prescribed joints are held.
 #[inline(always)]
-pub(super) fn forward_pass_2<const W: usize>(d: &mut LaneData<W>)
+pub(super) fn forward_pass_2<const W: usize>(d: &mut LaneData<W>, bias: bool)
 where
     Lanes<W>: Width,
 {
-    let a0 = S6 { ang: V3::ZERO, lin: -d.gravity };
+    let a0 = if bias { S6 { ang: V3::ZERO, lin: -d.gravity } } else { S6::ZERO };
     // Every per-body array re-sliced to the chain's length, so its index needs no bounds check.
     let n = d.plan.len();
     let (cs, axes, u_col, d_inv, u) = (&d.c[..n], &d.axis[..n], &d.u_col[..n], &d.d_inv[..n], &d.u[..n]);
     let (a, prescribed_qdd) = (&mut d.a[..n], &d.lanes_in[2]);
     for (i, plan) in d.plan.iter().enumerate() {
-        let a_in = plan.parent.map_or(a0, |p| a[p]) + cs[i];
+        let a_parent = plan.parent.map_or(a0, |p| a[p]);
+        let a_in = if bias { a_parent + cs[i] } else { a_parent };
         let Some(k) = plan.input else {
             a[i] = a_in;
             continue;
         };
         let free_qdd = d_inv[i] * (u[i] - a_in.dot(u_col[i]));
-        let qdd = pick!(&plan.free, free_qdd, pick!(&plan.prescribed, prescribed_qdd[k], L::ZERO));
+        let held = if bias { prescribed_qdd[k] } else { L::ZERO };
+        let qdd = pick!(&plan.free, free_qdd, pick!(&plan.prescribed, held, L::ZERO));
         d.qdd[k] = qdd;
         a[i] = pick!(&plan.moving, a_in + axes[i].scale(qdd), a_in);
     }
