@@ -250,15 +250,16 @@ where
     // Unset while the positions' part runs: a failure leaves nothing to reuse.
     data.factored = false;
     #[cfg(target_arch = "x86_64")]
-    if W > 1 && std::arch::is_x86_feature_detected!("avx2") {
+    if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has the features the function is compiled for (checked just above).
         return unsafe { sweep_avx2(data, factored, bias) };
     }
     sweep_generic(data, factored, bias)
 }
 
-/// The sweep compiled for AVX2: the lane operations inline into 256-bit instructions (no FMA
-/// contraction, so the bits are those of every other build).
+/// The sweep compiled for AVX2: the lane operations inline into 256-bit instructions, and a
+/// single lane gets SSE4.1 rounding (a libm call per angle without); no FMA contraction, so
+/// the bits are those of every other build.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn sweep_avx2<const W: usize>(data: &mut LaneData<W>, factored: bool, bias: bool) -> Result<(), DynamicsError>

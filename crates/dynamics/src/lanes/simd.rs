@@ -211,7 +211,7 @@ where
         for l in 0..W {
             let quadrant = (j.0[l] as i64).rem_euclid(4);
             let (s, c) = match quadrant {
-                _ if self.0[l].is_nan() || self.0[l].abs() > 1e5 => self.0[l].sin_cos(),
+                _ if self.0[l].is_nan() || self.0[l].abs() > 1e5 => wide_sin_cos(self.0[l]),
                 0 => (sin_r.0[l], cos_r.0[l]),
                 1 => (cos_r.0[l], -sin_r.0[l]),
                 2 => (-sin_r.0[l], -cos_r.0[l]),
@@ -227,6 +227,14 @@ where
     pub(crate) fn to_array(self) -> [f64; W] {
         self.0
     }
+}
+
+/// `x.sin_cos()` for an angle beyond the lanes' reduction, out of line: inlined, the compiler
+/// computes it for every one-lane angle before choosing (a libm call per joint and sweep).
+#[cold]
+#[inline(never)]
+fn wide_sin_cos(x: f64) -> (f64, f64) {
+    x.sin_cos()
 }
 
 impl<const W: usize> From<[f64; W]> for L<W>
