@@ -61,7 +61,8 @@ fn bench_batch(c: &mut Criterion) {
 /// One forward-dynamics sweep of 6-joint chains as the environments run them: four robots of
 /// different structure in the lanes ([`hybrid_lanes`], per robot), four all-revolute robots of
 /// different parameters (the lanes' best case: no per-lane choice), one robot in one lane and the
-/// scalar ABA.
+/// scalar ABA. The lane sweeps alternate between two sets of positions: at the positions of the
+/// last sweep the lanes keep their factorisation, which a step's stages never find.
 fn bench_mixed(c: &mut Criterion) {
     let models: Vec<Model> = (0..LANES as u64).map(|l| common::chain(6, 40 + l)).collect();
     let mut rng = common::Rng(5);
@@ -72,6 +73,14 @@ fn bench_mixed(c: &mut Criterion) {
     let (q4, qd4, tau4) = (lanes(&q), lanes(&qd), lanes(&tau));
     let one = |x: &Vec<Vec<f64>>| -> Vec<[f64; 1]> { x.iter().map(|r| [r[0]]).collect() };
     let (q1, qd1, tau1) = (one(&q), one(&qd), one(&tau));
+    let moved = |x: &Vec<[f64; LANES]>| -> Vec<[f64; LANES]> { x.iter().map(|r| r.map(|v| v + 0.1)).collect() };
+    let q4s = [q4.clone(), moved(&q4)];
+    let q1s = [q1.clone(), q1.iter().map(|r| [r[0] + 0.1]).collect::<Vec<_>>()];
+    let mut turn = 0usize;
+    let mut next = move || {
+        turn ^= 1;
+        turn
+    };
     let mut g = c.benchmark_group("mixed6");
     let mut four = LaneData::<LANES>::for_chains(6);
     for (l, m) in models.iter().enumerate() {
@@ -80,7 +89,7 @@ fn bench_mixed(c: &mut Criterion) {
     let mut out4 = vec![[0.0; LANES]; 6];
     g.throughput(criterion::Throughput::Elements(LANES as u64));
     g.bench_function("hybrid_lanes_4", |b| {
-        b.iter(|| hybrid_lanes(&mut four, black_box(&q4), &qd4, &tau4, &mut out4).unwrap())
+        b.iter(|| hybrid_lanes(&mut four, black_box(&q4s[next()]), &qd4, &tau4, &mut out4).unwrap())
     });
     let revolute: Vec<Model> = (0..LANES as u64)
         .map(|l| common::chain_with(6, 40 + l, |_, j| j.kind = aaria_dynamics::JointKind::Revolute))
@@ -90,14 +99,14 @@ fn bench_mixed(c: &mut Criterion) {
         uniform.load_chain(l, m, false).unwrap();
     }
     g.bench_function("hybrid_lanes_4_revolute", |b| {
-        b.iter(|| hybrid_lanes(&mut uniform, black_box(&q4), &qd4, &tau4, &mut out4).unwrap())
+        b.iter(|| hybrid_lanes(&mut uniform, black_box(&q4s[next()]), &qd4, &tau4, &mut out4).unwrap())
     });
     let mut single = LaneData::<1>::for_chains(6);
     single.load_chain(0, &models[0], false).unwrap();
     let mut out1 = vec![[0.0; 1]; 6];
     g.throughput(criterion::Throughput::Elements(1));
     g.bench_function("hybrid_lanes_1", |b| {
-        b.iter(|| hybrid_lanes(&mut single, black_box(&q1), &qd1, &tau1, &mut out1).unwrap())
+        b.iter(|| hybrid_lanes(&mut single, black_box(&q1s[next()]), &qd1, &tau1, &mut out1).unwrap())
     });
     let mut data = Data::new(&models[0]);
     let (qs, qds, taus): (Vec<f64>, Vec<f64>, Vec<f64>) =
