@@ -328,10 +328,8 @@ where
         self.forget_factorisation();
         for (i, plan) in self.plan.iter_mut().enumerate() {
             let joint = model.joints.get(i);
-            let mut lanes: [LaneJoint; W] = std::array::from_fn(|l| plan.lane(l));
             let prescribed = hybrid && joint.is_some_and(|j| j.actuation == Actuation::Motion);
-            lanes[lane] = LaneJoint { kind: joint.map(|j| j.kind), prescribed };
-            *plan = BodyPlan::new(plan.parent, plan.input, lanes);
+            *plan = plan.with_lane(lane, LaneJoint { kind: joint.map(|j| j.kind), prescribed });
             let set = |x: &mut L<W>, v: f64| x.0[lane] = v;
             let set3 = |x: &mut V3<W>, v: glam::DVec3| set3_lane(x, lane, v);
             let set33 = |x: &mut M3<W>, m: glam::DMat3| {

@@ -107,6 +107,12 @@ impl<const W: usize> Mask<W> {
         Self { lanes, all: lanes.iter().all(|&x| x), any: lanes.iter().any(|&x| x) }
     }
 
+    /// This mask with lane `l` set to `value`.
+    pub(crate) fn with(mut self, l: usize, value: bool) -> Self {
+        self.lanes[l] = value;
+        Self::new(self.lanes)
+    }
+
     #[inline(always)]
     pub(crate) fn lanes(&self) -> [bool; W] {
         self.lanes

@@ -44,31 +44,34 @@ pub(super) struct LaneJoint {
 impl<const W: usize> BodyPlan<W> {
     /// The plan of a body whose lane `l` holds `lanes[l]`.
     pub(super) fn new(parent: Option<usize>, input: Option<usize>, lanes: [LaneJoint; W]) -> Self {
-        let mask = |f: &dyn Fn(&LaneJoint) -> bool| Mask::new(lanes.map(|j| f(&j)));
-        let movable = |j: &LaneJoint| j.kind.is_some_and(|k| k != JointKind::Fixed);
-        let free = |j: &LaneJoint| movable(j) && !j.prescribed;
-        Self {
+        let none = Mask::new([false; W]);
+        let empty = Self {
             parent,
             input,
-            revolute: mask(&|j| j.kind == Some(JointKind::Revolute)),
-            prismatic: mask(&|j| j.kind == Some(JointKind::Prismatic)),
-            free: mask(&free),
-            prescribed: mask(&|j| movable(j) && j.prescribed),
-            present: mask(&|j| j.kind.is_some()),
-            rigid: mask(&|j| j.kind.is_some() && !free(j)),
-            moving: mask(&|j| movable(j)),
-        }
+            revolute: none,
+            prismatic: none,
+            free: none,
+            prescribed: none,
+            present: none,
+            rigid: none,
+            moving: none,
+        };
+        lanes.iter().enumerate().fold(empty, |plan, (l, &joint)| plan.with_lane(l, joint))
     }
 
-    /// What lane `l` holds.
-    pub(super) fn lane(&self, l: usize) -> LaneJoint {
-        let kind = match (self.present.lanes()[l], self.revolute.lanes()[l], self.prismatic.lanes()[l]) {
-            (false, ..) => None,
-            (true, true, _) => Some(JointKind::Revolute),
-            (true, _, true) => Some(JointKind::Prismatic),
-            (true, ..) => Some(JointKind::Fixed),
-        };
-        LaneJoint { kind, prescribed: self.prescribed.lanes()[l] }
+    /// This plan with lane `l` holding `joint` (the other lanes unchanged).
+    pub(super) fn with_lane(mut self, l: usize, joint: LaneJoint) -> Self {
+        let present = joint.kind.is_some();
+        let moving = joint.kind.is_some_and(|k| k != JointKind::Fixed);
+        let free = moving && !joint.prescribed;
+        self.revolute = self.revolute.with(l, joint.kind == Some(JointKind::Revolute));
+        self.prismatic = self.prismatic.with(l, joint.kind == Some(JointKind::Prismatic));
+        self.free = self.free.with(l, free);
+        self.prescribed = self.prescribed.with(l, moving && joint.prescribed);
+        self.present = self.present.with(l, present);
+        self.rigid = self.rigid.with(l, present && !free);
+        self.moving = self.moving.with(l, moving);
+        self
     }
 }
 
