@@ -79,6 +79,8 @@ pub(crate) fn apply_friction(
 /// Puts every free joint past a limit back on it (positions only), each joint's side into
 /// `snapped` (per dof); true if any joint was put back.
 pub(crate) fn snap_limits(model: &Model, state: &mut State, snapped: &mut [Snap]) -> bool {
+    // Held joints are never put back: no side left from another robot of this work space.
+    snapped[..model.nv()].fill(Snap::None);
     let mut any = false;
     for i in 0..model.n_bodies() {
         let Some(k) = model.dof_of(i).filter(|_| is_free(model, i)) else { continue };

@@ -176,6 +176,80 @@ fn a_diverging_robot_fails_alone() {
     assert_eq!(bits(&states), bits(&alone), "its neighbours step as if it were not there");
 }
 
+/// A robot whose last body has no mass (its joint's articulated inertia is zero at every
+/// position: the sweep is singular wherever it is) fails alone, its neighbours step as alone,
+/// and so do robots on their limits beside it (their responses from the lanes, not from a
+/// scalar fallback the neighbour's failure would force).
+#[test]
+fn a_singular_robot_fails_alone() {
+    let mut models: Vec<Model> =
+        (70..73).map(|seed| common::chain_with(3, seed, |_, j| j.limits = [-0.02, 0.02])).collect();
+    models.insert(
+        1,
+        common::chain_with(3, 9, |i, j| {
+            if i == 2 {
+                j.kind = JointKind::Revolute;
+                j.body = aaria_dynamics::BodyInertia::ZERO;
+            }
+        }),
+    );
+    let mut lanes = LaneData::<4>::for_chains(6);
+    let mut states: Vec<State> = models.iter().map(State::zeros).collect();
+    let mut datas: Vec<Data> = models.iter().map(Data::new).collect();
+    let efforts: Vec<Vec<f64>> = models.iter().map(|m| effort(m, 0)).collect();
+    for _ in 0..3 {
+        let mut robots: Vec<Option<LaneRobot<'_>>> = Vec::new();
+        for (i, (state, data)) in states.iter_mut().zip(datas.iter_mut()).enumerate() {
+            robots.push(Some(LaneRobot { model: &models[i], data, state, effort: &efforts[i], drive: &Sine }));
+        }
+        let results = advance_lanes(&mut lanes, &mut robots, &OPTS).unwrap();
+        for (i, r) in results.iter().enumerate() {
+            assert_eq!(r.is_err(), i == 1, "robot {i}: {r:?}");
+        }
+    }
+    let mut others = models.clone();
+    others.remove(1);
+    let mut alone: Vec<State> = others.iter().map(State::zeros).collect();
+    let mut alone_datas: Vec<Data> = others.iter().map(Data::new).collect();
+    let mut lane1 = LaneData::<1>::for_chains(6);
+    for ((m, s), d) in others.iter().zip(&mut alone).zip(&mut alone_datas) {
+        for _ in 0..3 {
+            let e = effort(m, 0);
+            let mut robots = [Some(LaneRobot { model: m, data: d, state: s, effort: &e, drive: &Sine })];
+            assert!(advance_lanes(&mut lane1, &mut robots, &OPTS).unwrap()[0].is_ok());
+        }
+    }
+    // The step's end evaluation: the neighbours' accelerations and efforts as alone.
+    let mut robots: Vec<Option<LaneRobot<'_>>> = Vec::new();
+    for (i, (state, data)) in states.iter_mut().zip(datas.iter_mut()).enumerate() {
+        robots.push(Some(LaneRobot { model: &models[i], data, state, effort: &[], drive: &Sine }));
+    }
+    let results = evaluate_lanes(&mut lanes, &mut robots).unwrap();
+    drop(robots);
+    assert!(results[1].is_err() && results.iter().filter(|r| r.is_ok()).count() == 3, "{results:?}");
+    for (k, i) in [0, 2, 3].into_iter().enumerate() {
+        let (m, s, d) = (&others[k], &mut alone[k], &mut alone_datas[k]);
+        let mut robots = [Some(LaneRobot { model: m, data: d, state: s, effort: &[], drive: &Sine })];
+        assert!(evaluate_lanes(&mut lane1, &mut robots).unwrap()[0].is_ok());
+        let values = |d: &Data| d.qdd.iter().chain(&d.tau).map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(values(&datas[i]), values(&alone_datas[k]), "robot {i}'s evaluation");
+    }
+    states.remove(1);
+    assert!(states.iter().any(|s| s.q.iter().any(|q| q.abs() == 0.02)), "the case: robots on a limit");
+    assert_eq!(bits(&states), bits(&alone), "its neighbours step as if it were not there");
+}
+
+/// A work space for chains longer than the lanes' rows is an error of the group, not a panic.
+#[test]
+fn lanes_too_long_are_an_error() {
+    let model = robot(3);
+    let (mut state, mut data) = (State::zeros(&model), Data::new(&model));
+    let e = effort(&model, 0);
+    let mut robots = [Some(LaneRobot { model: &model, data: &mut data, state: &mut state, effort: &e, drive: &Sine })];
+    let result = advance_lanes(&mut LaneData::<4>::for_chains(10), &mut robots, &OPTS);
+    assert!(matches!(result, Err(aaria_dynamics::DynamicsError::BadOption(_))), "{result:?}");
+}
+
 /// A chain of 2-6 torque-controlled joints with damping, friction and limits.
 fn free_robot(seed: u64) -> Model {
     let mut rng = Rng(seed ^ 0xcd);

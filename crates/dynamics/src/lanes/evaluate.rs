@@ -110,7 +110,10 @@ where
     /// when it fails one per lane (a lane's result is the same bits in any sweep).
     fn sweep(&self, lanes: &mut LaneData<W>) -> ([[f64; W]; N], [bool; W]) {
         let (rows, mut qdd) = (lanes.nv, [[0.0; W]; N]);
-        if hybrid_lanes(lanes, &self.q[..rows], &self.qd[..rows], &self.u[..rows], &mut qdd[..rows]).is_ok() {
+        lanes.check_lanes(self.swept);
+        let swept = hybrid_lanes(lanes, &self.q[..rows], &self.qd[..rows], &self.u[..rows], &mut qdd[..rows]);
+        if swept.is_ok() {
+            lanes.check_lanes([true; W]);
             return (qdd, self.swept);
         }
         let mut ok = [false; W];
@@ -119,11 +122,13 @@ where
                 std::array::from_fn(|i| std::array::from_fn(|m| if m == l { x[i][m] } else { 0.0 }))
             };
             let (q, qd, u, mut alone) = (only(&self.q), only(&self.qd), only(&self.u), [[0.0; W]; N]);
+            lanes.check_lanes(std::array::from_fn(|m| m == l));
             ok[l] = hybrid_lanes(lanes, &q[..rows], &qd[..rows], &u[..rows], &mut alone[..rows]).is_ok();
             for i in 0..rows {
                 qdd[i][l] = alone[i][l];
             }
         }
+        lanes.check_lanes([true; W]);
         (qdd, ok)
     }
 }

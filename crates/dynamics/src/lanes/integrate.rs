@@ -20,7 +20,8 @@ use crate::model::Model;
 /// A robot's failure is its own: when a stage sweep fails (a singular inertia, a non-finite
 /// position), every robot of the group is stepped again alone from its state before. The error
 /// is the group's: bad options, more than `W` robots, a base that moves, a robot that does not
-/// fit the lanes (nothing has moved then).
+/// fit the lanes, lanes for chains longer than [`crate::exponential::MAX_DOF`] (nothing has
+/// moved then).
 pub fn advance_lanes<const W: usize>(
     lanes: &mut LaneData<W>,
     robots: &mut [Option<LaneRobot<'_>>],
@@ -31,6 +32,9 @@ where
 {
     if robots.len() > W || opts.integrator != Integrator::Exponential {
         return Err(DynamicsError::BadOption("advance_lanes: at most W robots, under the exponential integrator"));
+    }
+    if lanes.nv > N {
+        return Err(DynamicsError::BadOption("advance_lanes: lanes for chains of at most 8 bodies"));
     }
     for (l, r) in present(robots) {
         if r.drive.base(r.state.t) != BaseMotion::FIXED {
@@ -52,6 +56,7 @@ where
     let idle = Modes::default();
     let all: [bool; W] = std::array::from_fn(|l| robots.get(l).is_some_and(Option::is_some));
     if let Ok(results) = advance_group(lanes, robots, opts, all, &idle) {
+        lanes.check_lanes([true; W]);
         return Ok(results);
     }
     let mut results: LaneResults<W> = std::array::from_fn(|_| Ok(()));
@@ -66,6 +71,7 @@ where
         let alone = advance_group(lanes, robots, opts, only, &idle);
         results[l] = alone.and_then(|mut r| std::mem::replace(&mut r[l], Ok(())));
     }
+    lanes.check_lanes([true; W]);
     Ok(results)
 }
 
@@ -87,6 +93,7 @@ where
     }
     for _ in 0..opts.substeps {
         let active: [bool; W] = std::array::from_fn(|l| chosen[l] && results[l].is_ok());
+        lanes.check_lanes(active);
         substep_lanes(lanes, robots, &active, opts.dt, idle)?;
         for (_, r) in present(robots).filter(|&(l, _)| active[l]) {
             end_step(r.data, r.state, r.drive, opts.dt);

@@ -16,7 +16,7 @@ use crate::model::Model;
 /// [`crate::integrate::finish_substep`] of the `active` robots (their results into `results`):
 /// friction, limits, the check that the state is finite. Each robot's joints are stopped in
 /// joint order as its scalar step does, each joint's response from the lanes (the same bits in
-/// any group); if the lanes cannot factorise the positions, every robot by the scalar sweep.
+/// any group); a robot whose positions the lanes cannot factorise, by the scalar sweep.
 pub(super) fn finish_substep_lanes<const W: usize>(
     lanes: &mut LaneData<W>,
     robots: &mut [Option<LaneRobot<'_>>],
@@ -35,11 +35,21 @@ pub(super) fn finish_substep_lanes<const W: usize>(
         }
     }
     if snapped.contains(&true) {
-        // The lanes the next sweep loads: the robots still stepping.
-        let stepping: [bool; W] = std::array::from_fn(|l| active[l] && results[l].is_ok());
+        // The lanes the next sweep loads: the robots still stepping (a robot whose state is no
+        // longer finite fails below, and must not fail the others' solve).
+        let mut stepping = [false; W];
+        for (l, r) in present(robots).filter(|&(l, _)| active[l] && results[l].is_ok()) {
+            stepping[l] = check_finite(r.state).is_ok();
+        }
         if stop_on_lanes(lanes, robots, &stepping).is_err() {
-            for (l, r) in present(robots).filter(|&(l, _)| snapped[l]) {
-                results[l] = stop_outward(r.model, r.data, r.state);
+            // Each snapped robot alone, so that its result does not depend on the others; the
+            // scalar sweep only for one whose own positions do not factorise.
+            for l in (0..W).filter(|&l| snapped[l]) {
+                let alone: [bool; W] = std::array::from_fn(|k| k == l && stepping[l]);
+                if !stepping[l] || stop_on_lanes(lanes, robots, &alone).is_err() {
+                    let r = robots[l].as_mut().expect("a snapped lane has a robot");
+                    results[l] = stop_outward(r.model, r.data, r.state);
+                }
             }
         }
     }
@@ -60,6 +70,7 @@ fn stop_on_lanes<const W: usize>(
 where
     Lanes<W>: Width,
 {
+    lanes.check_lanes(*stepping);
     let rows = lanes.nv;
     let mut q = [[0.0; W]; N];
     for (l, r) in present(robots).filter(|&(l, _)| stepping[l]) {

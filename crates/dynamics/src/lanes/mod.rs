@@ -76,6 +76,11 @@ where
     /// The placements and articulated inertias hold for `factored_at`; cleared whenever the
     /// robots, their plan or their armature change.
     factored: bool,
+    /// The lanes whose singular articulated inertia is an error (the others' results are not
+    /// read: a lane loaded with a robot that is not being stepped), and those the factorisation
+    /// was checked for.
+    checked: [bool; W],
+    factored_checked: [bool; W],
 }
 
 /// The four-lane work space of [`aba_lanes`] and [`aba_batch`].
@@ -113,12 +118,21 @@ where
             loaded: [None; W],
             factored_at: vec![L::ZERO; nv],
             factored: false,
+            checked: [true; W],
+            factored_checked: [false; W],
         }
     }
 
     /// Forgets the factorisation: the robots, their plan or their armature changed.
     fn forget_factorisation(&mut self) {
         self.factored = false;
+    }
+
+    /// Only the `lanes` marked report a singular articulated inertia until the next call (every
+    /// lane by default): the others hold robots that are not being stepped, whose results are
+    /// not read, and must not fail the sweep of those that are.
+    pub(super) fn check_lanes(&mut self, lanes: [bool; W]) {
+        self.checked = lanes;
     }
 
     /// Allocates the work space for `model`, every lane holding it.
@@ -246,7 +260,9 @@ where
     Lanes<W>: Width,
 {
     let same_bits = |a: &L<W>, b: &L<W>| a.0.iter().zip(&b.0).all(|(x, y)| x.to_bits() == y.to_bits());
-    let factored = data.factored && data.factored_at.iter().zip(&data.lanes_in[0]).all(|(a, b)| same_bits(a, b));
+    let at_same = data.factored_at.iter().zip(&data.lanes_in[0]).all(|(a, b)| same_bits(a, b));
+    let checked_then = data.checked.iter().zip(&data.factored_checked).all(|(&now, &then)| !now || then);
+    let factored = data.factored && at_same && checked_then;
     // Unset while the positions' part runs: a failure leaves nothing to reuse.
     data.factored = false;
     #[cfg(target_arch = "x86_64")]
@@ -278,6 +294,7 @@ where
         sweep::placements(data);
         sweep::articulated_inertias(data)?;
         data.factored_at.copy_from_slice(&data.lanes_in[0]);
+        data.factored_checked = data.checked;
     }
     data.factored = true;
     if bias {

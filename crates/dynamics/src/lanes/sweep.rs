@@ -184,7 +184,7 @@ where
 /// `U = Ia·S` and `D⁻¹` of its free lanes. A free lane passes its parent the reduced inertia
 /// `Ia − U·Uᵀ/D`, a prescribed or fixed one the whole `Ia`, an absent one nothing; uniform
 /// bodies update the parent in place (no copy of the 6×6 inertias). A free lane whose `D` is
-/// not positive and finite is [`DynamicsError::Singular`].
+/// not positive and finite is [`DynamicsError::Singular`] if it is checked (`check_lanes`).
 #[inline(always)]
 pub(super) fn articulated_inertias<const W: usize>(d: &mut LaneData<W>) -> Result<(), DynamicsError>
 where
@@ -193,7 +193,7 @@ where
     // Every per-body array re-sliced to the chain's length, so its index needs no bounds check.
     let n = d.plan.len();
     let (plans, axes, armature, ias) = (&d.plan[..n], &d.axis[..n], &d.armature[..n], &mut d.ia[..n]);
-    let (u_col, d_invs) = (&mut d.u_col[..n], &mut d.d_inv[..n]);
+    let (u_col, d_invs, checked) = (&mut d.u_col[..n], &mut d.d_inv[..n], d.checked);
     for i in (0..n).rev() {
         let plan = plans[i];
         let (head, tail) = ias.split_at_mut(i);
@@ -205,7 +205,7 @@ where
             let dd = axes[i].dot(uc) + armature[i];
             let free = plan.free.lanes();
             for (l, dd) in dd.0.iter().enumerate() {
-                if free[l] && !(*dd > 0.0 && *dd < f64::INFINITY) {
+                if free[l] && checked[l] && !(*dd > 0.0 && *dd < f64::INFINITY) {
                     return Err(DynamicsError::Singular { dof: plan.input.unwrap_or(i), value: *dd });
                 }
             }
