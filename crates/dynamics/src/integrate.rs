@@ -167,6 +167,26 @@ pub(crate) fn begin_advance(
     drive: &dyn Drive,
     opts: &StepOptions,
 ) -> Result<(), DynamicsError> {
+    if prepare_advance(model, data, state, effort, drive, opts)? {
+        // The damping operator, frozen over this call's substeps.
+        let mut work = std::mem::take(&mut data.scratch.exp);
+        let r = crba(model, data, &state.q).and_then(|mass| work.decompose(model, mass));
+        data.scratch.exp = work;
+        r?;
+    }
+    Ok(())
+}
+
+/// [`begin_advance`] but the decomposition: true when the exponential integrator needs the mass
+/// matrix at `state.q` for [`crate::exponential::Modes::decompose`] (a damped robot).
+pub(crate) fn prepare_advance(
+    model: &Model,
+    data: &mut Data,
+    state: &mut State,
+    effort: &[f64],
+    drive: &dyn Drive,
+    opts: &StepOptions,
+) -> Result<bool, DynamicsError> {
     check_data(model, data)?;
     let n = model.nv();
     check_len("effort", effort, n)?;
@@ -178,16 +198,9 @@ pub(crate) fn begin_advance(
     saturate(model, effort, &mut data.scratch.effort);
     apply_prescribed(drive, state.t, state, &mut data.scratch.u);
     if opts.integrator == Integrator::Exponential {
-        // The damping operator, frozen over this call's substeps.
-        let mut work = std::mem::take(&mut data.scratch.exp);
-        let r = match work.begin(model) {
-            Ok(true) => crba(model, data, &state.q).and_then(|mass| work.decompose(model, mass)),
-            other => other.map(|_| ()),
-        };
-        data.scratch.exp = work;
-        r?;
+        return data.scratch.exp.begin(model);
     }
-    Ok(())
+    Ok(false)
 }
 
 /// What follows the dynamics of a substep of length `h`: Coulomb friction, position limits, and

@@ -3,13 +3,14 @@
 //! stages is one [`hybrid_lanes`] sweep for all lanes.
 
 use super::limits::finish_substep_lanes;
+use super::mass::{lane_mass_matrix, mass_matrix_lanes};
 use super::robot::{LaneResults, LaneRobot, present};
 use super::simd::{Lanes, Width};
 use super::{LaneData, hybrid_lanes};
 use crate::data::BaseMotion;
 use crate::error::DynamicsError;
 use crate::exponential::{MAX_DOF as N, Modes, exponential_update_lanes};
-use crate::integrate::{Drive, Integrator, StepOptions, begin_advance, end_step, stage_input};
+use crate::integrate::{Drive, Integrator, StepOptions, end_step, prepare_advance, stage_input};
 use crate::model::Model;
 
 /// [`crate::advance`] under the exponential integrator for up to `W` robots at once (lane `l`
@@ -88,8 +89,15 @@ where
     Lanes<W>: Width,
 {
     let mut results: LaneResults<W> = std::array::from_fn(|_| Ok(()));
+    let mut damped = [false; W];
     for (l, r) in present(robots).filter(|&(l, _)| chosen[l]) {
-        results[l] = begin_advance(r.model, r.data, r.state, r.effort, r.drive, opts);
+        match prepare_advance(r.model, r.data, r.state, r.effort, r.drive, opts) {
+            Ok(needs_modes) => damped[l] = needs_modes,
+            Err(e) => results[l] = Err(e),
+        }
+    }
+    if damped.iter().any(|&d| d) {
+        decompose_lanes(lanes, robots, [chosen, damped], &mut results)?;
     }
     for _ in 0..opts.substeps {
         let active: [bool; W] = std::array::from_fn(|l| chosen[l] && results[l].is_ok());
@@ -101,6 +109,40 @@ where
         finish_substep_lanes(lanes, robots, &active, &mut results, opts.dt);
     }
     Ok(results)
+}
+
+/// Each `damped` robot's modal decomposition at the state its step starts from, its mass matrix
+/// from the lanes (which the first stage's sweep then reuses); a robot whose decomposition fails
+/// gets the error. The lanes' rows hold the positions of every `chosen` robot that steps on
+/// (zeros elsewhere), as the first stage has them. Fails for the group when the lanes do.
+fn decompose_lanes<const W: usize>(
+    lanes: &mut LaneData<W>,
+    robots: &mut [Option<LaneRobot<'_>>],
+    [chosen, damped]: [[bool; W]; 2],
+    results: &mut LaneResults<W>,
+) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
+    let rows = lanes.nv;
+    let mut q_rows = [[0.0; W]; N];
+    for (l, r) in present(robots).filter(|&(l, _)| chosen[l] && results[l].is_ok()) {
+        for i in 0..r.model.n_bodies() {
+            if let Some(k) = r.model.dof_of(i) {
+                q_rows[i][l] = r.state.q[k];
+            }
+        }
+    }
+    lanes.check_lanes(damped);
+    let mut mass_rows = [[0.0; W]; N * N];
+    mass_matrix_lanes(lanes, &q_rows[..rows], &mut mass_rows[..rows * rows])?;
+    for (l, r) in present(robots).filter(|&(l, _)| damped[l]) {
+        let n = r.model.nv();
+        let mut mass = [0.0; N * N];
+        lane_mass_matrix(r.model, &mass_rows[..rows * rows], rows, l, &mut mass[..n * n]);
+        results[l] = r.data.scratch.exp.decompose(r.model, &mass[..n * n]);
+    }
+    Ok(())
 }
 
 /// The dynamics of one exponential substep of length `h` for the `active` robots, the other

@@ -13,6 +13,7 @@
 mod evaluate;
 mod integrate;
 mod limits;
+mod mass;
 mod robot;
 mod simd;
 mod spatial;
@@ -259,6 +260,24 @@ fn sweep<const W: usize>(data: &mut LaneData<W>, bias: bool) -> Result<(), Dynam
 where
     Lanes<W>: Width,
 {
+    run_passes(data, Some(bias))
+}
+
+/// Only the positions' part of [`sweep`] (reused as it would be): the placements, joint axes
+/// and rigid and articulated inertias at `lanes_in[0]`.
+fn factorise<const W: usize>(data: &mut LaneData<W>) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
+    run_passes(data, None)
+}
+
+/// The positions' part unless it holds already, then with `solve` = `Some(bias)` the rest of
+/// the sweep.
+fn run_passes<const W: usize>(data: &mut LaneData<W>, solve: Option<bool>) -> Result<(), DynamicsError>
+where
+    Lanes<W>: Width,
+{
     let same_bits = |a: &L<W>, b: &L<W>| a.0.iter().zip(&b.0).all(|(x, y)| x.to_bits() == y.to_bits());
     let at_same = data.factored_at.iter().zip(&data.lanes_in[0]).all(|(a, b)| same_bits(a, b));
     let checked_then = data.checked.iter().zip(&data.factored_checked).all(|(&now, &then)| !now || then);
@@ -268,9 +287,9 @@ where
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has the features the function is compiled for (checked just above).
-        return unsafe { sweep_avx2(data, factored, bias) };
+        return unsafe { sweep_avx2(data, factored, solve) };
     }
-    sweep_generic(data, factored, bias)
+    sweep_generic(data, factored, solve)
 }
 
 /// The sweep compiled for AVX2: the lane operations inline into 256-bit instructions, and a
@@ -278,15 +297,23 @@ where
 /// the bits are those of every other build.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn sweep_avx2<const W: usize>(data: &mut LaneData<W>, factored: bool, bias: bool) -> Result<(), DynamicsError>
+unsafe fn sweep_avx2<const W: usize>(
+    data: &mut LaneData<W>,
+    factored: bool,
+    solve: Option<bool>,
+) -> Result<(), DynamicsError>
 where
     Lanes<W>: Width,
 {
-    sweep_generic(data, factored, bias)
+    sweep_generic(data, factored, solve)
 }
 
 #[inline(always)]
-fn sweep_generic<const W: usize>(data: &mut LaneData<W>, factored: bool, bias: bool) -> Result<(), DynamicsError>
+fn sweep_generic<const W: usize>(
+    data: &mut LaneData<W>,
+    factored: bool,
+    solve: Option<bool>,
+) -> Result<(), DynamicsError>
 where
     Lanes<W>: Width,
 {
@@ -297,6 +324,7 @@ where
         data.factored_checked = data.checked;
     }
     data.factored = true;
+    let Some(bias) = solve else { return Ok(()) };
     if bias {
         sweep::velocities(data);
         sweep::backward_pass(data);
