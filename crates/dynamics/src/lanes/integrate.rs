@@ -1,6 +1,7 @@
-//! The exponential integrator (ETDRK4) for `W` robots at once: each lane's modal decomposition,
-//! friction and limits stay scalar (in the lane's own [`Data`]), and each of a substep's four
-//! stages is one [`hybrid_lanes`] sweep for all lanes.
+//! The exponential integrator (ETDRK4) for `W` robots at once: each lane's modal decomposition
+//! (from a mass matrix of the lanes) and friction stay scalar (in the lane's own [`Data`]), each
+//! of a substep's four stages is one [`hybrid_lanes`] sweep for all lanes, and the limits'
+//! impulse responses are solved on the lanes.
 
 use super::limits::finish_substep_lanes;
 use super::mass::{lane_mass_matrix, mass_matrix_lanes};
@@ -18,8 +19,9 @@ use crate::model::Model;
 /// [`LaneData::for_chains`] at least as long as every chain. Each robot's result
 /// equals its own scalar `advance` up to rounding and is the same bits for any `W` and whatever
 /// the other robots are, so a robot stepped alone (`W` = 1) and in any group agree bit for bit.
-/// A robot's failure is its own: when a stage sweep fails (a singular inertia, a non-finite
-/// position), every robot of the group is stepped again alone from its state before. The error
+/// A robot's failure is its own: when the lanes fail (a singular inertia, a non-finite position,
+/// in a stage's sweep or the factorisation for the decompositions), every robot of the group is
+/// stepped again alone from its state before. The error
 /// is the group's: bad options, more than `W` robots, a base that moves, a robot that does not
 /// fit the lanes, lanes for chains longer than [`crate::exponential::MAX_DOF`] (nothing has
 /// moved then).
@@ -126,14 +128,17 @@ where
 {
     let rows = lanes.nv;
     let mut q_rows = [[0.0; W]; N];
+    let mut stepping = [false; W];
     for (l, r) in present(robots).filter(|&(l, _)| chosen[l] && results[l].is_ok()) {
+        stepping[l] = true;
         for i in 0..r.model.n_bodies() {
             if let Some(k) = r.model.dof_of(i) {
                 q_rows[i][l] = r.state.q[k];
             }
         }
     }
-    lanes.check_lanes(damped);
+    // Checked as the first stage checks them, so that its sweep reuses this factorisation.
+    lanes.check_lanes(stepping);
     let mut mass_rows = [[0.0; W]; N * N];
     mass_matrix_lanes(lanes, &q_rows[..rows], &mut mass_rows[..rows * rows])?;
     for (l, r) in present(robots).filter(|&(l, _)| damped[l]) {

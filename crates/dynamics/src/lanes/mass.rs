@@ -11,7 +11,7 @@ use crate::model::Model;
 /// The joint-space mass matrix `M(q)` of each chain loaded by [`LaneData::load_chain`] at the
 /// positions `q` (one row of `W` values per body row, as [`super::hybrid_lanes`]): `mass[i·n + j]`
 /// (`n` the lanes' rows) holds, per lane, the entry of body rows `i` and `j` (kg·m², kg·m or
-/// kg; 0 where either joint is fixed or absent). The payload is included, the armature not.
+/// kg; 0 where either joint is fixed or absent and the lane's positions are finite). The payload is included, the armature not.
 /// Each lane equals [`crate::crba`] of its robot up to rounding and is the same bits for any
 /// `W` and whatever the other lanes hold. Leaves the lanes factorised at `q`: a sweep at the same
 /// positions next reuses the placements and articulated inertias. A checked lane whose
@@ -72,7 +72,7 @@ pub(crate) fn lane_mass_matrix<const W: usize>(
 mod tests {
     use super::{lane_mass_matrix, mass_matrix_lanes};
     use crate::lanes::{LaneData, Lanes, Width};
-    use crate::{BodyInertia, Data, Joint, JointKind, MdhRow, Model, Tool, crba};
+    use crate::{Actuation, BodyInertia, Data, Joint, JointKind, MdhRow, Model, Tool, crba};
     use glam::{DMat3, DVec3};
 
     /// Uniform in [lo, hi) from a SplitMix64 state.
@@ -96,8 +96,8 @@ mod tests {
         )
     }
 
-    /// A chain of 1-6 joints, revolute, prismatic or (not first) fixed; a payload on the tool
-    /// body of every other seed.
+    /// A chain of 1-6 joints, revolute, prismatic or (not first) fixed, some motion-controlled; a
+    /// payload on the tool body of every other seed.
     fn chain(seed: u64) -> Model {
         let mut s = seed;
         let n = 1 + (uniform(&mut s, 0.0, 6.0) as usize).min(5);
@@ -118,6 +118,9 @@ mod tests {
                 let mut j = Joint::new(kind, MdhRow::new(a, b, c, d).placement());
                 j.parent = i.checked_sub(1);
                 j.body = body(&mut s);
+                if kind != JointKind::Fixed && uniform(&mut s, 0.0, 1.0) < 0.25 {
+                    j.actuation = Actuation::Motion;
+                }
                 j
             })
             .collect();
@@ -126,28 +129,34 @@ mod tests {
         Model::new(joints, DVec3::new(0.0, 0.0, -9.81), Some(tool), payload).expect("a valid chain")
     }
 
-    /// Each lane's mass matrices by degree of freedom, the robots `models` loaded `W` at a time.
-    fn lane_matrices<const W: usize>(models: &[Model], qs: &[Vec<f64>]) -> Vec<Vec<f64>>
+    /// Each lane's mass matrices by degree of freedom, the robots `models` loaded `W` at a time
+    /// (their motion-controlled joints prescribed) into lanes for chains of `bodies` bodies. Each
+    /// group's matrices are asked for twice: the second time from the kept factorisation.
+    fn lane_matrices<const W: usize>(models: &[Model], qs: &[Vec<f64>], bodies: usize) -> Vec<Vec<f64>>
     where
         Lanes<W>: Width,
     {
-        let mut lanes = LaneData::<W>::for_chains(6);
+        let mut lanes = LaneData::<W>::for_chains(bodies);
         let mut out = Vec::new();
         for (group, group_q) in models.chunks(W).zip(qs.chunks(W)) {
-            let mut q_rows = vec![[0.0; W]; 6];
+            let mut q_rows = vec![[0.0; W]; bodies];
             for (l, (m, q)) in group.iter().zip(group_q).enumerate() {
-                lanes.load_chain(l, m, false).unwrap();
+                lanes.load_chain(l, m, true).unwrap();
                 for i in 0..m.n_bodies() {
                     if let Some(k) = m.dof_of(i) {
                         q_rows[i][l] = q[k];
                     }
                 }
             }
-            let mut rows = vec![[0.0; W]; 36];
+            let mut rows = vec![[0.0; W]; bodies * bodies];
             mass_matrix_lanes(&mut lanes, &q_rows, &mut rows).unwrap();
+            let mut again = vec![[f64::NAN; W]; bodies * bodies];
+            mass_matrix_lanes(&mut lanes, &q_rows, &mut again).unwrap();
+            let bits = |m: &[[f64; W]]| m.as_flattened().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&rows), bits(&again), "the kept factorisation gives the same matrices");
             for (l, m) in group.iter().enumerate() {
                 let mut mass = vec![f64::NAN; m.nv() * m.nv()];
-                lane_mass_matrix(m, &rows, 6, l, &mut mass);
+                lane_mass_matrix(m, &rows, bodies, l, &mut mass);
                 out.push(mass);
             }
         }
@@ -160,8 +169,9 @@ mod tests {
         let mut s = 99;
         let qs: Vec<Vec<f64>> =
             models.iter().map(|m| (0..m.nv()).map(|_| uniform(&mut s, -2.0, 2.0)).collect()).collect();
-        let four = lane_matrices::<4>(&models, &qs);
-        let one = lane_matrices::<1>(&models, &qs);
+        let four = lane_matrices::<4>(&models, &qs, 6);
+        let one = lane_matrices::<1>(&models, &qs, 6);
+        let padded = lane_matrices::<1>(&models, &qs, 8);
         for (i, model) in models.iter().enumerate() {
             let mut data = Data::new(model);
             let want = crba(model, &mut data, &qs[i]).unwrap();
@@ -171,6 +181,7 @@ mod tests {
             }
             let bits = |m: &[f64]| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&four[i]), bits(&one[i]), "robot {i}: four lanes and one");
+            assert_eq!(bits(&padded[i]), bits(&one[i]), "robot {i}: padded with absent bodies");
         }
     }
 }
