@@ -1,8 +1,7 @@
 //! [`crate::evaluate_state`] of up to `W` robots at once: the hybrid dynamics at the state a step
 //! ended in, one lane sweep for every robot whose joints are all free.
 
-use super::limits::dof_rows;
-use super::robot::{LaneResults, LaneRobot};
+use super::robot::{LaneResults, LaneRobot, dof_rows};
 use super::simd::{Lanes, Width};
 use super::{LaneData, hybrid_lanes};
 use crate::data::BaseMotion;

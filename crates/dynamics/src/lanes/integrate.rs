@@ -5,7 +5,7 @@
 
 use super::limits::finish_substep_lanes;
 use super::mass::{lane_mass_matrix, mass_matrix_lanes};
-use super::robot::{LaneResults, LaneRobot, present};
+use super::robot::{LaneResults, LaneRobot, position_rows, present};
 use super::simd::{Lanes, Width};
 use super::{LaneData, hybrid_lanes};
 use crate::data::BaseMotion;
@@ -127,16 +127,8 @@ where
     Lanes<W>: Width,
 {
     let rows = lanes.nv;
-    let mut q_rows = [[0.0; W]; N];
-    let mut stepping = [false; W];
-    for (l, r) in present(robots).filter(|&(l, _)| chosen[l] && results[l].is_ok()) {
-        stepping[l] = true;
-        for i in 0..r.model.n_bodies() {
-            if let Some(k) = r.model.dof_of(i) {
-                q_rows[i][l] = r.state.q[k];
-            }
-        }
-    }
+    let stepping: [bool; W] = std::array::from_fn(|l| chosen[l] && results[l].is_ok());
+    let q_rows = position_rows(robots, &stepping);
     // Checked as the first stage checks them, so that its sweep reuses this factorisation.
     lanes.check_lanes(stepping);
     let mut mass_rows = [[0.0; W]; N * N];

@@ -4,14 +4,13 @@
 //! lanes factorise them once (placements and articulated inertias) and that factorisation is
 //! reused by the next stage (or the step's end evaluation); each impulse costs only a solve.
 
-use super::robot::{LaneResults, LaneRobot, present};
+use super::robot::{LaneResults, LaneRobot, dof_rows, position_rows, present};
 use super::simd::{Lanes, Width};
 use super::{LaneData, impulse_response_lanes};
 use crate::error::DynamicsError;
 use crate::exponential::MAX_DOF as N;
 use crate::impulses::{apply_friction, moves_outward, snap_limits, stop_at_limit, stop_outward};
 use crate::integrate::{Integrator, check_finite, friction_weight};
-use crate::model::Model;
 
 /// [`crate::integrate::finish_substep`] of the `active` robots (their results into `results`):
 /// friction, limits, the check that the state is finite. Each robot's joints are stopped in
@@ -72,12 +71,7 @@ where
 {
     lanes.check_lanes(*stepping);
     let rows = lanes.nv;
-    let mut q = [[0.0; W]; N];
-    for (l, r) in present(robots).filter(|&(l, _)| stepping[l]) {
-        for (i, k) in dof_rows(r.model) {
-            q[i][l] = r.state.q[k];
-        }
-    }
+    let q = position_rows(robots, stepping);
     // Per lane, the body row the next round looks from.
     let mut next = [0usize; W];
     loop {
@@ -106,9 +100,4 @@ where
             stop_at_limit(r.state, k, &response[..r.model.nv()]);
         }
     }
-}
-
-/// `(body row i, dof k)` of every movable body of `model`, in body order.
-pub(super) fn dof_rows(model: &Model) -> impl Iterator<Item = (usize, usize)> + '_ {
-    (0..model.n_bodies()).filter_map(|i| model.dof_of(i).map(|k| (i, k)))
 }

@@ -2,6 +2,7 @@
 //! in the world frame), from the same placements and rigid inertias as the lane sweep: at the
 //! positions of the last sweep they cost only the composite sums and the products.
 
+use super::robot::dof_rows;
 use super::simd::{L, Lanes, Width};
 use super::spatial::Sym6;
 use super::{LaneData, check_chains, factorise};
@@ -58,12 +59,9 @@ pub(crate) fn lane_mass_matrix<const W: usize>(
     out: &mut [f64],
 ) {
     let n = model.nv();
-    for i in 0..model.n_bodies() {
-        let Some(ki) = model.dof_of(i) else { continue };
-        for j in 0..model.n_bodies() {
-            if let Some(kj) = model.dof_of(j) {
-                out[ki * n + kj] = rows_mass[i * rows + j][lane];
-            }
+    for (i, ki) in dof_rows(model) {
+        for (j, kj) in dof_rows(model) {
+            out[ki * n + kj] = rows_mass[i * rows + j][lane];
         }
     }
 }

@@ -2,6 +2,7 @@
 
 use crate::data::Data;
 use crate::error::DynamicsError;
+use crate::exponential::MAX_DOF as N;
 use crate::integrate::{Drive, State};
 use crate::model::Model;
 
@@ -33,4 +34,24 @@ pub(super) fn present<'r, 'a>(
     robots: &'r mut [Option<LaneRobot<'a>>],
 ) -> impl Iterator<Item = (usize, &'r mut LaneRobot<'a>)> {
     robots.iter_mut().enumerate().filter_map(|(l, r)| r.as_mut().map(|r| (l, r)))
+}
+
+/// `(body row i, dof k)` of every movable body of `model`, in body order.
+pub(super) fn dof_rows(model: &Model) -> impl Iterator<Item = (usize, usize)> + '_ {
+    (0..model.n_bodies()).filter_map(|i| model.dof_of(i).map(|k| (i, k)))
+}
+
+/// The positions of the `stepping` robots as lane rows (body row `i`, lane `l`), zeros in the
+/// other lanes and rows: what a sweep of those robots loads.
+pub(super) fn position_rows<const W: usize>(
+    robots: &mut [Option<LaneRobot<'_>>],
+    stepping: &[bool; W],
+) -> [[f64; W]; N] {
+    let mut q = [[0.0; W]; N];
+    for (l, r) in present(robots).filter(|&(l, _)| stepping[l]) {
+        for (i, k) in dof_rows(r.model) {
+            q[i][l] = r.state.q[k];
+        }
+    }
+    q
 }
