@@ -19,17 +19,19 @@ mod simd;
 mod spatial;
 mod step;
 mod sweep;
+mod vec3;
 
 use crate::error::{DynamicsError, check_len};
 use crate::model::{Actuation, Model};
 pub use evaluate::evaluate_lanes;
 pub use integrate::advance_lanes;
 pub use robot::{LaneResults, LaneRobot};
-use simd::{L, M3, V3};
+use simd::L;
 pub use simd::{Lanes, Width};
 use spatial::{S6, Sym6};
 pub use step::{damped_net_lanes, euler_step_lanes};
 use sweep::{BodyPlan, LaneJoint};
+use vec3::{M3, V3};
 
 /// Number of robots stepped together.
 pub const LANES: usize = 4;

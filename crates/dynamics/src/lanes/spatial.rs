@@ -1,7 +1,8 @@
 //! Spatial (6-D) vectors and the symmetric 6×6 articulated inertias of `W` lanes, built on the
 //! 3-D lane types of [`super::simd`]: a lane's result is the same bits for any `W`.
 
-use super::simd::{L, Lanes, M3, Mask, Select, V3, Width};
+use super::simd::{L, Lanes, Mask, Select, Width};
+use super::vec3::{M3, V3};
 use std::ops::{Add, AddAssign};
 
 /// A spatial vector (angular, linear) of lanes: motion or force.

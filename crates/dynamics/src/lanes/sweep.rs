@@ -5,8 +5,9 @@
 //! absent bodies pad its chain.
 
 use super::LaneData;
-use super::simd::{L, Lanes, M3, Mask, Select, V3, Width};
+use super::simd::{L, Lanes, Mask, Select, Width};
 use super::spatial::{S6, Sym6};
+use super::vec3::{M3, V3};
 use crate::error::DynamicsError;
 use crate::model::JointKind;
 
