@@ -58,3 +58,13 @@ __all__ = [
     "spec_names",
     "spec_path",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """``aaria.learn`` (and the other optional modules) on first use: they import torch or
+    others only then."""
+    import importlib
+
+    if name in ("learn", "identify", "sysid", "sb3", "minari", "excite"):
+        return importlib.import_module(f"aaria.{name}")
+    raise AttributeError(f"module 'aaria' has no attribute {name!r}")

@@ -1,0 +1,179 @@
+""":func:`fit`: a learned estimator trained on a dataset's records."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+import torch
+
+from aaria.errors import ArgumentError
+from aaria.learn import records
+from aaria.learn.estimator import Estimator
+from aaria.learn.models import build
+from aaria.learn.training import Recipe, split, train
+from aaria.learn.transforms import InputNorm, TargetTransform
+
+if TYPE_CHECKING:
+    from aaria.datasets import Dataset
+
+#: Offset between the noise seeds of successive epochs when training on fresh sensor noise.
+EPOCH_SEED_STEP = 7919
+
+
+def fit(
+    dataset: Dataset,
+    targets: list[str] | tuple[str, ...],
+    *,
+    seed: int = 0,
+    model: str = "cnn",
+    channels: list[str] | None = None,
+    stride: int = 4,
+    context: list[str] | None = None,
+    episodes: Any = None,
+    validation: float = 0.1,
+    epochs: int | None = None,
+    budget: float | None = 600.0,
+    batch_size: int = 64,
+    lr: float = 2e-3,
+    centre: str = "time",
+    decorrelate: bool = True,
+    sensing: dict[str, Any] | None = None,
+    fresh_noise: bool | None = None,
+    model_options: dict[str, Any] | None = None,
+    progress: bool = True,
+) -> Estimator:
+    """Trains an estimator of the labels `targets` (e.g. ``["length", "mass"]``) from the records
+    of the chosen `episodes` of `dataset` (default all; flagged or non-finite ones are left out).
+
+    - `model`: ``"cnn"`` (records whose excitation is timed) or ``"in-context"`` (one model for
+      every morphology; reads `context`, by default the structure labels the dataset has:
+      ``joint_type``, ``motion_controlled``, ``imu_mask``).
+    - `channels`: names or shell patterns (default every channel); every `stride` samples averaged into one.
+    - `validation`: the fraction of the episodes held out (seeded) to pick the best epoch.
+    - `epochs` and/or `budget` (seconds of training) bound the run; see :mod:`aaria.learn.training`.
+    - `sensing`: a ``sensing`` section; the records are then measured again from the clean
+      signals with it, with fresh noise every epoch (``Dataset.measure``); predict on records
+      measured the same way.
+    - `fresh_noise`: new sensor noise every epoch (default: with `sensing`, or when the spec's own
+      sensing is noisy); the dataset's stored noise otherwise.
+    - `centre` (``"time"`` or ``"channel"``) and `decorrelate`: :class:`~aaria.learn.transforms.InputNorm`.
+
+    Deterministic given the seed, torch's thread count and the number of epochs run.
+    """
+    _check_arguments(model, stride, validation, epochs, budget, batch_size, lr, centre)
+    spec = records.InputSpec(records.select_channels(dataset, channels), stride, _context(dataset, model, context))
+    columns = records.target_columns(dataset, targets)
+    chosen = records.episode_indices(dataset, episodes)
+    data = _measure(dataset, chosen, sensing, 0) if sensing is not None else None
+    keep = np.isin(chosen, records.usable(dataset, chosen, data))
+    chosen, data = chosen[keep], None if data is None else data[keep]
+    if len(chosen) < 2:
+        raise ArgumentError("episodes: need at least 2 usable episodes to train on")
+    rng = np.random.default_rng(seed)
+    is_val = np.zeros(len(chosen), bool)
+    is_val[rng.permutation(len(chosen))[: round(validation * len(chosen))]] = True
+    x = records.read_inputs(dataset, spec, chosen, data)
+    c = records.read_context(dataset, spec, chosen)
+    y, m = records.read_targets(dataset, targets, chosen)
+    norm = InputNorm.fit(x[~is_val], centre=centre, decorrelate=decorrelate)
+    transform = TargetTransform.fit(y[~is_val], m[~is_val])
+    z = norm.apply(x)
+    yz = transform.forward(y, m)
+    torch.manual_seed(seed)
+    options = dict(model_options or {})
+    net = build(model, len(spec.channels), x.shape[2], c.shape[1], len(columns), **options)
+    if fresh_noise is None:
+        fresh_noise = sensing is not None or bool(dataset.manifest.get("has_noise"))
+    fresh = _fresh_inputs(dataset, spec, chosen[~is_val], sensing, norm) if fresh_noise else None
+    recipe = Recipe(epochs=epochs, budget=budget, batch_size=batch_size, lr=lr)
+    with _progress(progress) as bar:
+        history = train(
+            net, split(z[~is_val], c[~is_val], yz[~is_val], m[~is_val]), split(z[is_val], c[is_val], yz[is_val], m[is_val]), recipe, seed, fresh, bar
+        )
+    history.update(
+        threads=torch.get_num_threads(),
+        train_episodes=int((~is_val).sum()),
+        val_episodes=int(is_val.sum()),
+        sensing=json.dumps(sensing),
+        fresh_noise=fresh_noise,
+    )
+    net.eval()
+    return Estimator(
+        model=net,
+        kind=model,
+        options=options,
+        inputs=spec,
+        norm=norm,
+        targets=tuple(targets),
+        columns=tuple(columns),
+        transform=transform,
+        spec_hash=records.spec_hash(dataset),
+        spec_name=records.spec_name(dataset),
+        context_width=c.shape[1],
+        history=history,
+    )
+
+
+def _check_arguments(model: str, stride: int, validation: float, epochs: int | None, budget: float | None, batch: int, lr: float, centre: str) -> None:
+    if not (isinstance(stride, int) and stride >= 1):
+        raise ArgumentError(f"stride: a positive integer, got {stride!r}")
+    if not 0.0 <= validation < 1.0:
+        raise ArgumentError(f"validation: a fraction in [0, 1), got {validation!r}")
+    if epochs is None and budget is None:
+        raise ArgumentError("epochs, budget: give at least one bound of the run")
+    if epochs is not None and not (isinstance(epochs, int) and epochs >= 1):
+        raise ArgumentError(f"epochs: a positive integer, got {epochs!r}")
+    if budget is not None and not budget > 0:
+        raise ArgumentError(f"budget: seconds > 0, got {budget!r}")
+    if not (isinstance(batch, int) and batch >= 1) or not lr > 0:
+        raise ArgumentError(f"batch_size, lr: positive, got {batch!r}, {lr!r}")
+    if centre not in ("time", "channel"):
+        raise ArgumentError(f"centre: 'time' or 'channel', got {centre!r}")
+    if model not in ("cnn", "in-context"):
+        raise ArgumentError(f"model: 'cnn' or 'in-context', got {model!r}")
+
+
+def _context(dataset: Dataset, model: str, context: list[str] | None) -> tuple[str, ...]:
+    if context is not None:
+        return tuple(context)
+    return tuple(n for n in records.CONTEXT_LABELS if n in dataset.labels) if model == "in-context" else ()
+
+
+def _measure(dataset: Dataset, episodes: npt.NDArray[np.int64], sensing: dict[str, Any] | None, epoch: int) -> npt.NDArray[np.float32]:
+    """The records of `episodes` measured with `sensing` (None: the spec's) and the noise seeds of
+    `epoch` (epoch 0: the stored seeds)."""
+    seeds = np.asarray(dataset.labels["noise_seed"][episodes], np.int64) + EPOCH_SEED_STEP * epoch
+    return dataset.measure(episodes, sensing=sensing, noise_seeds=seeds)
+
+
+def _fresh_inputs(
+    dataset: Dataset, spec: records.InputSpec, episodes: npt.NDArray[np.int64], sensing: dict[str, Any] | None, norm: InputNorm
+) -> Callable[[int], torch.Tensor]:
+    def fresh(epoch: int) -> torch.Tensor:
+        data = _measure(dataset, episodes, sensing, epoch)
+        return torch.from_numpy(norm.apply(records.read_inputs(dataset, spec, episodes, data)))
+
+    return fresh
+
+
+class _progress:
+    """A tqdm bar over epochs (or nothing)."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.bar: Any = None
+
+    def __enter__(self) -> Any:
+        if self.enabled:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(desc="fit", unit="epoch")
+        return self.bar
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.bar.close()

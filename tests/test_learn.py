@@ -1,0 +1,196 @@
+"""aaria.learn: fit / predict / evaluate / save / load, their errors, the normalisations, the
+command line, and a learning test of the thesis recipe on a small split."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import aaria
+
+torch = pytest.importorskip("torch")
+import aaria.learn  # noqa: E402
+from aaria.learn import records  # noqa: E402
+from aaria.learn.evaluation import Evaluation  # noqa: E402
+from aaria.learn.transforms import InputNorm, TargetTransform  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def beams(tmp_path_factory: pytest.TempPathFactory) -> aaria.datasets.Dataset:
+    spec = aaria.load_spec("thesis-swing")
+    spec["simulation"]["duration"] = 7.0  # past the step's switch-off at 6 s
+    out = tmp_path_factory.mktemp("beams") / "d"
+    return aaria.datasets.load(aaria.datasets.generate(spec, 160, out, seed=4, progress=False))
+
+
+@pytest.fixture(scope="module")
+def robots(tmp_path_factory: pytest.TempPathFactory) -> aaria.datasets.Dataset:
+    spec = aaria.load_spec("aaria-v0")
+    spec["simulation"]["duration"] = 1.0
+    out = tmp_path_factory.mktemp("robots") / "d"
+    return aaria.datasets.load(aaria.datasets.generate(spec, 48, out, seed=2, progress=False))
+
+
+def quick(ds: aaria.datasets.Dataset, **kwargs: Any) -> aaria.learn.Estimator:
+    options: dict[str, Any] = {"episodes": slice(0, 120), "epochs": 2, "budget": None, "progress": False, "seed": 0}
+    options.update(kwargs)
+    return aaria.learn.fit(ds, ["length", "mass"], **options)
+
+
+def test_predict_gives_physical_units_per_target(beams: aaria.datasets.Dataset) -> None:
+    est = quick(beams)
+    pred = est.predict(beams, episodes=slice(120, 160))
+    assert pred.shape == (40, 2) and est.columns == ("length", "mass")
+    assert np.all(pred > 0) and np.all(np.isfinite(pred))
+    # The log-target transform puts an untrained-ish net near the training geometric mean, in metres and kilograms.
+    assert 0.1 < np.median(pred[:, 0]) < 1.5 and 0.1 < np.median(pred[:, 1]) < 60
+
+
+def test_inputs_read_as_arrays_give_the_same_estimates(beams: aaria.datasets.Dataset) -> None:
+    est = quick(beams)
+    idx = np.arange(120, 130)
+    x = records.read_inputs(beams, est.inputs, idx)
+    np.testing.assert_array_equal(est.predict(x), est.predict(beams, episodes=idx))
+    with pytest.raises(aaria.ArgumentError, match="records: need"):
+        est.predict(x[:, :3])
+
+
+def test_save_and_load_give_the_same_estimates(beams: aaria.datasets.Dataset, tmp_path: Path) -> None:
+    est = quick(beams)
+    path = aaria.learn.save(est, tmp_path / "beam.pt")
+    back = aaria.learn.load(path)
+    np.testing.assert_array_equal(back.predict(beams, slice(120, 160)), est.predict(beams, slice(120, 160)))
+    assert back.columns == est.columns and back.spec_hash == est.spec_hash and back.history["epochs"] == 2
+    assert not (tmp_path / "beam.pt.partial").exists()
+
+
+def test_an_estimator_refuses_records_of_another_spec(beams: aaria.datasets.Dataset, robots: aaria.datasets.Dataset) -> None:
+    est = quick(beams)
+    with pytest.raises(aaria.learn.SpecMismatchError, match="trained on records of spec 'thesis-swing'") as info:
+        est.predict(robots)
+    assert isinstance(info.value, ValueError) and isinstance(info.value, aaria.AariaError)
+
+
+def test_not_an_estimator_file_is_a_typed_error(tmp_path: Path) -> None:
+    (tmp_path / "x.pt").write_bytes(b"not a torch file")
+    with pytest.raises(aaria.DatasetError, match="not an estimator file"):
+        aaria.learn.load(tmp_path / "x.pt")
+    with pytest.raises(aaria.ArgumentError, match="no such estimator file"):
+        aaria.learn.load(tmp_path / "missing.pt")
+
+
+def test_same_seed_same_estimator_other_seed_another(beams: aaria.datasets.Dataset) -> None:
+    a, b, c = quick(beams), quick(beams), quick(beams, seed=1)
+    np.testing.assert_array_equal(a.predict(beams, slice(120, 160)), b.predict(beams, slice(120, 160)))
+    assert not np.array_equal(a.predict(beams, slice(120, 160)), c.predict(beams, slice(120, 160)))
+
+
+def test_a_budget_run_is_the_epochs_run_of_as_many_epochs(beams: aaria.datasets.Dataset) -> None:
+    timed = quick(beams, epochs=None, budget=1.5)
+    n = timed.history["epochs"]
+    assert n >= 2 and timed.history["seconds"] < 6
+    counted = quick(beams, epochs=n)
+    np.testing.assert_array_equal(timed.predict(beams, slice(120, 160)), counted.predict(beams, slice(120, 160)))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"targets": ["lenght"]}, "no label 'lenght'"),
+        ({"targets": "length"}, "non-empty list"),
+        ({"targets": ["joint_type"]}, "not a physical quantity"),
+        ({"channels": ["*.nothing"]}, "matches no channel"),
+        ({"stride": 0}, "stride"),
+        ({"epochs": None, "budget": None}, "at least one bound"),
+        ({"validation": 1.0}, "validation"),
+        ({"model": "lstm"}, "model"),
+        ({"episodes": [0]}, "at least 2 usable"),
+        ({"episodes": [10_000]}, "indices must be in"),
+        ({"model_options": {"widht": 3}}, "model_options"),
+    ],
+)
+def test_bad_arguments_raise_typed_errors(beams: aaria.datasets.Dataset, kwargs: dict[str, Any], match: str) -> None:
+    targets = kwargs.pop("targets", ["length", "mass"])
+    options: dict[str, Any] = {"epochs": 1, "budget": None, "progress": False, "episodes": slice(0, 20)}
+    options.update(kwargs)
+    with pytest.raises(aaria.ArgumentError, match=match):
+        aaria.learn.fit(beams, targets, **options)
+
+
+def test_flagged_and_non_finite_records_are_left_out(beams: aaria.datasets.Dataset) -> None:
+    idx = np.arange(10)
+    data = np.array(beams.data[:10])
+    data[3, 50, 2] = np.inf
+    data[7, 10, 0] = np.nan
+    np.testing.assert_array_equal(records.usable(beams, idx, data), [0, 1, 2, 4, 5, 6, 8, 9])
+    est = quick(beams)
+    ev = aaria.learn.evaluate(est, beams, idx, data=data)
+    np.testing.assert_array_equal(ev.episodes, [0, 1, 2, 4, 5, 6, 8, 9])
+
+
+def test_per_joint_labels_count_only_the_joints_a_robot_has(robots: aaria.datasets.Dataset) -> None:
+    idx = np.arange(len(robots))
+    values, mask = records.read_targets(robots, ["length", "payload_mass"], idx)
+    assert values.shape == (len(robots), 7)
+    np.testing.assert_array_equal(mask[:, :6], robots.labels["joint_type"] != 0)
+    assert mask[:, 6].all()
+    est = aaria.learn.fit(robots, ["mass", "payload_mass"], model="in-context", epochs=1, budget=None, stride=5, progress=False)
+    assert est.inputs.context == ("joint_type", "motion_controlled", "imu_mask")
+    assert est.predict(robots, slice(0, 5)).shape == (5, 7)
+    assert est.columns[0] == "mass[0]" and est.columns[-1] == "payload_mass"
+
+
+def test_whitening_decorrelates_nearly_collinear_channels() -> None:
+    rng = np.random.default_rng(0)
+    base = rng.normal(size=(200, 1, 50))
+    x = np.concatenate([base * 50, base * 50 + 1e-2 * rng.normal(size=base.shape), rng.normal(size=base.shape)], axis=1).astype(np.float32)
+    z = InputNorm.fit(x, centre="channel").apply(x).astype(np.float64)
+    cov = np.einsum("nct,ndt->cd", z, z) / (z.shape[0] * z.shape[2])
+    np.testing.assert_allclose(cov, np.eye(3), atol=0.05)
+
+
+def test_targets_in_logs_when_positive_and_back() -> None:
+    y = np.array([[0.2, -1.0], [0.5, 2.0], [1.0, 3.0]])
+    mask = np.ones_like(y, bool)
+    t = TargetTransform.fit(y, mask)
+    assert t.log.tolist() == [True, False]
+    np.testing.assert_allclose(t.inverse(t.forward(y, mask)), y, rtol=1e-6)
+
+
+def test_the_evaluation_tables_its_numbers() -> None:
+    truth = np.array([[1.0], [2.0], [4.0], [8.0]])
+    est = truth * np.array([[1.1], [1.0], [0.9], [1.0]])
+    ev = Evaluation(("m",), np.arange(4), est, truth, np.ones((4, 1), bool), "m", truth[:, 0])
+    np.testing.assert_allclose(ev.mean_relative_error(), [5.0])
+    np.testing.assert_allclose(ev.absolute_error(), [(0.1 + 0.4) / 4])
+    np.testing.assert_allclose(ev.r2(), [1 - np.mean((est - truth) ** 2) / np.var(truth)])
+    assert ev.quartiles().tolist() == [0, 1, 2, 3]
+    assert "| m | 5 % | 10 % | 0 % | 10 % | 0 % |" in ev.table()
+
+
+def test_the_fit_and_evaluate_commands(beams: aaria.datasets.Dataset, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from aaria.cli import main
+
+    model = tmp_path / "m.pt"
+    args = ["fit", str(beams.path), "--targets", "length", "mass", "--out", str(model), "--episodes", "0:120", "--epochs", "1", "--quiet"]
+    assert main(args) == 0
+    assert "cnn estimator of length, mass" in capsys.readouterr().out
+    assert main(["evaluate", str(model), str(beams.path), "--episodes", "120:", "--by", "axis_inertia"]) == 0
+    out = capsys.readouterr().out
+    assert "40 episodes" in out and "| length |" in out and "by axis_inertia" in out
+    assert main(["evaluate", str(model), str(beams.path), "--episodes", "12x"]) == 2
+    assert "--episodes: a range" in capsys.readouterr().err
+
+
+def test_the_thesis_recipe_learns_beams_to_a_few_percent(tmp_path: Path) -> None:
+    """The learning test: 1 800 beams of the full 10-s thesis records, 30 epochs (about half a
+    minute on two cores), scored on 300 beams never seen; the full run (docs/datasets.md) reaches
+    a few tenths of a percent."""
+    ds = aaria.datasets.load(aaria.datasets.generate("thesis-swing", 2100, tmp_path / "d", seed=11, progress=False))
+    est = aaria.learn.fit(ds, ["length", "mass"], episodes=slice(0, 1800), epochs=30, budget=None, seed=0, progress=False)
+    ev = aaria.learn.evaluate(est, ds, slice(1800, 2100), by="axis_inertia")
+    err = ev.mean_relative_error()
+    assert (err < 3.0).all(), ev.table()
