@@ -194,3 +194,16 @@ def test_the_thesis_recipe_learns_beams_to_a_few_percent(tmp_path: Path) -> None
     ev = aaria.learn.evaluate(est, ds, slice(1800, 2100), by="axis_inertia")
     err = ev.mean_relative_error()
     assert (err < 3.0).all(), ev.table()
+
+
+def test_a_few_runaway_records_do_not_set_the_scale() -> None:
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=(500, 2, 40)).astype(np.float32)
+    x[7, 0] *= 1e6  # one record of runaway motion
+    x[:, 1] = 0.0
+    x[3, 1, 5] = 2.0  # a channel almost always zero is left as it is
+    norm = InputNorm.fit(x, centre="channel", decorrelate=False)
+    z = norm.apply(x)
+    assert 0.5 < z[np.arange(500) != 7, 0].std() < 2.0
+    assert np.isfinite(z).all() and np.abs(z[7, 0]).max() < 100
+    assert np.count_nonzero(z[:, 1] != z[0, 1, 0]) == 1

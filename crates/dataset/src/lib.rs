@@ -293,8 +293,27 @@ fn groups(ctx: &EpisodeContext<'_>, episodes: &[Episode]) -> Vec<Group> {
     groups
 }
 
-/// Records one group into its outputs (zeros); returns per member whether it diverged.
-fn record(
+/// Records one group into its outputs (zeros); returns per member whether it diverged. A record
+/// never holds a non-finite value: from the first sample that would (a runaway state beyond
+/// float32's range, or accelerations of one) on, it is zero and the episode is flagged diverged.
+fn record(ctx: &EpisodeContext<'_>, episodes: &[Episode], group: &Group, outs: &mut [&mut [f32]]) -> Vec<bool> {
+    let width = ctx.channels.channels.len();
+    let diverged = record_group(ctx, episodes, group, outs);
+    diverged.into_iter().zip(outs.iter_mut()).map(|(d, out)| cut_at_first_non_finite(out, width) || d).collect()
+}
+
+/// Zeroes `record` (rows of `width` channels) from its first row holding a non-finite value on;
+/// returns whether it had one.
+fn cut_at_first_non_finite(record: &mut [f32], width: usize) -> bool {
+    let Some(row) = record.chunks_exact(width.max(1)).position(|r| r.iter().any(|v| !v.is_finite())) else {
+        return false;
+    };
+    record[row * width..].fill(0.0);
+    true
+}
+
+/// [`record`] before the check of non-finite values.
+fn record_group(
     ctx: &EpisodeContext<'_>,
     episodes: &[Episode],
     Group { path, members }: &Group,
@@ -331,4 +350,19 @@ fn record(
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cut_at_first_non_finite;
+
+    #[test]
+    fn a_record_is_cut_at_its_first_non_finite_sample() {
+        let mut record = vec![1.0, 2.0, 3.0, f32::INFINITY, 5.0, 6.0, 7.0, f32::NAN];
+        assert!(cut_at_first_non_finite(&mut record, 2));
+        assert_eq!(record, [1.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let mut finite = vec![1.0; 6];
+        assert!(!cut_at_first_non_finite(&mut finite, 3));
+        assert_eq!(finite, [1.0; 6]);
+    }
 }

@@ -81,14 +81,16 @@ class Dataset:
         gen = DatasetGenerator(json.dumps(self.manifest["spec"]))
         return gen.measure(clean, ints, None if sensing is None else json.dumps(sensing))
 
-    def torch(self, channels: list[str] | None = None, targets: list[str] | None = None) -> Any:
+    def torch(self, channels: list[str] | None = None, targets: list[str] | None = None, include_diverged: bool = False) -> Any:
         """A ``torch.utils.data.Dataset`` of ``(x, y)``: `x` float32 ``(len(channels), T)`` read
         from the memory map, `y` float32 of the `targets` labels (flattened), e.g.
-        ``["length", "mass"]``."""
+        ``["length", "mass"]``. Episodes flagged ``diverged`` (their records end in zeros where
+        the simulation stopped) are left out unless `include_diverged`; ``.episodes`` lists the
+        episodes it holds."""
         require("torch", "Dataset.torch()")
         from aaria.datasets.torch_view import TorchDataset
 
-        return TorchDataset(self, channels or self.channels, targets or [])
+        return TorchDataset(self, channels or self.channels, targets or [], include_diverged)
 
 
 def load(path: str | Path) -> Dataset:

@@ -1,6 +1,7 @@
 """Normalisations fitted on the training records and targets, stored with an estimator.
 
-- :class:`InputNorm`: every channel centred (on its mean at each sample time, or over the whole
+- :class:`InputNorm`: every channel clipped to a wide robust range (:func:`clip_bounds`),
+  centred (on its mean at each sample time, or over the whole
   record) and the channels decorrelated by ZCA whitening (``z = W (x − μ)``, W = U·diag(1/√(λ +
   ε))·Uᵀ of the channels' covariance). Whitening brings out what two nearly collinear channels
   differ by — a torque and the damping force it mostly drives are such a pair — which a network
@@ -23,9 +24,11 @@ WHITEN_FLOOR = 1e-9
 
 @dataclass
 class InputNorm:
-    """``z = W (x − μ)`` per sample: `mean` ``(C, T)`` (one column repeated when centred per
-    channel), `whiten` ``(C, C)``."""
+    """``z = W (clip(x) − μ)`` per sample: `low`, `high` ``(C,)`` the clip bounds, `mean` ``(C,
+    T)`` (one column repeated when centred per channel), `whiten` ``(C, C)``."""
 
+    low: npt.NDArray[np.float64]
+    high: npt.NDArray[np.float64]
     mean: npt.NDArray[np.float64]
     whiten: npt.NDArray[np.float64]
 
@@ -34,37 +37,63 @@ class InputNorm:
         """Fits on training inputs `x` ``(n, C, T)``; `centre` ``"time"`` (the mean at each sample
         time) or ``"channel"``; `decorrelate` False scales each channel to unit variance only."""
         n, c, t = x.shape
+        low, high = clip_bounds(x)
         mean = np.zeros((c, t))
-        for start in range(0, n, 2048):
-            mean += np.asarray(x[start : start + 2048], np.float64).sum(0)
+        for block in _blocks(x, low, high):
+            mean += block.sum(0)
         mean /= n
         if centre == "channel":
             mean[:] = mean.mean(axis=1, keepdims=True)
         cov = np.zeros((c, c))
-        for start in range(0, n, 2048):
-            d = np.asarray(x[start : start + 2048], np.float64) - mean
+        for block in _blocks(x, low, high):
+            d = block - mean
             cov += np.einsum("nct,ndt->cd", d, d)
         cov /= n * t
         if not decorrelate:
-            return cls(mean, np.diag(1.0 / np.sqrt(np.maximum(np.diag(cov), 1e-30))))
+            return cls(low, high, mean, np.diag(1.0 / np.sqrt(np.maximum(np.diag(cov), 1e-30))))
         lam, u = np.linalg.eigh(cov)
         lam = np.maximum(lam, WHITEN_FLOOR * max(lam.max(), 1e-30))
-        return cls(mean, (u / np.sqrt(lam)) @ u.T)
+        return cls(low, high, mean, (u / np.sqrt(lam)) @ u.T)
 
     def apply(self, x: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
         """Normalised copy of `x` ``(n, C, T)``, float32 (computed in float64)."""
         out = np.empty(x.shape, np.float32)
-        for start in range(0, len(x), 2048):
-            d = np.asarray(x[start : start + 2048], np.float64) - self.mean
-            out[start : start + 2048] = np.einsum("cd,ndt->nct", self.whiten, d)
+        for start, block in zip(range(0, len(x), BLOCK), _blocks(x, self.low, self.high)):
+            out[start : start + BLOCK] = np.einsum("cd,ndt->nct", self.whiten, block - self.mean)
         return out
 
     def to_dict(self) -> dict[str, Any]:
-        return {"mean": self.mean, "whiten": self.whiten}
+        return {"low": self.low, "high": self.high, "mean": self.mean, "whiten": self.whiten}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> InputNorm:
-        return cls(np.asarray(d["mean"], np.float64), np.asarray(d["whiten"], np.float64))
+        return cls(*(np.asarray(d[k], np.float64) for k in ("low", "high", "mean", "whiten")))
+
+
+#: Records per block when normalising.
+BLOCK = 2048
+#: Clip bounds: this many robust standard deviations (from the 1st and 99th percentiles) beyond them.
+CLIP_WIDTH = 10.0
+
+
+def clip_bounds(x: npt.NDArray[np.float32], records: int = 2000) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Per channel, the bounds inputs are clipped to before normalising: the 1st and 99th
+    percentiles over (up to) `records` evenly spaced records, widened by :data:`CLIP_WIDTH` times
+    their spread's robust standard deviation. A few records of runaway motion (a light link spun
+    up to 1e5 rad/s²) would otherwise set a channel's scale and flatten every other record. A
+    channel constant over 98 % of the samples is not clipped."""
+    sample = np.asarray(x[:: max(1, len(x) // records)], np.float64).transpose(1, 0, 2).reshape(x.shape[1], -1)
+    p1, p99 = np.percentile(sample, [1, 99], axis=1)
+    sigma = (p99 - p1) / (2 * 2.326)
+    low, high = p1 - CLIP_WIDTH * sigma, p99 + CLIP_WIDTH * sigma
+    rare = sigma <= 1e-12 * np.maximum(np.abs(p1), np.abs(p99))  # a channel mostly constant: not clipped
+    return np.where(rare, -np.inf, low), np.where(rare, np.inf, high)
+
+
+def _blocks(x: npt.NDArray[np.float32], low: npt.NDArray[np.float64], high: npt.NDArray[np.float64]) -> Any:
+    """`x` in float64 blocks of :data:`BLOCK` records, clipped per channel to [low, high]."""
+    for start in range(0, len(x), BLOCK):
+        yield np.clip(np.asarray(x[start : start + BLOCK], np.float64), low[:, None], high[:, None])
 
 
 @dataclass
