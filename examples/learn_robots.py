@@ -52,18 +52,20 @@ def row(name: str, errors: dict[str, tuple[float, float]], cells: list[str]) -> 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 8000, 32000], help="training-set sizes")
+    parser.add_argument("--pool", type=int, default=None, help="training episodes generated (default the largest size)")
     parser.add_argument("--test", type=int, default=1000, help="held-out robots (dataset seed 50 000)")
     parser.add_argument("--budget", type=float, default=600.0, help="seconds of training per model")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--stride", type=int, default=4, help="samples averaged into one network input")
     parser.add_argument("--out", default="data")
     parser.add_argument("--docs", action="store_true", help="write docs/learn-robots-results.md and docs/img/learn_robots.png")
     args = parser.parse_args()
     start = time.perf_counter()
-    train = aaria.datasets.load(aaria.datasets.generate("aaria-v0", max(args.sizes), Path(args.out) / "aaria-v0-train", seed=0))
+    train = aaria.datasets.load(aaria.datasets.generate("aaria-v0", args.pool or max(args.sizes), Path(args.out) / "aaria-v0-train", seed=0))
     test = aaria.datasets.load(aaria.datasets.generate("aaria-v0", args.test, Path(args.out) / "aaria-v0-test", seed=TEST_SEED))
     print(f"data: {len(train)} + {len(test)} episodes in {time.perf_counter() - start:.0f} s", flush=True)
     low, high = prior_range()
-    episodes = aaria.learn.records.usable(test, np.arange(len(test)))
+    episodes = np.flatnonzero(aaria.learn.records.usable(test, np.arange(len(test))))
     truth, mask = aaria.learn.records.read_targets(test, TARGETS, episodes)
     lines = ["| method | payload | link masses | link lengths | overall | training robots | epochs | time |", "|---" * 8 + "|"]
     lines.append(row("prior's middle", score(np.broadcast_to((low + high) / 2, truth.shape), truth, mask, low, high), ["–", "–", "–"]))
@@ -72,7 +74,17 @@ def main() -> None:
     for size in args.sizes:
         for seed in args.seeds:
             t = time.perf_counter()
-            est = aaria.learn.fit(train, TARGETS, model="in-context", episodes=slice(0, size), seed=seed, budget=args.budget, progress=sys.stderr.isatty())
+            est = aaria.learn.fit(
+                train,
+                TARGETS,
+                model="in-context",
+                episodes=slice(0, size),
+                seed=seed,
+                budget=args.budget,
+                stride=args.stride,
+                fresh_noise=False,
+                progress=sys.stderr.isatty(),
+            )
             errors = score(est.predict(test, episodes), truth, mask, low, high)
             lines.append(row(f"in-context, seed {seed}", errors, [f"{size:,}", str(est.history["epochs"]), f"{time.perf_counter() - t:.0f} s"]))
             curve.append((size, errors))

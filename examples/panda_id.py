@@ -38,6 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "thesis_swing"))
 import experiment as ex  # noqa: E402
 
 import aaria  # noqa: E402
+import aaria.learn  # noqa: E402
 from aaria import identify  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -119,13 +120,16 @@ def payload_rows(ds: aaria.datasets.Dataset, train: range, test: range, epochs: 
     (every 4th sample), by Bayesian least squares (`bayesian`, per test robot), and by stating
     the training robots' mean payload."""
     names = [n for n in ds.channels if any(f".{k}" in n for k in ("tau", "imu")) or ".q" in n and ".qd" not in n]
-    x, y = ex.channel_inputs(ds, names, stride=4), ds.labels["payload_mass"][:, None]
+    y = ds.labels["payload_mass"][:, None]
     tr, te = slice(train.start, train.stop), slice(test.start, test.stop)
     truth = y[te, 0]
     heavy = truth >= 1.0
     lines = ["| payload mass | mean abs error | rel. error, payload ≥ 1 kg |", "|---|---|---|"]
     predictions = [
-        (f"CNN (torque, angle, IMU), training seed {seed}", ex.train_cnn(x[tr], y[tr], epochs, seed=seed, log_targets=False).predict(x[te])[:, 0])
+        (
+            f"CNN (torque, angle, IMU), training seed {seed}",
+            aaria.learn.fit(ds, ["payload_mass"], channels=names, episodes=tr, seed=seed, epochs=epochs, budget=None, progress=False).predict(ds, te)[:, 0],
+        )
         for seed in range(seeds)
     ]
     predictions += [("Bayesian least squares (prior: the training robots)", bayesian), ("prior mean", np.full_like(truth, y[tr].mean()))]

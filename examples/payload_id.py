@@ -39,6 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "thesis_swing"))
 import experiment as ex  # noqa: E402
 
 import aaria  # noqa: E402
+import aaria.learn  # noqa: E402
 from aaria import identify  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -134,11 +135,10 @@ def main() -> None:
     ls_time = time.perf_counter() - start
     print("\n".join(table(predictions, truth, dof)), f"\nleast squares: {ls_time:.0f} s", flush=True)
     names = [c for c in ds.channels if any(f".{k}" in c for k in ("tau", "imu")) or (".q" in c and ".qd" not in c)]
-    x = ex.channel_inputs(ds, names, stride=4)
     start = time.perf_counter()
     for seed in range(args.seeds):
-        trained = ex.train_cnn(x[: args.train], y[: args.train, None], args.epochs, seed=seed, log_targets=False)
-        predictions.append((f"CNN (torque, angle, IMU), training seed {seed}", trained.predict(x[args.train :])[:, 0]))
+        est = aaria.learn.fit(ds, ["payload_mass"], channels=names, episodes=train, seed=seed, epochs=args.epochs, budget=None, progress=sys.stderr.isatty())
+        predictions.append((f"CNN (torque, angle, IMU), training seed {seed}", est.predict(ds, test)[:, 0]))
     cnn_time = time.perf_counter() - start
     predictions.append(("prior mean", np.full_like(truth, y[train].mean())))
     lines = table(predictions, truth, dof)

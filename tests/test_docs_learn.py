@@ -30,7 +30,12 @@ def test_the_shell_block_runs_scaled_down(tmp_path: Path, monkeypatch: pytest.Mo
 
     monkeypatch.chdir(tmp_path)
     (code,) = blocks("bash")
-    scaled = {"--episodes 12000": "--episodes 300", "--episodes 0:10000": "--episodes 0:250", "--budget 300": "--epochs 1 --quiet", "--episodes 10000:": "--episodes 250:"}
+    scaled = {
+        "--episodes 12000": "--episodes 300",
+        "--episodes 0:10000": "--episodes 0:250",
+        "--budget 300": "--epochs 1 --quiet",
+        "--episodes 10000:": "--episodes 250:",
+    }
     for old, new in scaled.items():
         assert old in code, old
         code = code.replace(old, new)

@@ -78,8 +78,17 @@ def test_not_an_estimator_file_is_a_typed_error(tmp_path: Path) -> None:
     (tmp_path / "x.pt").write_bytes(b"not a torch file")
     with pytest.raises(aaria.DatasetError, match="not an estimator file"):
         aaria.learn.load(tmp_path / "x.pt")
-    with pytest.raises(aaria.ArgumentError, match="no such estimator file"):
+    with pytest.raises(aaria.DatasetError, match="no such estimator file"):
         aaria.learn.load(tmp_path / "missing.pt")
+
+
+def test_an_unwritable_path_is_a_typed_error_that_leaves_nothing(beams: aaria.datasets.Dataset, tmp_path: Path) -> None:
+    est = quick(beams, epochs=1)
+    with pytest.raises(aaria.DatasetError, match="cannot write the estimator"):
+        aaria.learn.save(est, tmp_path / "missing" / "m.pt")
+    with pytest.raises(aaria.DatasetError, match="does not exist"):
+        aaria.learn.check_writable(tmp_path / "missing" / "m.pt")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_same_seed_same_estimator_other_seed_another(beams: aaria.datasets.Dataset) -> None:
@@ -91,7 +100,7 @@ def test_same_seed_same_estimator_other_seed_another(beams: aaria.datasets.Datas
 def test_a_budget_run_is_the_epochs_run_of_as_many_epochs(beams: aaria.datasets.Dataset) -> None:
     timed = quick(beams, epochs=None, budget=1.5)
     n = timed.history["epochs"]
-    assert n >= 2 and timed.history["seconds"] < 6
+    assert n == timed.history["planned_epochs"]
     counted = quick(beams, epochs=n)
     np.testing.assert_array_equal(timed.predict(beams, slice(120, 160)), counted.predict(beams, slice(120, 160)))
 
@@ -104,12 +113,18 @@ def test_a_budget_run_is_the_epochs_run_of_as_many_epochs(beams: aaria.datasets.
         ({"targets": ["joint_type"]}, "not a physical quantity"),
         ({"channels": ["*.nothing"]}, "matches no channel"),
         ({"stride": 0}, "stride"),
-        ({"epochs": None, "budget": None}, "at least one bound"),
         ({"validation": 1.0}, "validation"),
         ({"model": "lstm"}, "model"),
         ({"episodes": [0]}, "at least 2 usable"),
         ({"episodes": [10_000]}, "indices must be in"),
+        ({"episodes": [0.5, 1.5]}, "integer indices"),
+        ({"episodes": [True, False]}, "boolean mask needs"),
+        ({"channels": []}, "non-empty list"),
+        ({"seed": -1}, "seed"),
+        ({"budget": float("inf"), "epochs": None}, "finite seconds"),
+        ({"lr": float("nan")}, "lr"),
         ({"model_options": {"widht": 3}}, "model_options"),
+        ({"model_options": {"width": 0}}, "positive integers"),
     ],
 )
 def test_bad_arguments_raise_typed_errors(beams: aaria.datasets.Dataset, kwargs: dict[str, Any], match: str) -> None:
@@ -120,15 +135,33 @@ def test_bad_arguments_raise_typed_errors(beams: aaria.datasets.Dataset, kwargs:
         aaria.learn.fit(beams, targets, **options)
 
 
-def test_flagged_and_non_finite_records_are_left_out(beams: aaria.datasets.Dataset) -> None:
+def test_episodes_by_mask_and_empty_or_misshapen_inputs(beams: aaria.datasets.Dataset) -> None:
+    mask = np.zeros(len(beams), bool)
+    mask[:100] = True
+    est = quick(beams, episodes=mask, epochs=1)
+    assert est.history["train_episodes"] + est.history["val_episodes"] == 100
+    assert est.predict(beams, episodes=[]).shape == (0, 2)
+    with pytest.raises(aaria.ArgumentError, match="one record per chosen episode"):
+        est.predict(beams, episodes=[0, 1], data=np.zeros((2, 10, len(beams.channels)), np.float32))
+    with pytest.raises(aaria.ArgumentError, match="holds no episode"):
+        aaria.learn.evaluate(est, beams, slice(500, None))
+
+
+def test_flagged_and_non_finite_records_are_left_out(beams: aaria.datasets.Dataset, tmp_path: Path) -> None:
     idx = np.arange(10)
     data = np.array(beams.data[:10])
     data[3, 50, 2] = np.inf
     data[7, 10, 0] = np.nan
-    np.testing.assert_array_equal(records.usable(beams, idx, data), [0, 1, 2, 4, 5, 6, 8, 9])
+    np.testing.assert_array_equal(np.flatnonzero(records.usable(beams, idx, data)), [0, 1, 2, 4, 5, 6, 8, 9])
     est = quick(beams)
     ev = aaria.learn.evaluate(est, beams, idx, data=data)
     np.testing.assert_array_equal(ev.episodes, [0, 1, 2, 4, 5, 6, 8, 9])
+    # Robot 15 337 of aaria-v0 runs away and is flagged: neither trained on nor scored.
+    runaway = aaria.datasets.load(aaria.datasets.generate("aaria-v0", 3, tmp_path / "r", seed=15_336, progress=False))
+    assert runaway.labels["diverged"].tolist() == [0, 1, 0]
+    fitted = aaria.learn.fit(runaway, ["mass"], validation=0.0, epochs=1, stride=10, progress=False)
+    assert fitted.history["train_episodes"] == 2
+    assert aaria.learn.evaluate(fitted, runaway).episodes.tolist() == [0, 2]
 
 
 def test_per_joint_labels_count_only_the_joints_a_robot_has(robots: aaria.datasets.Dataset) -> None:
@@ -137,10 +170,22 @@ def test_per_joint_labels_count_only_the_joints_a_robot_has(robots: aaria.datase
     assert values.shape == (len(robots), 7)
     np.testing.assert_array_equal(mask[:, :6], robots.labels["joint_type"] != 0)
     assert mask[:, 6].all()
+    _, imu_mask = records.read_targets(robots, ["imu_position"], idx)
+    np.testing.assert_array_equal(imu_mask, np.repeat(robots.labels["imu_mask"] != 0, 3, axis=1))
+    _, com_mask = records.read_targets(robots, ["payload_com"], idx)
+    assert com_mask.all()  # three entries, but not per joint or per IMU
     est = aaria.learn.fit(robots, ["mass", "payload_mass"], model="in-context", epochs=1, budget=None, stride=5, progress=False)
     assert est.inputs.context == ("joint_type", "motion_controlled", "imu_mask")
     assert est.predict(robots, slice(0, 5)).shape == (5, 7)
     assert est.columns[0] == "mass[0]" and est.columns[-1] == "payload_mass"
+
+
+def test_an_in_context_estimator_saves_loads_and_keeps_its_spec(robots: aaria.datasets.Dataset, beams: aaria.datasets.Dataset, tmp_path: Path) -> None:
+    est = aaria.learn.fit(robots, ["length"], model="in-context", epochs=1, stride=5, progress=False, model_options={"width": 16, "depth": 2})
+    back = aaria.learn.load(aaria.learn.save(est, tmp_path / "r.pt"))
+    np.testing.assert_array_equal(back.predict(robots), est.predict(robots))
+    with pytest.raises(aaria.learn.SpecMismatchError, match="Aaria-v0"):
+        back.predict(beams)
 
 
 def test_whitening_decorrelates_nearly_collinear_channels() -> None:
@@ -183,6 +228,9 @@ def test_the_fit_and_evaluate_commands(beams: aaria.datasets.Dataset, tmp_path: 
     assert "40 episodes" in out and "| length |" in out and "by axis_inertia" in out
     assert main(["evaluate", str(model), str(beams.path), "--episodes", "12x"]) == 2
     assert "--episodes: a range" in capsys.readouterr().err
+    missing = str(tmp_path / "no" / "m.pt")
+    assert main(["fit", str(beams.path), "--targets", "mass", "--out", missing, "--epochs", "1", "--quiet"]) == 2
+    assert "does not exist" in capsys.readouterr().err
 
 
 def test_the_thesis_recipe_learns_beams_to_a_few_percent(tmp_path: Path) -> None:

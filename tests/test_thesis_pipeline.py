@@ -1,5 +1,5 @@
-"""A short version of the thesis experiment (issue 5): the dataset → CNN pipeline learns (error
-well below predicting the mean) and least squares on the regressor is nearly exact."""
+"""A short version of the thesis experiment: least squares on the regressor is nearly exact, and
+the realistic-sensing estimators work (the learned estimator's test is tests/test_learn.py)."""
 
 from __future__ import annotations
 
@@ -22,15 +22,6 @@ def swing(tmp_path_factory: pytest.TempPathFactory) -> aaria.datasets.Dataset:
     spec["simulation"]["duration"] = 7.0  # past the step's switch-off at 6 s
     out = tmp_path_factory.mktemp("swing") / "d"
     return aaria.datasets.load(aaria.datasets.generate(spec, 700, out, seed=1, progress=False))
-
-
-def test_cnn_learns_length_and_mass(swing: aaria.datasets.Dataset) -> None:
-    x, y = ex.inputs(swing), ex.targets(swing)
-    train, test = slice(0, 600), slice(600, 700)
-    trained = ex.train_cnn(x[train], y[train], epochs=12, seed=0)
-    err = ex.relative_errors(trained.predict(x[test]), y[test]).mean(axis=0)
-    baseline = ex.relative_errors(np.broadcast_to(y[train].mean(0), y[test].shape), y[test]).mean(axis=0)
-    assert (err < 0.5 * baseline).all(), (err, baseline)
 
 
 def test_least_squares_is_nearly_exact_on_exact_signals(swing: aaria.datasets.Dataset) -> None:

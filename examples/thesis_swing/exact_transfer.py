@@ -34,6 +34,7 @@ import experiment as ex  # noqa: E402
 from test_trajectory_oracle import radau, thesis_torque  # noqa: E402
 
 import aaria  # noqa: E402
+import aaria.learn  # noqa: E402
 
 Array = npt.NDArray[np.float64]
 KINDS = ("tau", "q", "qd", "qdd")
@@ -196,8 +197,8 @@ def learn(train: aaria.datasets.Dataset, test: aaria.datasets.Dataset, exact: np
     print(f"least squares MRE length / mass: Aaria {ls['aaria'][0]:.2e} / {ls['aaria'][1]:.2e} %,"
           f" exact {ls['exact'][0]:.2e} / {ls['exact'][1]:.2e} % ({time.perf_counter() - t:.0f} s)")
     t = time.perf_counter()
-    trained = ex.train_cnn(ex.inputs(train), ex.targets(train), epochs)
-    pred = {name: trained.predict(ex.inputs(test, data)) for name, data in (("aaria", None), ("exact", exact))}
+    est = aaria.learn.fit(train, list(ex.TARGETS), epochs=epochs, budget=None, progress=False)
+    pred = {name: est.predict(test, data=data) for name, data in (("aaria", None), ("exact", exact))}
     errors = {name: ex.relative_errors(p, truth) for name, p in pred.items()}
     cnn = {name: err.mean(0) for name, err in errors.items()}
     print(f"CNN ({len(train)} episodes, {epochs} epochs, {time.perf_counter() - t:.0f} s) MRE length / mass:"

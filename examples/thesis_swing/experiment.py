@@ -1,5 +1,5 @@
-"""The thesis experiment's pieces: inputs from a dataset, a compact 1-D CNN (PyTorch, CPU), the
-least-squares baseline on the dynamics regressor, and the error tables.
+"""The thesis experiment's pieces: the joint signals of a dataset, the least-squares baseline on
+the dynamics regressor, and the error tables (the learned estimator is `aaria.learn`'s).
 
 The beam is a rod of length L along x of the joint frame with a square section of side w, so
 its first moment about the axis is h = m·L/2 and its inertia about the axis is
@@ -8,13 +8,10 @@ I = m·L²/3 + m·w²/12; least squares identifies (I, h) and these give back L 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-import torch
-from torch import nn
 
 import aaria
 
@@ -68,107 +65,9 @@ def copy_signals(ds: aaria.datasets.Dataset, record: npt.ArrayLike, copy: str, j
     return tau[edge], q[edge], qd[edge], qdd[edge]
 
 
-def inputs(
-    ds: aaria.datasets.Dataset, data: npt.NDArray[np.float32] | None = None, stride: int = 4, window: int | None = None
-) -> npt.NDArray[np.float32]:
-    """``(episodes, channels, T / stride)``: every copy's torque, angle, velocity, acceleration
-    (smoothed and differentiated from the angle with `window`)."""
-    x = joint_signals(ds, data, window)
-    return np.ascontiguousarray(x.reshape(len(x), -1, x.shape[-1])[:, :, ::stride], dtype=np.float32)
-
-
-def channel_inputs(ds: aaria.datasets.Dataset, names: list[str], stride: int) -> npt.NDArray[np.float32]:
-    """``(episodes, len(names), ⌈T / stride⌉)`` float32: the named channels of every episode,
-    every `stride`-th sample, read from the memory map a thousand episodes at a time."""
-    columns = np.array([ds.channel(n) for n in names])
-    out = np.empty((len(ds), len(columns), len(range(0, ds.data.shape[1], stride))), np.float32)
-    for start in range(0, len(ds), 1000):
-        out[start : start + 1000] = np.asarray(ds.data[start : start + 1000, ::stride])[:, :, columns].transpose(0, 2, 1)
-    return out
-
-
 def targets(ds: aaria.datasets.Dataset) -> npt.NDArray[np.float64]:
     """``(episodes, 2)``: length (m) and mass (kg) of the beam."""
     return np.stack([ds.labels[t][:, 0] for t in TARGETS], axis=1)
-
-
-class SwingCNN(nn.Module):  # type: ignore[misc]
-    """Conv1d stack with global average pooling: channels × T in, (log L, log m) out."""
-
-    def __init__(self, channels: int, width: int = 64, outputs: int = len(TARGETS)) -> None:
-        super().__init__()
-        self.net = nn.Sequential(
-            nn.Conv1d(channels, width, 7, stride=2, padding=3),
-            nn.GELU(),
-            nn.Conv1d(width, width, 5, stride=2, padding=2),
-            nn.GELU(),
-            nn.Conv1d(width, width, 5, stride=2, padding=2),
-            nn.GELU(),
-            nn.Conv1d(width, width, 5, stride=2, padding=2),
-            nn.GELU(),
-            nn.AdaptiveAvgPool1d(1),
-            nn.Flatten(),
-            nn.Linear(width, width),
-            nn.GELU(),
-            nn.Linear(width, outputs),
-        )
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.net(x)  # type: ignore[no-any-return]
-
-
-@dataclass
-class Trained:
-    """A trained CNN with the normalisation it was trained with."""
-
-    model: SwingCNN
-    x_scale: npt.NDArray[np.float32]
-    y_mean: npt.NDArray[np.float64]
-    y_std: npt.NDArray[np.float64]
-    log_targets: bool = True
-
-    def predict(self, x: npt.NDArray[np.float32]) -> npt.NDArray[np.float64]:
-        self.model.eval()
-        with torch.no_grad():
-            out = torch.cat([self.model(torch.from_numpy(x[i : i + 1024] / self.x_scale)) for i in range(0, len(x), 1024)])
-        y = out.numpy().astype(np.float64) * self.y_std + self.y_mean
-        return np.exp(y) if self.log_targets else y
-
-
-def train_cnn(
-    x: npt.NDArray[np.float32],
-    y: npt.NDArray[np.float64],
-    epochs: int,
-    seed: int = 0,
-    fresh_inputs: Any = None,
-    batch: int = 128,
-    log_targets: bool = True,
-) -> Trained:
-    """Trains on log targets (or plain ones), standardised, with AdamW and a one-cycle schedule.
-    `fresh_inputs`, if given, is called with the epoch number and returns new inputs for the same
-    episodes (fresh sensor noise every epoch)."""
-    torch.manual_seed(seed)
-    scale = np.maximum(np.abs(x).std(axis=(0, 2), keepdims=True)[0], 1e-6).astype(np.float32)
-    logs = np.log(y) if log_targets else np.asarray(y, np.float64)
-    y_mean, y_std = logs.mean(0), np.maximum(logs.std(0), 1e-12)
-    model = SwingCNN(x.shape[1], outputs=y.shape[1])
-    steps = epochs * int(np.ceil(len(x) / batch))
-    opt = torch.optim.AdamW(model.parameters(), lr=2e-3, weight_decay=1e-4)
-    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=3e-3, total_steps=steps)
-    yt = torch.from_numpy(((logs - y_mean) / y_std).astype(np.float32))
-    rng = np.random.default_rng(seed)
-    for epoch in range(epochs):
-        xe = x if fresh_inputs is None or epoch == 0 else fresh_inputs(epoch)
-        xt = torch.from_numpy(xe / scale)
-        model.train()
-        for idx in np.array_split(rng.permutation(len(x)), int(np.ceil(len(x) / batch))):
-            i = torch.from_numpy(idx)
-            loss = nn.functional.smooth_l1_loss(model(xt[i]), yt[i], beta=0.1)
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
-            sched.step()
-    return Trained(model, scale, y_mean, y_std, log_targets)
 
 
 def least_squares(

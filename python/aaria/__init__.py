@@ -66,5 +66,8 @@ def __getattr__(name: str) -> object:
     import importlib
 
     if name in ("learn", "identify", "sysid", "sb3", "minari", "excite"):
-        return importlib.import_module(f"aaria.{name}")
+        try:
+            return importlib.import_module(f"aaria.{name}")
+        except ImportError as exc:  # an optional dependency is missing: hasattr() says False
+            raise AttributeError(f"aaria.{name} is not available: {exc}") from exc
     raise AttributeError(f"module 'aaria' has no attribute {name!r}")

@@ -209,12 +209,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--overwrite", action="store_true", help="replace the dataset already at --episode")
     p.set_defaults(func=replay)
     from aaria.export import add_export_arguments
+
+    add_export_arguments(sub.add_parser("export", help="write a robot as MJCF/URDF (--mjcf, --urdf), or env rollouts or a dataset directory as an offline-RL dataset (--minari)"))
     from aaria.learn_commands import add_evaluate_arguments, add_fit_arguments
 
     add_fit_arguments(sub.add_parser("fit", help="train a learned estimator of a dataset's labels (aaria.learn; needs torch)"))
     add_evaluate_arguments(sub.add_parser("evaluate", help="score an estimator on a dataset's held-out episodes"))
-
-    add_export_arguments(sub.add_parser("export", help="write a robot as MJCF/URDF (--mjcf, --urdf), or env rollouts or a dataset directory as an offline-RL dataset (--minari)"))
     return parser
 
 

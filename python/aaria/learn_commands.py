@@ -8,7 +8,6 @@ import json
 import time
 from typing import Any
 
-import aaria
 from aaria.errors import ArgumentError
 
 
@@ -41,6 +40,7 @@ def fit(args: argparse.Namespace) -> int:
     import aaria.learn
 
     ds = aaria.datasets.load(args.dataset)
+    aaria.learn.check_writable(args.out)
     est = aaria.learn.fit(
         ds,
         args.targets,
@@ -57,7 +57,8 @@ def fit(args: argparse.Namespace) -> int:
     path = aaria.learn.save(est, args.out)
     h = est.history
     print(f"{path}: {est.kind} estimator of {', '.join(est.columns)} from {len(est.inputs.channels)} channels")
-    print(f"{h['epochs']} epochs on {h['train_episodes']} episodes in {h['seconds']:.0f} s; best validation loss {min(h['val_loss']):.3g} (epoch {h['best_epoch']})")
+    best = min(h["val_loss"])
+    print(f"{h['epochs']} epochs on {h['train_episodes']} episodes in {h['seconds']:.0f} s; best validation loss {best:.3g} (epoch {h['best_epoch']})")
     return 0
 
 
@@ -68,8 +69,9 @@ def evaluate(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     est = aaria.learn.load(args.model)
     ds = aaria.datasets.load(args.dataset)
+    est.check(ds)
     episodes = episode_range(args.episodes)
-    sensing = _sensing(args.sensing)
+    sensing = _sensing(args.sensing) if args.sensing is not None else json.loads(est.history.get("sensing", "null"))
     data = None if sensing is None else ds.measure(episodes, sensing=sensing)
     ev = aaria.learn.evaluate(est, ds, episodes, data=data, by=args.by)
     print(f"{len(ev.episodes)} episodes of {ds.path} in {time.perf_counter() - start:.1f} s")
@@ -86,7 +88,7 @@ def add_fit_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stride", type=int, default=4, help="samples averaged into one network input (default 4)")
     p.add_argument("--episodes", default=":", help="training episodes start:stop (default all); a tenth is held out for validation")
     p.add_argument("--epochs", type=int, default=None, help="epochs (default: as many as the budget allows)")
-    p.add_argument("--budget", type=float, default=600.0, help="seconds of training (default 600)")
+    p.add_argument("--budget", type=float, default=None, help="seconds of training (default 600 without --epochs, none with it)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--sensing", default=None, help="a JSON sensing section: train on the records measured so, fresh noise every epoch")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -98,5 +100,5 @@ def add_evaluate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("dataset", help="a dataset directory of the spec the estimator was trained on")
     p.add_argument("--episodes", default=":", help="episodes to score, start:stop (default all)")
     p.add_argument("--by", default=None, help="label whose quartiles the table splits by (default the first target)")
-    p.add_argument("--sensing", default=None, help="a JSON sensing section to measure the records with, as in training")
+    p.add_argument("--sensing", default=None, help="a JSON sensing section to measure the records with (default: the estimator's training sensing)")
     p.set_defaults(func=evaluate)

@@ -6,8 +6,8 @@ spec randomises (extra ``torch``).
 >>> print(aaria.learn.evaluate(est, ds, slice(10_000, None), by="axis_inertia").table())  # doctest: +SKIP
 >>> aaria.learn.save(est, "beam.pt"); aaria.learn.load("beam.pt")                          # doctest: +SKIP
 
-The recipe (docs/learn.md): inputs centred at each sample time and decorrelated across channels
-(ZCA whitening), targets in logarithms and standardised, AdamW with a warm-up into a cosine
+The recipe (docs/learn.md): inputs clipped to a wide robust range, centred at each sample time
+and decorrelated across channels (ZCA whitening), targets in logarithms and standardised, AdamW with a warm-up into a cosine
 decay bounded by a wall-clock budget, the best validation epoch kept.
 """
 
@@ -17,8 +17,8 @@ from aaria._optional import require
 
 require("torch", "aaria.learn")
 
-from aaria.learn.estimator import Estimator, SpecMismatchError, load, save  # noqa: E402
+from aaria.learn.estimator import Estimator, SpecMismatchError, check_writable, load, save  # noqa: E402
 from aaria.learn.evaluation import Evaluation, evaluate  # noqa: E402
 from aaria.learn.fitting import fit  # noqa: E402
 
-__all__ = ["Estimator", "Evaluation", "SpecMismatchError", "evaluate", "fit", "load", "save"]
+__all__ = ["Estimator", "Evaluation", "SpecMismatchError", "check_writable", "evaluate", "fit", "load", "save"]

@@ -58,6 +58,8 @@ class Estimator:
         ``(n, channels, T')`` in the estimator's channel order and stride, with `context`
         ``(n, K)`` where the model reads context."""
         x, c = self._inputs(source, episodes, data, context)
+        if len(x) == 0:
+            return np.zeros((0, len(self.columns)))
         z = predict_batches(self.model, torch.from_numpy(self.norm.apply(x)), torch.from_numpy(c))
         return self.transform.inverse(z.numpy())
 
@@ -71,11 +73,10 @@ class Estimator:
         x = np.nan_to_num(np.asarray(source, np.float32), nan=0.0, posinf=0.0, neginf=0.0)
         expected = (len(self.inputs.channels), self.norm.mean.shape[1])
         if x.ndim != 3 or x.shape[1:] != expected:
-            raise ArgumentError(
-                f"records: need (n, {expected[0]}, {expected[1]}) inputs ({', '.join(self.inputs.channels[:3])}, … every {self.inputs.stride}th sample), got {x.shape}"
-            )
-        c = np.zeros((len(x), 0), np.float32) if context is None else np.asarray(context, np.float32).reshape(len(x), -1)
-        if c.shape[1] != self.context_width:
+            names = ", ".join(self.inputs.channels[:3])
+            raise ArgumentError(f"records: need (n, {expected[0]}, {expected[1]}) inputs ({names}, …, {self.inputs.stride} samples averaged), got {x.shape}")
+        c = np.zeros((len(x), 0), np.float32) if context is None else np.asarray(context, np.float32)
+        if c.shape != (len(x), self.context_width):
             raise ArgumentError(f"context: this estimator reads {self.context_width} context values per record ({list(self.inputs.context)}), got {c.shape[1]}")
         return x, c
 
@@ -87,9 +88,6 @@ class Estimator:
                 f"{dataset.path} holds spec {records.spec_name(dataset)!r} (hash {records.spec_hash(dataset)[:12]}): "
                 "train one on this spec, or pass the records as arrays to skip the check"
             )
-        missing = [c for c in self.inputs.channels if c not in dataset.channels]
-        if missing:
-            raise SpecMismatchError(f"{dataset.path}: lacks the channels {missing[:4]} this estimator reads")
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -110,16 +108,32 @@ class Estimator:
 
 
 def save(estimator: Estimator, path: str | Path) -> Path:
-    """Writes `estimator` to `path` (a new file beside it, renamed into place)."""
+    """Writes `estimator` to `path` (a new file beside it, renamed into place); a path that
+    cannot be written raises :class:`~aaria.DatasetError` and leaves nothing behind."""
     path = Path(path)
     tmp = path.with_name(path.name + ".partial")
     try:
-        torch.save(estimator.to_dict(), tmp)
+        with open(tmp, "wb") as file:
+            torch.save(estimator.to_dict(), file)
         tmp.replace(path)
-    except OSError as exc:
+    except (OSError, RuntimeError) as exc:
         tmp.unlink(missing_ok=True)
-        raise ArgumentError(f"{path}: cannot write the estimator ({exc})") from exc
+        raise DatasetError(f"{path}: cannot write the estimator ({exc})") from exc
     return path
+
+
+def check_writable(path: str | Path) -> None:
+    """Raises :class:`~aaria.DatasetError` unless an estimator file can be written at `path`
+    (its folder exists and takes a file): checked before a long training."""
+    folder = Path(path).resolve().parent
+    if not folder.is_dir():
+        raise DatasetError(f"{path}: the folder {folder} does not exist")
+    try:
+        with open(folder / (Path(path).name + ".partial"), "wb"):
+            pass
+        (folder / (Path(path).name + ".partial")).unlink()
+    except OSError as exc:
+        raise DatasetError(f"{path}: cannot write here ({exc})") from exc
 
 
 def load(path: str | Path) -> Estimator:
@@ -127,7 +141,7 @@ def load(path: str | Path) -> Estimator:
     try:
         d = torch.load(Path(path), weights_only=True, map_location="cpu")
     except FileNotFoundError:
-        raise ArgumentError(f"{path}: no such estimator file") from None
+        raise DatasetError(f"{path}: no such estimator file") from None
     except Exception as exc:  # noqa: BLE001  (pickle, zip and OS errors alike)
         raise DatasetError(f"{path}: not an estimator file ({exc})") from exc
     if not isinstance(d, dict) or d.get("format") != FORMAT:

@@ -91,15 +91,18 @@ def evaluate(estimator: Estimator, dataset: Dataset, episodes: Any = None, data:
     """Scores `estimator` on the chosen episodes of `dataset` (or on `data`, records shaped like
     them, e.g. ``dataset.measure(...)`` of those episodes), leaving out flagged or non-finite
     ones; quartiles by label `by` (its first entry; default: the first target)."""
+    estimator.check(dataset)
+    key_name = by or estimator.targets[0]
+    if key_name not in dataset.labels:
+        raise ArgumentError(f"by: the dataset has no label {key_name!r}")
     idx = records.episode_indices(dataset, episodes)
-    keep = np.isin(idx, records.usable(dataset, idx, data))
+    if len(idx) == 0:
+        raise ArgumentError(f"episodes: the selection holds no episode (the dataset has {len(dataset)})")
+    keep = records.usable(dataset, idx, data)
     if not keep.any():
         raise ArgumentError("episodes: none of the chosen episodes is usable (all diverged or non-finite)")
     chosen = idx[keep]
     estimate = estimator.predict(dataset, chosen, None if data is None else np.asarray(data)[keep])
     truth, mask = records.read_targets(dataset, estimator.targets, chosen)
-    key_name = by or estimator.targets[0]
-    if key_name not in dataset.labels:
-        raise ArgumentError(f"by: the dataset has no label {key_name!r}")
     key = np.asarray(dataset.labels[key_name][chosen], np.float64).reshape(len(chosen), -1)[:, 0]
     return Evaluation(estimator.columns, chosen, estimate, truth, mask, key_name, key)

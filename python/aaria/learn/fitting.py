@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -24,6 +25,10 @@ if TYPE_CHECKING:
 EPOCH_SEED_STEP = 7919
 
 
+#: Seconds of training when neither `epochs` nor `budget` is given.
+DEFAULT_BUDGET = 600.0
+
+
 def fit(
     dataset: Dataset,
     targets: list[str] | tuple[str, ...],
@@ -36,7 +41,7 @@ def fit(
     episodes: Any = None,
     validation: float = 0.1,
     epochs: int | None = None,
-    budget: float | None = 600.0,
+    budget: float | None = None,
     batch_size: int = 64,
     lr: float = 2e-3,
     centre: str = "time",
@@ -52,9 +57,12 @@ def fit(
     - `model`: ``"cnn"`` (records whose excitation is timed) or ``"in-context"`` (one model for
       every morphology; reads `context`, by default the structure labels the dataset has:
       ``joint_type``, ``motion_controlled``, ``imu_mask``).
-    - `channels`: names or shell patterns (default every channel); every `stride` samples averaged into one.
+    - `channels`: names or shell patterns (default every channel); every `stride` samples
+      averaged into one.
+    - `episodes`: a slice, range, indices or boolean mask.
     - `validation`: the fraction of the episodes held out (seeded) to pick the best epoch.
-    - `epochs` and/or `budget` (seconds of training) bound the run; see :mod:`aaria.learn.training`.
+    - `epochs` and/or `budget` (seconds of training) bound the run (neither: a budget of
+      :data:`DEFAULT_BUDGET` s); see :mod:`aaria.learn.training`.
     - `sensing`: a ``sensing`` section; the records are then measured again from the clean
       signals with it, with fresh noise every epoch (``Dataset.measure``); predict on records
       measured the same way.
@@ -64,43 +72,30 @@ def fit(
 
     Deterministic given the seed, torch's thread count and the number of epochs run.
     """
-    _check_arguments(model, stride, validation, epochs, budget, batch_size, lr, centre)
+    _check_arguments(seed, model, stride, validation, epochs, budget, batch_size, lr, centre)
+    if epochs is None and budget is None:
+        budget = DEFAULT_BUDGET
     spec = records.InputSpec(records.select_channels(dataset, channels), stride, _context(dataset, model, context))
     columns = records.target_columns(dataset, targets)
-    chosen = records.episode_indices(dataset, episodes)
-    data = _measure(dataset, chosen, sensing, 0) if sensing is not None else None
-    keep = np.isin(chosen, records.usable(dataset, chosen, data))
-    chosen, data = chosen[keep], None if data is None else data[keep]
-    if len(chosen) < 2:
-        raise ArgumentError("episodes: need at least 2 usable episodes to train on")
-    rng = np.random.default_rng(seed)
-    is_val = np.zeros(len(chosen), bool)
-    is_val[rng.permutation(len(chosen))[: round(validation * len(chosen))]] = True
-    x = records.read_inputs(dataset, spec, chosen, data)
-    c = records.read_context(dataset, spec, chosen)
+    chosen, data = _usable_episodes(dataset, records.episode_indices(dataset, episodes), sensing)
+    is_val = _validation_split(len(chosen), validation, seed)
+    x, c = records.read_inputs(dataset, spec, chosen, data), records.read_context(dataset, spec, chosen)
     y, m = records.read_targets(dataset, targets, chosen)
     norm = InputNorm.fit(x[~is_val], centre=centre, decorrelate=decorrelate)
     transform = TargetTransform.fit(y[~is_val], m[~is_val])
-    z = norm.apply(x)
-    yz = transform.forward(y, m)
+    z, yz = norm.apply(x), transform.forward(y, m)
+    del x
     torch.manual_seed(seed)
     options = dict(model_options or {})
-    net = build(model, len(spec.channels), x.shape[2], c.shape[1], len(columns), **options)
+    net = build(model, len(spec.channels), z.shape[2], c.shape[1], len(columns), **options)
     if fresh_noise is None:
         fresh_noise = sensing is not None or bool(dataset.manifest.get("has_noise"))
     fresh = _fresh_inputs(dataset, spec, chosen[~is_val], sensing, norm) if fresh_noise else None
-    recipe = Recipe(epochs=epochs, budget=budget, batch_size=batch_size, lr=lr)
+    train_split, val_split = split(z[~is_val], c[~is_val], yz[~is_val], m[~is_val]), split(z[is_val], c[is_val], yz[is_val], m[is_val])
     with _progress(progress) as bar:
-        history = train(
-            net, split(z[~is_val], c[~is_val], yz[~is_val], m[~is_val]), split(z[is_val], c[is_val], yz[is_val], m[is_val]), recipe, seed, fresh, bar
-        )
-    history.update(
-        threads=torch.get_num_threads(),
-        train_episodes=int((~is_val).sum()),
-        val_episodes=int(is_val.sum()),
-        sensing=json.dumps(sensing),
-        fresh_noise=fresh_noise,
-    )
+        history = train(net, train_split, val_split, Recipe(epochs=epochs, budget=budget, batch_size=batch_size, lr=lr), seed, fresh, bar)
+    history.update(threads=torch.get_num_threads(), train_episodes=int((~is_val).sum()), val_episodes=int(is_val.sum()))
+    history.update(sensing=json.dumps(sensing), fresh_noise=bool(fresh_noise))
     net.eval()
     return Estimator(
         model=net,
@@ -118,23 +113,43 @@ def fit(
     )
 
 
-def _check_arguments(model: str, stride: int, validation: float, epochs: int | None, budget: float | None, batch: int, lr: float, centre: str) -> None:
-    if not (isinstance(stride, int) and stride >= 1):
-        raise ArgumentError(f"stride: a positive integer, got {stride!r}")
-    if not 0.0 <= validation < 1.0:
-        raise ArgumentError(f"validation: a fraction in [0, 1), got {validation!r}")
-    if epochs is None and budget is None:
-        raise ArgumentError("epochs, budget: give at least one bound of the run")
-    if epochs is not None and not (isinstance(epochs, int) and epochs >= 1):
-        raise ArgumentError(f"epochs: a positive integer, got {epochs!r}")
-    if budget is not None and not budget > 0:
-        raise ArgumentError(f"budget: seconds > 0, got {budget!r}")
-    if not (isinstance(batch, int) and batch >= 1) or not lr > 0:
-        raise ArgumentError(f"batch_size, lr: positive, got {batch!r}, {lr!r}")
-    if centre not in ("time", "channel"):
-        raise ArgumentError(f"centre: 'time' or 'channel', got {centre!r}")
-    if model not in ("cnn", "in-context"):
-        raise ArgumentError(f"model: 'cnn' or 'in-context', got {model!r}")
+def _usable_episodes(
+    dataset: Dataset, chosen: npt.NDArray[np.int64], sensing: dict[str, Any] | None
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float32] | None]:
+    """The chosen episodes fit to learn from, and their records measured with `sensing` (None:
+    read from the dataset)."""
+    data = _measure(dataset, chosen, sensing, 0) if sensing is not None else None
+    keep = records.usable(dataset, chosen, data)
+    if keep.sum() < 2:
+        raise ArgumentError(f"episodes: need at least 2 usable episodes to train on, {int(keep.sum())} of {len(chosen)} chosen are")
+    return chosen[keep], None if data is None else data[keep]
+
+
+def _validation_split(n: int, validation: float, seed: int) -> npt.NDArray[np.bool_]:
+    """Which of `n` episodes are held out: a seeded `validation` fraction, at least one left to
+    train on."""
+    is_val = np.zeros(n, bool)
+    is_val[np.random.default_rng(seed).permutation(n)[: min(round(validation * n), n - 1)]] = True
+    return is_val
+
+
+def _check_arguments(seed: Any, model: str, stride: Any, validation: Any, epochs: Any, budget: Any, batch: Any, lr: Any, centre: str) -> None:
+    def number(x: Any) -> bool:
+        return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool) and math.isfinite(float(x))
+
+    checks = [
+        (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0, f"seed: a non-negative integer, got {seed!r}"),
+        (isinstance(stride, (int, np.integer)) and stride >= 1, f"stride: a positive integer, got {stride!r}"),
+        (number(validation) and 0.0 <= validation < 1.0, f"validation: a fraction in [0, 1), got {validation!r}"),
+        (epochs is None or (isinstance(epochs, (int, np.integer)) and epochs >= 1), f"epochs: a positive integer, got {epochs!r}"),
+        (budget is None or (number(budget) and budget > 0), f"budget: finite seconds > 0, got {budget!r}"),
+        (isinstance(batch, (int, np.integer)) and batch >= 1 and number(lr) and lr > 0, f"batch_size, lr: positive, got {batch!r}, {lr!r}"),
+        (centre in ("time", "channel"), f"centre: 'time' or 'channel', got {centre!r}"),
+        (model in ("cnn", "in-context"), f"model: 'cnn' or 'in-context', got {model!r}"),
+    ]
+    for ok, message in checks:
+        if not ok:
+            raise ArgumentError(message)
 
 
 def _context(dataset: Dataset, model: str, context: list[str] | None) -> tuple[str, ...]:

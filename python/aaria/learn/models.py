@@ -58,8 +58,8 @@ class _ConditionedBlock(nn.Module):  # type: ignore[misc]
 
 
 class InContextEncoder(nn.Module):  # type: ignore[misc]
-    """Stem (stride `stem_stride`), `depth` conditioned residual blocks (dilations 1, 2, 4, …,
-    halving the time axis after every second block), attention pooling with `heads` heads plus
+    """Stem (stride `stem_stride`), `depth` conditioned residual blocks (dilations 1, 2, 4 in
+    turn, halving the time axis after every second block), attention pooling with `heads` heads plus
     the mean, and a head that also reads the context."""
 
     def __init__(self, channels: int, samples: int, context: int, outputs: int, width: int = 96, depth: int = 6, heads: int = 4, stem_stride: int = 2) -> None:
@@ -89,7 +89,10 @@ def build(kind: str, channels: int, samples: int, context: int, outputs: int, **
 
     if kind not in MODELS:
         raise ArgumentError(f"model: {kind!r} is not one of {sorted(MODELS)}")
+    bad = {k: v for k, v in kwargs.items() if not (isinstance(v, int) and not isinstance(v, bool) and v >= 1)}
+    if bad:
+        raise ArgumentError(f"model_options: sizes are positive integers, got {bad}")
     try:
         return MODELS[kind](channels, samples, context, outputs, **kwargs)
-    except TypeError as exc:
+    except (TypeError, ValueError, RuntimeError) as exc:
         raise ArgumentError(f"model_options: {exc}") from None

@@ -27,6 +27,10 @@ if TYPE_CHECKING:
 #: Labels that describe the robot's structure, not its parameters: the context an in-context
 #: model reads beside the record (one-hot joint types, motion control, IMU presence).
 CONTEXT_LABELS = ("joint_type", "motion_controlled", "imu_mask")
+#: Labels with one entry (or block) per joint slot: they count only where the joint exists.
+PER_JOINT = ("alpha", "a", "theta", "d", "length", "mass", "com", "inertia", "axis_inertia", "density", "damping", "friction")
+#: Labels with one entry (or block) per IMU slot: they count only where ``imu_mask`` is set.
+PER_IMU = ("imu_position",)
 #: Joint types of the ``joint_type`` label: 0 none, 1 revolute, 2 prismatic, 3 fixed.
 JOINT_TYPES = 4
 #: Episodes read from the memory map at a time.
@@ -65,8 +69,8 @@ def select_channels(dataset: Dataset, patterns: list[str] | tuple[str, ...] | No
     channel), in the dataset's order."""
     if patterns is None:
         return tuple(dataset.channels)
-    if isinstance(patterns, str):
-        raise ArgumentError("channels: a list of names or patterns, not one string")
+    if isinstance(patterns, str) or len(patterns) == 0:
+        raise ArgumentError("channels: a non-empty list of names or patterns, not one string")
     for p in patterns:
         if not any(fnmatch.fnmatchcase(c, p) for c in dataset.channels):
             raise ArgumentError(f"channels: {p!r} matches no channel of the dataset; channels are e.g. {dataset.channels[:4]}")
@@ -74,13 +78,24 @@ def select_channels(dataset: Dataset, patterns: list[str] | tuple[str, ...] | No
 
 
 def episode_indices(dataset: Dataset, episodes: slice | range | npt.ArrayLike | None) -> npt.NDArray[np.int64]:
-    """The chosen episodes as indices (``None``: all)."""
+    """The chosen episodes as indices: ``None`` (all), a slice, a range, integer indices or a
+    boolean mask over the episodes."""
     n = len(dataset)
     if episodes is None:
         return np.arange(n)
-    if isinstance(episodes, slice):
-        return np.arange(n)[episodes]
-    idx = np.asarray(episodes, dtype=np.int64).reshape(-1)
+    try:
+        if isinstance(episodes, slice):
+            return np.arange(n)[episodes]
+        given = np.asarray(episodes).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise ArgumentError(f"episodes: a slice, a range, indices or a boolean mask ({exc})") from None
+    if given.dtype == bool:
+        if given.size != n:
+            raise ArgumentError(f"episodes: a boolean mask needs {n} entries, got {given.size}")
+        return np.flatnonzero(given)
+    if given.size and not np.issubdtype(given.dtype, np.integer):
+        raise ArgumentError(f"episodes: integer indices, got {given.dtype}")
+    idx = given.astype(np.int64)
     if idx.size and (idx.min() < 0 or idx.max() >= n):
         raise ArgumentError(f"episodes: indices must be in 0..{n - 1}")
     return idx
@@ -107,8 +122,9 @@ def _records(dataset: Dataset, episodes: npt.NDArray[np.int64], data: Any) -> An
     """The record array to read: the memory map, or `data` (row k is episode ``episodes[k]``)."""
     if data is None:
         return dataset.data
-    if np.ndim(data) != 3 or np.shape(data)[0] != len(episodes) or np.shape(data)[2] != len(dataset.channels):
-        raise ArgumentError(f"data: need ({len(episodes)}, T, {len(dataset.channels)}): one record per chosen episode, got {np.shape(data)}")
+    expected = (len(episodes), dataset.data.shape[1], len(dataset.channels))
+    if np.shape(data) != expected:
+        raise ArgumentError(f"data: need {expected}: one record per chosen episode, like the dataset's, got {np.shape(data)}")
     return data
 
 
@@ -162,26 +178,35 @@ def read_targets(
     """``(values, mask)``, both ``(len(episodes), columns)``: the targets' entries and which of
     them the robot has (a per-joint entry of a slot without a joint does not count)."""
     values, masks = [], []
-    slots = dataset.labels["joint_type"].shape[1] if "joint_type" in dataset.labels else -1
     for t in targets:
         label = np.asarray(dataset.labels[t][episodes], np.float64)
-        if label.ndim >= 2 and label.shape[1] == slots:
-            present = dataset.labels["joint_type"][episodes] != 0
-            mask = np.broadcast_to(present.reshape(present.shape + (1,) * (label.ndim - 2)), label.shape)
-        else:
+        present = _slots_present(dataset, t, episodes)
+        if present is None:
             mask = np.ones(label.shape, bool)
+        else:
+            mask = np.broadcast_to(present.reshape(present.shape + (1,) * (label.ndim - 2)), label.shape)
         values.append(label.reshape(len(episodes), -1))
         masks.append(mask.reshape(len(episodes), -1))
     v, m = np.concatenate(values, axis=1), np.concatenate(masks, axis=1)
     return v, m & np.isfinite(v)
 
 
-def usable(dataset: Dataset, episodes: npt.NDArray[np.int64], data: Any = None) -> npt.NDArray[np.int64]:
-    """The episodes of `episodes` fit to learn from or score: not flagged ``diverged`` and with
-    every value of the record finite (`data`: as in :func:`read_inputs`)."""
+def _slots_present(dataset: Dataset, label: str, episodes: npt.NDArray[np.int64]) -> npt.NDArray[np.bool_] | None:
+    """Per episode and slot, whether the slot of a per-joint or per-IMU label is filled (None for
+    a label of neither kind)."""
+    if label in PER_JOINT and "joint_type" in dataset.labels:
+        return np.asarray(dataset.labels["joint_type"][episodes]) != 0
+    if label in PER_IMU and "imu_mask" in dataset.labels:
+        return np.asarray(dataset.labels["imu_mask"][episodes]) != 0
+    return None
+
+
+def usable(dataset: Dataset, episodes: npt.NDArray[np.int64], data: Any = None) -> npt.NDArray[np.bool_]:
+    """Per chosen episode, whether it is fit to learn from or score: not flagged ``diverged`` and
+    with every value of the record finite (`data`: as in :func:`read_inputs`)."""
     keep = np.ones(len(episodes), bool)
     if "diverged" in dataset.labels:
         keep &= dataset.labels["diverged"][episodes] == 0
     for start, block in _blocks(dataset, episodes, data):
         keep[start : start + len(block)] &= np.isfinite(block).all(axis=(1, 2))
-    return episodes[keep]
+    return keep

@@ -1,11 +1,12 @@
 """The training loop of :func:`aaria.learn.fit`: AdamW, a linear warm-up into a cosine decay
 to zero over the run, masked mean-squared error in the standardised target space, the best
-validation epoch kept, early stopping when validation stops improving.
+validation epoch kept.
 
 A run is bounded by `epochs`, by a wall-clock `budget` (seconds), or both. With a budget, the
 first epoch is timed and the number of epochs set from it, so that the schedule still anneals to
-zero within the budget; the run is then deterministic given the seed, the thread count and that
-number (``history["epochs"]``), which ``epochs=`` reproduces exactly.
+zero within the budget (at least the warm-up and one epoch more run, however long they take);
+the run is then deterministic given the seed, the thread count and that number
+(``history["epochs"]``), which ``epochs=`` reproduces exactly.
 """
 
 from __future__ import annotations
@@ -25,8 +26,7 @@ from torch import nn
 @dataclass
 class Recipe:
     """How to train: `epochs` and/or `budget` (s) bound the run; `batch_size`, peak learning rate
-    `lr`, `weight_decay`, the linear warm-up in epochs, and `patience` (epochs without a better
-    validation loss before stopping; None: never)."""
+    `lr`, `weight_decay` and the linear warm-up in epochs."""
 
     epochs: int | None = None
     budget: float | None = 600.0
@@ -34,7 +34,6 @@ class Recipe:
     lr: float = 2e-3
     weight_decay: float = 1e-4
     warmup: float = 1.0
-    patience: int | None = None
 
 
 @dataclass
@@ -102,7 +101,7 @@ def train(
     optimiser = torch.optim.AdamW(model.parameters(), lr=recipe.lr, weight_decay=recipe.weight_decay)
     scheduler = _schedule(optimiser, recipe, per_epoch, total)
     history: dict[str, Any] = {"train_loss": [], "val_loss": [], "best_epoch": 0, "seconds": 0.0}
-    best, best_state, start, stale = math.inf, None, time.perf_counter(), 0
+    best, best_state, start = math.inf, None, time.perf_counter()
     epoch = 0
     while epoch < planned:
         x = train_split.x if fresh_inputs is None else fresh_inputs(epoch)  # epoch 0 as well: timed like the rest
@@ -113,17 +112,13 @@ def train(
             planned = min(planned, fits)
             total[0] = planned * per_epoch
         if history["val_loss"][-1] < best:
-            best, best_state, stale = history["val_loss"][-1], {k: v.clone() for k, v in model.state_dict().items()}, 0
+            best, best_state = history["val_loss"][-1], {k: v.clone() for k, v in model.state_dict().items()}
             history["best_epoch"] = epoch
-        else:
-            stale += 1
         epoch += 1
         if progress is not None:
             progress.total = planned
             progress.set_postfix(train=f"{history['train_loss'][-1]:.2e}", val=f"{history['val_loss'][-1]:.2e}", refresh=False)
             progress.update(1)
-        if recipe.patience is not None and stale >= recipe.patience:
-            break
     if best_state is not None:
         model.load_state_dict(best_state)
     history["epochs"] = epoch

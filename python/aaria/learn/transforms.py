@@ -49,11 +49,7 @@ class InputNorm:
             d = block - mean
             cov += np.einsum("nct,ndt->cd", d, d)
         cov /= n * t
-        if not decorrelate:
-            return cls(low, high, mean, np.diag(1.0 / np.sqrt(np.maximum(np.diag(cov), 1e-30))))
-        lam, u = np.linalg.eigh(cov)
-        lam = np.maximum(lam, WHITEN_FLOOR * max(lam.max(), 1e-30))
-        return cls(low, high, mean, (u / np.sqrt(lam)) @ u.T)
+        return cls(low, high, mean, _whitening(cov) if decorrelate else _scaling(cov))
 
     def apply(self, x: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
         """Normalised copy of `x` ``(n, C, T)``, float32 (computed in float64)."""
@@ -70,6 +66,24 @@ class InputNorm:
         return cls(*(np.asarray(d[k], np.float64) for k in ("low", "high", "mean", "whiten")))
 
 
+def _scaling(cov: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """Diagonal: each channel to unit variance; a channel whose variance is below
+    :data:`WHITEN_FLOOR` of the largest gets gain 0 (it was constant in training)."""
+    var = np.diag(cov)
+    keep = var > WHITEN_FLOOR * max(var.max(), 1e-300)
+    return np.diag(np.where(keep, 1.0 / np.sqrt(np.where(keep, var, 1.0)), 0.0))
+
+
+def _whitening(cov: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """ZCA: U·diag(g)·Uᵀ with g = 1/√λ; a direction whose eigenvalue is below
+    :data:`WHITEN_FLOOR` of the largest gets g = 0 (the training data never moved along it, and
+    noise there at prediction must not be amplified)."""
+    lam, u = np.linalg.eigh(cov)
+    keep = lam > WHITEN_FLOOR * max(lam.max(), 1e-300)
+    g = np.where(keep, 1.0 / np.sqrt(np.where(keep, lam, 1.0)), 0.0)
+    return (u * g) @ u.T
+
+
 #: Records per block when normalising.
 BLOCK = 2048
 #: Clip bounds: this many robust standard deviations (from the 1st and 99th percentiles) beyond them.
@@ -81,13 +95,21 @@ def clip_bounds(x: npt.NDArray[np.float32], records: int = 2000) -> tuple[npt.ND
     percentiles over (up to) `records` evenly spaced records, widened by :data:`CLIP_WIDTH` times
     their spread's robust standard deviation. A few records of runaway motion (a light link spun
     up to 1e5 rad/s²) would otherwise set a channel's scale and flatten every other record. A
-    channel constant over 98 % of the samples is not clipped."""
+    channel constant over 98 % of the samples takes its percentiles from its other samples; a
+    channel constant throughout is not clipped."""
     sample = np.asarray(x[:: max(1, len(x) // records)], np.float64).transpose(1, 0, 2).reshape(x.shape[1], -1)
-    p1, p99 = np.percentile(sample, [1, 99], axis=1)
-    sigma = (p99 - p1) / (2 * 2.326)
-    low, high = p1 - CLIP_WIDTH * sigma, p99 + CLIP_WIDTH * sigma
-    rare = sigma <= 1e-12 * np.maximum(np.abs(p1), np.abs(p99))  # a channel mostly constant: not clipped
-    return np.where(rare, -np.inf, low), np.where(rare, np.inf, high)
+    low, high = np.full(len(sample), -np.inf), np.full(len(sample), np.inf)
+    for c, values in enumerate(sample):
+        p1, p99 = np.percentile(values, [1, 99])
+        if p99 - p1 <= 1e-12 * max(abs(p1), abs(p99)):  # mostly constant: spread from the rest
+            middle = np.median(values)
+            moving = values[values != middle]
+            if moving.size == 0:
+                continue
+            p1, p99 = min(middle, np.percentile(moving, 1)), max(middle, np.percentile(moving, 99))
+        sigma = (p99 - p1) / (2 * 2.326)
+        low[c], high[c] = p1 - CLIP_WIDTH * sigma, p99 + CLIP_WIDTH * sigma
+    return low, high
 
 
 def _blocks(x: npt.NDArray[np.float32], low: npt.NDArray[np.float64], high: npt.NDArray[np.float64]) -> Any:
@@ -98,31 +120,35 @@ def _blocks(x: npt.NDArray[np.float32], low: npt.NDArray[np.float64], high: npt.
 
 @dataclass
 class TargetTransform:
-    """Per column: ``y' = (f(y) − mean) / std`` with f = log where `log` is set."""
+    """Per column: ``y' = (f(y) − mean) / std`` with f = log where `log` is set; values below
+    `floor` (a tenth of the smallest training value) are read as the floor, so a zero the
+    training set lacked cannot become −∞."""
 
     log: npt.NDArray[np.bool_]
     mean: npt.NDArray[np.float64]
     std: npt.NDArray[np.float64]
+    floor: npt.NDArray[np.float64]
 
     @classmethod
     def fit(cls, y: npt.NDArray[np.float64], mask: npt.NDArray[np.bool_]) -> TargetTransform:
         """Fits on the training targets `y` ``(n, k)``, counting only entries where `mask`."""
         k = y.shape[1]
-        log, mean, std = np.zeros(k, bool), np.zeros(k), np.ones(k)
+        log, mean, std, floor = np.zeros(k, bool), np.zeros(k), np.ones(k), np.ones(k)
         for j in range(k):
             v = y[mask[:, j], j]
             if v.size == 0:
                 continue
             log[j] = bool((v > 0).all())
+            floor[j] = v.min() / 10 if log[j] else 1.0
             f = np.log(v) if log[j] else v
             mean[j] = f.mean()
             std[j] = f.std() if f.std() > 1e-12 * max(1.0, abs(f.mean())) else 1.0
-        return cls(log, mean, std)
+        return cls(log, mean, std, floor)
 
     def forward(self, y: npt.NDArray[np.float64], mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.float32]:
         """Transformed targets, 0 where not `mask`."""
         safe = np.where(mask, y, np.where(self.log, 1.0, 0.0))
-        f = np.where(self.log, np.log(np.where(self.log, np.maximum(safe, 1e-300), 1.0)), safe)
+        f = np.where(self.log, np.log(np.where(self.log, np.maximum(safe, self.floor), 1.0)), safe)
         return np.where(mask, (f - self.mean) / self.std, 0.0).astype(np.float32)
 
     def inverse(self, z: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
@@ -131,8 +157,8 @@ class TargetTransform:
         return np.where(self.log, np.exp(np.minimum(f, 700.0)), f)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"log": self.log, "mean": self.mean, "std": self.std}
+        return {"log": self.log, "mean": self.mean, "std": self.std, "floor": self.floor}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> TargetTransform:
-        return cls(np.asarray(d["log"], bool), np.asarray(d["mean"], np.float64), np.asarray(d["std"], np.float64))
+        return cls(np.asarray(d["log"], bool), *(np.asarray(d[k], np.float64) for k in ("mean", "std", "floor")))
