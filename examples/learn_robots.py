@@ -68,7 +68,8 @@ def main() -> None:
     episodes = np.flatnonzero(aaria.learn.records.usable(test, np.arange(len(test))))
     truth, mask = aaria.learn.records.read_targets(test, TARGETS, episodes)
     lines = ["| method | payload | link masses | link lengths | overall | training robots | epochs | time |", "|---" * 8 + "|"]
-    lines.append(row("prior's middle", score(np.broadcast_to((low + high) / 2, truth.shape), truth, mask, low, high), ["–", "–", "–"]))
+    prior = score(np.broadcast_to((low + high) / 2, truth.shape), truth, mask, low, high)
+    lines.append(row("prior's middle", prior, ["–", "–", "–"]))
     print(lines[-1], flush=True)
     curve = []
     for size in args.sizes:
@@ -93,7 +94,7 @@ def main() -> None:
     if args.docs:
         command = f"python examples/learn_robots.py --sizes {' '.join(map(str, args.sizes))} --test {args.test} --budget {args.budget:g} --seeds {' '.join(map(str, args.seeds))} --docs"
         (ROOT / "docs" / "learn-robots-results.md").write_text(f"<!-- written by {command} -->\n" + "\n".join(lines) + "\n")
-        plot(curve, score(np.broadcast_to((low + high) / 2, truth.shape), truth, mask, low, high), ROOT / "docs" / "img" / "learn_robots.png")
+        plot(curve, prior, ROOT / "docs" / "img" / "learn_robots.png")
 
 
 def plot(curve: list[tuple[int, dict[str, tuple[float, float]]]], prior: dict[str, tuple[float, float]], path: Path) -> None:

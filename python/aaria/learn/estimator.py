@@ -67,8 +67,6 @@ class Estimator:
         if hasattr(source, "manifest"):
             self.check(source)
             idx = records.episode_indices(source, episodes)
-            if data is not None and len(data) != len(idx):
-                raise ArgumentError(f"data: {len(data)} records for {len(idx)} episodes")
             return records.read_inputs(source, self.inputs, idx, data), records.read_context(source, self.inputs, idx)
         x = np.nan_to_num(np.asarray(source, np.float32), nan=0.0, posinf=0.0, neginf=0.0)
         expected = (len(self.inputs.channels), self.norm.mean.shape[1])
@@ -128,10 +126,10 @@ def check_writable(path: str | Path) -> None:
     folder = Path(path).resolve().parent
     if not folder.is_dir():
         raise DatasetError(f"{path}: the folder {folder} does not exist")
+    probe = folder / (Path(path).name + ".partial")  # the file save() writes first
     try:
-        with open(folder / (Path(path).name + ".partial"), "wb"):
-            pass
-        (folder / (Path(path).name + ".partial")).unlink()
+        probe.touch()
+        probe.unlink()
     except OSError as exc:
         raise DatasetError(f"{path}: cannot write here ({exc})") from exc
 

@@ -108,8 +108,9 @@ def read_inputs(dataset: Dataset, spec: InputSpec, episodes: npt.NDArray[np.int6
     chosen episode, in order, e.g. ``dataset.measure(episodes, …)``); a non-finite value is read
     as 0."""
     columns = np.array([dataset.channel(c) for c in spec.channels])
-    starts = np.arange(0, _records(dataset, episodes, data).shape[1], spec.stride)
-    counts = np.diff(np.append(starts, _records(dataset, episodes, data).shape[1])).astype(np.float64)
+    samples = dataset.data.shape[1]  # `data` has as many (checked by _records)
+    starts = np.arange(0, samples, spec.stride)
+    counts = np.diff(np.append(starts, samples)).astype(np.float64)
     out = np.empty((len(episodes), len(columns), len(starts)), np.float32)
     for start, block in _blocks(dataset, episodes, data):
         picked = np.nan_to_num(np.asarray(block[:, :, columns], np.float64), nan=0.0, posinf=0.0, neginf=0.0)

@@ -29,7 +29,7 @@ class Recipe:
     `lr`, `weight_decay` and the linear warm-up in epochs."""
 
     epochs: int | None = None
-    budget: float | None = 600.0
+    budget: float | None = None
     batch_size: int = 64
     lr: float = 2e-3
     weight_decay: float = 1e-4
