@@ -9,8 +9,13 @@ dataset seeded 50 000 (the leaderboard's robots are its first 256), beside the p
 Trained once per training-set size (the first N episodes of the training dataset, seed 0), so the
 error's dependence on the data shows; one row per size and training seed.
 
-Run: python examples/learn_robots.py [--sizes 1000 8000 32000] [--test 1000] [--budget 600]
-         [--seeds 0] [--out data] [--docs]
+Run: python examples/learn_robots.py [--sizes 1000 8000 32000] [--test 1000] [--budget 600 |
+         --epochs 240 30 12] [--seeds 0] [--classical] [--workers 2] [--out data] [--docs]
+
+`--classical` adds the classical row on the same robots, their records generated again with the
+tool position (``sensing.tool_position``): the MDH table by kinematic calibration from the joint
+angles and the tool position (`aaria.calibration.geometric_fit`), the densities, payload mass
+and damping by least squares on its regressor.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ import numpy as np
 
 import aaria
 import aaria.learn
+import aaria.specs
 import aaria.sysid
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,30 +55,80 @@ def row(name: str, errors: dict[str, tuple[float, float]], cells: list[str]) -> 
     return "| " + " | ".join([name, *[f"{errors[g][0]:.3f} ± {errors[g][1]:.3f}" for g in groups], *cells]) + " |"
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 8000, 32000], help="training-set sizes")
-    parser.add_argument("--pool", type=int, default=None, help="training episodes generated (default the largest size)")
-    parser.add_argument("--test", type=int, default=1000, help="held-out robots (dataset seed 50 000)")
-    parser.add_argument("--budget", type=float, default=600.0, help="seconds of training per model")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
-    parser.add_argument("--stride", type=int, default=4, help="samples averaged into one network input")
-    parser.add_argument("--out", default="data")
-    parser.add_argument("--docs", action="store_true", help="write docs/learn-robots-results.md and docs/img/learn_robots.png")
-    args = parser.parse_args()
-    start = time.perf_counter()
+def classical(dataset: aaria.datasets.Dataset, episodes: np.ndarray, spec: dict) -> np.ndarray:
+    """The classical estimate of Aaria-v1's 13 quantities for each episode: the MDH table by
+    kinematic calibration from the joint angles and the tool position, then the link densities,
+    payload mass and damping by least squares on the regressor of that table; masses from the
+    densities, lengths from the table. Only the record and the spec's fixed values (link
+    sections, the ranges of the drawn values) are read, no label."""
+    import aaria.calibration
+    import aaria.identify
+
+    section = {k: v for k, v in spec["robot"]["joints"][0]["link"].items() if k != "density"}
+    bounds = {"a": (0.1, 0.5), "d": (0.0, 0.3)}  # the ranges the spec draws a (and the tool's a) and d from
+    estimates = np.zeros((len(episodes), 13))
+    for row, e in enumerate(episodes):
+        types = [{1: "revolute", 2: "prismatic"}[int(t)] for t in dataset.labels["joint_type"][e] if t in (1, 2)]
+        n = len(types)
+        record = dataset.data[e]
+        q, qd, qdd, tau = (record[:, [dataset.channel(f"random.{x}{k}") for k in range(n)]].astype(np.float64) for x in ("q", "qd", "qdd", "tau"))
+        tool = record[:, [dataset.channel(f"random.tool_{a}") for a in "xyz"]].astype(np.float64)
+        template = {
+            "joints": [{"type": t, "alpha": 0.0, "a": 0.2, "theta": 0.0, "d": 0.0, "link": {"density": 1.0, **section}} for t in types],
+            "tool": {"a": 0.2},
+            "payload": {"mass": 0.0},
+            "gravity": spec["robot"]["gravity"],
+        }
+        free = [("alpha", "a", "d") if t == "revolute" else ("alpha", "a") for t in types]
+        prismatic = np.array([t == "prismatic" for t in types])
+        free_of_limit = ~prismatic | (np.abs(q) < 0.3 - 1e-6)  # (T, n): the spec's prismatic limits are ±0.3 m
+        rows = free_of_limit & np.roll(free_of_limit, 1, axis=0) & np.roll(free_of_limit, -1, axis=0)
+        fitted = aaria.calibration.geometric_fit(template, q, qd, qdd, tau, tool, rows=rows, free=free, bounds=bounds).description
+        unit, _ = aaria.identify.geometric_columns(fitted)
+        density = np.array([j["link"]["density"] for j in fitted["joints"]])
+        masses = density * unit[np.arange(n), 10 * np.arange(n)]
+        lengths = [abs(fitted["joints"][k + 1]["a"]) for k in range(n - 1)] + [abs(fitted["tool"]["a"])]
+        estimates[row, 0] = fitted["payload"]["mass"]
+        estimates[row, 1 : 1 + n] = masses
+        estimates[row, 7 : 7 + n] = lengths
+    return estimates
+
+
+def tool_records(test: aaria.datasets.Dataset, out: Path) -> aaria.datasets.Dataset:
+    """The held-out robots again, with the tool position recorded (``sensing.tool_position``):
+    the same seeds, so the same robots and motions, three channels more."""
+    spec = aaria.specs.load_spec("aaria-v0")
+    spec["sensing"] = {**spec.get("sensing", {}), "tool_position": True}
+    tool = aaria.datasets.load(aaria.datasets.generate(spec, len(test), out, seed=TEST_SEED, progress=False))
+    if not np.array_equal(tool.labels["seed"], test.labels["seed"]):
+        raise SystemExit(f"{out} does not hold the held-out robots")
+    return tool
+
+
+def classical_rows(tool: aaria.datasets.Dataset, episodes: np.ndarray, workers: int) -> np.ndarray:
+    """:func:`classical` over `episodes`, in `workers` processes."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    spec = aaria.specs.load_spec("aaria-v0")
+    chunks = np.array_split(episodes, max(1, 4 * workers))
+    with ProcessPoolExecutor(workers) as pool:
+        parts = pool.map(_classical_chunk, [str(tool.path)] * len(chunks), chunks, [spec] * len(chunks))
+        return np.concatenate(list(parts))
+
+
+def _classical_chunk(path: str, episodes: np.ndarray, spec: dict) -> np.ndarray:
+    return classical(aaria.datasets.load(path), episodes, spec)
+
+
+def in_context_rows(args: argparse.Namespace, test: aaria.datasets.Dataset, episodes: np.ndarray, truth, mask, low, high) -> tuple[list[str], list]:
+    """One trained model per training-set size and seed: the table rows and the curve."""
+    if not args.sizes:
+        return [], []
     train = aaria.datasets.load(aaria.datasets.generate("aaria-v0", args.pool or max(args.sizes), Path(args.out) / "aaria-v0-train", seed=0))
-    test = aaria.datasets.load(aaria.datasets.generate("aaria-v0", args.test, Path(args.out) / "aaria-v0-test", seed=TEST_SEED))
-    print(f"data: {len(train)} + {len(test)} episodes in {time.perf_counter() - start:.0f} s", flush=True)
-    low, high = prior_range()
-    episodes = np.flatnonzero(aaria.learn.records.usable(test, np.arange(len(test))))
-    truth, mask = aaria.learn.records.read_targets(test, TARGETS, episodes)
-    lines = ["| method | payload | link masses | link lengths | overall | training robots | epochs | time |", "|---" * 8 + "|"]
-    prior = score(np.broadcast_to((low + high) / 2, truth.shape), truth, mask, low, high)
-    lines.append(row("prior's middle", prior, ["–", "–", "–"]))
-    print(lines[-1], flush=True)
-    curve = []
-    for size in args.sizes:
+    lines, curve = [], []
+    if args.epochs is not None and len(args.epochs) != len(args.sizes):
+        raise SystemExit("--epochs: give one per --sizes entry")
+    for i, size in enumerate(args.sizes):
         for seed in args.seeds:
             t = time.perf_counter()
             est = aaria.learn.fit(
@@ -81,7 +137,8 @@ def main() -> None:
                 model="in-context",
                 episodes=slice(0, size),
                 seed=seed,
-                budget=args.budget,
+                budget=None if args.epochs else args.budget,
+                epochs=args.epochs[i] if args.epochs else None,
                 stride=args.stride,
                 fresh_noise=False,
                 progress=sys.stderr.isatty(),
@@ -90,11 +147,46 @@ def main() -> None:
             lines.append(row(f"in-context, seed {seed}", errors, [f"{size:,}", str(est.history["epochs"]), f"{time.perf_counter() - t:.0f} s"]))
             curve.append((size, errors))
             print(lines[-1], flush=True)
+    return lines, curve
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--sizes", type=int, nargs="*", default=[1000, 8000, 32000], help="training-set sizes (none: no learned rows)")
+    parser.add_argument("--pool", type=int, default=None, help="training episodes generated (default the largest size)")
+    parser.add_argument("--test", type=int, default=1000, help="held-out robots (dataset seed 50 000)")
+    parser.add_argument("--budget", type=float, default=600.0, help="seconds of training per model")
+    parser.add_argument("--epochs", type=int, nargs="+", default=None, help="epochs per model, one per size (bounds the runs instead of --budget)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--stride", type=int, default=4, help="samples averaged into one network input")
+    parser.add_argument("--classical", action="store_true", help="add the classical row (kinematic calibration, then least squares)")
+    parser.add_argument("--workers", type=int, default=2, help="processes for the classical row")
+    parser.add_argument("--out", default="data")
+    parser.add_argument("--docs", action="store_true", help="write docs/learn-robots-results.md and docs/img/learn_robots.png")
+    args = parser.parse_args()
+    test = aaria.datasets.load(aaria.datasets.generate("aaria-v0", args.test, Path(args.out) / "aaria-v0-test", seed=TEST_SEED))
+    low, high = prior_range()
+    episodes = np.flatnonzero(aaria.learn.records.usable(test, np.arange(len(test))))
+    truth, mask = aaria.learn.records.read_targets(test, TARGETS, episodes)
+    lines = ["| method | payload | link masses | link lengths | overall | training robots | epochs | time |", "|---" * 8 + "|"]
+    prior = score(np.broadcast_to((low + high) / 2, truth.shape), truth, mask, low, high)
+    lines.append(row("prior's middle", prior, ["–", "–", "–"]))
+    print(lines[-1], flush=True)
+    if args.classical:
+        t = time.perf_counter()
+        estimates = classical_rows(tool_records(test, Path(args.out) / "aaria-v0-test-tool"), episodes, args.workers)
+        lines.append(row("classical: calibration + least squares", score(estimates, truth, mask, low, high), ["–", "–", f"{time.perf_counter() - t:.0f} s"]))
+        print(lines[-1], flush=True)
+    learned, curve = in_context_rows(args, test, episodes, truth, mask, low, high)
+    lines += learned
     print("\n".join(lines))
     if args.docs:
-        command = f"python examples/learn_robots.py --sizes {' '.join(map(str, args.sizes))} --test {args.test} --budget {args.budget:g} --seeds {' '.join(map(str, args.seeds))} --docs"
+        budget = f"--epochs {' '.join(map(str, args.epochs))}" if args.epochs else f"--budget {args.budget:g}"
+        flags = " --classical" if args.classical else ""
+        command = f"python examples/learn_robots.py --sizes {' '.join(map(str, args.sizes))} --test {args.test} {budget} --seeds {' '.join(map(str, args.seeds))}{flags} --docs"
         (ROOT / "docs" / "learn-robots-results.md").write_text(f"<!-- written by {command} -->\n" + "\n".join(lines) + "\n")
-        plot(curve, prior, ROOT / "docs" / "img" / "learn_robots.png")
+        if curve:
+            plot(curve, prior, ROOT / "docs" / "img" / "learn_robots.png")
 
 
 def plot(curve: list[tuple[int, dict[str, tuple[float, float]]]], prior: dict[str, tuple[float, float]], path: Path) -> None:

@@ -66,7 +66,7 @@ def rng() -> np.random.Generator:
 # The learning tests take minutes each (test_sysid_learns most of the suite's time): first, so that
 # on two workers (scripts/test runs `pytest -n 2 --dist worksteal`) the rest of the suite runs
 # beside them, the other worker taking its tests, instead of after them.
-LEARNING_TESTS = ("test_sysid_learns.py", "test_excite_learns.py", "test_ppo_learns.py")
+LEARNING_TESTS = ("test_sysid_learns.py", "test_excite_learns.py", "test_ppo_learns.py", "test_learn.py")
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

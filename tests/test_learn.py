@@ -1,11 +1,12 @@
 """aaria.learn: fit / predict / evaluate / save / load, their errors, the normalisations, the
-command line, and a learning test of the thesis recipe on a small split."""
+command line, and learning tests of the thesis recipe and of the in-context model on small splits."""
 
 from __future__ import annotations
 
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -255,3 +256,25 @@ def test_a_few_runaway_records_do_not_set_the_scale() -> None:
     assert 0.5 < z[np.arange(500) != 7, 0].std() < 2.0
     assert np.isfinite(z).all() and np.abs(z[7, 0]).max() < 100
     assert np.count_nonzero(z[:, 1] != z[0, 1, 0]) == 1
+
+
+def test_the_in_context_model_learns_random_robots_beyond_the_prior(tmp_path: Path) -> None:
+    """The learning test of one model for every morphology: 1 000 passive records of aaria-v0
+    robots, 10 epochs (about a minute on two cores), scored as the identification leaderboard
+    scores on 300 robots never seen (the held-out seeds): at most 0.85 of the prior's middle's
+    error overall and 0.65 on the link masses (measured: 0.78 and 0.54; the full runs are in
+    docs/learn.md)."""
+    import aaria.sysid
+
+    train = aaria.datasets.load(aaria.datasets.generate("aaria-v0", 1000, tmp_path / "train", seed=0, progress=False))
+    test = aaria.datasets.load(aaria.datasets.generate("aaria-v0", 300, tmp_path / "test", seed=aaria.sysid.HELD_OUT_SEED, progress=False))
+    targets = ["payload_mass", "mass", "length"]
+    est = aaria.learn.fit(train, targets, model="in-context", epochs=10, budget=None, seed=0, stride=4, fresh_noise=False, progress=False)
+    episodes = np.flatnonzero(aaria.learn.records.usable(test, np.arange(len(test))))
+    truth, mask = aaria.learn.records.read_targets(test, targets, episodes)
+    _, info = gym.make("Aaria-v1").reset(seed=0)
+    low, high = np.asarray(info["prior_low"]), np.asarray(info["prior_high"])
+    learned = aaria.sysid.group_errors(est.predict(test, episodes), truth, mask.astype(float), low, high)
+    prior = aaria.sysid.group_errors(np.broadcast_to((low + high) / 2, truth.shape), truth, mask.astype(float), low, high)
+    ratio = {k: float(learned[k].mean() / prior[k].mean()) for k in ("overall", "link masses")}
+    assert ratio["overall"] < 0.85 and ratio["link masses"] < 0.65, ratio

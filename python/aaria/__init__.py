@@ -65,7 +65,7 @@ def __getattr__(name: str) -> object:
     others only then."""
     import importlib
 
-    if name in ("learn", "identify", "sysid", "sb3", "minari", "excite"):
+    if name in ("learn", "identify", "calibration", "sysid", "sb3", "minari", "excite"):
         try:
             return importlib.import_module(f"aaria.{name}")
         except ImportError as exc:  # an optional dependency is missing: hasattr() says False

@@ -166,13 +166,21 @@ def geometric_columns(description: dict[str, Any]) -> tuple[F64, F64]:
 
 
 def geometric_least_squares(
-    description: dict[str, Any], q: npt.ArrayLike, qd: npt.ArrayLike, qdd: npt.ArrayLike, tau: npt.ArrayLike
-) -> dict[str, F64 | float]:
+    description: dict[str, Any],
+    q: npt.ArrayLike,
+    qd: npt.ArrayLike,
+    qdd: npt.ArrayLike,
+    tau: npt.ArrayLike,
+    rows: npt.ArrayLike | None = None,
+) -> dict[str, Any]:
     """Least squares for a robot of known kinematics and link sections (`description`, the robot
     JSON; its densities, damping and payload mass are not read): the link densities (kg/m³), the
     payload mass (kg, at the description's payload COM) and the joints' viscous damping that best
     explain joint torques `tau` along ``(q, qd, qdd)`` (each ``(T, dof)``). With the geometry known
-    these are few unknowns in a model that is exactly linear in them."""
+    these are few unknowns in a model that is exactly linear in them. `rows`, a boolean ``(T, dof)``,
+    leaves out the equations of joints at samples where an unmodelled force acts on them (a joint
+    resting on its limit: the other joints' equations still hold). ``residual`` is the torque the
+    fit leaves unexplained, ``(T, dof)`` (N·m or N; 0 in the rows left out)."""
     robot = _with(description, 1.0, 0.0)
     unit, payload = geometric_columns(description)
     qd_ = np.asarray(qd, np.float64)
@@ -181,5 +189,10 @@ def geometric_least_squares(
     damping = np.zeros(qd_.shape + (dof,))
     damping[:, np.arange(dof), np.arange(dof)] = qd_
     columns = np.concatenate([y @ unit.T, (y @ payload)[..., None], damping], axis=-1).reshape(-1, len(unit) + 1 + dof)
-    x, *_ = np.linalg.lstsq(columns, np.asarray(tau, np.float64).reshape(-1), rcond=None)
-    return {"density": x[: len(unit)], "payload_mass": float(x[len(unit)]), "damping": x[len(unit) + 1 :]}
+    measured = np.asarray(tau, np.float64).reshape(-1)
+    used = np.ones(measured.shape, bool) if rows is None else np.asarray(rows, bool).reshape(-1)
+    if used.shape != measured.shape:
+        raise ArgumentError(f"rows: must be a boolean array of the torques' shape {qd_.shape}")
+    x, *_ = np.linalg.lstsq(columns[used], measured[used], rcond=None)
+    residual = np.where(used, measured - columns @ x, 0.0).reshape(qd_.shape)
+    return {"density": x[: len(unit)], "payload_mass": float(x[len(unit)]), "damping": x[len(unit) + 1 :], "residual": residual}

@@ -46,6 +46,9 @@ pub struct SensingConfig {
     pub effort_noise: f64,
     /// Apply the IMU preset's noise (bias, white noise, random walks) to the IMU channels.
     pub imu_noise: bool,
+    /// Record the tool frame's origin in the world frame (m, exact, as a motion-capture system
+    /// or the envs' observation gives it): channels `{copy}.tool_{x|y|z}` after the IMUs.
+    pub tool_position: bool,
 }
 
 /// Where joint velocities and accelerations come from.
@@ -67,6 +70,7 @@ impl Default for SensingConfig {
             derivatives: Derivatives::Exact,
             effort_noise: 0.0,
             imu_noise: true,
+            tool_position: false,
         }
     }
 }

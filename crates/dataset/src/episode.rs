@@ -128,6 +128,11 @@ impl Episode {
                 row[layout.joint_channel(c, q, k)] = v as f32;
             }
         }
+        if let Some(at) = layout.tool_channel(c) {
+            aaria_dynamics::forward_kinematics(&self.model, data, &state.q)?;
+            let p = data.world_m_tool.trans;
+            row[at..at + 3].copy_from_slice(&[p.x as f32, p.y as f32, p.z as f32]);
+        }
         let Some(suite) = &self.sensors else { return Ok(()) };
         let m = suite.mounts().len();
         let (rate, force) = imu.split_at_mut(3 * m);

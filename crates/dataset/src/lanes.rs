@@ -12,7 +12,8 @@ use aaria_dynamics::{
 };
 
 /// True when `episode` can run in lanes: semi-implicit Euler (or the exponential integrator on a
-/// one-joint robot, in closed form: [`SingleJoint`]), no IMUs, no gravity compensation, every joint
+/// one-joint robot, in closed form: [`SingleJoint`]), no IMUs nor tool position, no gravity
+/// compensation, every joint
 /// torque-controlled and movable, no friction, no position limits.
 pub(super) fn qualifies(ctx: &EpisodeContext<'_>, episode: &Episode) -> bool {
     let free = |m: &Model| {
@@ -29,7 +30,11 @@ pub(super) fn qualifies(ctx: &EpisodeContext<'_>, episode: &Episode) -> bool {
         Integrator::Exponential => SingleJoint::new(episode.model()).is_some(),
         Integrator::Rk4 => false,
     };
-    integrator && ctx.sensors.is_none() && !ctx.setup.action.gravity_compensation && free(episode.model())
+    integrator
+        && ctx.sensors.is_none()
+        && !ctx.channels.tool
+        && !ctx.setup.action.gravity_compensation
+        && free(episode.model())
 }
 
 /// Every lane's robot in closed form, when each has one.

@@ -14,13 +14,16 @@ pub struct Channel {
 pub const JOINT_QUANTITIES: [(&str, &str); 4] =
     [("tau", "N·m or N"), ("q", "rad or m"), ("qd", "rad/s or m/s"), ("qdd", "rad/s² or m/s²")];
 
-/// Channel layout: per copy, `4·joints` joint channels then `6·imu_slots` IMU channels.
+/// Channel layout: per copy, `4·joints` joint channels, `6·imu_slots` IMU channels, then the
+/// tool position's 3 channels when recorded.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ChannelLayout {
     /// Joint slots (the spec's joint rows, at most 6).
     pub joints: usize,
     /// IMU slots per copy (`joints · sensors per link`, 0 without IMUs).
     pub imu_slots: usize,
+    /// Whether each copy records the tool position.
+    pub tool: bool,
     /// Copy names.
     pub copies: Vec<String>,
     /// Every channel, in order.
@@ -28,8 +31,9 @@ pub struct ChannelLayout {
 }
 
 impl ChannelLayout {
-    /// The layout of `copies` with `joints` joint slots and `imu_slots` IMU slots per copy.
-    pub fn new(copies: Vec<String>, joints: usize, imu_slots: usize) -> Self {
+    /// The layout of `copies` with `joints` joint slots, `imu_slots` IMU slots and, if `tool`,
+    /// the tool position per copy.
+    pub fn new(copies: Vec<String>, joints: usize, imu_slots: usize, tool: bool) -> Self {
         let mut channels = Vec::new();
         for copy in &copies {
             for (quantity, unit) in JOINT_QUANTITIES {
@@ -44,13 +48,18 @@ impl ChannelLayout {
                     }
                 }
             }
+            if tool {
+                for axis in ["x", "y", "z"] {
+                    channels.push(Channel { name: format!("{copy}.tool_{axis}"), unit: "m" });
+                }
+            }
         }
-        Self { joints, imu_slots, copies, channels }
+        Self { joints, imu_slots, tool, copies, channels }
     }
 
     /// Channels per copy.
     pub fn per_copy(&self) -> usize {
-        4 * self.joints + 6 * self.imu_slots
+        4 * self.joints + 6 * self.imu_slots + 3 * usize::from(self.tool)
     }
 
     /// Index of quantity `q` (0 tau, 1 q, 2 qd, 3 qdd) of joint `k` in copy `c`.
@@ -61,6 +70,11 @@ impl ChannelLayout {
     /// Index of the first (gyro x) channel of IMU slot `s` in copy `c`.
     pub fn imu_channel(&self, c: usize, s: usize) -> usize {
         c * self.per_copy() + 4 * self.joints + 6 * s
+    }
+
+    /// Index of the tool's x channel in copy `c` (y and z follow), when the layout has it.
+    pub fn tool_channel(&self, c: usize) -> Option<usize> {
+        self.tool.then(|| c * self.per_copy() + 4 * self.joints + 6 * self.imu_slots)
     }
 }
 

@@ -103,7 +103,7 @@ impl Generator {
         let generator = Self {
             robots,
             setup,
-            channels: ChannelLayout::new(names, joints, imu_slots),
+            channels: ChannelLayout::new(names, joints, imu_slots, dataset.sensing.tool_position),
             labels: LabelLayout::new(joints, imu_slots),
             samples: setup.episode_steps(),
             dataset,
@@ -221,6 +221,12 @@ impl Generator {
         out: &mut [f32],
     ) -> Result<(), SpecError> {
         let sensing = sensing.unwrap_or(&self.dataset.sensing);
+        if sensing.tool_position != self.dataset.sensing.tool_position {
+            return Err(SpecError::invalid(
+                "sensing.tool_position",
+                "the tool channels are fixed when the records are generated: generate again to add or drop them",
+            ));
+        }
         let (len, ni) = (self.record_len(), self.labels.ints);
         let n = clean.len() / len.max(1);
         if clean.len() != n * len || out.len() != clean.len() || ints.len() != n * ni {
