@@ -211,45 +211,25 @@ def geometric_fit(
     lengths. Position residuals count in units of `position_scale` (m), torque residuals relative
     to the RMS torque; `samples` evenly spaced samples are used in the calibration and the
     refinement, every sample in the final solve; `rows` (boolean ``(T, dof)``) are the torque
-    equations to use (:func:`aaria.identify.geometric_least_squares`). The parameters the tool position leaves free
-    are settled from up to `refinements` calibrations (seeds ``seed``, ``seed + 1``, ...: other
+    equations to use (:func:`aaria.identify.geometric_least_squares`; the torque residual is the
+    RMS over them). The parameters the tool position leaves free are settled from up to `refinements` calibrations (seeds ``seed``, ``seed + 1``, ...: other
     points of the set the positions allow), stopping at the first whose relative torque residual
     is below `tolerance`; the best fit is returned. `calibration` passes on to :func:`calibrate`
     (``free``, ``tool_free``, ``bounds``, ``seed``, ...)."""
-    from scipy.optimize import least_squares
-
-    from aaria.identify import geometric_least_squares
-
-    q, qd, qdd, tau, target = (np.asarray(v, np.float64) for v in (q, qd, qdd, tau, tool))
-    used = np.ones(tau.shape, bool) if rows is None else np.asarray(rows, bool)
-    pick = np.linspace(0, len(q) - 1, min(samples, len(q))).round().astype(int)
-    scale = float(np.sqrt(np.mean(tau[used] ** 2))) if used.any() else 1.0
     joints, _ = _rows(description)
     free = calibration.pop("free", ("alpha", "a", "d"))
     tool_free = calibration.pop("tool_free", ("a",))
+    seed = calibration.pop("seed", 0)
     per_joint = list(free) if isinstance(free, list) else [tuple(free)] * len(joints)
     shape = [tuple(p for p in row if p != "alpha") for row in per_joint]  # the twists stay as calibrated
     layout = _Layout(shape, tuple(p for p in tool_free if p != "alpha"), calibration.get("bounds") or {})
-    seed = calibration.pop("seed", 0)
-
-    def solve(start: dict[str, Any], x: F64, at: npt.NDArray[np.intp]) -> tuple[dict[str, Any], F64, F64]:
-        trial = layout.apply(start, x)
-        fit = geometric_least_squares(trial, q[at], qd[at], qdd[at], tau[at], used[at])
-        return _with_fit(trial, fit), tool_positions(trial, q[at]) - target[at], fit["residual"] / scale
-
+    problem = _GeometricProblem(layout, (q, qd, qdd, tau, tool), rows, samples, position_scale)
     best: GeometricFit | None = None
     for attempt in range(refinements):
-        start = calibrate(description, q[pick], target[pick], free=free, tool_free=tool_free, seed=seed + attempt, **calibration).description
-        x0 = np.array([(start["joints"][k] if k is not None else start["tool"])[p] for k, p in layout.slots])
-
-        def residual(x: F64, start: dict[str, Any] = start) -> F64:
-            _, position, torque = solve(start, x, pick)
-            return np.concatenate([position.ravel() / position_scale, torque.ravel()])
-
-        x = least_squares(residual, np.clip(x0, layout.low, layout.high), bounds=(layout.low, layout.high), x_scale="jac").x
-        fitted, position, torque = solve(start, x, np.arange(len(q)))
-        candidate = GeometricFit(fitted, float(np.sqrt(np.mean(position**2))), float(np.sqrt(np.mean(torque**2))))
-        if best is None or _cost(candidate, position_scale) < _cost(best, position_scale):
+        at = problem.pick
+        start = calibrate(description, problem.q[at], problem.target[at], free=free, tool_free=tool_free, seed=seed + attempt, **calibration)
+        candidate = problem.refine(start.description)
+        if best is None or problem.cost(candidate) < problem.cost(best):
             best = candidate
         if best.torque_rms < tolerance:
             break
@@ -257,8 +237,47 @@ def geometric_fit(
     return best
 
 
-def _cost(fit: GeometricFit, position_scale: float) -> float:
-    return (fit.position_rms / position_scale) ** 2 + fit.torque_rms**2
+class _GeometricProblem:
+    """One record and the free geometry of :func:`geometric_fit`: the residuals at a trial
+    geometry (the inertial unknowns solved in closed form) and the refinement from a start."""
+
+    def __init__(self, layout: _Layout, record: tuple[npt.ArrayLike, ...], rows: npt.ArrayLike | None, samples: int, position_scale: float):
+        self.layout = layout
+        self.q, self.qd, self.qdd, self.tau, self.target = (np.asarray(v, np.float64) for v in record)
+        self.used = np.ones(self.tau.shape, bool) if rows is None else np.asarray(rows, bool)
+        if self.used.shape != self.tau.shape:
+            raise ArgumentError(f"rows: must be a boolean array of the torques' shape {self.tau.shape}")
+        self.pick = np.linspace(0, len(self.q) - 1, min(samples, len(self.q))).round().astype(int)
+        self.scale = float(np.sqrt(np.mean(self.tau[self.used] ** 2))) if self.used.any() else 1.0
+        self.position_scale = position_scale
+
+    def solve(self, start: dict[str, Any], x: F64, at: npt.NDArray[np.intp]) -> tuple[dict[str, Any], F64, F64]:
+        """The robot at geometry `x` with its best inertial values, and the position (m) and
+        relative torque residuals at samples `at`."""
+        from aaria.identify import geometric_least_squares
+
+        trial = self.layout.apply(start, x)
+        fit = geometric_least_squares(trial, self.q[at], self.qd[at], self.qdd[at], self.tau[at], self.used[at])
+        return _with_fit(trial, fit), tool_positions(trial, self.q[at]) - self.target[at], fit["residual"] / self.scale
+
+    def refine(self, start: dict[str, Any]) -> GeometricFit:
+        """The geometry from `start` (a calibrated robot) that explains positions and torques."""
+        from scipy.optimize import least_squares
+
+        low, high = self.layout.low, self.layout.high
+        x0 = np.array([(start["joints"][k] if k is not None else start["tool"])[p] for k, p in self.layout.slots])
+
+        def residual(x: F64) -> F64:
+            _, position, torque = self.solve(start, x, self.pick)
+            return np.concatenate([position.ravel() / self.position_scale, torque.ravel()])
+
+        x = least_squares(residual, np.clip(x0, low, high), bounds=(low, high), x_scale="jac").x
+        fitted, position, torque = self.solve(start, x, np.arange(len(self.q)))
+        torque_rms = float(np.sqrt(np.sum(torque**2) / max(int(self.used.sum()), 1)))
+        return GeometricFit(fitted, float(np.sqrt(np.mean(position**2))), torque_rms)
+
+    def cost(self, fit: GeometricFit) -> float:
+        return (fit.position_rms / self.position_scale) ** 2 + fit.torque_rms**2
 
 
 def _with_fit(description: dict[str, Any], fit: dict[str, Any]) -> dict[str, Any]:
