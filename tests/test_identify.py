@@ -144,3 +144,46 @@ def test_payloads_of_random_robots_by_least_squares_under_realistic_sensing(tmp_
     realistic = np.abs(payload_id.least_squares_payloads(ds, range(40, 80), window) - truth)
     prior = np.abs(ds.labels["payload_mass"][:40].mean() - truth)
     assert np.nanmean(realistic) < 0.5 * prior.mean(), (np.nanmean(realistic), prior.mean())
+
+
+def test_fit_returns_damping_and_friction_with_the_base_parameters() -> None:
+    """Exact torques of aaria-v0 robots with viscous damping and Coulomb friction on every joint:
+    the fit gives back both per joint and the base parameters, and predicts other motions."""
+    spec = aaria.load_spec("aaria-v0")
+    rng = np.random.default_rng(4)
+    for seed in range(6):
+        robot = aaria.Robot.sample(spec, seed=seed)
+        base = identify.base_parameters(robot)
+        damping, friction = rng.uniform(0.1, 2.0, (2, robot.dof))
+        q, qd, qdd = states(120, robot.dof, seed)
+        rigid = robot.regressor(q, qd, qdd) @ robot.inertial_parameters()
+        tau = rigid + damping * qd + friction * np.sign(qd)
+        every = np.ones(q.shape, bool)  # the synthetic states ignore the joints' limits
+        got = identify.fit(robot, q, qd, qdd, tau, base=base, rows=every)
+        np.testing.assert_allclose(got.damping, damping, rtol=1e-8)
+        np.testing.assert_allclose(got.friction, friction, rtol=1e-8)
+        np.testing.assert_allclose(got.beta, base.of(robot.inertial_parameters()), rtol=1e-7, atol=1e-9 * np.abs(got.beta).max())
+        q2, qd2, qdd2 = states(30, robot.dof, seed + 100)
+        assert got.relative_error(q2, qd2, qdd2, robot.regressor(q2, qd2, qdd2) @ robot.inertial_parameters() + damping * qd2 + friction * np.sign(qd2)) < 1e-9
+        rigid_only = identify.fit(robot, q, qd, qdd, tau, base=base, damping=False, friction=False, rows=every)
+        assert np.all(rigid_only.damping == 0) and rigid_only.relative_error(q, qd, qdd, tau) > 1e-3
+
+
+def test_fit_predicts_held_out_torque_of_default_records(tmp_path: Path) -> None:
+    """Default aaria-v0 records (exact, float32): fitted on the first half of each episode, the
+    second half's torque to 2e-6 of its RMS in the median episode, the joint damping to 0.1 %;
+    prismatic joints resting on their ±0.3 m limits are left out."""
+    ds = aaria.datasets.load(aaria.datasets.generate("aaria-v0", 40, tmp_path / "d", seed=50_000, progress=False))
+    errors = []
+    for e, text in enumerate(ds.robots()):
+        robot = aaria.Robot.from_json(text)
+        n = robot.dof
+        q, qd, qdd, tau = (np.asarray(ds.clean[e][:, [ds.channel(f"random.{x}{k}") for k in range(n)]], np.float64) for x in ("q", "qd", "qdd", "tau"))
+        free = (ds.labels["joint_type"][e][:n] != 2) | (np.abs(q) < 0.3 - 1e-6)
+        rows = free & np.roll(free, 1, axis=0) & np.roll(free, -1, axis=0)
+        np.testing.assert_array_equal(identify.away_from_limits(robot, q)[1:-1], rows[1:-1])  # the spec's limits: ±0.3 m
+        h = len(q) // 2
+        got = identify.fit(robot, q[:h], qd[:h], qdd[:h], tau[:h], friction=False)
+        errors.append(got.relative_error(q[h:], qd[h:], qdd[h:], tau[h:], rows[h:]))
+        np.testing.assert_allclose(got.damping, ds.labels["damping"][e][:n], rtol=1e-3, atol=1e-3)
+    assert np.median(errors) < 2e-6, np.median(errors)

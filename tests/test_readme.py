@@ -10,7 +10,7 @@ import pytest
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-def test_readme_python_blocks_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_readme_python_blocks_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.chdir(tmp_path)  # the dataset example writes data/swing
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))  # not the user's ~/.minari
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.S)
@@ -22,3 +22,5 @@ def test_readme_python_blocks_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     exec(compile(code, str(README), "exec"), namespace)  # noqa: S102
     assert "gyro" in namespace and "qdd" in namespace and "returns" in namespace
     assert (tmp_path / "data" / "swing" / "data.npy").is_file() and "loader" in namespace
+    printed = re.search(r"held-out torque error: (median \S+, worst \S+)", capsys.readouterr().out)
+    assert printed is not None and f"`{printed.group(1)}`" in README.read_text(encoding="utf-8"), "the README states what its identification block prints"

@@ -14,6 +14,7 @@ numerically, by QR with column pivoting of the regressor stacked over random sta
 from __future__ import annotations
 
 import copy
+import json
 from dataclasses import dataclass
 from typing import Any
 
@@ -82,6 +83,88 @@ def least_squares(
 def predicted_torque(robot: _core.Robot, base: BaseParameters, beta: npt.ArrayLike, q: npt.ArrayLike, qd: npt.ArrayLike, qdd: npt.ArrayLike) -> F64:
     """Joint torques ``(T, dof)`` of base parameters `beta` along the motion ``(q, qd, qdd)``."""
     return base.columns(robot.regressor(q, qd, qdd)) @ np.asarray(beta, np.float64)
+
+
+@dataclass(frozen=True)
+class Fit:
+    """What :func:`fit` finds in a record: the base parameters `beta` of `robot`'s kinematics,
+    each joint's viscous `damping` (N·m·s/rad or N·s/m) and Coulomb `friction` (N·m or N; zeros
+    for a term not fitted)."""
+
+    robot: _core.Robot
+    base: BaseParameters
+    beta: F64
+    damping: F64
+    friction: F64
+
+    def predict(self, q: npt.ArrayLike, qd: npt.ArrayLike, qdd: npt.ArrayLike) -> F64:
+        """Joint torques ``(T, dof)`` along ``(q, qd, qdd)``: rigid body, damping and friction."""
+        qd_ = np.asarray(qd, np.float64)
+        return predicted_torque(self.robot, self.base, self.beta, q, qd, qdd) + self.damping * qd_ + self.friction * np.sign(qd_)
+
+    def relative_error(self, q: npt.ArrayLike, qd: npt.ArrayLike, qdd: npt.ArrayLike, tau: npt.ArrayLike, rows: npt.ArrayLike | None = None) -> float:
+        """RMS of the torque the fit mispredicts over the RMS of `tau` ``(T, dof)``, over the
+        equations `rows` (boolean ``(T, dof)``; default all)."""
+        tau_ = np.asarray(tau, np.float64)
+        used = np.ones(tau_.shape, bool) if rows is None else np.asarray(rows, bool)
+        if used.shape != tau_.shape or not used.any():
+            raise ArgumentError(f"rows: must be a boolean array of the torques' shape {tau_.shape} with at least one row")
+        miss = (self.predict(q, qd, qdd) - tau_)[used]
+        return float(np.sqrt(np.mean(miss**2) / np.mean(tau_[used] ** 2)))
+
+
+def away_from_limits(robot: _core.Robot, q: npt.ArrayLike, margin: float = 1e-6) -> npt.NDArray[np.bool_]:
+    """Boolean ``(T, dof)``: the equations of joint k at the samples where it is more than
+    `margin` (rad or m) inside its position limits, as are the samples before and after (a
+    joint on its limit feels a force no regressor column holds). All true without limits."""
+    q_ = np.atleast_2d(np.asarray(q, np.float64))
+    limits = [j.get("limits") for j in json.loads(robot.to_json())["joints"] if j.get("type", "revolute") != "fixed"]
+    inside = np.ones(q_.shape, bool)
+    for k, bounds in enumerate(limits[: q_.shape[1]]):
+        if bounds is not None:
+            inside[:, k] = (q_[:, k] > bounds[0] + margin) & (q_[:, k] < bounds[1] - margin)
+    neighbours = inside.copy()
+    neighbours[1:] &= inside[:-1]
+    neighbours[:-1] &= inside[1:]
+    return neighbours
+
+
+def fit(
+    robot: _core.Robot,
+    q: npt.ArrayLike,
+    qd: npt.ArrayLike,
+    qdd: npt.ArrayLike,
+    tau: npt.ArrayLike,
+    *,
+    damping: bool = True,
+    friction: bool = True,
+    rows: npt.ArrayLike | None = None,
+    base: BaseParameters | None = None,
+) -> Fit:
+    """Least squares on a record of a robot whose kinematics are `robot`'s (its inertial values,
+    damping and friction are not read): the base parameters and, per joint, viscous damping and
+    Coulomb friction (each a column of the regressor: ``qd_k`` and ``sign(qd_k)`` in joint k's
+    equation), which every shipped robot can have. `rows`, a boolean ``(T, dof)``, are the
+    equations to use (default :func:`away_from_limits`: not those of a joint resting on a limit,
+    which feels a force no column holds); with `friction`, the equations of a joint at rest are
+    left out too (its friction is anywhere within the bound)."""
+    base = base_parameters(robot) if base is None else base
+    qd_ = np.asarray(qd, np.float64)
+    t, dof = qd_.shape
+    used = away_from_limits(robot, q) if rows is None else np.asarray(rows, bool)
+    if used.shape != (t, dof):
+        raise ArgumentError(f"rows: must be a boolean array of the torques' shape {(t, dof)}")
+    if friction:
+        used = used & (np.abs(qd_) > 1e-9)
+    joint = [qd_] * damping + [np.sign(qd_)] * friction
+    extra = np.zeros((t, dof, dof * len(joint)))
+    for i, values in enumerate(joint):
+        extra[:, np.arange(dof), i * dof + np.arange(dof)] = values
+    columns = np.concatenate([base.columns(robot.regressor(q, qd, qdd)), extra], axis=-1)[used]
+    x, *_ = np.linalg.lstsq(columns, np.asarray(tau, np.float64)[used], rcond=None)
+    terms = np.split(x[len(base) :], len(joint)) if joint else []
+    zeros = np.zeros(dof)
+    return Fit(robot, base, x[: len(base)], terms[0] if damping else zeros, terms[-1] if friction else zeros)
 
 
 @dataclass(frozen=True)
