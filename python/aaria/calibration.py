@@ -112,9 +112,9 @@ def calibrate(
     seed: int = 0,
 ) -> Calibration:
     """Fits the MDH parameters named in `free` (one tuple for every joint, or a list of tuples,
-    one per joint) and `tool_free` (of the tool row)
-    of `description` (the robot JSON; its joint types and the other parameters are kept) to the
-    measured tool positions `tool` ``(T, 3)`` (m, world frame) at joint positions `q` ``(T, dof)``.
+    one per joint) and `tool_free` (of the tool row) of `description` (the robot JSON; its joint
+    types and the other parameters are kept) to the measured tool positions `tool` ``(T, 3)``
+    (m, world frame) at joint positions `q` ``(T, dof)`` (rad or m).
 
     Starts are drawn uniformly inside `bounds` (per parameter name, m or rad; defaults ±1 m and
     ±π), twists from `alpha_choices` when given (``None``: continuous twists, not snapped). Up to
