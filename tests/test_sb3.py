@@ -75,3 +75,19 @@ def test_sac_stores_the_terminal_observation_as_next_obs_at_done_rows() -> None:
         np.testing.assert_array_equal(got, want)
     first_obs_of_next = buffer.observations[rows[0][0] + 1, rows[0][1]]
     assert not np.array_equal(stored[0], first_obs_of_next)
+
+
+def test_make_vec_env_keeps_torch_to_one_thread_unless_told() -> None:
+    import torch
+
+    before = torch.get_num_threads()
+    try:
+        torch.set_num_threads(2)
+        aaria.sb3.make_vec_env("AariaReach-v0", n_envs=2, torch_threads=None).close()
+        assert torch.get_num_threads() == 2
+        aaria.sb3.make_vec_env("AariaReach-v0", n_envs=2).close()
+        assert torch.get_num_threads() == 1
+        with pytest.raises(aaria.ArgumentError, match="torch_threads"):
+            aaria.sb3.make_vec_env("AariaReach-v0", n_envs=2, torch_threads=0)
+    finally:
+        torch.set_num_threads(before)

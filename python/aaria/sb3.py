@@ -19,6 +19,7 @@ require("stable_baselines3", "aaria.sb3")
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize  # noqa: E402
 
 from aaria.envs import AariaVectorEnv
+from aaria.errors import ArgumentError
 
 
 class AariaSB3VecEnv(VecEnv):
@@ -99,10 +100,30 @@ def _same_step_venv(env_id: str, num_envs: int, env_kwargs: dict[str, Any]) -> A
     return AariaVectorEnv(num_envs=num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
 
 
-def make_vec_env(env_id: str = "AariaReach-v0", n_envs: int = 8, seed: int | None = None, monitor: bool = True, **env_kwargs: Any) -> VecEnv:
+def make_vec_env(
+    env_id: str = "AariaReach-v0",
+    n_envs: int = 8,
+    seed: int | None = None,
+    monitor: bool = True,
+    torch_threads: int | None = 1,
+    **env_kwargs: Any,
+) -> VecEnv:
     """``n_envs`` native environments as an SB3 ``VecEnv`` (with ``VecMonitor`` for episode
     statistics unless ``monitor=False``); ``env_kwargs`` (``spec``, ``observation``) override the
-    registered ones."""
+    registered ones.
+
+    ``torch_threads`` sets torch's intra-op threads (``torch.set_num_threads``, process-wide) for
+    the policy that will train on it: 1 by default, because the env steps on every core between
+    the policy's small matrix products, and while other work shares the cores torch's waiting
+    threads and the env's starve each other (PPO on ``AariaReach-v0`` on a loaded 2-core machine:
+    390 steps/s with torch's default two threads, 2 680 with one; on a quiet one the same either
+    way). ``None`` leaves torch as it is."""
+    if torch_threads is not None:
+        if not isinstance(torch_threads, int) or torch_threads < 1:
+            raise ArgumentError(f"torch_threads: must be an integer >= 1 or None, got {torch_threads!r}")
+        import torch
+
+        torch.set_num_threads(torch_threads)
     venv = _same_step_venv(env_id, n_envs, env_kwargs)
     env: VecEnv = AariaSB3VecEnv(venv)
     if seed is not None:
