@@ -120,3 +120,15 @@ def test_simulate_rejects_bad_options() -> None:
         robot.simulate(np.zeros(2), np.zeros(2), np.zeros(2), 10, dt=-1.0)
     with pytest.raises(aaria.ShapeError):
         robot.simulate(np.zeros(2), np.zeros(2), np.zeros((5, 2)), 10)
+
+
+def test_a_misspelt_label_or_channel_names_the_nearest(tmp_path: Path) -> None:
+    ds = aaria.datasets.load(aaria.datasets.generate("aaria-v0", 2, tmp_path / "d", progress=False))
+    with pytest.raises(aaria.errors.UnknownNameError, match=r"no label 'masses' \(did you mean 'mass'\?\)") as caught:
+        ds.labels["masses"]
+    assert isinstance(caught.value, KeyError) and isinstance(caught.value, aaria.ArgumentError)
+    with pytest.raises(aaria.errors.UnknownNameError, match=r"did you mean 'random.qd5'"):
+        ds.channel("random.qd9")
+    pytest.importorskip("torch")
+    with pytest.raises(aaria.errors.UnknownNameError, match="did you mean 'length'"):
+        ds.torch(targets=["lenght"])

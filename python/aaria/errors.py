@@ -29,6 +29,25 @@ class ArgumentError(AariaError, ValueError):
     """A scalar argument is out of range or unknown."""
 
 
+class UnknownNameError(ArgumentError, KeyError):
+    """A name (a dataset's label or channel) that does not exist; the message lists the ones
+    that do, nearest first. Also a :class:`KeyError`, as a missing dict key is."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
+def unknown_name(kind: str, name: str, known: list[str]) -> UnknownNameError:
+    """The error for `name` not among `known` (`kind`: "label", "channel", ...), with a
+    did-you-mean from :func:`difflib.get_close_matches`."""
+    import difflib
+
+    near = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+    hint = f" (did you mean {' or '.join(repr(n) for n in near)}?)" if near else ""
+    listed = ", ".join(known[:40]) + (", ..." if len(known) > 40 else "")
+    return UnknownNameError(f"no {kind} {name!r}{hint}; the {kind}s are: {listed}")
+
+
 class SingularError(AariaError, ArithmeticError):
     """The dynamics are singular at this state (a joint moves no mass)."""
 
@@ -55,6 +74,7 @@ __all__ = [
     "SimulationDiverged",
     "SingularError",
     "SpecError",
+    "UnknownNameError",
 ]
 
 

@@ -14,7 +14,15 @@ import numpy.typing as npt
 from aaria._core import DatasetGenerator
 from aaria._optional import require
 from aaria.datasets.format import join_labels, read_manifest
-from aaria.errors import ArgumentError, DatasetError
+from aaria.errors import ArgumentError, DatasetError, unknown_name
+
+
+class Labels(dict[str, Any]):
+    """A dataset's labels by name: a dict whose missing keys raise
+    :class:`aaria.errors.UnknownNameError` naming the labels there are."""
+
+    def __missing__(self, name: str) -> Any:
+        raise unknown_name("label", name, sorted(self))
 
 
 @dataclass
@@ -35,6 +43,7 @@ class Dataset:
     units: dict[str, str] = field(init=False)
 
     def __post_init__(self) -> None:
+        self.labels = Labels(self.labels)
         self.channels = [c["name"] for c in self.manifest["channels"]]
         self.units = {c["name"]: c["unit"] for c in self.manifest["channels"]}
 
@@ -47,11 +56,12 @@ class Dataset:
         return np.arange(self.manifest["samples"]) / float(self.manifest["rate_hz"])
 
     def channel(self, name: str) -> int:
-        """Index of a channel by name (e.g. ``"ramp.q0"``)."""
+        """Index of a channel by name (e.g. ``"ramp.q0"``); an unknown name raises
+        :class:`aaria.errors.UnknownNameError` with the nearest names."""
         try:
             return self.channels.index(name)
         except ValueError:
-            raise ArgumentError(f"no channel {name!r}; channels are e.g. {self.channels[:4]}") from None
+            raise unknown_name("channel", name, self.channels) from None
 
     def robots(self) -> list[str]:
         """Each episode's robot as concrete robot JSON (for ``aaria.Robot.from_json``)."""

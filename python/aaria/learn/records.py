@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from aaria.errors import ArgumentError
+from aaria.errors import ArgumentError, unknown_name
 
 if TYPE_CHECKING:
     from aaria.datasets import Dataset
@@ -149,7 +149,7 @@ def read_context(dataset: Dataset, spec: InputSpec, episodes: npt.NDArray[np.int
     parts = []
     for name in spec.context:
         if name not in dataset.labels:
-            raise ArgumentError(f"context: the dataset has no label {name!r}")
+            raise ArgumentError(f"context: {unknown_name('label', name, sorted(dataset.labels))}")
         value = np.asarray(dataset.labels[name][episodes])
         if name == "joint_type":
             value = np.eye(JOINT_TYPES, dtype=np.float32)[np.clip(value, 0, JOINT_TYPES - 1)]
@@ -165,7 +165,7 @@ def target_columns(dataset: Dataset, targets: list[str] | tuple[str, ...]) -> li
     names = []
     for t in targets:
         if t not in dataset.labels:
-            raise ArgumentError(f"targets: the dataset has no label {t!r}; labels are {sorted(dataset.labels)}")
+            raise ArgumentError(f"targets: {unknown_name('label', t, sorted(dataset.labels))}")
         if t in CONTEXT_LABELS or t in ("seed", "noise_seed", "diverged"):
             raise ArgumentError(f"targets: {t!r} is not a physical quantity to estimate")
         size = int(np.prod(dataset.labels[t].shape[1:]))
