@@ -82,3 +82,10 @@ def test_benchmark_specs_match_schema_and_build(path: Path) -> None:
     venv = aaria.AariaVectorEnv(num_envs=2, spec=spec)
     obs, _ = venv.reset(seed=0)
     assert obs.shape == venv.observation_space.shape
+
+
+def test_robot_sample_takes_a_shipped_spec_name_as_everything_else_does() -> None:
+    by_name = aaria.Robot.sample("aaria-v0", seed=3)
+    assert by_name.to_json() == aaria.Robot.sample(aaria.load_spec("aaria-v0"), seed=3).to_json()
+    with pytest.raises(aaria.SpecError, match="aaria-v9"):
+        aaria.Robot.sample("aaria-v9")

@@ -42,7 +42,8 @@ class Robot:
 
     @staticmethod
     def sample(spec: _Source, seed: int = 0) -> Robot:
-        """Draws a robot from a randomised spec's robot part with ``seed``."""
+        """Draws a robot from a randomised spec's robot part with ``seed``: a shipped spec name
+        (``"aaria-v0"``), JSON text, a dict or a path."""
 
     @staticmethod
     def _from_json_text(text: str) -> Robot: ...

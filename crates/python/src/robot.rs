@@ -150,12 +150,12 @@ impl PyRobot {
         py.import("aaria.presets")?.call_method0("preset_names")?.extract()
     }
 
-    /// Draws a robot from a randomised spec (JSON string, dict or path; see `docs/spec.md`)
-    /// with `seed`.
+    /// Draws a robot from a randomised spec (a shipped spec name such as `"aaria-v0"`, JSON
+    /// string, dict or path; see `docs/spec.md`) with `seed`.
     #[staticmethod]
     #[pyo3(signature = (spec, seed=0))]
     fn sample(py: Python<'_>, spec: &Bound<'_, PyAny>, seed: u64) -> PyResult<Self> {
-        let text = json_text(py, spec)?;
+        let text: String = py.import("aaria.specs")?.call_method1("spec_text", (spec,))?.extract()?;
         let description = sample_robot(&text, seed).map_err(py_err)?;
         Self::build(description)
     }
