@@ -61,3 +61,10 @@ def test_plot_writes_an_episode_figure(tmp_path: Path) -> None:
     out = tmp_path / "episode.png"
     assert main(["plot", "thesis-swing", "--seed", "1", "--out", str(out)]) == 0
     assert iio.imread(out).ndim == 3
+
+
+def test_a_missing_folder_or_file_is_an_error_message_not_a_traceback(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["export", "aaria-v0", "--mjcf", str(tmp_path / "nodir" / "arm.xml")]) == 2
+    assert "the folder" in capsys.readouterr().err and not (tmp_path / "nodir").exists()
+    assert main(["replay", str(tmp_path / "missing.jsonl")]) == 2
+    assert "No such file" in capsys.readouterr().err

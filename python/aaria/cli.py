@@ -225,6 +225,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except aaria.AariaError as exc:
         print(f"aaria: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a file not there, not readable, a full disk: say which
+        print(f"aaria: error: {exc.strerror or exc}: {exc.filename}" if exc.filename else f"aaria: error: {exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         resumes = " (run the same command again to resume)" if args.command == "generate" else ""
         print(f"aaria: interrupted{resumes}", file=sys.stderr)

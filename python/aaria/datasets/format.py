@@ -41,8 +41,14 @@ def temp_file(directory: Path, prefix: str) -> tuple[int, str]:
 
 
 def atomic_write(path: Path, write: Callable[[Any], None], mode: str = "wb") -> None:
-    """Writes through a temporary file in the same directory, flushed and renamed over `path`."""
-    fd, tmp = temp_file(path.parent, f".{path.name}.")
+    """Writes through a temporary file in the same directory, flushed and renamed over `path`;
+    a folder that is not there or not writable is a :class:`DatasetError` that says so."""
+    try:
+        fd, tmp = temp_file(path.parent, f".{path.name}.")
+    except FileNotFoundError:
+        raise DatasetError(f"cannot write {path}: the folder {path.parent} does not exist") from None
+    except PermissionError:
+        raise DatasetError(f"cannot write {path}: the folder {path.parent} is not writable") from None
     try:
         with os.fdopen(fd, mode) as f:
             write(f)
