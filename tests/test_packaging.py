@@ -88,3 +88,16 @@ def test_missing_torch_and_minari_name_their_extras(monkeypatch: pytest.MonkeyPa
         with pytest.raises(aaria.MissingDependencyError, match=rf'aaria\[{extra}\]'):
             require(module, "this")
     assert issubclass(aaria.MissingDependencyError, ImportError)
+
+
+def test_a_package_whose_own_dependency_is_missing_names_that_one(monkeypatch: pytest.MonkeyPatch) -> None:
+    """minari installed without one of its own dependencies (here `packaging`): the error names
+    that one, not minari."""
+    from aaria._optional import require
+
+    for name in [m for m in sys.modules if m == "minari" or m.startswith("minari.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "packaging", None)
+    with pytest.raises(aaria.MissingDependencyError, match=r"needs minari, which needs packaging, which is not installed") as caught:
+        require("minari", "this")
+    assert 'aaria[minari]' in str(caught.value)

@@ -31,4 +31,7 @@ def require(module: str, purpose: str) -> ModuleType:
         top = module.split(".")[0]
         extra = EXTRAS.get(top)
         hint = f'pip install "aaria[{extra}]"' if extra else f"pip install {top}"
+        failed = (exc.name or top).split(".")[0]
+        if failed != top:  # the package is there, one it imports is not (minari without h5py)
+            raise MissingDependencyError(f"{purpose} needs {top}, which needs {failed}, which is not installed: {hint} or pip install {failed}") from exc
         raise MissingDependencyError(f"{purpose} needs {top}, which is not installed: {hint}") from exc
