@@ -91,13 +91,14 @@ def test_missing_torch_and_minari_name_their_extras(monkeypatch: pytest.MonkeyPa
 
 
 def test_a_package_whose_own_dependency_is_missing_names_that_one(monkeypatch: pytest.MonkeyPatch) -> None:
-    """minari installed without one of its own dependencies (here `packaging`): the error names
-    that one, not minari."""
+    """minari installed without h5py: the error names h5py, not minari."""
+    import aaria._optional
     from aaria._optional import require
 
-    for name in [m for m in sys.modules if m == "minari" or m.startswith("minari.")]:
-        monkeypatch.delitem(sys.modules, name)
-    monkeypatch.setitem(sys.modules, "packaging", None)
-    with pytest.raises(aaria.MissingDependencyError, match=r"needs minari, which needs packaging, which is not installed") as caught:
+    def without_h5py(module: str) -> object:
+        raise ImportError("No module named 'h5py'", name="h5py")
+
+    monkeypatch.setattr(aaria._optional.importlib, "import_module", without_h5py)
+    with pytest.raises(aaria.MissingDependencyError, match=r"needs minari, which needs h5py, which is not installed") as caught:
         require("minari", "this")
-    assert 'aaria[minari]' in str(caught.value)
+    assert "aaria[minari]" in str(caught.value)
