@@ -12,7 +12,10 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 #: Training budgets a test cannot wait for, and what runs instead.
-SHORTER = {".learn(300_000)": ".learn(2_048)", ".learn(100_000)": ".learn(2_048)"}
+SHORTER = {
+    '.learn(300_000)': '.learn(2_048)',
+    'PPO("MlpPolicy", env).learn(100_000)': 'PPO("MlpPolicy", env, n_steps=32, batch_size=256).learn(2_048)',  # SB3's n_steps=2048 is one 131k-step rollout of 64 envs
+}
 
 
 def python_blocks() -> list[tuple[str, str]]:
@@ -28,8 +31,10 @@ def python_blocks() -> list[tuple[str, str]]:
 BLOCKS = python_blocks()
 
 
-def test_the_pages_have_blocks() -> None:
+def test_the_pages_have_blocks_and_every_substitution_applies() -> None:
     assert len(BLOCKS) >= 25, len(BLOCKS)
+    for long in SHORTER:
+        assert any(long in code for _, code in BLOCKS), f"no block holds {long!r}"
 
 
 @pytest.mark.parametrize(("where", "code"), BLOCKS, ids=[w for w, _ in BLOCKS])
