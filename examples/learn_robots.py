@@ -73,16 +73,15 @@ def classical(dataset: aaria.datasets.Dataset, episodes: np.ndarray, spec: dict)
         record = dataset.data[e]
         q, qd, qdd, tau = (record[:, [dataset.channel(f"random.{x}{k}") for k in range(n)]].astype(np.float64) for x in ("q", "qd", "qdd", "tau"))
         tool = record[:, [dataset.channel(f"random.tool_{a}") for a in "xyz"]].astype(np.float64)
+        limits = {"prismatic": {"limits": [-0.3, 0.3]}, "revolute": {}}  # the spec's prismatic limits
         template = {
-            "joints": [{"type": t, "alpha": 0.0, "a": 0.2, "theta": 0.0, "d": 0.0, "link": {"density": 1.0, **section}} for t in types],
+            "joints": [{"type": t, "alpha": 0.0, "a": 0.2, "theta": 0.0, "d": 0.0, "link": {"density": 1.0, **section}, **limits[t]} for t in types],
             "tool": {"a": 0.2},
             "payload": {"mass": 0.0},
             "gravity": spec["robot"]["gravity"],
         }
         free = [("alpha", "a", "d") if t == "revolute" else ("alpha", "a") for t in types]
-        prismatic = np.array([t == "prismatic" for t in types])
-        free_of_limit = ~prismatic | (np.abs(q) < 0.3 - 1e-6)  # (T, n): the spec's prismatic limits are ±0.3 m
-        rows = free_of_limit & np.roll(free_of_limit, 1, axis=0) & np.roll(free_of_limit, -1, axis=0)
+        rows = aaria.identify.away_from_limits(aaria.Robot.from_json(template), q)  # no limit force in these
         fitted = aaria.calibration.geometric_fit(template, q, qd, qdd, tau, tool, rows=rows, free=free, bounds=bounds).description
         unit, _ = aaria.identify.geometric_columns(fitted)
         density = np.array([j["link"]["density"] for j in fitted["joints"]])

@@ -244,9 +244,9 @@ class _GeometricProblem:
     def __init__(self, layout: _Layout, record: tuple[npt.ArrayLike, ...], rows: npt.ArrayLike | None, samples: int, position_scale: float):
         self.layout = layout
         self.q, self.qd, self.qdd, self.tau, self.target = (np.asarray(v, np.float64) for v in record)
-        self.used = np.ones(self.tau.shape, bool) if rows is None else np.asarray(rows, bool)
-        if self.used.shape != self.tau.shape:
-            raise ArgumentError(f"rows: must be a boolean array of the torques' shape {self.tau.shape}")
+        from aaria.identify import equations
+
+        self.used = equations(rows, self.tau.shape)
         self.pick = np.linspace(0, len(self.q) - 1, min(samples, len(self.q))).round().astype(int)
         self.scale = float(np.sqrt(np.mean(self.tau[self.used] ** 2))) if self.used.any() else 1.0
         self.position_scale = position_scale

@@ -113,6 +113,26 @@ class Fit:
         return float(np.sqrt(np.mean(miss**2) / np.mean(tau_[used] ** 2)))
 
 
+def joint_columns(per_joint: list[F64]) -> F64:
+    """Regressor columns of per-joint terms: each ``(T, dof)`` array of `per_joint` (``qd`` for
+    viscous damping, ``sign(qd)`` for Coulomb friction) as `dof` columns, joint k's value in joint
+    k's equation only: ``(T, dof, dof · len(per_joint))`` (`per_joint` not empty)."""
+    t, dof = per_joint[0].shape
+    out = np.zeros((t, dof, dof * len(per_joint)))
+    for i, values in enumerate(per_joint):
+        out[:, np.arange(dof), i * dof + np.arange(dof)] = values
+    return out
+
+
+def equations(rows: npt.ArrayLike | None, shape: tuple[int, ...]) -> npt.NDArray[np.bool_]:
+    """The boolean mask of torque equations `rows` (all when ``None``), checked against the
+    torques' `shape` ``(T, dof)``."""
+    used = np.ones(shape, bool) if rows is None else np.asarray(rows, bool)
+    if used.shape != tuple(shape):
+        raise ArgumentError(f"rows: must be a boolean array of the torques' shape {tuple(shape)}")
+    return used
+
+
 def away_from_limits(robot: _core.Robot, q: npt.ArrayLike, margin: float = 1e-6) -> npt.NDArray[np.bool_]:
     """Boolean ``(T, dof)``: the equations of joint k at the samples where it is more than
     `margin` (rad or m) inside its position limits, as are the samples before and after (a
@@ -151,15 +171,11 @@ def fit(
     base = base_parameters(robot) if base is None else base
     qd_ = np.asarray(qd, np.float64)
     t, dof = qd_.shape
-    used = away_from_limits(robot, q) if rows is None else np.asarray(rows, bool)
-    if used.shape != (t, dof):
-        raise ArgumentError(f"rows: must be a boolean array of the torques' shape {(t, dof)}")
+    used = away_from_limits(robot, q) if rows is None else equations(rows, (t, dof))
     if friction:
         used = used & (np.abs(qd_) > 1e-9)
     joint = [qd_] * damping + [np.sign(qd_)] * friction
-    extra = np.zeros((t, dof, dof * len(joint)))
-    for i, values in enumerate(joint):
-        extra[:, np.arange(dof), i * dof + np.arange(dof)] = values
+    extra = joint_columns(joint) if joint else np.zeros((t, dof, 0))
     columns = np.concatenate([base.columns(robot.regressor(q, qd, qdd)), extra], axis=-1)[used]
     x, *_ = np.linalg.lstsq(columns, np.asarray(tau, np.float64)[used], rcond=None)
     terms = np.split(x[len(base) :], len(joint)) if joint else []
@@ -269,13 +285,10 @@ def geometric_least_squares(
     qd_ = np.asarray(qd, np.float64)
     y = np.asarray(robot.regressor(q, qd, qdd), np.float64)  # (T, dof, p)
     dof = qd_.shape[1]
-    damping = np.zeros(qd_.shape + (dof,))
-    damping[:, np.arange(dof), np.arange(dof)] = qd_
+    damping = joint_columns([qd_])
     columns = np.concatenate([y @ unit.T, (y @ payload)[..., None], damping], axis=-1).reshape(-1, len(unit) + 1 + dof)
     measured = np.asarray(tau, np.float64).reshape(-1)
-    used = np.ones(measured.shape, bool) if rows is None else np.asarray(rows, bool).reshape(-1)
-    if used.shape != measured.shape:
-        raise ArgumentError(f"rows: must be a boolean array of the torques' shape {qd_.shape}")
+    used = equations(rows, qd_.shape).reshape(-1)
     x, *_ = np.linalg.lstsq(columns[used], measured[used], rcond=None)
     residual = np.where(used, measured - columns @ x, 0.0).reshape(qd_.shape)
     return {"density": x[: len(unit)], "payload_mass": float(x[len(unit)]), "damping": x[len(unit) + 1 :], "residual": residual}

@@ -129,8 +129,9 @@ impl Episode {
             }
         }
         if let Some(at) = layout.tool_channel(c) {
-            aaria_dynamics::forward_kinematics(&self.model, data, &state.q)?;
-            let p = data.world_m_tool.trans;
+            // `evaluate_state`'s sweep left every body's placement at `state.q`.
+            let tool = self.model.tool();
+            let p = data.world_m_body[tool.body].compose(&tool.placement).trans;
             row[at..at + 3].copy_from_slice(&[p.x as f32, p.y as f32, p.z as f32]);
         }
         let Some(suite) = &self.sensors else { return Ok(()) };
