@@ -1,4 +1,4 @@
-//! A step allocates nothing on the heap (issue 16: "no allocation per step in Rust"): every
+//! A step allocates nothing on the heap: every
 //! shipped env spec, a lone env and a batch stepped on the thread pool, counted by a global
 //! allocator that tallies every allocation of the process. Resets may allocate (a robot is
 //! drawn); steps between them may not. One test in its own binary, so no other test's

@@ -1,4 +1,4 @@
-//! Property-based fuzzing of the spec and robot parsers (issue 15): arbitrary text, arbitrary JSON
+//! Property-based fuzzing of the spec and robot parsers: arbitrary text, arbitrary JSON
 //! and the shipped specs and a sampled robot with one to three fields replaced, deleted or added.
 //! The properties: nothing panics; every refusal is a `SpecError` naming a field path; a spec the
 //! checks accept builds a batch that resets and steps (or fails with a typed error).
