@@ -157,8 +157,11 @@ def test_flagged_and_non_finite_records_are_left_out(beams: aaria.datasets.Datas
     est = quick(beams)
     ev = aaria.learn.evaluate(est, beams, idx, data=data)
     np.testing.assert_array_equal(ev.episodes, [0, 1, 2, 4, 5, 6, 8, 9])
-    # Robot 15 337 of aaria-v0 runs away and is flagged: neither trained on nor scored.
-    runaway = aaria.datasets.load(aaria.datasets.generate("aaria-v0", 3, tmp_path / "r", seed=15_336, progress=False))
+    # Robot 15 337 of aaria-v0 driven by ideal torque sources (no motor line) runs away and is
+    # flagged: neither trained on nor scored.
+    ideal = aaria.load_spec("aaria-v0")
+    del ideal["excitation"]["no_load_speed"]
+    runaway = aaria.datasets.load(aaria.datasets.generate(ideal, 3, tmp_path / "r", seed=15_336, progress=False))
     assert runaway.labels["diverged"].tolist() == [0, 1, 0]
     fitted = aaria.learn.fit(runaway, ["mass"], validation=0.0, epochs=1, stride=10, progress=False)
     assert fitted.history["train_episodes"] == 2

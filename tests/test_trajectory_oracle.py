@@ -162,31 +162,64 @@ def without_limits(value: object) -> None:
             without_limits(v)
 
 
-def test_aaria_v0_dataset_episodes_match_radau(tmp_path: Path) -> None:
+def back_emf(spec: dict, desc: dict) -> np.ndarray:
+    """By dof, the spec's motor back-EMF coefficient: the effort scale of the joint's kind over its
+    no-load speed (0 where the spec has no motor for the kind)."""
+    speeds = spec.get("excitation", {}).get("no_load_speed", {})
+    action = spec["action"]
+    kinds = [j["type"] for j in desc["joints"] if j["type"] in ("revolute", "prismatic")]
+    return np.array([action[f"{k}_effort"] / speeds[k] if k in speeds else 0.0 for k in kinds])
+
+
+@pytest.mark.parametrize("motor", [False, True], ids=["ideal-source", "motor-line"])
+def test_aaria_v0_dataset_episodes_match_radau(tmp_path: Path, motor: bool) -> None:
     """Episodes of the default dataset spec (robots of mixed structure stepped four at a time on
-    the exponential integrator's lanes, IMUs on every link) under sine torques, continuous inputs:
-    every joint channel matches Radau integrating the robot under the same torques."""
+    the exponential integrator's lanes, IMUs on every link) under sine efforts, continuous inputs,
+    applied by an ideal source or through the spec's motors (the joint receives the effort less
+    the back-EMF, `(E/ω₀)·qd`): every joint channel matches Radau integrating the robot under the
+    same efforts, and `tau` is what the joint receives."""
     spec = aaria.load_spec("aaria-v0")
+    assert "no_load_speed" in spec["excitation"], "the default spec drives its joints through motors"
+    if not motor:
+        del spec["excitation"]["no_load_speed"]
     without_limits(spec["robot"])
     spec["simulation"]["duration"] = 1.0
     sine = {"kind": "sine", "peak": 3.0, "frequency": 5.0, "phase": 0.5}
-    spec["excitation"] = {"copies": [{"name": "sine", "joints": sine}]}
+    spec["excitation"]["copies"] = [{"name": "sine", "joints": sine}]
     ds = aaria.datasets.load(aaria.datasets.generate(spec, 5, tmp_path / "ds", seed=4, progress=False))
     robots = [json.loads(line) for line in (tmp_path / "ds" / "robots.jsonl").read_text().splitlines()]
     rate = 1.0 / (spec["simulation"]["dt"] * spec["simulation"]["substeps"])
     assert any(ch.startswith("sine.imu") for ch in ds.channels), "the spec's IMUs are recorded"
     dofs = set()
     for e, desc in enumerate(robots):
-        robot = aaria.Robot.from_json(desc.get("robot", desc))
+        desc = desc.get("robot", desc)
+        robot = aaria.Robot.from_json(desc)
         n, record = robot.dof, np.asarray(ds.data[e], dtype=np.float64)
+        b = back_emf(spec, desc)
+        assert (b > 0).all() == motor
         dofs.add(n)
         times = np.arange(record.shape[0]) / rate
-        tau = lambda t: np.full(n, sine["peak"] * np.sin(sine["frequency"] * t + sine["phase"]))  # noqa: E731
-        ref = radau(robot, tau, times, np.zeros(n), np.zeros(n))
+        effort = lambda t: np.full(n, sine["peak"] * np.sin(sine["frequency"] * t + sine["phase"]))  # noqa: E731
+        ref = motor_radau(robot, effort, b, times)
         for name in ("q", "qd", "qdd"):
             got = record[:, [ds.channels.index(f"sine.{name}{k}") for k in range(n)]]
             worst = channel_errors(got[1:], ref[name][1:])
             assert worst.max() < TOLERANCE, f"episode {e} ({n} dof) {name}: {worst.max():.1e} of the range (joint {worst.argmax()})"
         tau_got = record[:, [ds.channels.index(f"sine.tau{k}") for k in range(n)]]
-        assert np.allclose(tau_got, np.array([tau(t) for t in times]), atol=1e-5), f"episode {e}: the recorded torques"
+        tau_ref = np.array([effort(t) for t in times]) - b * ref["qd"]
+        assert channel_errors(tau_got[1:], tau_ref[1:]).max() < TOLERANCE, f"episode {e}: the recorded efforts"
     assert len(dofs) > 1, "robots of different structure share the lanes"
+
+
+def motor_radau(robot: aaria.Robot, effort: Callable[[float], np.ndarray], b: np.ndarray, times: np.ndarray) -> dict[str, np.ndarray]:
+    """Radau from rest with the joint receiving `effort(t) − b·qd` (b = 0: an ideal source)."""
+    n = robot.dof
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        return np.concatenate([y[n:], robot.forward_dynamics(y[:n], y[n:], effort(t) - b * y[n:])])
+
+    sol = integrate.solve_ivp(rhs, (times[0], times[-1]), np.zeros(2 * n), method="Radau", rtol=1e-10, atol=1e-12, t_eval=times, max_step=0.01)
+    assert sol.success, sol.message
+    q, qd = sol.y[:n].T, sol.y[n:].T
+    qdd = np.array([rhs(t, np.concatenate([a, v]))[n:] for t, a, v in zip(times, q, qd)])
+    return {"q": q, "qd": qd, "qdd": qdd}

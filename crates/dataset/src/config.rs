@@ -3,7 +3,8 @@
 //! ```json
 //! "excitation": {"copies": [
 //!     {"name": "ramp", "joints": {"kind": "ramp", "peak": 50}},
-//!     {"name": "sine", "joints": [{"kind": "sine", "peak": 50}, {"kind": "zero"}]}]},
+//!     {"name": "sine", "joints": [{"kind": "sine", "peak": 50}, {"kind": "zero"}]}],
+//!     "no_load_speed": {"revolute": 6.283, "prismatic": 1.0}},
 //! "sensing": {"encoder_resolution": 1e-4, "encoder_noise": 0.0, "derivatives": "differentiated",
 //!             "effort_noise": 0.5, "imu_noise": true}
 //! ```
@@ -13,6 +14,12 @@
 //! robot (missing ones are `zero`). Profile fields may be distributions, drawn per episode from
 //! the excitation stream. Without an `excitation` section a dataset has one copy, `random`:
 //! band-limited random efforts on every joint up to the action config's effort scale.
+//!
+//! `no_load_speed` puts a motor's torque–speed line between the excitation and each
+//! effort-driven joint: the joint receives `e(t) − (E/ω₀)·qd`, `E` the action config's effort
+//! scale of the joint (its stall effort), `ω₀` the no-load speed (rad/s or m/s) of its kind. A
+//! joint driven at `E` with nothing to move runs at `ω₀`. Without it (or for a kind it leaves
+//! out) the excitation is an ideal effort source.
 
 use super::excitation::ProfileSpec;
 use aaria_robot::SpecError;
@@ -99,11 +106,41 @@ impl SensingConfig {
     }
 }
 
+/// The no-load speeds of the excitation's motors by joint kind (`f64::INFINITY` for an ideal
+/// effort source).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct NoLoadSpeed {
+    /// Revolute joints, rad/s.
+    pub revolute: f64,
+    /// Prismatic joints, m/s.
+    pub prismatic: f64,
+}
+
+impl Default for NoLoadSpeed {
+    fn default() -> Self {
+        Self { revolute: f64::INFINITY, prismatic: f64::INFINITY }
+    }
+}
+
+impl NoLoadSpeed {
+    fn validate(&self) -> Result<(), SpecError> {
+        for (name, v) in [("revolute", self.revolute), ("prismatic", self.prismatic)] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(SpecError::invalid(format!("excitation.no_load_speed.{name}"), "must be > 0"));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The dataset settings of a spec file.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct DatasetConfig {
     /// The copies, in channel order.
     pub copies: Vec<CopyConfig>,
+    /// The motors' no-load speeds.
+    pub no_load_speed: NoLoadSpeed,
     /// The sensing model.
     pub sensing: SensingConfig,
 }
@@ -121,22 +158,31 @@ impl DatasetConfig {
     pub(crate) fn from_file(file: &aaria_robot::SpecFile) -> Result<Self, SpecError> {
         let sections: Sections = file.read()?;
         sections.sensing.validate()?;
-        let copies = match sections.excitation {
-            None => vec![CopyConfig { name: "random".into(), joints: serde_json::json!({"kind": "random"}) }],
-            Some(v) => parse_copies(&v)?,
+        let empty = serde_json::Map::new();
+        let excitation = match &sections.excitation {
+            None => &empty,
+            Some(v) => v.as_object().ok_or_else(|| SpecError::invalid("excitation", "must be an object"))?,
         };
-        Ok(Self { copies, sensing: sections.sensing })
+        if let Some(k) = excitation.keys().find(|k| !["copies", "no_load_speed"].contains(&k.as_str())) {
+            return Err(SpecError::unknown_field("excitation", k, &["copies", "no_load_speed"]));
+        }
+        let copies = match excitation.get("copies") {
+            None => vec![CopyConfig { name: "random".into(), joints: serde_json::json!({"kind": "random"}) }],
+            Some(v) => parse_copies(v)?,
+        };
+        let no_load_speed = match excitation.get("no_load_speed") {
+            None => NoLoadSpeed::default(),
+            Some(v) => NoLoadSpeed::deserialize(v)
+                .map_err(|e| SpecError::invalid("excitation.no_load_speed", e.to_string()))?,
+        };
+        no_load_speed.validate()?;
+        Ok(Self { copies, no_load_speed, sensing: sections.sensing })
     }
 }
 
 fn parse_copies(v: &Value) -> Result<Vec<CopyConfig>, SpecError> {
-    let object = v.as_object().ok_or_else(|| SpecError::invalid("excitation", "must be an object with copies"))?;
-    if let Some(k) = object.keys().find(|k| k.as_str() != "copies") {
-        return Err(SpecError::unknown_field("excitation", k, &["copies"]));
-    }
-    let list = object
-        .get("copies")
-        .and_then(Value::as_array)
+    let list = v
+        .as_array()
         .filter(|a| !a.is_empty())
         .ok_or_else(|| SpecError::invalid("excitation.copies", "must be a non-empty array"))?;
     let mut copies: Vec<CopyConfig> = Vec::with_capacity(list.len());

@@ -38,9 +38,13 @@ pub(crate) struct EpisodeContext<'a> {
 /// One episode's robot, realised excitations and sensors.
 #[derive(Debug)]
 pub(crate) struct Episode {
-    /// The concrete robot.
+    /// The concrete robot (what the labels describe).
     pub robot: RobotDescription,
+    /// The robot with its motors' back-EMF added to the joints' damping: what is simulated.
     model: Model,
+    /// By dof, the motors' back-EMF coefficient `E/ω₀` (N·m·s/rad or N·s/m; 0 for none): the
+    /// joint receives the excitation's effort less `back_emf·qd`.
+    back_emf: [f64; MAX_DOF],
     /// Per copy, per joint.
     profiles: Vec<[Profile; MAX_DOF]>,
     /// The IMUs (mounts, noise seed), when the spec has them.
@@ -53,10 +57,12 @@ impl Episode {
     /// Draws robot, excitations and sensor mounts of `seed`.
     pub(crate) fn new(ctx: &EpisodeContext<'_>, seed: u64) -> Result<Self, SpecError> {
         let robot = ctx.robots.sample(seed)?;
-        let model = robot.to_model()?;
-        if model.nv() > ctx.channels.joints {
+        let bare = robot.to_model()?;
+        if bare.nv() > ctx.channels.joints {
             return Err(SpecError::invalid("robot.joints", "a robot has more joints than the channels hold"));
         }
+        let back_emf = back_emf(ctx, &bare);
+        let model = with_added_damping(bare, &back_emf)?;
         let mut rng = Stream::Excitation.rng(seed);
         let mut profiles = Vec::with_capacity(ctx.dataset.copies.len());
         for (c, copy) in ctx.dataset.copies.iter().enumerate() {
@@ -87,12 +93,18 @@ impl Episode {
             Some(s) => s.noise_seed,
             None => super::sensing::noise_seed(seed),
         };
-        Ok(Self { robot, model, profiles, sensors, noise_seed })
+        Ok(Self { robot, model, back_emf, profiles, sensors, noise_seed })
     }
 
     /// The episode's dynamics model.
     pub(crate) fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// What dof `k` receives from its motor commanded `effort` at velocity `qd`: the effort less
+    /// the back-EMF (N·m or N).
+    pub(crate) fn received_effort(&self, k: usize, effort: f64, qd: f64) -> f64 {
+        effort - self.back_emf[k] * qd
     }
 
     /// The realised excitation of joint `k` in copy `c`.
@@ -124,7 +136,8 @@ impl Episode {
         let layout = ctx.channels;
         let qdd: [f64; MAX_DOF] = std::array::from_fn(|k| if k < n { data.qdd[k] } else { 0.0 });
         for k in 0..n {
-            for (q, v) in [data.tau[k], state.q[k], state.qd[k], qdd[k]].into_iter().enumerate() {
+            let tau = self.received_effort(k, data.tau[k], state.qd[k]);
+            for (q, v) in [tau, state.q[k], state.qd[k], qdd[k]].into_iter().enumerate() {
                 row[layout.joint_channel(c, q, k)] = v as f32;
             }
         }
@@ -182,6 +195,36 @@ impl Episode {
         }
         super::labels::write_float_labels(&self.robot, &self.model, labels, floats);
     }
+}
+
+/// By dof of `model`, the back-EMF coefficient of the motor driving it: its kind's effort scale
+/// over its no-load speed; 0 for a motion-controlled joint or an ideal effort source.
+fn back_emf(ctx: &EpisodeContext<'_>, model: &Model) -> [f64; MAX_DOF] {
+    let (action, speed) = (&ctx.setup.action, &ctx.dataset.no_load_speed);
+    std::array::from_fn(|k| {
+        if k >= model.nv() || model.joint_of_dof(k).actuation == Actuation::Motion {
+            return 0.0;
+        }
+        match model.joint_of_dof(k).kind {
+            JointKind::Prismatic => action.prismatic_effort / speed.prismatic,
+            _ => action.revolute_effort / speed.revolute,
+        }
+    })
+}
+
+/// `model` with `extra[k]` (N·m·s/rad or N·s/m) added to the damping of dof `k`'s joint.
+fn with_added_damping(model: Model, extra: &[f64; MAX_DOF]) -> Result<Model, SpecError> {
+    if extra.iter().all(|&b| b == 0.0) {
+        return Ok(model);
+    }
+    let mut joints = model.joints().to_vec();
+    for (body, joint) in joints.iter_mut().enumerate() {
+        if let Some(k) = model.dof_of(body) {
+            joint.damping += extra[k];
+        }
+    }
+    Model::new(joints, model.gravity(), Some(model.tool()), model.payload())
+        .map_err(|e| SpecError::invalid("excitation.no_load_speed", e.to_string()))
 }
 
 /// One copy of an episode while it is recorded: the robot's state, its work space, drive and

@@ -143,9 +143,8 @@ impl Lanes {
             for (e, out) in outs.iter_mut().enumerate().filter(|(e, _)| !ended[*e]) {
                 let row = &mut out[i * width..(i + 1) * width];
                 for k in 0..self.n {
-                    for (q, v) in
-                        [self.effort[k][e], self.q[k][e], self.qd[k][e], self.qdd[k][e]].into_iter().enumerate()
-                    {
+                    let tau = group[e].received_effort(k, self.effort[k][e], self.qd[k][e]);
+                    for (q, v) in [tau, self.q[k][e], self.qd[k][e], self.qdd[k][e]].into_iter().enumerate() {
                         row[ctx.channels.joint_channel(c, q, k)] = v as f32;
                     }
                 }
