@@ -4,13 +4,15 @@ clear message and code 2."""
 
 from __future__ import annotations
 
+import argparse
+import shlex
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import aaria
-from aaria.cli import main
+from aaria.cli import EXAMPLES, build_parser, main
 
 
 def test_demo_runs_an_episode_of_the_default_environment(capsys: pytest.CaptureFixture[str]) -> None:
@@ -68,3 +70,38 @@ def test_a_missing_folder_or_file_is_an_error_message_not_a_traceback(tmp_path: 
     assert "the folder" in capsys.readouterr().err and not (tmp_path / "nodir").exists()
     assert main(["replay", str(tmp_path / "missing.jsonl")]) == 2
     assert "No such file" in capsys.readouterr().err
+
+
+def _commands() -> dict[str, argparse.ArgumentParser]:
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return dict(sub.choices)
+
+
+def test_version_and_help_say_what_a_newcomer_needs(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0 and capsys.readouterr().out.strip() == f"aaria {aaria.__version__}"
+    text = build_parser().format_help()
+    assert "examples:" in text and "``" not in text, "plain text, not reStructuredText"
+    assert all(name in text for name in aaria.spec_names()), "the shipped specs are listed"
+
+
+@pytest.mark.parametrize("command", sorted(EXAMPLES))
+def test_every_command_has_examples_that_parse_and_every_option_a_description(command: str) -> None:
+    parser = _commands()[command]
+    assert "examples:" in parser.format_help()
+    undocumented = [a.dest for a in parser._actions if not a.help]
+    assert not undocumented, f"aaria {command}: options without a description: {undocumented}"
+    for example in EXAMPLES[command]:
+        words = shlex.split(example, comments=True)
+        assert words[:2] == ["aaria", command]
+        build_parser().parse_args(words[1:])  # exits (a test failure) if the example is wrong
+
+
+def test_generate_on_a_complete_dataset_says_so(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = str(tmp_path / "ds")
+    assert main(["generate", "thesis-swing", "--episodes", "2", "--out", out, "--quiet"]) == 0
+    assert "already complete" not in capsys.readouterr().out
+    assert main(["generate", "thesis-swing", "--episodes", "2", "--out", out, "--quiet"]) == 0
+    assert "already complete, nothing generated" in capsys.readouterr().out

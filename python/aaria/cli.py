@@ -1,4 +1,5 @@
-"""The ``aaria`` command."""
+"""The aaria command: simulate random robot manipulators, write datasets of their motion, fit
+estimators that identify them, and draw, drive and export them."""
 
 from __future__ import annotations
 
@@ -74,10 +75,26 @@ def _robot_argument(text: str | None) -> Any:
         raise ArgumentError(f"--robot: not JSON: {exc}") from exc
 
 
+def _manifest_state(out: str) -> tuple[int, int] | None:
+    """When `out` holds a complete dataset, its manifest's modification time and size (a rewrite
+    changes them); otherwise None."""
+    from pathlib import Path
+
+    manifest = Path(out) / "manifest.json"
+    try:
+        if json.loads(manifest.read_text(encoding="utf-8")).get("status") != "complete":
+            return None
+        stat = manifest.stat()
+    except (OSError, ValueError):
+        return None
+    return stat.st_mtime_ns, stat.st_size
+
+
 def generate(args: argparse.Namespace) -> int:
     """Generates (or resumes) a dataset directory and prints what it holds."""
     start = time.perf_counter()
     spec, robot = args.spec, _robot_argument(args.robot)
+    before = _manifest_state(args.out)
     if robot is None and spec in aaria.presets.preset_names() and spec not in aaria.spec_names():
         spec, robot = "aaria-v0", spec  # `aaria generate ur5`: the default spec on the preset
     out = aaria.datasets.generate(
@@ -95,7 +112,11 @@ def generate(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - start
     ds = aaria.datasets.load(out)
     size = sum(p.stat().st_size for p in out.iterdir() if p.is_file())
-    print(f"{out}: {len(ds)} episodes x {ds.data.shape[1]} samples x {ds.data.shape[2]} channels at {ds.manifest['rate_hz']:g} Hz, {size / 1e6:.1f} MB, {elapsed:.1f} s")
+    shape = f"{len(ds)} episodes x {ds.data.shape[1]} samples x {ds.data.shape[2]} channels at {ds.manifest['rate_hz']:g} Hz, {size / 1e6:.1f} MB"
+    if before is not None and before == _manifest_state(out):
+        print(f"{out}: already complete, nothing generated ({shape}; --overwrite to make it again)")
+    else:
+        print(f"{out}: {shape}, {elapsed:.1f} s")
     print("channels: " + ", ".join(ds.channels[:8]) + (", ..." if len(ds.channels) > 8 else ""))
     print("labels: " + ", ".join(ds.labels))
     print(f"load it: aaria.datasets.load({str(out)!r}).data")
@@ -160,61 +181,106 @@ def replay(args: argparse.Namespace) -> int:
     return 0
 
 
+EXAMPLES = {
+    "demo": ["aaria demo", "aaria demo aaria-reach-v0 --envs 16"],
+    "generate": [
+        "aaria generate --episodes 200 --out aaria-dataset",
+        "aaria generate thesis-swing --episodes 12000 --out data/thesis",
+        "aaria generate ur5 --episodes 100 --out data/ur5   # the default spec on a preset",
+    ],
+    "view": ["aaria view --count 4 --out aaria-robots", "aaria view aaria-v1 --seed 7 --frames --imus"],
+    "plot": ["aaria plot --seed 3 --out episode.png"],
+    "teleop": ["aaria teleop aaria-reach-v0 --record drive.jsonl"],
+    "replay": ["aaria replay drive.jsonl --episode data/drive"],
+    "export": ["aaria export aaria-v0 --seed 3 --mjcf arm.xml --urdf arm.urdf", "aaria export Aaria-v1 --minari aaria/sysid-v0 --episodes 10"],
+    "fit": ["aaria fit aaria-dataset --targets mass length payload_mass --out model.pt"],
+    "evaluate": ["aaria evaluate model.pt data/held-out"],
+}
+
+
+def _epilog(command: str | None = None) -> str:
+    """The help's closing text: examples (of `command`, or one per command) and the shipped specs."""
+    lines = ["examples:"]
+    for name, examples in EXAMPLES.items():
+        if command in (None, name):
+            lines += [f"  {e}" for e in (examples if command else examples[:1])]
+    lines.append("")
+    lines.append("shipped specs (a SPEC argument also takes a path to a spec file): " + ", ".join(aaria.spec_names()))
+    if command is None:
+        lines.append("run 'aaria COMMAND --help' for a command's options; docs: README.md and docs/ in the source")
+    return "\n".join(lines)
+
+
+def _add_command(sub: Any, name: str, summary: str, **kwargs: Any) -> argparse.ArgumentParser:
+    """A subcommand with `summary` as its help and description and its examples as epilog."""
+    return sub.add_parser(
+        name, help=summary, description=summary[0].upper() + summary[1:] + ".", epilog=_epilog(name),
+        formatter_class=argparse.RawDescriptionHelpFormatter, **kwargs,
+    )
+
+
+def _spec_argument(p: argparse.ArgumentParser, default: str = "aaria-v0", what: str = "spec") -> None:
+    p.add_argument("spec", nargs="?", default=default, metavar="SPEC", help=f"shipped {what} name or path to a spec file (default {default})")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``aaria`` command line: one subcommand per job."""
-    parser = argparse.ArgumentParser(prog="aaria", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("demo", help="run one episode of a spec's environment on a batch of random robots")
-    p.add_argument("spec", nargs="?", default="aaria-v0", help="shipped spec name or path (default aaria-v0)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the first robot")
+    parser = argparse.ArgumentParser(
+        prog="aaria", description=__doc__, epilog=_epilog(), formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"aaria {aaria.__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    p = _add_command(sub, "demo", "run one episode of a spec's environment on a batch of random robots")
+    _spec_argument(p)
+    p.add_argument("--seed", type=int, default=0, help="seed of the first robot; robot i uses seed + i (default 0)")
     p.add_argument("--envs", type=int, default=64, help="robots stepped in parallel (default 64)")
     p.set_defaults(func=demo)
-    p = sub.add_parser("generate", help="generate a dataset of random robots under the spec's excitations")
-    p.add_argument("spec", nargs="?", default="aaria-v0", help="shipped spec name or path (default aaria-v0)")
+    p = _add_command(sub, "generate", "generate a dataset of random robots under the spec's excitations (resumes an interrupted run)")
+    _spec_argument(p, what="spec or robot preset")
     p.add_argument("--episodes", type=int, default=1000, help="episodes (default 1000)")
     p.add_argument("--out", default="aaria-dataset", help="output directory (default ./aaria-dataset)")
-    p.add_argument("--seed", type=int, default=0, help="seed of episode 0 (episode i uses seed + i)")
-    p.add_argument("--shard-episodes", type=int, default=aaria.datasets.DEFAULT_SHARD_EPISODES, help="episodes per shard file")
-    p.add_argument("--backend", choices=sorted(aaria.datasets.BACKENDS), default="local", help="local cores or a Ray cluster")
+    p.add_argument("--seed", type=int, default=0, help="seed of episode 0; episode i uses seed + i (default 0)")
+    p.add_argument("--shard-episodes", type=int, default=aaria.datasets.DEFAULT_SHARD_EPISODES, help=f"episodes per shard file, the unit of resuming (default {aaria.datasets.DEFAULT_SHARD_EPISODES})")
+    p.add_argument("--backend", choices=sorted(aaria.datasets.BACKENDS), default="local", help="local cores or a Ray cluster (default local; the output is the same)")
     p.add_argument("--threads", type=int, default=None, help="threads (default: all cores)")
     p.add_argument("--overwrite", action="store_true", help="replace a different dataset in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--robot", default=None, help='a preset (aaria.Robot.presets()) or a JSON robot section, e.g. \'{"preset": "ur5", "randomise": {"mass": 0.1}}\'')
     p.set_defaults(func=generate)
-    p = sub.add_parser("view", help="print and draw robots drawn from a spec, with their DH tables")
-    p.add_argument("spec", nargs="?", default="aaria-v0", help="shipped spec name or path (default aaria-v0)")
-    p.add_argument("--seed", type=int, default=0, help="first seed")
+    p = _add_command(sub, "view", "print the DH tables of robots drawn from a spec and draw them to PNGs")
+    _spec_argument(p)
+    p.add_argument("--seed", type=int, default=0, help="seed of the first robot (default 0)")
     p.add_argument("--count", type=int, default=4, help="robots (default 4)")
     p.add_argument("--out", default="aaria-robots", help="directory of the PNGs (default ./aaria-robots)")
     p.add_argument("--frames", action="store_true", help="draw the MDH frames")
     p.add_argument("--imus", action="store_true", help="draw the IMUs")
-    p.add_argument("--window", action="store_true", help="show them in a window (pygame and a display) instead")
-    p.add_argument("--pause", type=float, default=2.0, help="seconds per robot in the window")
+    p.add_argument("--window", action="store_true", help="show them one after another in a window instead (needs pygame and a display)")
+    p.add_argument("--pause", type=float, default=2.0, help="seconds per robot in the window (default 2)")
     p.set_defaults(func=view)
-    p = sub.add_parser("plot", help="plot one episode's joint and IMU signals (matplotlib)")
-    p.add_argument("spec", nargs="?", default="aaria-v0", help="shipped spec name or path (default aaria-v0)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", default="aaria-episode.png", help="PNG to write")
+    p = _add_command(sub, "plot", "plot one episode's joint and IMU signals (needs matplotlib)")
+    _spec_argument(p)
+    p.add_argument("--seed", type=int, default=0, help="the robot's seed (default 0)")
+    p.add_argument("--out", default="aaria-episode.png", help="PNG to write (default aaria-episode.png)")
     p.add_argument("--imus", type=int, default=2, help="IMUs to plot (default 2)")
     p.set_defaults(func=plot)
-    p = sub.add_parser("teleop", help="drive a motion-controlled robot with keyboard or gamepad, recording the inputs")
-    p.add_argument("spec", nargs="?", default="aaria-reach-v0", help="spec with motion-controlled joints (default aaria-reach-v0)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--record", default="aaria-teleop.jsonl", help="recording to write")
-    p.add_argument("--rate", type=float, default=1.0, help="target speed at full input, action units per second")
+    p = _add_command(sub, "teleop", "drive a motion-controlled robot with keyboard or gamepad, recording the inputs (needs pygame and a display)")
+    _spec_argument(p, default="aaria-reach-v0", what="spec (with motion-controlled joints)")
+    p.add_argument("--seed", type=int, default=0, help="the robot's seed (default 0)")
+    p.add_argument("--record", default="aaria-teleop.jsonl", help="recording to write (default aaria-teleop.jsonl)")
+    p.add_argument("--rate", type=float, default=1.0, help="target speed at full input, action units per second (default 1)")
     p.set_defaults(func=teleop)
-    p = sub.add_parser("replay", help="replay a teleop recording bit for bit")
+    p = _add_command(sub, "replay", "replay a teleop recording bit for bit")
     p.add_argument("file", help="a recording from aaria teleop")
     p.add_argument("--episode", default=None, help="also write the run as a one-episode dataset directory (aaria.datasets.load)")
     p.add_argument("--overwrite", action="store_true", help="replace the dataset already at --episode")
     p.set_defaults(func=replay)
     from aaria.export import add_export_arguments
 
-    add_export_arguments(sub.add_parser("export", help="write a robot as MJCF/URDF (--mjcf, --urdf), or env rollouts or a dataset directory as an offline-RL dataset (--minari)"))
+    add_export_arguments(_add_command(sub, "export", "write a robot as MJCF/URDF (--mjcf, --urdf), or env rollouts or a dataset directory as an offline-RL dataset (--minari)"))
     from aaria.learn_commands import add_evaluate_arguments, add_fit_arguments
 
-    add_fit_arguments(sub.add_parser("fit", help="train a learned estimator of a dataset's labels (aaria.learn; needs torch)"))
-    add_evaluate_arguments(sub.add_parser("evaluate", help="score an estimator on a dataset's held-out episodes"))
+    add_fit_arguments(_add_command(sub, "fit", "train a learned estimator of a dataset's labels (aaria.learn; needs torch)"))
+    add_evaluate_arguments(_add_command(sub, "evaluate", "score an estimator on a dataset's held-out episodes (needs torch)"))
     return parser
 
 

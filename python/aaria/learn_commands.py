@@ -89,7 +89,7 @@ def add_fit_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--episodes", default=":", help="training episodes start:stop (default all); a tenth is held out for validation")
     p.add_argument("--epochs", type=int, default=None, help="epochs (default: as many as the budget allows)")
     p.add_argument("--budget", type=float, default=None, help="seconds of training (default 600 without --epochs, none with it)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seed of the initialisation, the split and the batches (default 0)")
     p.add_argument("--sensing", default=None, help="a JSON sensing section: train on the records measured so, fresh noise every epoch")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=fit)
