@@ -45,6 +45,28 @@ def decode(actions: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray
     return low + 0.5 * (a + 1.0) * (high - low)
 
 
+def estimates(action: np.ndarray, info: dict) -> dict[str, float | np.ndarray]:
+    """What one `Aaria-v0`/`Aaria-v1` action estimates, in physical units, for the robot of the
+    reset `info` (its ``prior_low``, ``prior_high`` and ``parameters_mask``): ``payload_mass`` (kg),
+    ``link_masses`` (kg) and ``link_lengths`` (m), one entry per link the robot has, base first
+    (:func:`truth` gives the true values in the same layout)."""
+    value = decode(np.asarray(action, dtype=np.float64).reshape(1, -1), np.asarray(info["prior_low"]), np.asarray(info["prior_high"]))[0]
+    return _named(value, info)
+
+
+def truth(info: dict) -> dict[str, float | np.ndarray]:
+    """The reset `info`'s true values in the layout of :func:`estimates` (kg, kg, m)."""
+    return _named(np.asarray(info["parameters"], dtype=np.float64), info)
+
+
+def _named(value: np.ndarray, info: dict) -> dict[str, float | np.ndarray]:
+    mask = np.asarray(info["parameters_mask"], dtype=bool)
+    named: dict[str, float | np.ndarray] = {"payload_mass": float(value[GROUPS["payload"]][0])}
+    for key, group in (("link_masses", "link masses"), ("link_lengths", "link lengths")):
+        named[key] = value[GROUPS[group]][mask[GROUPS[group]]]
+    return named
+
+
 def score(policy: Policy, env_id: str = "Aaria-v1", seed: int = HELD_OUT_SEED, episodes: int = HELD_OUT) -> dict[str, np.ndarray]:
     """Runs `policy` (a batch of observations → a batch of actions) for one episode on each robot
     ``seed, seed + 1, …`` of `env_id` and returns the per-robot errors of its last step's
