@@ -52,8 +52,9 @@ def test_view_prints_dh_tables_and_writes_pictures(tmp_path: Path, capsys: pytes
     assert main(["view", "--seed", "4", "--count", "2", "--out", str(tmp_path), "--imus"]) == 0
     printed = capsys.readouterr().out
     assert "seed 4:" in printed and "seed 5:" in printed and "alpha" in printed
-    picture = iio.imread(tmp_path / "robot-5.png")
+    picture = iio.imread(tmp_path / "robot-5.png")[..., :3]
     assert picture.shape == (480, 480, 3)
+    assert (picture.max(axis=-1) < 40).sum() > 200, "the seed, joint types and scale bar are written in black"
     assert (np.abs(picture.astype(int) - [220, 30, 30]).max(axis=-1) < 40).any(), "the tool is drawn red"
 
 

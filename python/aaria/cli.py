@@ -131,23 +131,20 @@ def view(args: argparse.Namespace) -> int:
     from aaria import pictures
 
     out = Path(args.out)
-    for seed in range(args.seed, args.seed + args.count):
-        robot = aaria.Robot.sample(aaria.spec_path(args.spec) if not Path(args.spec).is_file() else args.spec, seed=seed)
+    seeds = list(range(args.seed, args.seed + args.count))
+    camera = None if args.own_framing or args.window else pictures.common_camera(args.spec, seeds)
+    for seed in seeds:
+        robot = aaria.Robot.sample(args.spec, seed=seed)
         print(f"seed {seed}: {robot.dof} joints")
         print(_dh_table(robot))
-        frame = pictures.robot_frame(args.spec, seed, frames=args.frames, imus=args.imus)
         if args.window:
             from aaria._render import RenderSettings
 
-            settings = RenderSettings("human")
-            settings.show(frame, 1.0 / max(args.pause, 1e-3))
+            frame = pictures.robot_frame(args.spec, seed, frames=args.frames, imus=args.imus)
+            RenderSettings("human").show(frame, 1.0 / max(args.pause, 1e-3))
         else:
-            from aaria._optional import require
-
-            iio = require("imageio.v3", "aaria view (writing PNGs)")
-            out.mkdir(parents=True, exist_ok=True)
-            iio.imwrite(out / f"robot-{seed}.png", frame)
-            print(f"  -> {out / f'robot-{seed}.png'}")
+            path = pictures.robot_view(args.spec, seed, out / f"robot-{seed}.png", camera=camera, frames=args.frames, imus=args.imus)
+            print(f"  -> {path}")
     return 0
 
 
@@ -247,13 +244,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--robot", default=None, help='a preset (aaria.Robot.presets()) or a JSON robot section, e.g. \'{"preset": "ur5", "randomise": {"mass": 0.1}}\'')
     p.set_defaults(func=generate)
-    p = _add_command(sub, "view", "print the DH tables of robots drawn from a spec and draw them to PNGs")
+    p = _add_command(sub, "view", "print the DH tables of robots drawn from a spec and draw them to PNGs (needs matplotlib)")
     _spec_argument(p)
     p.add_argument("--seed", type=int, default=0, help="seed of the first robot (default 0)")
     p.add_argument("--count", type=int, default=4, help="robots (default 4)")
     p.add_argument("--out", default="aaria-robots", help="directory of the PNGs (default ./aaria-robots)")
     p.add_argument("--frames", action="store_true", help="draw the MDH frames")
     p.add_argument("--imus", action="store_true", help="draw the IMUs")
+    p.add_argument("--own-framing", action="store_true", help="frame each robot on its own (default: all at the scale of the largest)")
     p.add_argument("--window", action="store_true", help="show them one after another in a window instead (needs pygame and a display)")
     p.add_argument("--pause", type=float, default=2.0, help="seconds per robot in the window (default 2)")
     p.set_defaults(func=view)

@@ -122,8 +122,8 @@ pub fn robot_shapes(
             for (k, axis) in [x.rot.x_axis, x.rot.y_axis, x.rot.z_axis].into_iter().enumerate() {
                 shapes.push(Shape::Segment {
                     a: origin,
-                    b: origin + 0.12 * axis,
-                    width: 0.0,
+                    b: origin + FRAME_AXIS_LENGTH * axis,
+                    width: FRAME_AXIS_WIDTH,
                     colour: colour::AXES[k],
                     cap: Cap::Round,
                 });
@@ -138,11 +138,17 @@ pub fn robot_shapes(
     if extras.imus {
         for m in mounts {
             let x = data.world_m_body[m.body];
-            shapes.push(Shape::Ball { centre: x.transform_point(m.position), radius: 0.015, colour: colour::IMU });
+            shapes.push(Shape::Ball { centre: x.transform_point(m.position), radius: IMU_RADIUS, colour: colour::IMU });
         }
     }
     shapes
 }
+
+/// Length and width of a drawn MDH frame axis, m (long and thick enough to read beside a link).
+const FRAME_AXIS_LENGTH: f64 = 0.15;
+const FRAME_AXIS_WIDTH: f64 = 0.012;
+/// Radius of a drawn IMU, m: larger than a link's half-width, so a sensor on a link shows.
+const IMU_RADIUS: f64 = 0.035;
 
 /// The reach task's target as the pictures draw it: a purple ball of 3.5 cm radius at `centre`
 /// (world frame, m).
