@@ -1,7 +1,7 @@
 """Steps per second of Aaria's envs as users step them: `gym.make(id)` one step at a time, and
 `gym.make_vec(id, 64)` (the native vector env), zero actions, best of `--repeats` timed runs (the
 2-core VM is noisy; the best run is the least disturbed). Run it under two installs to compare
-builds: docs/benchmarks.md records one such comparison.
+builds (docs/benchmarks.md lists the benchmark commands).
 
 Run: python benches/env_step_rate.py [--ids Aaria-v0 AariaReach-v0] [--repeats 5]
 """
