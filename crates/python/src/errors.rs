@@ -1,8 +1,11 @@
 //! Core errors → the exception classes of `aaria.errors` (defined in Python so that they can
 //! also be `ValueError`s), as Polars' `error.rs` does it: one error type, [`CoreError`], with a
-//! `From` for each core crate's error, and one exhaustive mapping, `impl From<CoreError> for
-//! PyErr`. Call sites convert with `?` through [`py_err`]; every class the binding raises is a
-//! Rust type of [`classes`].
+//! `From` for each core crate's error, and one mapping, `impl From<CoreError> for PyErr`, with an
+//! arm for every `CoreError` variant. Below that it is not exhaustive: `DynamicsError` and
+//! `BatchError` are `#[non_exhaustive]`, so their variants without an arm of their own fall to a
+//! wildcard arm (`SingularError` and `ArgumentError`), and every `GenerateError` but `Spec` and
+//! `Stopped` becomes `CoreError::Threads`. Call sites convert with `?` through [`py_err`]; every
+//! class the binding raises is a Rust type of [`classes`].
 
 use aaria_dynamics::DynamicsError;
 use aaria_env::BatchError;
