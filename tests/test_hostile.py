@@ -1,4 +1,4 @@
-"""Bad input and faults lose nothing (issue 15): Aaria never deletes or writes into what it did
+"""Bad input and faults lose nothing: Aaria never deletes or writes into what it did
 not make, a damaged shard is computed again instead of trusted, a damaged dataset is refused
 naming the file, and hostile arguments raise ``aaria.AariaError`` subclasses instead of crashing
 or being silently accepted."""
@@ -51,6 +51,37 @@ def test_overwrite_replaces_an_aaria_dataset_whole(tmp_path: Path) -> None:
     again = datasets.generate(short_swing(), 2, out, seed=2, overwrite=True, progress=False)
     assert len(datasets.load(again)) == 2
     assert sorted(p.name for p in out.iterdir()) == ["data.npy", "labels.npz", "manifest.json", "robots.jsonl"]
+
+
+@pytest.mark.parametrize("planted", [".aaria.lock", "shards", "manifest.json", "data.npy", "shards/shard-000000.npz"])
+def test_a_symlink_planted_in_the_output_is_never_followed(tmp_path: Path, planted: str) -> None:
+    """A link anywhere under the output directory, to a file or a folder outside it, is refused
+    before anything is written: its target is unchanged and nothing lands outside."""
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "victim.txt").write_text("precious")
+    out = tmp_path / "ds"
+    if planted != "manifest.json" and planted != "data.npy":
+        out.mkdir()
+    else:  # a complete dataset, then one of its files swapped for a link
+        datasets.generate(short_swing(), 2, out, progress=False)
+        (out / planted).unlink()
+    (out / planted).parent.mkdir(parents=True, exist_ok=True)
+    target = outside if planted == "shards" else outside / "victim.txt"
+    (out / planted).symlink_to(target)
+    for overwrite in (False, True):
+        with pytest.raises(aaria.DatasetError, match="symbolic link"):
+            datasets.generate(short_swing(), 3, out, overwrite=overwrite, progress=False)
+    assert (outside / "victim.txt").read_text() == "precious"
+    assert sorted(p.name for p in outside.iterdir()) == ["victim.txt"], "nothing written outside"
+
+
+def test_overwrite_deletes_only_the_files_aaria_wrote(tmp_path: Path) -> None:
+    out = datasets.generate(short_swing(), 2, tmp_path / "ds", progress=False)
+    (out / "my-notes.txt").write_text("precious")
+    with pytest.raises(aaria.DatasetError, match="my-notes.txt"):
+        datasets.generate(short_swing(), 3, out, overwrite=True, progress=False)
+    assert (out / "my-notes.txt").read_text() == "precious" and len(datasets.load(out)) == 2, "nothing deleted"
 
 
 def test_a_second_run_on_the_same_directory_is_refused_with_the_holders_pid(tmp_path: Path) -> None:
@@ -291,3 +322,19 @@ def test_a_finished_dataset_is_returned_without_writing_to_it(tmp_path: Path, mo
     assert digest(out) == before
     with pytest.raises(AssertionError, match="write lock"):
         datasets.generate(short_swing(), 3, tmp_path / "other", progress=False)
+
+
+def test_substeps_are_bounded_so_every_call_stays_stoppable() -> None:
+    """One control step may take at most 10 000 physics steps (tens of ms): a call that looks at
+    Ctrl-C between control steps answers it promptly, and a huge `substeps` is refused."""
+    robot = aaria.Robot.sample("aaria-v0", seed=0)
+    zeros = np.zeros(robot.dof)
+    with pytest.raises(aaria.ArgumentError, match="substeps"):
+        robot.simulate(zeros, zeros, zeros, 1, substeps=3 * 10**8)
+    spec = aaria.load_spec("aaria-v0")
+    spec["simulation"]["substeps"] = 10**9
+    with pytest.raises(aaria.SpecError) as info:
+        aaria.check_spec(spec)
+    assert info.value.path == "simulation.substeps"
+    spec["simulation"]["substeps"] = 10_000
+    aaria.check_spec(spec)

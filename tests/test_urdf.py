@@ -272,3 +272,24 @@ def test_nearly_parallel_axes_of_a_rounded_pi_are_made_parallel() -> None:
     q = np.array([0.4, -0.7])
     m = pin.crba(model, model.createData(), q)
     np.testing.assert_allclose(robot.mass_matrix(q), np.triu(m) + np.triu(m, 1).T, rtol=1e-6, atol=1e-8)
+
+
+def long_chain(links: int) -> str:
+    """A URDF of `links` links in a chain of fixed joints, with one revolute joint in the middle."""
+    parts = ['<robot name="long">'] + [f'<link name="l{i}"><inertial><mass value="0.01"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/></inertial></link>' for i in range(links)]
+    for i in range(1, links):
+        kind = "revolute" if i == links // 2 else "fixed"
+        limit = '<limit lower="-1" upper="1" effort="10" velocity="1"/><axis xyz="0 0 1"/>' if kind == "revolute" else ""
+        parts.append(f'<joint name="j{i}" type="{kind}"><parent link="l{i - 1}"/><child link="l{i}"/><origin xyz="0 0 0.001"/>{limit}</joint>')
+    return "".join(parts + ["</robot>"])
+
+
+def test_deep_and_large_urdfs_are_refused_or_read_without_a_crash() -> None:
+    """Nesting beyond the importer's bound is a SpecError, not a stack overflow; a chain of
+    100 000 links imports (the tree walks are linear in the links)."""
+    deep = "<robot>" + "<a>" * 1_000_000 + "</a>" * 1_000_000 + "</robot>"
+    with pytest.raises(SpecError, match="nest deeper"):
+        aaria.Robot.from_urdf(deep)
+    robot = aaria.Robot.from_urdf(long_chain(100_000))
+    assert robot.dof == 1
+    assert robot.mass_matrix(np.zeros(1))[0, 0] > 0

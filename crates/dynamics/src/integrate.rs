@@ -99,6 +99,12 @@ pub struct NoDrive;
 
 impl Drive for NoDrive {}
 
+/// Most physics steps one call of [`step`] takes (`StepOptions::substeps`): tens of
+/// milliseconds of work at most, so a caller that looks at a stop flag between calls answers
+/// Ctrl-C promptly.
+pub const MAX_SUBSTEPS: usize = 10_000;
+const _: () = assert!(MAX_SUBSTEPS == 10_000, "the BadOption message states the bound");
+
 /// Settings of [`step`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepOptions {
@@ -192,8 +198,8 @@ pub(crate) fn prepare_advance(
     check_len("effort", effort, n)?;
     check_len("q", &state.q, n)?;
     check_len("qd", &state.qd, n)?;
-    if !(opts.dt > 0.0 && opts.dt.is_finite()) || opts.substeps == 0 {
-        return Err(DynamicsError::BadOption("dt must be > 0 and finite and substeps >= 1"));
+    if !(opts.dt > 0.0 && opts.dt.is_finite()) || opts.substeps == 0 || opts.substeps > MAX_SUBSTEPS {
+        return Err(DynamicsError::BadOption("dt must be > 0 and finite and substeps from 1 to 10 000"));
     }
     saturate(model, effort, &mut data.scratch.effort);
     apply_prescribed(drive, state.t, state, &mut data.scratch.u);

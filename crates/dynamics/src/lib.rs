@@ -57,7 +57,8 @@ pub use energy::{kinetic_energy, potential_energy};
 pub use error::DynamicsError;
 pub use inertia::{BodyInertia, InertiaError, PARAMS_PER_BODY, SymMat6};
 pub use integrate::{
-    Drive, Integrator, NoDrive, State, StepOptions, UnknownIntegrator, advance, evaluate_state, set_effort, step,
+    Drive, Integrator, MAX_SUBSTEPS, NoDrive, State, StepOptions, UnknownIntegrator, advance, evaluate_state,
+    set_effort, step,
 };
 pub use kinematics::{forward_accelerations, forward_kinematics};
 pub use lanes::{

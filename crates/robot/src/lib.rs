@@ -53,4 +53,4 @@ pub use mounts::{
 pub use sections::{SPEC_SECTIONS, SpecFile, check_sections};
 pub use setup::{ActionConfig, MAX_EPISODE_STEPS, MotionTargets, Setup, SimulationConfig};
 pub use spec::{RobotSpec, Stream, check_choices, check_choices_of, sample_robot, sample_value};
-pub use urdf::from_urdf;
+pub use urdf::{MAX_URDF_BYTES, MAX_URDF_DEPTH, from_urdf};

@@ -130,8 +130,10 @@ impl Setup {
         if !(s.dt.is_finite() && s.dt > 0.0) {
             return Err(SpecError::invalid("simulation.dt", "must be finite and > 0"));
         }
-        if s.substeps == 0 {
-            return Err(SpecError::invalid("simulation.substeps", "must be >= 1"));
+        if s.substeps == 0 || s.substeps > aaria_dynamics::MAX_SUBSTEPS {
+            let message =
+                format!("must be from 1 to {} (physics steps per control step)", aaria_dynamics::MAX_SUBSTEPS);
+            return Err(SpecError::invalid("simulation.substeps", message));
         }
         if !(s.duration.is_finite() && s.duration >= s.dt * s.substeps as f64) {
             return Err(SpecError::invalid("simulation.duration", "must be finite and at least one control step"));

@@ -9,7 +9,6 @@ import hashlib
 import importlib.metadata
 import json
 import os
-import shutil
 import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -146,14 +145,39 @@ def is_dataset(path: Path) -> bool:
     return path.is_dir()
 
 
+#: The files a dataset directory holds once complete (besides the lock and `shards/` while a
+#: run is under way): all `--overwrite` ever deletes.
+DATASET_FILES = ("manifest.json", "data.npy", "clean.npy", "labels.npz", "robots.jsonl")
+
+
+def _is_own_file(name: str, folder: str) -> bool:
+    """True for a file Aaria writes into a dataset directory (`folder` "" ) or its shards."""
+    if name.startswith(".") and name.endswith(".tmp"):  # a temporary file of atomic_write
+        return True
+    if folder == "shards":
+        return name.startswith("shard-") and name.endswith((".npz", ".json"))
+    return name in DATASET_FILES
+
+
+def refuse_links(out: Path) -> None:
+    """Refuses a dataset directory that holds a symbolic link anywhere inside it: Aaria never
+    writes or deletes through one (a link planted there could point anywhere)."""
+    for root, dirs, files in os.walk(out, followlinks=False):
+        for name in dirs + files:
+            path = Path(root) / name
+            if path.is_symlink():
+                raise DatasetError(f"{path}: is a symbolic link; Aaria does not write through links inside a dataset directory (remove it, or use another directory)")
+
+
 def check_writable_here(out: Path) -> None:
     """Refuses an output directory that Aaria did not make: `out` may be missing, empty (but for
-    a lock file), or hold an Aaria dataset; anything else is a :class:`DatasetError`, so that
-    nothing Aaria did not write is ever changed or deleted."""
+    a lock file), or hold an Aaria dataset, and holds no symbolic link; anything else is a
+    :class:`DatasetError`, so that nothing Aaria did not write is ever changed or deleted."""
     if not out.exists():
         return
     if not out.is_dir():
         raise DatasetError(f"{out}: exists and is not a directory")
+    refuse_links(out)
     entries = [p.name for p in out.iterdir() if p.name != LOCK_NAME]
     if entries and not is_dataset(out):
         shown = ", ".join(sorted(entries)[:3]) + (", ..." if len(entries) > 3 else "")
@@ -161,16 +185,26 @@ def check_writable_here(out: Path) -> None:
 
 
 def clear_dataset(out: Path) -> None:
-    """Deletes what a dataset directory holds (after :func:`check_writable_here`), but not the
-    lock of the run that replaces it."""
+    """Deletes the files Aaria wrote into a dataset directory (after :func:`check_writable_here`),
+    but not the lock of the run that replaces it; a file Aaria did not write there is a
+    :class:`DatasetError` naming it, and nothing is deleted."""
     check_writable_here(out)
+    own, foreign = [], []
     for entry in out.iterdir():
         if entry.name == LOCK_NAME:
             continue
-        if entry.is_dir() and not entry.is_symlink():
-            shutil.rmtree(entry)
-        else:
-            entry.unlink()
+        if entry.name == "shards" and entry.is_dir():
+            for shard in entry.iterdir():
+                (own if shard.is_file() and _is_own_file(shard.name, "shards") else foreign).append(shard)
+            continue
+        (own if entry.is_file() and _is_own_file(entry.name, "") else foreign).append(entry)
+    if foreign:
+        shown = ", ".join(str(p.relative_to(out)) for p in sorted(foreign)[:3]) + (", ..." if len(foreign) > 3 else "")
+        raise DatasetError(f"{out}: holds files Aaria did not write ({shown}); move them out before --overwrite replaces the dataset")
+    for path in own:
+        path.unlink()
+    if (out / "shards").is_dir():
+        (out / "shards").rmdir()
 
 
 @contextmanager
@@ -180,7 +214,7 @@ def locked(out: Path) -> Iterator[None]:
     lock = out / LOCK_NAME
     try:
         out.mkdir(parents=True, exist_ok=True)
-        fd = os.open(lock, os.O_RDWR | os.O_CREAT, file_mode())
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, file_mode())
     except OSError as exc:
         raise DatasetError(f"{out}: cannot write the dataset there ({exc.strerror or exc})") from exc
     try:

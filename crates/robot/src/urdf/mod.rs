@@ -19,6 +19,8 @@
 //! refused.
 
 mod frames;
+mod limits;
+pub use limits::{MAX_URDF_BYTES, MAX_URDF_DEPTH};
 
 use crate::description::{Control, JointDescription, JointType, RobotDescription, ToolDescription};
 use crate::error::SpecError;
@@ -31,6 +33,7 @@ use urdf_rs::{Joint, JointType as UrdfJoint, Link};
 /// (default: the end of the chain with the most movable joints, when that end is unambiguous) as
 /// a robot description (module docs). Errors name the URDF element at fault.
 pub fn from_urdf(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<RobotDescription, SpecError> {
+    limits::check_size_and_depth(text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| SpecError::invalid("urdf", e.to_string()))?;
     let tree = Tree::new(&robot)?;
     let base = match base {

@@ -47,23 +47,23 @@ impl<'a> Tree<'a> {
         Ok(tree)
     }
 
-    /// Refuses joints that form a loop (every link reaches a root within as many steps as there
-    /// are joints).
+    /// Refuses joints that form a loop. Each link's walk towards its root stops at the first
+    /// link already known to reach one, so the whole check is linear in the links.
     fn check_acyclic(&self) -> Result<(), SpecError> {
+        let mut reaches_root: std::collections::HashSet<&str> = std::collections::HashSet::new();
         for &link in &self.order {
-            let mut at = link;
-            for _ in 0..=self.parent.len() {
-                match self.parent.get(at) {
-                    Some(j) => at = j.parent.link.as_str(),
-                    None => break,
+            let (mut walk, mut at) = (Vec::new(), link);
+            while !reaches_root.contains(at) {
+                let Some(j) = self.parent.get(at) else { break };
+                walk.push(at);
+                if walk.len() > self.parent.len() {
+                    let reason = format!("the joints form a loop through link {at:?} (not a tree)");
+                    return Err(SpecError::invalid("urdf", reason));
                 }
+                at = j.parent.link.as_str();
             }
-            if self.parent.contains_key(at) {
-                return Err(SpecError::invalid(
-                    "urdf",
-                    format!("the joints form a loop through link {at:?} (not a tree)"),
-                ));
-            }
+            reaches_root.extend(walk);
+            reaches_root.insert(at);
         }
         Ok(())
     }
@@ -112,32 +112,34 @@ impl<'a> Tree<'a> {
     }
 
     /// The default tip: among the leaves below `base`, those whose chains have the most movable
-    /// joints; if they all share those joints (they differ in fixed links only), the child of the
-    /// last movable joint.
-    pub(super) fn default_tip(&self, base: &str) -> Result<&'a str, SpecError> {
-        let leaves: Vec<&str> = self
-            .order
-            .iter()
-            .copied()
-            .filter(|l| self.kids(l).is_empty() && self.joints_to(base, l).is_some())
-            .collect();
-        let movable = |l: &str| -> Vec<&str> {
-            let path = self.joints_to(base, self.links[l].name.as_str()).unwrap_or_default();
-            path.into_iter().filter(|j| is_movable(j)).map(|j| j.name.as_str()).collect()
-        };
-        let most = leaves.iter().map(|l| movable(l).len()).max().unwrap_or(0);
+    /// joints; if they all share those joints (they end at the same last movable joint and
+    /// differ in fixed links only), the child of that joint. Linear in the links.
+    pub(super) fn default_tip(&self, base: &'a str) -> Result<&'a str, SpecError> {
+        // Per link below `base`: the movable joints above it and the last of them.
+        let mut chain: HashMap<&str, (usize, Option<&Joint>)> = HashMap::from([(base, (0, None))]);
+        let mut stack = vec![base];
+        let mut leaves = Vec::new();
+        while let Some(link) = stack.pop() {
+            let (count, last) = chain[link];
+            if self.kids(link).is_empty() {
+                leaves.push(link);
+            }
+            for j in self.kids(link) {
+                let below = if is_movable(j) { (count + 1, Some(*j)) } else { (count, last) };
+                chain.insert(j.child.link.as_str(), below);
+                stack.push(j.child.link.as_str());
+            }
+        }
+        let most = leaves.iter().map(|l| chain[l].0).max().unwrap_or(0);
         if most == 0 {
             return Err(SpecError::invalid("urdf", format!("no movable joint below link {base:?}")));
         }
-        let ends: Vec<&str> = leaves.iter().copied().filter(|l| movable(l).len() == most).collect();
-        let chains: Vec<Vec<&str>> = ends.iter().map(|l| movable(l)).collect();
-        if chains.iter().all(|c| *c == chains[0]) {
-            if ends.len() == 1 {
-                return Ok(ends[0]);
-            }
-            let last = chains[0].last().expect("most > 0 movable joints");
-            let joint = self.parent.values().find(|j| j.name == *last).expect("a joint of the tree");
-            return Ok(joint.child.link.as_str());
+        let file_order: HashMap<&str, usize> = self.order.iter().enumerate().map(|(k, l)| (*l, k)).collect();
+        let mut ends: Vec<&str> = leaves.into_iter().filter(|l| chain[l].0 == most).collect();
+        ends.sort_by_key(|l| file_order[l]);
+        let last = chain[ends[0]].1.expect("most > 0 movable joints");
+        if ends.iter().all(|l| chain[l].1.is_some_and(|j| std::ptr::eq(j, last))) {
+            return Ok(if ends.len() == 1 { ends[0] } else { last.child.link.as_str() });
         }
         Err(SpecError::invalid("tip", format!("the tree below {base:?} ends in {ends:?}: pass tip= one of them")))
     }
@@ -160,7 +162,7 @@ impl<'a> Tree<'a> {
     /// the joint's child up to the next movable joint, with the links hanging off them by fixed
     /// joints only; the tip's own subtree is left out.
     pub(super) fn bodies(&self, path: &[&'a Joint], tip: &str) -> Vec<Vec<&'a Link>> {
-        let on_path: Vec<&str> = path.iter().map(|j| j.name.as_str()).collect();
+        let on_path: std::collections::HashSet<&str> = path.iter().map(|j| j.name.as_str()).collect();
         let mut bodies: Vec<Vec<&Link>> = Vec::new();
         for j in path {
             if is_movable(j) {
