@@ -336,5 +336,5 @@ def test_substeps_are_bounded_so_every_call_stays_stoppable() -> None:
     with pytest.raises(aaria.SpecError) as info:
         aaria.check_spec(spec)
     assert info.value.path == "simulation.substeps"
-    spec["simulation"]["substeps"] = 10_000
+    spec["simulation"].update(substeps=10_000, dt=1e-4)  # a 1 s control step: the most allowed
     aaria.check_spec(spec)
