@@ -16,9 +16,8 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 import aaria
+import numpy as np
 
 
 def numpy_beams(episodes: int, seed: int = 0) -> float:
@@ -64,7 +63,9 @@ def main() -> None:
             shutil.rmtree(root, ignore_errors=True)
     rate = args.episodes / elapsed
     np_rate = numpy_beams(args.numpy_episodes)
-    print(f"aaria generate thesis-swing: {args.episodes} episodes in {elapsed:.1f} s = {rate:,.0f} episodes/s, {size / elapsed / 1e6:,.1f} MB/s ({size / 1e9:.2f} GB)")
+    print(
+        f"aaria generate thesis-swing: {args.episodes} episodes in {elapsed:.1f} s = {rate:,.0f} episodes/s, {size / elapsed / 1e6:,.1f} MB/s ({size / 1e9:.2f} GB)"
+    )
     print(f"  100,000 episodes would take {100_000 / rate:.0f} s (target < 120 s)")
     print(f"numpy simulation of the same beams (nothing written): {np_rate:,.0f} episodes/s")
     print(f"ratio aaria / numpy: {rate / np_rate:.2f}x")

@@ -33,10 +33,9 @@ import time
 from pathlib import Path
 from typing import Any
 
+import aaria  # noqa: F401  (registers the Aaria env ids with Gymnasium)
 import gymnasium as gym
 import numpy as np
-
-import aaria  # noqa: F401  (registers the Aaria env ids with Gymnasium)
 from aaria.envs import AariaVectorEnv
 
 SIZES = [1, 4, 16, 64, 256, 1024, 4096]
@@ -220,7 +219,9 @@ def main() -> None:
     print(f"memory per env: {rows[2]['bytes_per_env'] / 1024:.1f} KiB (RSS growth over 4096 envs)")
     shipped = rows[2]["shipped"]
     print(f"\nshipped Aaria-v0, native vector env, 2 threads: N=64 {shipped['64']:,.0f}, N=1024 {shipped['1024']:,.0f} env-steps/s")
-    print(f"memory per env, shipped Aaria-v0: {shipped_memory_per_env() / 1024:.1f} KiB after reset, {shipped_memory_per_env(499) / 1024:.1f} KiB at the end of the episode (target <= 16 KiB)")
+    print(
+        f"memory per env, shipped Aaria-v0: {shipped_memory_per_env() / 1024:.1f} KiB after reset, {shipped_memory_per_env(499) / 1024:.1f} KiB at the end of the episode (target <= 16 KiB)"
+    )
     aaria64 = rows[2]["rates"]["64"]
     best_physics = max(rows[2]["rates"].values()) * SUBSTEPS
     print(f"\nReacher-v5 make_vec sync N=64   {reacher_vec:>12,.0f} env-steps/s")
@@ -228,7 +229,9 @@ def main() -> None:
     print(f"Aaria-v0 variant make_vec sync   {aaria_sync:>12,.0f} env-steps/s   native/sync {aaria64 / aaria_sync:6.1f}x (must be >= 1)")
     print(f"shipped Aaria-v0 native N=64     {shipped['64']:>12,.0f} env-steps/s   ratio {shipped['64'] / reacher_vec:6.1f}x (target >= 30x)")
     for n in (64, 1024):
-        print(f"mujoco.batch.Batch N={n:<5} 2 thr {mujoco_batch[n]:>11,.0f} env-steps/s   variant {rows[2]['rates'][str(n)] / mujoco_batch[n]:5.2f}x, shipped {shipped[str(n)] / mujoco_batch[n]:5.2f}x (target >= 10x)")
+        print(
+            f"mujoco.batch.Batch N={n:<5} 2 thr {mujoco_batch[n]:>11,.0f} env-steps/s   variant {rows[2]['rates'][str(n)] / mujoco_batch[n]:5.2f}x, shipped {shipped[str(n)] / mujoco_batch[n]:5.2f}x (target >= 10x)"
+        )
     print(f"mujoco.rollout 6-hinge, 2 thr    {mujoco_rate:>12,.0f} physics steps/s")
     print(f"Aaria best N, 2 threads          {best_physics:>12,.0f} physics steps/s ratio {best_physics / mujoco_rate:6.1f}x (target >= 10x)")
     print(f"Reacher-v5 gym.make              {reacher_one:>12,.0f} steps/s")

@@ -32,10 +32,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
-import ppo_excite  # noqa: E402
-
 import aaria.excite  # noqa: E402
 import aaria.sb3  # noqa: E402
+import ppo_excite  # noqa: E402
 
 
 def bang_policy(seed: int = 0) -> aaria.excite.Policy:
@@ -57,7 +56,14 @@ def row(name: str, result: dict[str, np.ndarray], seconds: float) -> str:
     e = result["error"]
     se = e.std(ddof=1) / np.sqrt(e.size)
     diverged = int((result["steps"] < result["steps"].max()).sum())
-    cells = [f"{e.mean():.4f} ± {se:.4f}", f"{np.median(e):.4f}", f"{np.exp(np.log(e).mean()):.4f}", f"{result['effort'].mean():.3f}", f"{result['consistent'].mean():.2f}", str(diverged)]
+    cells = [
+        f"{e.mean():.4f} ± {se:.4f}",
+        f"{np.median(e):.4f}",
+        f"{np.exp(np.log(e).mean()):.4f}",
+        f"{result['effort'].mean():.3f}",
+        f"{result['consistent'].mean():.2f}",
+        str(diverged),
+    ]
     if "consistent_error" in result:
         c = result["consistent_error"]
         cells.append(f"{c.mean():.4f} (plain {e[: c.size].mean():.4f})")
@@ -73,7 +79,13 @@ def main() -> None:
     args = parser.parse_args()
     print("| method | error mean ± se | median | geometric mean | mean a² | consistent share | diverged | consistent estimate | time |")
     print("|---|---|---|---|---|---|---|---|---|")
-    fixed = {"zero": aaria.excite.zero_policy, "random": aaria.excite.random_policy(), "bang": bang_policy(), "fourier": aaria.excite.FourierExcitation(), "feedback": feedback_policy()}
+    fixed = {
+        "zero": aaria.excite.zero_policy,
+        "random": aaria.excite.random_policy(),
+        "bang": bang_policy(),
+        "fourier": aaria.excite.FourierExcitation(),
+        "feedback": feedback_policy(),
+    }
     for method in args.methods.split(","):
         if method in fixed:
             start = time.perf_counter()

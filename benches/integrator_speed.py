@@ -10,9 +10,8 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
-
 import aaria
+import numpy as np
 
 
 def rate(spec: dict, envs: int, steps: int) -> float:

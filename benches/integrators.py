@@ -20,9 +20,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
 import aaria
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from test_trajectory_oracle import channel_errors, piecewise_radau, radau, thesis_torque  # noqa: E402
@@ -43,7 +42,7 @@ def worst_errors(density: float, length: float, integrator: str, dt: float, out:
     worst = {"q": 0.0, "qd": 0.0, "qdd": 0.0}
     for copy in ("ramp", "step", "sine"):
         tau = thesis_torque(copy)
-        ref = radau(robot, lambda t: np.array([tau(t)]), times, np.zeros(1), np.zeros(1))
+        ref = radau(robot, lambda t, tau=tau: np.array([tau(t)]), times, np.zeros(1), np.zeros(1))
         for name in worst:
             got = ds.data[0, :, ds.channel(f"{copy}.{name}0")].astype(np.float64)
             worst[name] = max(worst[name], float(np.abs(got - ref[name][:, 0]).max() / np.ptp(ref[name])))

@@ -16,10 +16,9 @@ import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+import aaria  # noqa: E402
 from conftest import random_robot  # noqa: E402
 from test_pinocchio_oracle import pinocchio_model  # noqa: E402
-
-import aaria  # noqa: E402
 
 
 def best_per_call(fn, number: int, repeat: int = 7) -> float:
@@ -43,7 +42,9 @@ def main() -> None:
     qb, qdb, taub = (rng.uniform(-1, 1, (batch, 6)) for _ in range(3))
     t_batch = best_per_call(lambda: robot.forward_dynamics(qb, qdb, taub), 50) / batch
 
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, pin {pin.__version__}, aaria {aaria.__version__}")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, pin {pin.__version__}, aaria {aaria.__version__}"
+    )
     print(f"pinocchio.aba, 6 joints, one call          {t_pin * 1e6:8.3f} us")
     print(f"aaria forward_dynamics, one call           {t_one * 1e6:8.3f} us   ratio pin/aaria {t_pin / t_one:5.2f}x")
     print(f"aaria forward_dynamics, batch {batch}, per robot {t_batch * 1e6:8.3f} us   ratio pin/aaria {t_pin / t_batch:5.2f}x")

@@ -11,9 +11,8 @@ import os
 import platform
 import time
 
-import numpy as np
-
 import aaria
+import numpy as np
 
 
 def six_joint_seed() -> int:

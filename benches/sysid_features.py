@@ -19,10 +19,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from sysid import train_supervised  # noqa: E402
-
 import aaria  # noqa: E402
 import aaria.sysid  # noqa: E402
+from sysid import train_supervised  # noqa: E402
 
 PARTS = ["q", "qd", "qdd", "effort", "mask", "tool", "imu", "imu_mask"]
 MOMENT_PARTS = ["q", "qd", "effort", "tool", "imu"]
@@ -54,7 +53,9 @@ def collect(episodes: int, seed: int) -> tuple[dict[str, np.ndarray], dict[str, 
         done, samples = terminated | truncated, samples + 1
         part = {p: obs[:, slice(*layout[p])].astype(np.float64) for p in PARTS}
         for j in range(6):
-            phi = np.concatenate([part["qdd"], part["qd"][:, j : j + 1], np.ones((episodes, 1)), np.cos(part["q"][:, j : j + 1]), np.sin(part["q"][:, j : j + 1])], 1)
+            phi = np.concatenate(
+                [part["qdd"], part["qd"][:, j : j + 1], np.ones((episodes, 1)), np.cos(part["q"][:, j : j + 1]), np.sin(part["q"][:, j : j + 1])], 1
+            )
             phi *= part["mask"][:, j : j + 1]
             a[:, j] += phi[:, :, None] * phi[:, None, :]
             b[:, j] += phi * part["effort"][:, j : j + 1]
@@ -68,7 +69,9 @@ def collect(episodes: int, seed: int) -> tuple[dict[str, np.ndarray], dict[str, 
         "the last observation": obs,
         "mean and rms of the IMU channels": cat([mean["imu"], rms["imu"]], 1),
         "... and of the efforts and the tool": cat([mean["imu"], rms["imu"], rms["effort"], mean["tool"], rms["tool"]], 1),
-        "per-joint effort fits, IMU, effort and tool moments": cat([joint_fit(a, b, samples), mean["imu"], rms["imu"], rms["effort"], mean["tool"], rms["tool"]], 1),
+        "per-joint effort fits, IMU, effort and tool moments": cat(
+            [joint_fit(a, b, samples), mean["imu"], rms["imu"], rms["effort"], mean["tool"], rms["tool"]], 1
+        ),
         "Aaria-v1's statistics (mean, rms of q, qd, effort, tool, imu)": cat([mean[p] for p in MOMENT_PARTS] + [rms[p] for p in MOMENT_PARTS], 1),
     }
     truth = np.array([lab["parameters"] for lab in labels])

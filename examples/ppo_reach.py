@@ -12,12 +12,11 @@ from __future__ import annotations
 import argparse
 import time
 
+import aaria.sb3
 import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
-
-import aaria.sb3
 
 KINEMATIC = ["q", "qd", "mask", "tool", "target"]
 
@@ -52,7 +51,9 @@ def main() -> None:
     print(f"PPO {args.timesteps} steps in {seconds:.0f} s, observation {args.observation}, {args.episodes} held-out robots")
     print(f"random policy  mean return {random.mean():8.1f}")
     print(f"zero action    mean return {zero.mean():8.1f}")
-    print(f"trained PPO    mean return {trained.mean():8.1f}  (gain over random {gain.mean():.1f} ± {gain.std(ddof=1) / np.sqrt(gain.size):.1f}, better on {np.mean(gain > 0):.0%} of robots)")
+    print(
+        f"trained PPO    mean return {trained.mean():8.1f}  (gain over random {gain.mean():.1f} ± {gain.std(ddof=1) / np.sqrt(gain.size):.1f}, better on {np.mean(gain > 0):.0%} of robots)"
+    )
 
 
 if __name__ == "__main__":

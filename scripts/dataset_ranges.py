@@ -12,9 +12,8 @@ from __future__ import annotations
 import argparse
 import re
 
-import numpy as np
-
 import aaria
+import numpy as np
 
 
 def groups(ds: aaria.datasets.Dataset) -> dict[str, list[int]]:

@@ -32,22 +32,35 @@ PI = math.pi
 # Parameters Using Penalty-Based Optimization", IEEE RA-L 4(4), 2019, supplementary material
 # Tables VIII (masses, centres of mass in the link frames) and IX (inertia about the centre of
 # mass, link-frame axes: Ixx, Ixy, Ixz, Iyy, Iyz, Izz). Limits: Franka's datasheet.
-PANDA_MDH = [(0.0, 0.0, 0.333), (-PI / 2, 0.0, 0.0), (PI / 2, 0.0, 0.316), (PI / 2, 0.0825, 0.0),
-             (-PI / 2, -0.0825, 0.384), (PI / 2, 0.0, 0.0), (PI / 2, 0.088, 0.0)]
+PANDA_MDH = [
+    (0.0, 0.0, 0.333),
+    (-PI / 2, 0.0, 0.0),
+    (PI / 2, 0.0, 0.316),
+    (PI / 2, 0.0825, 0.0),
+    (-PI / 2, -0.0825, 0.384),
+    (PI / 2, 0.0, 0.0),
+    (PI / 2, 0.088, 0.0),
+]
 PANDA_MASS = [4.970684, 0.646926, 3.228604, 3.587895, 1.225946, 1.666555, 7.35522e-01]
-PANDA_COM = [(3.875e-03, 2.081e-03, 0.0), (-3.141e-03, -2.872e-02, 3.495e-03),
-             (2.7518e-02, 3.9252e-02, -6.6502e-02), (-5.317e-02, 1.04419e-01, 2.7454e-02),
-             (-1.1953e-02, 4.1065e-02, -3.8437e-02), (6.0149e-02, -1.4117e-02, -1.0517e-02),
-             (1.0517e-02, -4.252e-03, 6.1597e-02)]
-PANDA_INERTIA = [(7.0337e-01, -1.3900e-04, 6.7720e-03, 7.0661e-01, 1.9169e-02, 9.1170e-03),
-                 (7.9620e-03, -3.9250e-03, 1.0254e-02, 2.8110e-02, 7.0400e-04, 2.5995e-02),
-                 (3.7242e-02, -4.7610e-03, -1.1396e-02, 3.6155e-02, -1.2805e-02, 1.0830e-02),
-                 (2.5853e-02, 7.7960e-03, -1.3320e-03, 1.9552e-02, 8.6410e-03, 2.8323e-02),
-                 (3.5549e-02, -2.1170e-03, -4.0370e-03, 2.9474e-02, 2.2900e-04, 8.6270e-03),
-                 (1.9640e-03, 1.0900e-04, -1.1580e-03, 4.3540e-03, 3.4100e-04, 5.4330e-03),
-                 (1.2516e-02, -4.2800e-04, -1.1960e-03, 1.0027e-02, -7.4100e-04, 4.8150e-03)]
-PANDA_LIMITS = [(-2.8973, 2.8973), (-1.7628, 1.7628), (-2.8973, 2.8973), (-3.0718, -0.0698),
-                (-2.8973, 2.8973), (-0.0175, 3.7525), (-2.8973, 2.8973)]
+PANDA_COM = [
+    (3.875e-03, 2.081e-03, 0.0),
+    (-3.141e-03, -2.872e-02, 3.495e-03),
+    (2.7518e-02, 3.9252e-02, -6.6502e-02),
+    (-5.317e-02, 1.04419e-01, 2.7454e-02),
+    (-1.1953e-02, 4.1065e-02, -3.8437e-02),
+    (6.0149e-02, -1.4117e-02, -1.0517e-02),
+    (1.0517e-02, -4.252e-03, 6.1597e-02),
+]
+PANDA_INERTIA = [
+    (7.0337e-01, -1.3900e-04, 6.7720e-03, 7.0661e-01, 1.9169e-02, 9.1170e-03),
+    (7.9620e-03, -3.9250e-03, 1.0254e-02, 2.8110e-02, 7.0400e-04, 2.5995e-02),
+    (3.7242e-02, -4.7610e-03, -1.1396e-02, 3.6155e-02, -1.2805e-02, 1.0830e-02),
+    (2.5853e-02, 7.7960e-03, -1.3320e-03, 1.9552e-02, 8.6410e-03, 2.8323e-02),
+    (3.5549e-02, -2.1170e-03, -4.0370e-03, 2.9474e-02, 2.2900e-04, 8.6270e-03),
+    (1.9640e-03, 1.0900e-04, -1.1580e-03, 4.3540e-03, 3.4100e-04, 5.4330e-03),
+    (1.2516e-02, -4.2800e-04, -1.1960e-03, 1.0027e-02, -7.4100e-04, 4.8150e-03),
+]
+PANDA_LIMITS = [(-2.8973, 2.8973), (-1.7628, 1.7628), (-2.8973, 2.8973), (-3.0718, -0.0698), (-2.8973, 2.8973), (-0.0175, 3.7525), (-2.8973, 2.8973)]
 PANDA_EFFORT = [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]
 
 
@@ -58,8 +71,20 @@ def sym(xx: float, xy: float, xz: float, yy: float, yz: float, zz: float) -> lis
 def panda() -> dict[str, Any]:
     joints = []
     for (alpha, a, d), m, com, inertia, limits, effort in zip(PANDA_MDH, PANDA_MASS, PANDA_COM, PANDA_INERTIA, PANDA_LIMITS, PANDA_EFFORT):
-        joints.append({"type": "revolute", "alpha": alpha, "a": a, "theta": 0.0, "d": d, "mass": m, "com": list(com),
-                       "inertia": sym(*inertia), "effort_limit": effort, "limits": list(limits)})
+        joints.append(
+            {
+                "type": "revolute",
+                "alpha": alpha,
+                "a": a,
+                "theta": 0.0,
+                "d": d,
+                "mass": m,
+                "com": list(com),
+                "inertia": sym(*inertia),
+                "effort_limit": effort,
+                "limits": list(limits),
+            }
+        )
     robot = {"gravity": [0.0, 0.0, -9.81], "joints": joints, "tool": {"alpha": 0.0, "a": 0.0, "theta": 0.0, "d": 0.107}}
     description = (
         "Franka Emika Panda, 7 joints, tool frame at the flange. Kinematics: Franka's modified-DH table (Craig's "
@@ -116,8 +141,7 @@ def standard_dh_urdf(rows: list[tuple[Any, ...]]) -> str:
             f'<axis xyz="0 0 1"/><limit lower="{math.radians(rows[i - 1][6][0])!r}" upper="{math.radians(rows[i - 1][6][1])!r}" effort="0" velocity="1"/></joint>',
             f'<link name="frame{i}"><inertial><origin xyz="{r[0]!r} {r[1]!r} {r[2]!r}"/><mass value="{m!r}"/>'
             f'<inertia ixx="{lxx!r}" ixy="0" ixz="0" iyy="{lyy!r}" iyz="0" izz="{lzz!r}"/></inertial></link>',
-            f'<joint name="dh{i}" type="fixed"><parent link="turn{i}"/><child link="frame{i}"/>'
-            f'<origin xyz="{a!r} 0 {d!r}" rpy="{alpha!r} 0 0"/></joint>',
+            f'<joint name="dh{i}" type="fixed"><parent link="turn{i}"/><child link="frame{i}"/><origin xyz="{a!r} 0 {d!r}" rpy="{alpha!r} 0 0"/></joint>',
         ]
     return "\n".join(parts + ["</robot>"])
 

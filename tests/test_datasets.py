@@ -9,10 +9,9 @@ import os
 from pathlib import Path
 from typing import Any
 
+import aaria
 import numpy as np
 import pytest
-
-import aaria
 from aaria import datasets
 
 

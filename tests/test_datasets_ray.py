@@ -7,9 +7,8 @@ import hashlib
 from collections.abc import Iterator
 from pathlib import Path
 
-import pytest
-
 import aaria
+import pytest
 from aaria import datasets
 
 ray = pytest.importorskip("ray")

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import aaria
 import gymnasium as gym
 import pytest
-
-import aaria
 
 DOC = (Path(__file__).resolve().parents[1] / "docs" / "envs.md").read_text(encoding="utf-8")
 
@@ -18,7 +17,9 @@ def section(env_id: str) -> str:
     return DOC[start : end if end > 0 else None]
 
 
-@pytest.mark.parametrize(("env_id", "spec"), [("Aaria-v0", "aaria-v0"), ("Aaria-v1", "aaria-v1"), ("AariaExcite-v0", "aaria-excite-v0"), ("AariaReach-v0", "aaria-reach-v0")])
+@pytest.mark.parametrize(
+    ("env_id", "spec"), [("Aaria-v0", "aaria-v0"), ("Aaria-v1", "aaria-v1"), ("AariaExcite-v0", "aaria-excite-v0"), ("AariaReach-v0", "aaria-reach-v0")]
+)
 def test_documented_spaces_and_scales_match_the_specs(env_id: str, spec: str) -> None:
     text = section(env_id)
     env = gym.make(env_id).unwrapped

@@ -7,18 +7,25 @@ import json
 from pathlib import Path
 from typing import Any
 
+import aaria
 import numpy as np
 import pytest
-
-import aaria
 
 GOOD: dict[str, Any] = {
     "gravity": [0, 0, -9.81],
     "joints": [
-        {"type": "revolute", "alpha": 0.0, "a": 0.0, "theta": 0.0, "d": 0.1, "mass": 2.0,
-         "com": [0.1, 0, 0], "inertia": [[0.01, 0, 0], [0, 0.02, 0], [0, 0, 0.02]], "damping": 0.0},
-        {"type": "prismatic", "alpha": 1.0, "a": 0.3, "mass": 1.0,
-         "inertia": [[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01]]},
+        {
+            "type": "revolute",
+            "alpha": 0.0,
+            "a": 0.0,
+            "theta": 0.0,
+            "d": 0.1,
+            "mass": 2.0,
+            "com": [0.1, 0, 0],
+            "inertia": [[0.01, 0, 0], [0, 0.02, 0], [0, 0, 0.02]],
+            "damping": 0.0,
+        },
+        {"type": "prismatic", "alpha": 1.0, "a": 0.3, "mass": 1.0, "inertia": [[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01]]},
     ],
 }
 

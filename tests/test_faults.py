@@ -14,9 +14,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-import pytest
-
 import aaria
+import pytest
 from aaria import _core, datasets
 from aaria.datasets.format import is_dataset
 
@@ -100,7 +99,17 @@ ds.generate(spec, 6, out, seed=3, shard_episodes=2, progress=False)
 print("finished without being killed")
 """
 
-MOMENTS = [("compute", 3), ("shard", 2), ("record", 2), ("add", 3), ("data.npy", 1), ("labels.npz", 1), ("robots.jsonl", 1), ("manifest.json", 2), ("rmtree", 1)]
+MOMENTS = [
+    ("compute", 3),
+    ("shard", 2),
+    ("record", 2),
+    ("add", 3),
+    ("data.npy", 1),
+    ("labels.npz", 1),
+    ("robots.jsonl", 1),
+    ("manifest.json", 2),
+    ("rmtree", 1),
+]
 
 
 @pytest.fixture(scope="module")
@@ -113,9 +122,7 @@ def reference(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str,
 
 
 @pytest.mark.parametrize(("where", "nth"), MOMENTS, ids=[f"{w}-{n}" for w, n in MOMENTS])
-def test_a_run_killed_outright_resumes_to_the_same_bytes(
-    tmp_path: Path, reference: tuple[Path, dict[str, str]], where: str, nth: int
-) -> None:
+def test_a_run_killed_outright_resumes_to_the_same_bytes(tmp_path: Path, reference: tuple[Path, dict[str, str]], where: str, nth: int) -> None:
     spec, expected = reference
     out = tmp_path / "killed"
     run = subprocess.run([sys.executable, "-c", KILLER, str(spec), str(out), where, str(nth)], capture_output=True, text=True, timeout=120)
@@ -191,9 +198,7 @@ except aaria.AariaError as exc:
 
 
 @pytest.mark.parametrize("room", ["less than the arrays", "less than a shard"])
-def test_a_disk_that_fills_is_a_dataset_error_and_leaves_nothing_half_written(
-    tmp_path: Path, reference: tuple[Path, dict[str, str]], room: str
-) -> None:
+def test_a_disk_that_fills_is_a_dataset_error_and_leaves_nothing_half_written(tmp_path: Path, reference: tuple[Path, dict[str, str]], room: str) -> None:
     spec, expected = reference
     out = tmp_path / "full"
     plan = _core.DatasetGenerator(json.dumps(noisy_swing()))

@@ -17,17 +17,21 @@ import os
 from collections.abc import Iterator
 from typing import Any
 
+import aaria
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-import aaria
-
 EXAMPLES = int(os.environ.get("AARIA_FUZZ_EXAMPLES", "60"))
 settings.register_profile(
-    "aaria", max_examples=EXAMPLES, deadline=None, derandomize="AARIA_FUZZ_RANDOM" not in os.environ, database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large]
+    "aaria",
+    max_examples=EXAMPLES,
+    deadline=None,
+    derandomize="AARIA_FUZZ_RANDOM" not in os.environ,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
 FUZZ = settings.get_profile("aaria")
 
@@ -229,7 +233,11 @@ def test_arbitrary_configurations_give_finite_results_or_a_typed_error(method: s
 
 
 ACTIONS = st.one_of(
-    hnp.arrays(dtype=st.sampled_from([np.float32, np.float64, np.int64, np.complex64, np.bool_]), shape=hnp.array_shapes(min_dims=0, max_dims=3, max_side=8), elements=None),
+    hnp.arrays(
+        dtype=st.sampled_from([np.float32, np.float64, np.int64, np.complex64, np.bool_]),
+        shape=hnp.array_shapes(min_dims=0, max_dims=3, max_side=8),
+        elements=None,
+    ),
     hnp.arrays(dtype=np.float32, shape=st.just((6,)), elements=st.floats(width=32, allow_nan=True, allow_infinity=True)),
     st.lists(NUMBERS, max_size=8),
     st.text(max_size=3),

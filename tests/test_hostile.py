@@ -11,10 +11,9 @@ import os
 from pathlib import Path
 from typing import Any
 
+import aaria
 import numpy as np
 import pytest
-
-import aaria
 from aaria import datasets, teleop
 from aaria.datasets.format import locked
 
@@ -145,9 +144,7 @@ DAMAGES = {
 
 
 @pytest.mark.parametrize("damage", list(DAMAGES))
-def test_a_damaged_shard_is_computed_again(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], damage: str
-) -> None:
+def test_a_damaged_shard_is_computed_again(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], damage: str) -> None:
     whole = datasets.generate(short_swing(), 6, tmp_path / "whole", shard_episodes=2, progress=False)
     out = interrupted(tmp_path, monkeypatch)
     shard, record = out / "shards" / "shard-000001.npz", out / "shards" / "shard-000001.json"

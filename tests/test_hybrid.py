@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import copy
 
+import aaria
 import numpy as np
 import pytest
 from conftest import random_robot
-
-import aaria
 
 
 @pytest.mark.parametrize("seed", range(30))

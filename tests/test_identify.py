@@ -8,11 +8,10 @@ import json
 import sys
 from pathlib import Path
 
+import aaria
 import numpy as np
 import pinocchio as pin
 import pytest
-
-import aaria
 from aaria import identify
 
 REPO = Path(__file__).resolve().parents[1]

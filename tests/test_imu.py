@@ -5,10 +5,9 @@ from __future__ import annotations
 import json
 from typing import Any
 
+import aaria
 import numpy as np
 import pytest
-
-import aaria
 
 G = 9.81
 
@@ -161,8 +160,16 @@ def test_same_seed_same_bits_and_components_are_separable() -> None:
 
 
 COMPONENTS = [
-    "white_noise", "bias_instability", "rate_random_walk", "turn_on_bias", "bias_drift",
-    "scale_factor", "cross_axis", "g_sensitivity", "quantisation", "saturation",
+    "white_noise",
+    "bias_instability",
+    "rate_random_walk",
+    "turn_on_bias",
+    "bias_drift",
+    "scale_factor",
+    "cross_axis",
+    "g_sensitivity",
+    "quantisation",
+    "saturation",
 ]
 
 

@@ -10,13 +10,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import aaria
+import aaria.minari as export
 import gymnasium
 import minari  # type: ignore[import-untyped]
 import numpy as np
 import pytest
-
-import aaria
-import aaria.minari as export
 from aaria.cli import main
 from aaria.errors import MissingDependencyError
 
@@ -45,7 +44,9 @@ def fresh_rollouts(env_id: str, episodes: int, seed: int, policy: Any = None) ->
         while True:
             action = np.asarray(space.sample() if policy is None else policy(obs), dtype=np.float32)
             obs, reward, terminated, truncated, info = env.step(action)
-            for key, value in zip(["obs", "act", "rew", "term", "trunc", "diverged", "dof"], [obs, action, reward, terminated, truncated, info["diverged"], run["dof"][0]]):
+            for key, value in zip(
+                ["obs", "act", "rew", "term", "trunc", "diverged", "dof"], [obs, action, reward, terminated, truncated, info["diverged"], run["dof"][0]]
+            ):
                 run[key].append(value)
             if terminated or truncated:
                 break

@@ -11,9 +11,8 @@ import sys
 import tomllib
 from pathlib import Path
 
-import pytest
-
 import aaria
+import pytest
 from aaria import cli
 from aaria._optional import EXTRAS
 
@@ -85,7 +84,7 @@ def test_missing_torch_and_minari_name_their_extras(monkeypatch: pytest.MonkeyPa
 
     for module, extra in [("torch", "torch"), ("minari", "minari"), ("ray", "ray"), ("stable_baselines3", "sb3")]:
         monkeypatch.setitem(sys.modules, module, None)
-        with pytest.raises(aaria.MissingDependencyError, match=rf'aaria\[{extra}\]'):
+        with pytest.raises(aaria.MissingDependencyError, match=rf"aaria\[{extra}\]"):
             require(module, "this")
     assert issubclass(aaria.MissingDependencyError, ImportError)
 

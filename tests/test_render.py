@@ -8,11 +8,10 @@ import gc
 import json
 from pathlib import Path
 
+import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
-
-import aaria
 
 TOOL_RED = np.array([220, 30, 30])
 
@@ -100,7 +99,12 @@ def test_record_video_writes_a_readable_file(tmp_path: Path) -> None:
     pytest.importorskip("moviepy")
     import imageio.v3 as iio
 
-    env = gym.wrappers.RecordVideo(gym.make("AariaReach-v0", render_mode="rgb_array", render_width=160, render_height=160), str(tmp_path / "videos"), episode_trigger=lambda e: e == 0, disable_logger=True)
+    env = gym.wrappers.RecordVideo(
+        gym.make("AariaReach-v0", render_mode="rgb_array", render_width=160, render_height=160),
+        str(tmp_path / "videos"),
+        episode_trigger=lambda e: e == 0,
+        disable_logger=True,
+    )
     env.reset(seed=0)
     for _ in range(30):
         env.step(env.action_space.sample())

@@ -7,12 +7,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-
-import aaria
 from test_trajectory_oracle import TOLERANCE, channel_errors, piecewise_radau
 
 #: (observation, action) widths of the shipped ids: every shipped spec has six joint slots.

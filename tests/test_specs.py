@@ -5,11 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import aaria
 import jsonschema
 import numpy as np
 import pytest
-
-import aaria
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = json.loads((ROOT / "docs" / "spec.schema.json").read_text())
@@ -49,8 +48,11 @@ def test_sampling_is_deterministic_and_varied() -> None:
 
 def test_simulation_of_the_thesis_beam_reaches_terminal_velocity() -> None:
     # 1 N·m/(deg/s) on a short light beam (b/I ≈ 1.3e4 s⁻¹) under 50 N·m, no gravity: qd → tau/b.
-    beam = {"gravity": [0, 0, 0], "joints": [{"type": "revolute", "damping": 57.3,
-            "link": {"density": 1000, "width": 0.04, "height": 0.04, "radius": 0.02}}], "tool": {"a": 0.2}}
+    beam = {
+        "gravity": [0, 0, 0],
+        "joints": [{"type": "revolute", "damping": 57.3, "link": {"density": 1000, "width": 0.04, "height": 0.04, "radius": 0.02}}],
+        "tool": {"a": 0.2},
+    }
     robot = aaria.Robot.from_json(beam)
     run = robot.simulate([0.0], [0.0], [50.0], 1000, dt=1e-3)
     assert np.all(np.isfinite(run["qd"]))

@@ -5,10 +5,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import aaria
 import numpy as np
 import pytest
-
-import aaria
 from aaria import teleop
 from aaria.cli import main
 

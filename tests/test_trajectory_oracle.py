@@ -8,11 +8,10 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
+import aaria
 import numpy as np
 import pytest
 from scipy import integrate
-
-import aaria
 
 TOLERANCE = 1e-3  # of each channel's range over the episode
 
@@ -43,8 +42,7 @@ def radau(robot: aaria.Robot, tau: Callable[[float], np.ndarray], times: np.ndar
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         return np.concatenate([y[n:], robot.forward_dynamics(y[:n], y[n:], tau(t))])
 
-    sol = integrate.solve_ivp(rhs, (times[0], times[-1]), np.concatenate([q0, qd0]), method="Radau",
-                              rtol=1e-10, atol=1e-12, t_eval=times, max_step=0.01)
+    sol = integrate.solve_ivp(rhs, (times[0], times[-1]), np.concatenate([q0, qd0]), method="Radau", rtol=1e-10, atol=1e-12, t_eval=times, max_step=0.01)
     assert sol.success, sol.message
     q, qd = sol.y[:n].T, sol.y[n:].T
     qdd = np.array([robot.forward_dynamics(a, b, tau(t)) for t, a, b in zip(times, q, qd)])
@@ -199,7 +197,7 @@ def test_aaria_v0_dataset_episodes_match_radau(tmp_path: Path, motor: bool) -> N
         assert (b > 0).all() == motor
         dofs.add(n)
         times = np.arange(record.shape[0]) / rate
-        effort = lambda t: np.full(n, sine["peak"] * np.sin(sine["frequency"] * t + sine["phase"]))  # noqa: E731
+        effort = lambda t, n=n: np.full(n, sine["peak"] * np.sin(sine["frequency"] * t + sine["phase"]))  # noqa: E731
         ref = motor_radau(robot, effort, b, times)
         for name in ("q", "qd", "qdd"):
             got = record[:, [ds.channels.index(f"sine.{name}{k}") for k in range(n)]]

@@ -10,11 +10,10 @@ from collections import defaultdict
 from importlib.metadata import distribution
 from pathlib import Path
 
+import aaria
 import numpy as np
 import pinocchio as pin
 import pytest
-
-import aaria
 from aaria.errors import SpecError
 
 ROBOTS = Path(str(distribution("example-robot-data").locate_file("cmeel.prefix/share/example-robot-data/robots")))
@@ -276,7 +275,10 @@ def test_nearly_parallel_axes_of_a_rounded_pi_are_made_parallel() -> None:
 
 def long_chain(links: int) -> str:
     """A URDF of `links` links in a chain of fixed joints, with one revolute joint in the middle."""
-    parts = ['<robot name="long">'] + [f'<link name="l{i}"><inertial><mass value="0.01"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/></inertial></link>' for i in range(links)]
+    parts = ['<robot name="long">'] + [
+        f'<link name="l{i}"><inertial><mass value="0.01"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+        for i in range(links)
+    ]
     for i in range(1, links):
         kind = "revolute" if i == links // 2 else "fixed"
         limit = '<limit lower="-1" upper="1" effort="10" velocity="1"/><axis xyz="0 0 1"/>' if kind == "revolute" else ""

@@ -30,22 +30,23 @@ import torch
 
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parents[1] / "tests")]
-import experiment as ex  # noqa: E402
-from test_trajectory_oracle import radau, thesis_torque  # noqa: E402
-
 import aaria  # noqa: E402
 import aaria.learn  # noqa: E402
+import experiment as ex  # noqa: E402
+from test_trajectory_oracle import radau, thesis_torque  # noqa: E402
 
 Array = npt.NDArray[np.float64]
 KINDS = ("tau", "q", "qd", "qdd")
 BOUND = 2.0  # the acceptance bound on MRE(exact records) / MRE(Aaria's records)
 CONVERGED = 1e-5  # halving the step must change every channel by less than this of its range
 _S6 = np.sqrt(6.0)
-RADAU_A = np.array([  # Radau IIA, 3 stages: c = row sums, b = last row (stiffly accurate)
-    [(88 - 7 * _S6) / 360, (296 - 169 * _S6) / 1800, (-2 + 3 * _S6) / 225],
-    [(296 + 169 * _S6) / 1800, (88 + 7 * _S6) / 360, (-2 - 3 * _S6) / 225],
-    [(16 - _S6) / 36, (16 + _S6) / 36, 1 / 9],
-])
+RADAU_A = np.array(
+    [  # Radau IIA, 3 stages: c = row sums, b = last row (stiffly accurate)
+        [(88 - 7 * _S6) / 360, (296 - 169 * _S6) / 1800, (-2 + 3 * _S6) / 225],
+        [(296 + 169 * _S6) / 1800, (88 + 7 * _S6) / 360, (-2 - 3 * _S6) / 225],
+        [(16 - _S6) / 36, (16 + _S6) / 36, 1 / 9],
+    ]
+)
 RADAU_C = RADAU_A.sum(axis=1)
 ITERATIONS = 2  # fixed-point sweeps of the gravity term a step (each shrinks the error ~1e-5×)
 
@@ -174,8 +175,10 @@ def exact_test_records(test: aaria.datasets.Dataset, substeps: int, failures: li
     """The exact records of the test beams, with the checks on them printed (failures noted)."""
     beams = Beams.from_robots(test.robots())
     closed = check_closed_form(beams, test.robots())
-    print(f"closed-form beam equation against Robot.forward_dynamics: {closed:.1e} of max |q̈|"
-          f" (I {beams.inertia.min():.4f}–{beams.inertia.max():.3f} kg·m², b/I up to {(beams.damping / beams.inertia).max():.0f} /s)")
+    print(
+        f"closed-form beam equation against Robot.forward_dynamics: {closed:.1e} of max |q̈|"
+        f" (I {beams.inertia.min():.4f}–{beams.inertia.max():.3f} kg·m², b/I up to {(beams.damping / beams.inertia).max():.0f} /s)"
+    )
     failures += ["closed form"] if closed > 1e-9 else []
     exact = exact_records(test, beams, substeps)
     change = worst_by_kind(exact_records(test, beams, substeps // 2), exact, test.channels)
@@ -194,16 +197,20 @@ def learn(train: aaria.datasets.Dataset, test: aaria.datasets.Dataset, exact: np
     truth = ex.targets(test)
     t = time.perf_counter()
     ls = {name: ex.relative_errors(ex.least_squares(test, data), truth).mean(0) for name, data in (("aaria", None), ("exact", exact))}
-    print(f"least squares MRE length / mass: Aaria {ls['aaria'][0]:.2e} / {ls['aaria'][1]:.2e} %,"
-          f" exact {ls['exact'][0]:.2e} / {ls['exact'][1]:.2e} % ({time.perf_counter() - t:.0f} s)")
+    print(
+        f"least squares MRE length / mass: Aaria {ls['aaria'][0]:.2e} / {ls['aaria'][1]:.2e} %,"
+        f" exact {ls['exact'][0]:.2e} / {ls['exact'][1]:.2e} % ({time.perf_counter() - t:.0f} s)"
+    )
     t = time.perf_counter()
     est = aaria.learn.fit(train, list(ex.TARGETS), epochs=epochs, budget=None, progress=False)
     pred = {name: est.predict(test, data=data) for name, data in (("aaria", None), ("exact", exact))}
     errors = {name: ex.relative_errors(p, truth) for name, p in pred.items()}
     cnn = {name: err.mean(0) for name, err in errors.items()}
-    print(f"CNN ({len(train)} episodes, {epochs} epochs, {time.perf_counter() - t:.0f} s) MRE length / mass:"
-          f" Aaria's test set {cnn['aaria'][0]:.3f} / {cnn['aaria'][1]:.3f} %,"
-          f" exact records {cnn['exact'][0]:.3f} / {cnn['exact'][1]:.3f} %")
+    print(
+        f"CNN ({len(train)} episodes, {epochs} epochs, {time.perf_counter() - t:.0f} s) MRE length / mass:"
+        f" Aaria's test set {cnn['aaria'][0]:.3f} / {cnn['aaria'][1]:.3f} %,"
+        f" exact records {cnn['exact'][0]:.3f} / {cnn['exact'][1]:.3f} %"
+    )
     for name, err in errors.items():
         table = ex.quartile_table(err, test.labels["axis_inertia"][:, 0])
         print(f"  on {name} records by inertia quartile (Q1 lightest), length / mass: " + ", ".join(f"{q} {a:.3f} / {b:.3f} %" for q, a, b in table))
@@ -215,11 +222,18 @@ def learn(train: aaria.datasets.Dataset, test: aaria.datasets.Dataset, exact: np
 def docs_table(args: argparse.Namespace, gap: dict[str, tuple[float, str, int]], cnn: dict[str, Array], wall: float) -> str:
     """Header and row of a results table for docs/datasets.md."""
     ratio = cnn["exact"] / cnn["aaria"]
-    cells = [f"`python examples/thesis_swing/exact_transfer.py --train {args.train} --test {args.test} --epochs {args.epochs}`",
-             f"{args.train} (seed {args.seed}) / {args.test} (seed {args.test_seed})", ", ".join(f"{gap[k][0]:.1e}" for k in ("q", "qd", "qdd")),
-             *(f"{cnn[s][0]:.3f} %, {cnn[s][1]:.3f} %" for s in ("aaria", "exact")), f"{ratio[0]:.2f}, {ratio[1]:.2f}", f"{wall:.0f} s"]
-    header = ("| command | train / test episodes | Aaria − exact, worst of range (q, q̇, q̈) | CNN MRE on Aaria's test set (L, m) "
-              "| CNN MRE on exact records (L, m) | ratio (L, m; bound 2) | wall time |")
+    cells = [
+        f"`python examples/thesis_swing/exact_transfer.py --train {args.train} --test {args.test} --epochs {args.epochs}`",
+        f"{args.train} (seed {args.seed}) / {args.test} (seed {args.test_seed})",
+        ", ".join(f"{gap[k][0]:.1e}" for k in ("q", "qd", "qdd")),
+        *(f"{cnn[s][0]:.3f} %, {cnn[s][1]:.3f} %" for s in ("aaria", "exact")),
+        f"{ratio[0]:.2f}, {ratio[1]:.2f}",
+        f"{wall:.0f} s",
+    ]
+    header = (
+        "| command | train / test episodes | Aaria − exact, worst of range (q, q̇, q̈) | CNN MRE on Aaria's test set (L, m) "
+        "| CNN MRE on exact records (L, m) | ratio (L, m; bound 2) | wall time |"
+    )
     return "\n".join([header, "|---|---|---|---|---|---|---|", "| " + " | ".join(cells) + " |"])
 
 

@@ -10,34 +10,24 @@ from __future__ import annotations
 
 from typing import Any
 
+import aaria
 import numpy as np
 import numpy.typing as npt
-
-import aaria
 
 QUANTITIES = ("tau", "q", "qd", "qdd")
 TARGETS = ("length", "mass")
 SECTION = 0.04  # m, the spec's beam width and height
 
 
-def savitzky_golay(window: int, order: int, dt: float) -> npt.NDArray[np.float64]:
-    """``(3, window)`` convolution kernels of the value, first and second derivative of the
-    least-squares polynomial of `order` over `window` samples (odd) spaced `dt` s."""
-    half = window // 2
-    t = np.arange(-half, half + 1) * dt
-    fit = np.linalg.pinv(np.vander(t, order + 1, increasing=True))  # coefficients c_k of t^k
-    return np.stack([fit[0], fit[1], 2 * fit[2]])
-
-
 def smoothed(x: npt.NDArray[Any], dt: float, window: int = 15, order: int = 3) -> npt.NDArray[np.float64]:
-    """``(3, ...)``: value, velocity and acceleration of signals `x` (time on the last axis) by a
-    Savitzky–Golay filter, the classical way to differentiate a measured angle (edges
-    reflected)."""
-    kernels = savitzky_golay(window, order, dt)
-    half = window // 2
-    padded = np.pad(np.asarray(x, np.float64), [(0, 0)] * (x.ndim - 1) + [(half, half)], mode="reflect", reflect_type="odd")
-    windows = np.lib.stride_tricks.sliding_window_view(padded, window, axis=-1)
-    return np.stack([windows @ k for k in kernels])
+    """``(3, ...)``: value, velocity and acceleration of signals `x` (time on the last axis, `dt` s
+    apart) by a Savitzky–Golay filter of `window` samples and polynomial `order`, the classical
+    way to differentiate a measured angle (``scipy.signal.savgol_filter``; the edges from the
+    polynomial fitted to the first and last windows)."""
+    from scipy.signal import savgol_filter
+
+    x = np.asarray(x, np.float64)
+    return np.stack([savgol_filter(x, window, order, deriv=d, delta=dt, axis=-1) for d in range(3)])
 
 
 def joint_signals(ds: aaria.datasets.Dataset, data: npt.NDArray[np.float32] | None, window: int | None) -> npt.NDArray[np.float64]:

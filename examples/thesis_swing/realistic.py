@@ -47,9 +47,8 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import experiment as ex  # noqa: E402
-
 import aaria  # noqa: E402
+import experiment as ex  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 REALISTIC = {"encoder_resolution": 2 * np.pi / 2**16, "encoder_noise": 5e-5, "derivatives": "differentiated", "effort_noise": 0.5}
@@ -90,7 +89,13 @@ def fitted_command(measured: np.ndarray, wave: np.ndarray) -> np.ndarray:
 
 
 def normal_equations(
-    ds: aaria.datasets.Dataset, robot: aaria.Robot, record: np.ndarray, window: int, parallel: bool, waves: Waveforms | None = None, kinematics: np.ndarray | None = None
+    ds: aaria.datasets.Dataset,
+    robot: aaria.Robot,
+    record: np.ndarray,
+    window: int,
+    parallel: bool,
+    waves: Waveforms | None = None,
+    kinematics: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, float, int]:
     """Gram matrix ``A^T A``, ``A^T b``, ``b^T b`` and the row count of the beam's torque equations
     over every copy, columns ``[I, h_x, b]`` (the regressor's Izz and m·c_x columns and qd), from
@@ -177,7 +182,9 @@ SOURCES = ("sensors", "command", "exact kinematics")
 _WAVES: dict[str, Waveforms] = {}
 
 
-def equations(ds: aaria.datasets.Dataset, which: str, i: int, window: int, parallel: bool, source: str = "sensors") -> tuple[np.ndarray, np.ndarray, float, int]:
+def equations(
+    ds: aaria.datasets.Dataset, which: str, i: int, window: int, parallel: bool, source: str = "sensors"
+) -> tuple[np.ndarray, np.ndarray, float, int]:
     """:func:`normal_equations` of episode `i` of ``ds.data`` or ``ds.clean`` (`which`) with the
     `source` of :data:`SOURCES`, kept for the next method or temperature that asks."""
     key = (str(ds.path), which, i, window, parallel, source)
@@ -229,11 +236,15 @@ def main() -> None:
     assert np.array_equal(ex.targets(slow), truth), "the same beams at both rates"
     _WAVES[str(fast.path)] = commanded_waveforms(fast, tune)
     t = time.perf_counter()
-    best_window = {m: min(WINDOWS, key=lambda w: mre(estimates(fast, "data", tune, m, w), truth[: args.tune])) for m in ("plain", "structured", "damping known")}
+    best_window = {
+        m: min(WINDOWS, key=lambda w: mre(estimates(fast, "data", tune, m, w), truth[: args.tune])) for m in ("plain", "structured", "damping known")
+    }
 
     def tuned(source: str, windows: tuple[int, ...]) -> tuple[int, float]:
         """The (window, temperature) of the Bayesian estimate from `source` best on the tuning beams."""
-        return min(((w, tt) for w in windows for tt in TEMPERATURES), key=lambda p: mre(estimates(fast, "data", tune, "bayes", *p, source=source), truth[: args.tune]))
+        return min(
+            ((w, tt) for w in windows for tt in TEMPERATURES), key=lambda p: mre(estimates(fast, "data", tune, "bayes", *p, source=source), truth[: args.tune])
+        )
 
     window, temperature = tuned("sensors", WINDOWS)
     bound_temperature = tuned("exact kinematics", (0,))[1]
@@ -243,10 +254,18 @@ def main() -> None:
         ("least squares", "exact", estimates(fast, "clean", test, "plain", 0)),
         ("1. least squares, 100 Hz (SG 7)", "realistic", estimates(slow, "data", test, "plain", 7)),
         (f"2. + 1 kHz (SG {best_window['plain']})", "realistic", estimates(fast, "data", test, "plain", best_window["plain"])),
-        (f"3. + beam model, parallel filter (SG {best_window['structured']})", "realistic", estimates(fast, "data", test, "structured", best_window["structured"])),
+        (
+            f"3. + beam model, parallel filter (SG {best_window['structured']})",
+            "realistic",
+            estimates(fast, "data", test, "structured", best_window["structured"]),
+        ),
         (f"4. + damper known (SG {best_window['damping known']})", "realistic", estimates(fast, "data", test, "damping known", best_window["damping known"])),
         (f"5. + Bayesian posterior mean (SG {window}, T {temperature:g})", "realistic", estimates(fast, "data", test, "bayes", window, temperature)),
-        (f"bound: row 5 with exact q, qd, qdd (T {bound_temperature:g})", "torque realistic", estimates(fast, "data", test, "bayes", 0, bound_temperature, "exact kinematics")),
+        (
+            f"bound: row 5 with exact q, qd, qdd (T {bound_temperature:g})",
+            "torque realistic",
+            estimates(fast, "data", test, "bayes", 0, bound_temperature, "exact kinematics"),
+        ),
         (
             f"6. + the excitation known, gain and offset fitted (SG {command_window}, T {command_temperature:g})",
             "realistic",
@@ -257,15 +276,27 @@ def main() -> None:
     header = "| method | sensing | length, all | mass, all | length Q1 (lightest) | mass Q1 | length Q4 | mass Q4 | time |"
     lines = [header, "|---|---|---|---|---|---|---|---|---|"]
     for method, sensing, pred in rows:
-        lines.append(ex.table_row([method, sensing], ex.quartile_table(ex.relative_errors(pred, truth[args.tune :]), inertia[args.tune :]), fitting / len(rows)))
+        lines.append(
+            ex.table_row([method, sensing], ex.quartile_table(ex.relative_errors(pred, truth[args.tune :]), inertia[args.tune :]), fitting / len(rows))
+        )
     print("\n".join(lines))
     print(f"generation {generation:.0f} s, tuning {tuning:.0f} s, fitting {fitting:.0f} s")
     if args.docs:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         from run import plot
 
-        plot(rows[5][2], truth[args.tune :], f"Bayesian estimate, realistic sensing at 1 kHz, {args.test} test beams", ROOT / "docs" / "img" / "thesis_bayes_realistic.png")
-        plot(rows[-1][2], truth[args.tune :], f"Excitation known, realistic sensing at 1 kHz, {args.test} test beams", ROOT / "docs" / "img" / "thesis_command_realistic.png")
+        plot(
+            rows[5][2],
+            truth[args.tune :],
+            f"Bayesian estimate, realistic sensing at 1 kHz, {args.test} test beams",
+            ROOT / "docs" / "img" / "thesis_bayes_realistic.png",
+        )
+        plot(
+            rows[-1][2],
+            truth[args.tune :],
+            f"Excitation known, realistic sensing at 1 kHz, {args.test} test beams",
+            ROOT / "docs" / "img" / "thesis_command_realistic.png",
+        )
         command = f"python examples/thesis_swing/realistic.py --tune {args.tune} --test {args.test} --docs"
         footer = (
             f"\n{n} beams of the thesis spec (dataset seed 0; the same beams at 100 Hz and 1 kHz): tuning 0–{args.tune - 1}"

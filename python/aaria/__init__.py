@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from aaria._core import Imu, Robot, __version__
 from aaria.envs import AariaEnv, AariaExciteEnv, AariaReachEnv, AariaSysidEnv, AariaSysidV1Env, AariaVectorEnv
+from aaria.envs import register as _register
 from aaria.errors import (
     AariaError,
     ArgumentError,
@@ -23,12 +24,10 @@ from aaria.errors import (
     SpecError,
 )
 from aaria.specs import check_spec, load_spec, spec_names, spec_path
-from aaria.envs import register as _register
 
 _register()
 
-from aaria import datasets  # noqa: E402
-from aaria import presets  # noqa: E402
+from aaria import datasets, presets  # noqa: E402  (after the envs are registered)
 
 __all__ = [
     "AariaEnv",

@@ -140,7 +140,7 @@ def calibrate(
 
     twists = np.array([p == "alpha" for _, p in layout.slots])
     best: tuple[float, F64] | None = None
-    for attempt in range(restarts):
+    for attempt in range(restarts):  # noqa: B007  (the count is returned)
         x0 = rng.uniform(layout.low, layout.high)
         if alpha_choices is not None and twists.any():
             x0[twists] = rng.choice(np.asarray(alpha_choices, np.float64), twists.sum())

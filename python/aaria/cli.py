@@ -61,7 +61,9 @@ def demo(args: argparse.Namespace) -> int:
         returns += reward
     elapsed = time.perf_counter() - start
     print(f"\nmean return {returns.mean():.2f} (min {returns.min():.2f}, max {returns.max():.2f}) over {args.envs} robots")
-    print(f"{steps * args.envs} env steps in {elapsed:.2f} s: {steps * args.envs / elapsed:,.0f} env steps/s, {steps * control_dt * args.envs / elapsed:,.0f}x real time")
+    print(
+        f"{steps * args.envs} env steps in {elapsed:.2f} s: {steps * args.envs / elapsed:,.0f} env steps/s, {steps * control_dt * args.envs / elapsed:,.0f}x real time"
+    )
     return 0
 
 
@@ -159,7 +161,8 @@ def plot(args: argparse.Namespace) -> int:
 
 def teleop(args: argparse.Namespace) -> int:
     """Drives a robot with keyboard or gamepad in a window and records the inputs."""
-    from aaria import _render, teleop as tele
+    from aaria import _render
+    from aaria import teleop as tele
 
     _render.require_display()
     path = tele.run_interactive(args.spec, args.seed, args.record, rate=args.rate)
@@ -211,8 +214,12 @@ def _epilog(command: str | None = None) -> str:
 def _add_command(sub: Any, name: str, summary: str, **kwargs: Any) -> argparse.ArgumentParser:
     """A subcommand with `summary` as its help and description and its examples as epilog."""
     return sub.add_parser(
-        name, help=summary, description=summary[0].upper() + summary[1:] + ".", epilog=_epilog(name),
-        formatter_class=argparse.RawDescriptionHelpFormatter, **kwargs,
+        name,
+        help=summary,
+        description=summary[0].upper() + summary[1:] + ".",
+        epilog=_epilog(name),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        **kwargs,
     )
 
 
@@ -223,7 +230,10 @@ def _spec_argument(p: argparse.ArgumentParser, default: str = "aaria-v0", what: 
 def build_parser() -> argparse.ArgumentParser:
     """The ``aaria`` command line: one subcommand per job."""
     parser = argparse.ArgumentParser(
-        prog="aaria", description=__doc__, epilog=_epilog(), formatter_class=argparse.RawDescriptionHelpFormatter,
+        prog="aaria",
+        description=__doc__,
+        epilog=_epilog(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"aaria {aaria.__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -237,12 +247,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, default=1000, help="episodes (default 1000)")
     p.add_argument("--out", default="aaria-dataset", help="output directory (default ./aaria-dataset)")
     p.add_argument("--seed", type=int, default=0, help="seed of episode 0; episode i uses seed + i (default 0)")
-    p.add_argument("--shard-episodes", type=int, default=aaria.datasets.DEFAULT_SHARD_EPISODES, help=f"episodes per shard file, the unit of resuming (default {aaria.datasets.DEFAULT_SHARD_EPISODES})")
-    p.add_argument("--backend", choices=sorted(aaria.datasets.BACKENDS), default="local", help="local cores or a Ray cluster (default local; the output is the same)")
+    p.add_argument(
+        "--shard-episodes",
+        type=int,
+        default=aaria.datasets.DEFAULT_SHARD_EPISODES,
+        help=f"episodes per shard file, the unit of resuming (default {aaria.datasets.DEFAULT_SHARD_EPISODES})",
+    )
+    p.add_argument(
+        "--backend", choices=sorted(aaria.datasets.BACKENDS), default="local", help="local cores or a Ray cluster (default local; the output is the same)"
+    )
     p.add_argument("--threads", type=int, default=None, help="threads (default: all cores)")
     p.add_argument("--overwrite", action="store_true", help="replace a different dataset in --out")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--robot", default=None, help='a preset (aaria.Robot.presets()) or a JSON robot section, e.g. \'{"preset": "ur5", "randomise": {"mass": 0.1}}\'')
+    p.add_argument(
+        "--robot", default=None, help='a preset (aaria.Robot.presets()) or a JSON robot section, e.g. \'{"preset": "ur5", "randomise": {"mass": 0.1}}\''
+    )
     p.set_defaults(func=generate)
     p = _add_command(sub, "view", "print the DH tables of robots drawn from a spec and draw them to PNGs (needs matplotlib)")
     _spec_argument(p)
@@ -274,7 +293,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=replay)
     from aaria.export import add_export_arguments
 
-    add_export_arguments(_add_command(sub, "export", "write a robot as MJCF/URDF (--mjcf, --urdf), or env rollouts or a dataset directory as an offline-RL dataset (--minari)"))
+    add_export_arguments(
+        _add_command(sub, "export", "write a robot as MJCF/URDF (--mjcf, --urdf), or env rollouts or a dataset directory as an offline-RL dataset (--minari)")
+    )
     from aaria.learn_commands import add_evaluate_arguments, add_fit_arguments
 
     add_fit_arguments(_add_command(sub, "fit", "train a learned estimator of a dataset's labels (aaria.learn; needs torch)"))

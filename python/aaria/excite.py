@@ -19,8 +19,8 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-from aaria.envs import AariaVectorEnv
 from aaria._optional import require
+from aaria.envs import AariaVectorEnv
 from aaria.errors import ArgumentError
 
 #: The first held-out robot and how many there are: env seeds 50 000 … 50 255.
@@ -51,9 +51,7 @@ class FourierExcitation:
     at step 0 (:meth:`reset` starts again). `joints` efforts: the env's joint slots (6 for the
     shipped specs, 7 for ``robot="panda"``)."""
 
-    def __init__(
-        self, harmonics: int = 5, period: float = 2.0, peak: float = 1.0, control_dt: float = 0.01, seed: int = 0, joints: int = 6
-    ) -> None:
+    def __init__(self, harmonics: int = 5, period: float = 2.0, peak: float = 1.0, control_dt: float = 0.01, seed: int = 0, joints: int = 6) -> None:
         if harmonics < 1 or not period > 0 or not 0 < peak <= 1 or joints < 1:
             raise ArgumentError("FourierExcitation: need harmonics >= 1, period > 0, 0 < peak <= 1 and joints >= 1")
         rng = np.random.default_rng(seed)

@@ -52,9 +52,16 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mjcf", metavar="PATH", default=None, help="write the robot as MJCF for MuJoCo")
     parser.add_argument("--urdf", metavar="PATH", default=None, help="write the robot as URDF")
     parser.add_argument("--timestep", type=float, default=1e-3, help="MJCF: the simulation step in <option>, s (default 0.001)")
-    parser.add_argument("--minari", metavar="DATASET_ID", default=None, help="write a Minari dataset of this id, (namespace/)name-vN, under $MINARI_DATASETS_PATH (default ~/.minari/datasets)")
+    parser.add_argument(
+        "--minari",
+        metavar="DATASET_ID",
+        default=None,
+        help="write a Minari dataset of this id, (namespace/)name-vN, under $MINARI_DATASETS_PATH (default ~/.minari/datasets)",
+    )
     parser.add_argument("--episodes", type=int, default=None, help="minari, env: episodes to run (default 10); dataset: the first N (default all)")
-    parser.add_argument("--seed", type=int, default=None, help="robot: the spec's draw (default 0); minari, env: seed of episode 0, episode k uses seed + k (default 0)")
+    parser.add_argument(
+        "--seed", type=int, default=None, help="robot: the spec's draw (default 0); minari, env: seed of episode 0, episode k uses seed + k (default 0)"
+    )
     parser.add_argument("--max-episode-steps", type=int, default=None, help="minari, env: cut episodes to this many steps (recorded in the env spec)")
     parser.add_argument("--overwrite", action="store_true", help="minari: replace a Minari dataset of the same id")
     parser.set_defaults(func=export_command)

@@ -69,9 +69,7 @@ def base_parameters(robot: _core.Robot, states: int = 400, seed: int = 0, tolera
     return BaseParameters(np.asarray(pivots[:rank], np.int64), np.asarray(pivots[rank:], np.int64), k)
 
 
-def least_squares(
-    robot: _core.Robot, base: BaseParameters, q: npt.ArrayLike, qd: npt.ArrayLike, qdd: npt.ArrayLike, tau: npt.ArrayLike
-) -> F64:
+def least_squares(robot: _core.Robot, base: BaseParameters, q: npt.ArrayLike, qd: npt.ArrayLike, qdd: npt.ArrayLike, tau: npt.ArrayLike) -> F64:
     """The base parameters that best explain joint torques `tau` along the motion ``(q, qd,
     qdd)`` (each ``(T, dof)``), in the least-squares sense; the kinematics are `robot`'s (its
     inertial parameters are not used)."""

@@ -214,7 +214,9 @@ def _rollout(env: gymnasium.Env[Any, Any], policy: Policy | None, seed: int) -> 
     return buffer, ({} if robot is None else {"robot": str(robot)})
 
 
-def _make_env(env_id_or_env: str | gymnasium.Env[Any, Any], max_episode_steps: int | None, env_kwargs: dict[str, Any] | None) -> tuple[gymnasium.Env[Any, Any], bool]:
+def _make_env(
+    env_id_or_env: str | gymnasium.Env[Any, Any], max_episode_steps: int | None, env_kwargs: dict[str, Any] | None
+) -> tuple[gymnasium.Env[Any, Any], bool]:
     """The env to roll out and whether it is ours to close."""
     if isinstance(env_id_or_env, gymnasium.Env):
         if max_episode_steps is not None or env_kwargs:
@@ -283,7 +285,8 @@ def export_rollouts(
             author=author,
             author_email=author_email,
             code_permalink=code_permalink,
-            description=description or f"{episodes} episodes of {env_id} under the {name} policy, seeds {seed}..{seed + episodes - 1} (Aaria {_aaria_version()})",
+            description=description
+            or f"{episodes} episodes of {env_id} under the {name} policy, seeds {seed}..{seed + episodes - 1} (Aaria {_aaria_version()})",
             requirements=[f"aaria=={_aaria_version()}"],
         )
     finally:

@@ -18,8 +18,8 @@ from aaria._optional import require
 require("stable_baselines3", "aaria.sb3")
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize  # noqa: E402
 
-from aaria.envs import AariaVectorEnv
-from aaria.errors import ArgumentError
+from aaria.envs import AariaVectorEnv  # noqa: E402
+from aaria.errors import ArgumentError  # noqa: E402
 
 
 class AariaSB3VecEnv(VecEnv):
@@ -150,7 +150,9 @@ def model_policy(model: Any) -> Callable[[np.ndarray], np.ndarray]:
     return act
 
 
-def episode_returns(policy: Callable[[np.ndarray], np.ndarray], env_id: str = "AariaReach-v0", episodes: int = 64, seed: int = 10_000, **env_kwargs: Any) -> np.ndarray:
+def episode_returns(
+    policy: Callable[[np.ndarray], np.ndarray], env_id: str = "AariaReach-v0", episodes: int = 64, seed: int = 10_000, **env_kwargs: Any
+) -> np.ndarray:
     """Undiscounted return of one episode per robot ``seed, seed + 1, …`` under ``policy``
     (observations → actions, batched), run natively in parallel. Two policies evaluated with the
     same ``seed`` meet the same robots, so their returns can be compared robot by robot."""

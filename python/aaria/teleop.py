@@ -183,7 +183,7 @@ def run_interactive(spec: Any, seed: int, record: str | Path, rate: float = 1.0)
         if any(e.type == pygame.QUIT for e in pygame.event.get()):
             break
         keys = pygame.key.get_pressed()
-        rates = keyboard_rates(lambda name: keys[pygame.key.key_code(name)], joints)
+        rates = keyboard_rates(lambda name, keys=keys: keys[pygame.key.key_code(name)], joints)
         if pad is not None:
             axes = [pad.get_axis(i) for i in range(pad.get_numaxes())]
             buttons = [bool(pad.get_button(i)) for i in range(pad.get_numbuttons())]

@@ -27,9 +27,7 @@ class ToolCamera(gymnasium.ObservationWrapper[dict[str, np.ndarray], np.ndarray,
             if not isinstance(v, (int, np.integer)) or not 1 <= v <= 2048:
                 raise ArgumentError(f"{name}: expected an integer in 1..2048, got {v!r}")
         self.width, self.height, self.fov_deg = int(width), int(height), float(fov_deg)
-        self.observation_space = spaces.Dict(
-            {"state": env.observation_space, "camera": spaces.Box(0, 255, (self.height, self.width, 3), np.uint8)}
-        )
+        self.observation_space = spaces.Dict({"state": env.observation_space, "camera": spaces.Box(0, 255, (self.height, self.width, 3), np.uint8)})
 
     def observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
         batch: Any = self.env.unwrapped.native  # type: ignore[attr-defined]

@@ -73,7 +73,6 @@ def label_layout(gen: DatasetGenerator) -> list[dict[str, Any]]:
     ]
 
 
-
 def shard_ranges(episodes: int, size: int) -> list[tuple[int, int]]:
     """``(first episode, count)`` of each shard of `size` episodes."""
     return [(start, min(size, episodes - start)) for start in range(0, episodes, size)]
@@ -94,7 +93,6 @@ def sha256_of(path: Path) -> str:
     """The SHA-256 of the file at `path`, hex."""
     with open(path, "rb") as file:
         return hashlib.file_digest(file, "sha256").hexdigest()
-
 
 
 def split_labels(layout: list[dict[str, Any]], ints: np.ndarray, floats: np.ndarray) -> dict[str, np.ndarray]:
@@ -166,7 +164,9 @@ def refuse_links(out: Path) -> None:
         for name in dirs + files:
             path = Path(root) / name
             if path.is_symlink():
-                raise DatasetError(f"{path}: is a symbolic link; Aaria does not write through links inside a dataset directory (remove it, or use another directory)")
+                raise DatasetError(
+                    f"{path}: is a symbolic link; Aaria does not write through links inside a dataset directory (remove it, or use another directory)"
+                )
 
 
 def check_writable_here(out: Path) -> None:

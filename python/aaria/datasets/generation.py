@@ -59,7 +59,6 @@ def _plan(spec: dict[str, Any], gen: DatasetGenerator, episodes: int, seed: int,
     }
 
 
-
 def compute_shard(spec: str, seed: int, first: int, count: int, threads: int | None = None) -> dict[str, Any]:
     """Records and measures episodes ``first .. first + count``: the contents of one shard.
     Pure: the same arguments give the same arrays on any machine (the Ray backend runs this)."""
@@ -265,7 +264,6 @@ def _finalise(out: Path, plan: dict[str, Any], joiner: _Joiner) -> None:
     shutil.rmtree(out / "shards")
 
 
-
 def generate(
     spec: str | Path | dict[str, Any],
     episodes: int,
@@ -342,7 +340,10 @@ def _run(out: Path, plan: dict[str, Any], text: str, backend: str, threads: int 
     joiner = _Joiner(out, plan)
     try:
         # Shard i is written (and joined) on a second thread while shard i + 1 is computed.
-        with ThreadPoolExecutor(max_workers=1) as writer, tqdm(total=plan["episodes"], initial=done, unit="episode", disable=not progress, desc=out.name) as bar:
+        with (
+            ThreadPoolExecutor(max_workers=1) as writer,
+            tqdm(total=plan["episodes"], initial=done, unit="episode", disable=not progress, desc=out.name) as bar,
+        ):
             pending: Future[int] | None = None
             for item in BACKENDS[backend](text, plan["seed"], todo, threads):
                 if pending is not None:

@@ -39,6 +39,7 @@ memory, estimator), a few KiB however long the episode; the copy's next steps eq
 bit for bit.
 """
 
+
 def section_of(doc: str, title: str) -> str:
     """The text of ``## title`` up to the next ``## `` heading."""
     start = doc.index(f"## {title}\n")

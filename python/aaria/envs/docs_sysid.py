@@ -139,7 +139,7 @@ _V1_OBSERVATION = (
 """,
     )
     .replace(
-        "`observation=[\"imu\", \"imu_mask\", \"mask\"]` makes the task IMU-only.",
+        '`observation=["imu", "imu_mask", "mask"]` makes the task IMU-only.',
         """The running statistics (spec field `observation.statistics`) are over the samples of the reset
 and of every step since, each in its part's units: what a memoryless policy needs to accumulate
 evidence of the masses and lengths (how hard the robot is to accelerate, where the tool goes, what
