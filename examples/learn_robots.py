@@ -105,11 +105,14 @@ def tool_records(test: aaria.datasets.Dataset, out: Path) -> aaria.datasets.Data
 
 def classical_rows(tool: aaria.datasets.Dataset, episodes: np.ndarray, workers: int) -> np.ndarray:
     """:func:`classical` over `episodes`, in `workers` processes."""
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     spec = aaria.specs.load_spec("aaria-v0")
     chunks = np.array_split(episodes, max(1, 4 * workers))
-    with ProcessPoolExecutor(workers) as pool:
+    # Fresh interpreters: a process forked from this one, whose native thread pools have run
+    # (the dataset generation above), can inherit a lock held by a thread it does not have.
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
         parts = pool.map(_classical_chunk, [str(tool.path)] * len(chunks), chunks, [spec] * len(chunks))
         return np.concatenate(list(parts))
 
