@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import aaria
+import gymnasium as gym
 import numpy as np
 import pytest
 from aaria import datasets, teleop
@@ -335,3 +336,42 @@ def test_substeps_are_bounded_so_every_call_stays_stoppable() -> None:
     assert info.value.path == "simulation.substeps"
     spec["simulation"].update(substeps=10_000, dt=1e-4)  # a 1 s control step: the most allowed
     aaria.check_spec(spec)
+
+
+def _sampled() -> aaria.Robot:
+    return aaria.Robot.sample("aaria-v0", seed=0)
+
+
+UNTYPED_BEFORE = {
+    "seed -1": lambda: aaria.Robot.sample("aaria-v0", seed=-1),
+    "seed 2.5": lambda: aaria.Robot.sample("aaria-v0", seed=2.5),
+    "seed True": lambda: aaria.Robot.sample("aaria-v0", seed=True),
+    "seed 2**63": lambda: aaria.Robot.sample("aaria-v0", seed=2**63),
+    "Imu seed -1": lambda: aaria.Imu(seed=-1),
+    "Imu sensor text": lambda: aaria.Imu(sensor="0"),
+    "imu_mounts seed 1.5": lambda: _sampled().imu_mounts(seed=1.5),
+    "simulate steps -1": lambda: _sampled().simulate(np.zeros(5), np.zeros(5), np.zeros(5), -1),
+    "check_spec bytes": lambda: aaria.check_spec(b"{}"),
+    "make with bad JSON": lambda: gym.make("Aaria-v1", spec="{bad"),
+    "observation 0.0": lambda: gym.make("Aaria-v1", observation=0.0),
+    "make_vec None": lambda: gym.make_vec("Aaria-v1", None),
+    "make_vec -1": lambda: gym.make_vec("Aaria-v1", -1),
+    "make_vec 2.5": lambda: gym.make_vec("Aaria-v1", 2.5),
+    "make_vec '2'": lambda: gym.make_vec("Aaria-v1", "2"),
+    "make_vec True": lambda: gym.make_vec("Aaria-v1", True),
+    "reset options 1.5": lambda: gym.make("Aaria-v1").reset(options=1.5),
+    "reset q text": lambda: gym.make("AariaReach-v0").reset(options={"q": "abc"}),
+    "env seed 2**63": lambda: gym.make("Aaria-v1").reset(seed=2**63),
+    "from_urdf tip=5": lambda: aaria.Robot.from_urdf("<robot name='r'><link name='a'/></robot>", tip=5),
+    "load None": lambda: aaria.datasets.load(None),
+    "ideal_imu mounts list": lambda: _sampled().ideal_imu(np.zeros(5), np.zeros(5), np.zeros(5), [1, 2, 3]),
+}
+
+
+@pytest.mark.parametrize("call", UNTYPED_BEFORE.values(), ids=UNTYPED_BEFORE.keys())
+def test_wrong_types_and_ranges_are_typed_errors_naming_the_argument(call: Any) -> None:
+    """Arguments of the wrong type or out of range (no coercion of a float, a bool or text where
+    an integer is meant; seeds 63-bit everywhere) raise an AariaError, never TypeError,
+    OverflowError or a parser's own exception."""
+    with pytest.raises(aaria.AariaError):
+        call()

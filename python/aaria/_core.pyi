@@ -41,9 +41,9 @@ class Robot:
         """Names of the presets: ``["panda", "puma560", "ur5"]``."""
 
     @staticmethod
-    def sample(spec: _Source, seed: int = 0) -> Robot:
-        """Draws a robot from a randomised spec's robot part with ``seed``: a shipped spec name
-        (``"aaria-v0"``), JSON text, a dict or a path."""
+    def sample(spec: _Source, seed: int | None = None) -> Robot:
+        """Draws a robot from a randomised spec's robot part with ``seed`` (an integer from 0 to
+        2**63 - 1; default 0): a shipped spec name (``"aaria-v0"``), JSON text, a dict or a path."""
 
     @staticmethod
     def _from_json_text(text: str) -> Robot: ...
@@ -85,7 +85,7 @@ class Robot:
         tau: _Array,
         steps: int,
         dt: float = 1e-3,
-        substeps: int = 1,
+        substeps: int | None = None,
         integrator: Literal["rk4", "euler", "exponential"] = "rk4",
     ) -> dict[str, _F64]:
         """Simulates ``steps`` control steps; returns ``t (steps+1,)`` and ``q, qd, qdd, tau (steps+1, n)``."""
@@ -95,7 +95,7 @@ class Robot:
         placement: Literal["fractions", "distances"] = "fractions",
         values: list[float] | None = None,
         misalignment_sigma: float = 0.0,
-        seed: int = 0,
+        seed: int | None = None,
     ) -> dict[str, npt.NDArray[Any]]:
         """Sensor mounts on every link: ``{"body": (M,), "position": (M, 3), "rotation": (M, 3, 3)}``."""
 
@@ -120,11 +120,11 @@ class Imu:
         cls,
         preset: str = "adis16485",
         rate_hz: float = 100.0,
-        seed: int = 0,
-        sensor: int = 0,
+        seed: int | None = None,
+        sensor: int | None = None,
         spec: _Source | None = None,
         components: _Source | None = None,
-        decimation: int = 1,
+        decimation: int | None = None,
     ) -> Imu: ...
     @staticmethod
     def presets() -> list[str]:

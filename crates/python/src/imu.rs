@@ -32,17 +32,20 @@ impl PyImu {
     /// are averaged in windows of `decimation`. `seed` and `sensor` select the noise streams;
     /// `components` (dict of booleans) turns error terms off.
     #[new]
-    #[pyo3(signature = (preset="adis16485", rate_hz=100.0, seed=0, sensor=0, spec=None, components=None, decimation=1))]
+    #[pyo3(signature = (preset="adis16485", rate_hz=100.0, seed=None, sensor=None, spec=None, components=None, decimation=None))]
     fn new(
         py: Python<'_>,
         preset: &str,
         rate_hz: f64,
-        seed: u64,
-        sensor: u32,
+        seed: Option<&Bound<'_, PyAny>>,
+        sensor: Option<&Bound<'_, PyAny>>,
         spec: Option<&Bound<'_, PyAny>>,
         components: Option<&Bound<'_, PyAny>>,
-        decimation: usize,
+        decimation: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let seed = crate::args::integer_or(seed, "seed", crate::args::MAX_SEED, 0)?;
+        let sensor = crate::args::integer_or(sensor, "sensor", u64::from(u32::MAX), 0)? as u32;
+        let decimation = crate::args::integer_or(decimation, "decimation", usize::MAX as u64, 1)? as usize;
         let custom = spec.is_some();
         let spec = match spec {
             Some(s) => parse_json(&json_text(py, s)?, "spec")?,

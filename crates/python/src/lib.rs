@@ -1,6 +1,7 @@
 //! `aaria._core`: the native module behind the `aaria` Python package. Conversion only: numpy
 //! arrays in and out, the GIL released for batches, core errors mapped to `aaria.errors`.
 
+mod args;
 mod arrays;
 mod dataset;
 mod env;

@@ -130,9 +130,15 @@ impl PyRobot {
     /// that reproduce it exactly (see `docs/urdf.md`).
     #[staticmethod]
     #[pyo3(signature = (source, base=None, tip=None))]
-    fn from_urdf(py: Python<'_>, source: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
+    fn from_urdf(
+        py: Python<'_>,
+        source: &Bound<'_, PyAny>,
+        base: Option<&Bound<'_, PyAny>>,
+        tip: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let (base, tip) = (crate::args::link_name(base, "base")?, crate::args::link_name(tip, "tip")?);
         let text: String = py.import("aaria._json")?.call_method1("urdf_text", (source,))?.extract()?;
-        let description = aaria_robot::from_urdf(&text, base, tip).map_err(py_err)?;
+        let description = aaria_robot::from_urdf(&text, base.as_deref(), tip.as_deref()).map_err(py_err)?;
         Self::build(description)
     }
 
@@ -153,8 +159,9 @@ impl PyRobot {
     /// Draws a robot from a randomised spec (a shipped spec name such as `"aaria-v0"`, JSON
     /// string, dict or path; see `docs/spec.md`) with `seed`.
     #[staticmethod]
-    #[pyo3(signature = (spec, seed=0))]
-    fn sample(py: Python<'_>, spec: &Bound<'_, PyAny>, seed: u64) -> PyResult<Self> {
+    #[pyo3(signature = (spec, seed=None))]
+    fn sample(py: Python<'_>, spec: &Bound<'_, PyAny>, seed: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let seed = crate::args::integer_or(seed, "seed", crate::args::MAX_SEED, 0)?;
         let text: String = py.import("aaria.specs")?.call_method1("spec_text", (spec,))?.extract()?;
         let description = sample_robot(&text, seed).map_err(py_err)?;
         Self::build(description)
@@ -308,18 +315,20 @@ impl PyRobot {
     /// Simulates `steps` control steps from `(q0, qd0)` with the actuator efforts `tau` held
     /// (shape `(n,)`, or `(steps, n)` for one row per step). Returns a dict of arrays `t (steps+1,)`,
     /// `q`, `qd`, `qdd`, `tau` `(steps+1, n)`.
-    #[pyo3(signature = (q0, qd0, tau, steps, dt=1e-3, substeps=1, integrator="rk4"))]
+    #[pyo3(signature = (q0, qd0, tau, steps, dt=1e-3, substeps=None, integrator="rk4"))]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
         q0: &Bound<'py, PyAny>,
         qd0: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
-        steps: usize,
+        steps: &Bound<'py, PyAny>,
         dt: f64,
-        substeps: usize,
+        substeps: Option<&Bound<'py, PyAny>>,
         integrator: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let steps = crate::args::count(steps, "steps", usize::MAX)?;
+        let substeps = crate::args::integer_or(substeps, "substeps", usize::MAX as u64, 1)? as usize;
         let n = self.model.nv();
         let (q0, qd0, tau) =
             (Input::new(py, q0, "q0", n)?, Input::new(py, qd0, "qd0", n)?, Input::new(py, tau, "tau", n)?);
@@ -356,15 +365,16 @@ impl PyRobot {
     /// the joint; faces cycle top, side, bottom, side; each gets a seeded misalignment of 1σ
     /// `misalignment_sigma` rad. Returns `{"body": (M,), "position": (M, 3), "rotation": (M, 3, 3)}`
     /// (position in the body frame, rotation body_R_sensor).
-    #[pyo3(signature = (placement="fractions", values=None, misalignment_sigma=0.0, seed=0))]
+    #[pyo3(signature = (placement="fractions", values=None, misalignment_sigma=0.0, seed=None))]
     fn imu_mounts<'py>(
         &self,
         py: Python<'py>,
         placement: &str,
         values: Option<Vec<f64>>,
         misalignment_sigma: f64,
-        seed: u64,
+        seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let seed = crate::args::integer_or(seed, "seed", crate::args::MAX_SEED, 0)?;
         let placement = match (placement, values) {
             ("fractions", v) => Placement::Fractions(v.unwrap_or_else(|| THESIS_FRACTIONS.to_vec())),
             ("distances", Some(v)) => Placement::Distances(v),

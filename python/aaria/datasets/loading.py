@@ -4,6 +4,7 @@ read until used)."""
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -105,6 +106,8 @@ class Dataset:
 
 def load(path: str | Path) -> Dataset:
     """Opens a complete dataset directory (memory-mapped; nothing is read until used)."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise ArgumentError(f"path: expected a dataset directory (str or path), got {type(path).__name__}")
     path = Path(path)
     if not (path / "manifest.json").is_file():
         raise DatasetError(f"{path}: no dataset here (no manifest.json)")

@@ -54,12 +54,13 @@ def draw_seed(rng: np.random.Generator) -> int:
 
 
 def checked_seed(seed: Any, name: str = "seed") -> int | None:
-    """`seed` as an int in [0, 2**64) (a Python or numpy integer), or None; anything else is an
-    :class:`aaria.ArgumentError` naming the argument."""
+    """`seed` as an int in [0, 2**63) (a Python or numpy integer), or None; anything else is an
+    :class:`aaria.ArgumentError` naming the argument. Seeds are 63-bit everywhere (datasets
+    store them as int64)."""
     if seed is None:
         return None
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= int(seed) < 2**64:
-        raise ArgumentError(f"{name}: must be an integer in [0, 2**64) or None, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= int(seed) < SEED_BOUND:
+        raise ArgumentError(f"{name}: must be an integer in [0, 2**63) or None, got {seed!r}")
     return int(seed)
 
 
@@ -77,5 +78,9 @@ def spec_name(spec: Any) -> str:
     if isinstance(spec, dict):
         return str(spec.get("name", "<dict>"))
     if isinstance(spec, str) and spec.lstrip().startswith("{"):
-        return str(json.loads(spec).get("name", "<json>"))
+        try:
+            document = json.loads(spec)
+        except json.JSONDecodeError:
+            return "<json>"  # the spec's own parse names the fault
+        return str(document.get("name", "<json>")) if isinstance(document, dict) else "<json>"
     return str(spec)

@@ -62,7 +62,10 @@ def start_options(spec: str, options: dict[str, Any] | None, seed: int | None) -
             set_field(robot, str(path), value)
         out["robot"] = json.dumps(robot)
     if "q" in options or "qd" in options:
-        given = [np.asarray(options[k], dtype=np.float64).ravel() for k in ("q", "qd") if k in options]
+        try:
+            given = [np.asarray(options[k], dtype=np.float64).ravel() for k in ("q", "qd") if k in options]
+        except (TypeError, ValueError) as exc:
+            raise ArgumentError(f"options['q'], options['qd']: must be sequences of numbers ({exc})") from None
         size = given[0].size
         out["q"] = [float(v) for v in np.asarray(options.get("q", np.zeros(size)), dtype=np.float64).ravel()]
         out["qd"] = [float(v) for v in np.asarray(options.get("qd", np.zeros(size)), dtype=np.float64).ravel()]

@@ -91,9 +91,9 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         """Starts an episode: a new robot drawn with `seed` (or the next seed of the env's
         generator), or the exact robot, parameters and initial state `options` give (see the
         class docstring); returns the first observation and the labels."""
-        if "reset_mask" in (options or {}):
-            raise ArgumentError("options['reset_mask'] is for the vector env")
         seed, options = checked_seed(seed), checked_options(options)
+        if "reset_mask" in options:
+            raise ArgumentError("options['reset_mask'] is for the vector env")
         super().reset(seed=seed)
         env_seed = seed if seed is not None else draw_seed(self.np_random)
         self._batch.reset(0, env_seed, **start_options(self._spec, options, env_seed))

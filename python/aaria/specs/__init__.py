@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -63,6 +64,14 @@ def spec_text(
     places at ``distances`` from each joint (chosen so that random rods do not give their length
     away; they need not fit a real arm's short links) are placed at as many evenly spread
     ``fractions`` of each link instead (see :func:`real_robot_imu`)."""
+    if not isinstance(spec, (str, os.PathLike, dict)):
+        raise ArgumentError(f"spec: expected a shipped spec name, a path, JSON text or a dict, got {type(spec).__name__}")
+    if (
+        observation is not None
+        and not isinstance(observation, dict)
+        and (isinstance(observation, str) or not isinstance(observation, Sequence) or not all(isinstance(p, str) for p in observation))
+    ):
+        raise ArgumentError(f"observation: expected a list of part names or an observation section (dict), got {observation!r}")
     folder = None  # a spec file's folder: a relative "urdf" path in it is relative to the file
     if isinstance(spec, dict) or (isinstance(spec, str) and spec.lstrip().startswith("{")):
         text = json_text(spec)

@@ -1,0 +1,48 @@
+//! Integer arguments read strictly: a Python `int` or a numpy integer (anything with
+//! `__index__`), never a `bool`, a `float` or text, and within range; anything else is
+//! `aaria.ArgumentError` naming the argument (pyo3's own conversion raises `TypeError` or
+//! `OverflowError`, which escape `except aaria.AariaError`).
+
+use crate::errors::classes;
+use pyo3::prelude::*;
+use pyo3::types::PyBool;
+
+/// Largest seed: seeds are 63-bit (datasets store them as int64).
+pub(crate) const MAX_SEED: u64 = (1 << 63) - 1;
+
+/// `value` as an integer in `0..=max`, or an `ArgumentError` naming `name`.
+pub(crate) fn integer(value: &Bound<'_, PyAny>, name: &str, max: u64) -> PyResult<u64> {
+    let refuse = || {
+        let shown = value.repr().map_or_else(|_| "?".to_string(), |r| r.to_string());
+        let kind = value.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+        classes::ArgumentError::new_err(format!("{name}: must be an integer from 0 to {max}, got {shown} ({kind})"))
+    };
+    if value.is_instance_of::<PyBool>() {
+        return Err(refuse());
+    }
+    let index = value.call_method0("__index__").map_err(|_| refuse())?;
+    let n: i128 = index.extract().map_err(|_| refuse())?;
+    u64::try_from(n).ok().filter(|&n| n <= max).ok_or_else(refuse)
+}
+
+/// An optional integer argument (its signature default `None`): `default` when not given.
+pub(crate) fn integer_or(value: Option<&Bound<'_, PyAny>>, name: &str, max: u64, default: u64) -> PyResult<u64> {
+    value.map_or(Ok(default), |v| integer(v, name, max))
+}
+
+/// A count or size argument: an integer in `0..=max` as `usize`.
+pub(crate) fn count(value: &Bound<'_, PyAny>, name: &str, max: usize) -> PyResult<usize> {
+    Ok(integer(value, name, max as u64)? as usize)
+}
+
+/// An optional link-name argument: a `str`, or an `ArgumentError` naming `name`.
+pub(crate) fn link_name(value: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<String>> {
+    value
+        .map(|v| {
+            v.extract::<String>().map_err(|_| {
+                let kind = v.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+                classes::ArgumentError::new_err(format!("{name}: expected a link name (str), got {kind}"))
+            })
+        })
+        .transpose()
+}
