@@ -243,9 +243,12 @@ def test_dataset_files_get_the_users_normal_permissions(tmp_path: Path, umask: i
 
 
 def test_a_runaway_episode_is_flagged_and_its_record_stays_finite(tmp_path: Path) -> None:
-    """Robot 15 337 of aaria-v0 spins a light link up until its state leaves float32's range:
-    the record is zero from there on (never inf or NaN) and the episode is flagged."""
-    ds = aaria.datasets.load(aaria.datasets.generate("aaria-v0", 1, tmp_path / "d", seed=15_337, progress=False))
+    """Robot 15 337 of aaria-v0, driven by ideal torque sources instead of the spec's motors,
+    spins a light link up until its state leaves float32's range: the record is zero from there
+    on (never inf or NaN) and the episode is flagged."""
+    ideal = aaria.load_spec("aaria-v0")
+    del ideal["excitation"]["no_load_speed"]
+    ds = aaria.datasets.load(aaria.datasets.generate(ideal, 1, tmp_path / "d", seed=15_337, progress=False))
     assert ds.labels["diverged"].tolist() == [1]
     assert np.isfinite(ds.clean).all() and np.isfinite(ds.data).all()
     assert not np.any(ds.clean[0, -1])  # the last samples are the cut's zeros

@@ -375,3 +375,21 @@ def test_wrong_types_and_ranges_are_typed_errors_naming_the_argument(call: Any) 
     OverflowError or a parser's own exception."""
     with pytest.raises(aaria.AariaError):
         call()
+
+
+def test_a_range_that_reaches_a_non_physical_value_is_refused_before_any_episode(tmp_path: Path) -> None:
+    """check_spec and generate check every range at both ends (not one draw): a density range
+    reaching below zero is refused at its path, and so is an excitation peak no actuator has
+    (1e308 would make every record infinite)."""
+    spec = aaria.load_spec("aaria-v0")
+    spec["robot"]["joints"][0]["link"]["density"] = {"uniform": [-1, 8000]}  # a draw is rarely < 0
+    with pytest.raises(aaria.SpecError) as info:
+        aaria.check_spec(spec)
+    assert info.value.path == "robot.joints[0].link.density" and "low end" in str(info.value), info.value
+    with pytest.raises(aaria.SpecError):
+        datasets.generate(spec, 300, tmp_path / "d", progress=False)
+    assert not (tmp_path / "d").exists()
+    swing = short_swing()
+    swing["excitation"]["copies"][0]["joints"]["peak"] = 1e308
+    with pytest.raises(aaria.SpecError, match="peak"):
+        datasets.generate(swing, 2, tmp_path / "e", progress=False)

@@ -24,6 +24,10 @@ use rand::RngExt;
 use rand_pcg::Pcg64;
 use serde::Deserialize;
 
+/// Largest |peak| of a profile (N·m or N; rad or m for motion control): beyond any actuator, and
+/// far enough below float32's range that no record of a finite robot overflows.
+pub(crate) const MAX_PEAK: f64 = 1e6;
+
 /// Most sinusoids one profile holds (`fourier` harmonics, `random` components).
 pub(crate) const MAX_SINES: usize = 32;
 
@@ -191,7 +195,8 @@ impl ProfileSpec {
     ) -> Result<Profile, SpecError> {
         let peak_of = |peak: Option<f64>| -> Result<f64, SpecError> {
             let p = peak.unwrap_or(default_peak);
-            check(&format!("{path}.peak"), p.is_finite(), "must be finite").map(|()| p)
+            let message = format!("must be finite, at most {MAX_PEAK:e} in magnitude");
+            check(&format!("{path}.peak"), p.is_finite() && p.abs() <= MAX_PEAK, &message).map(|()| p)
         };
         Ok(match *self {
             Self::Zero => Profile::Zero,

@@ -177,9 +177,11 @@ fn rows_bound(joints: Option<&Value>) -> usize {
 }
 
 /// Checks every alternative of every `choice` in a spec (a whole spec or a robot spec, JSON
-/// text): each alternative is drawn once (seed 0) with the choices that hold it fixed to it, so a
-/// mistake in an alternative that a draw rarely picks is found before the first episode, not in
-/// the middle of a dataset. Errors say which alternative was drawn.
+/// text) at both ends of its ranges: each alternative (and the spec as written) is drawn with
+/// the choices that hold it fixed to it and every `uniform` and `int` at its low end, then at
+/// its high end, so a range that reaches a non-physical value (a negative density) or a mistake
+/// in an alternative that a draw rarely picks is found before the first episode, not in the
+/// middle of a dataset. Errors say which alternative and which end were drawn.
 pub fn check_choices(spec: &str) -> Result<(), SpecError> {
     let value: Value =
         serde_json::from_str(spec).map_err(|e| SpecError::Parse { path: ".".into(), message: e.to_string() })?;
@@ -188,7 +190,7 @@ pub fn check_choices(spec: &str) -> Result<(), SpecError> {
 
 /// [`check_choices`] of a parsed spec (a whole spec file's tree, or a robot spec).
 pub fn check_choices_of(value: &Value) -> Result<(), SpecError> {
-    let mut alternatives = Vec::new();
+    let mut alternatives = vec![Vec::new()];
     collect_choices(value, String::new(), &[], &mut alternatives);
     for fixed in alternatives {
         let mut variant = value.clone();
@@ -197,13 +199,42 @@ pub fn check_choices_of(value: &Value) -> Result<(), SpecError> {
                 *node = node["choice"][*i].clone();
             }
         }
-        sample_robot(&variant.to_string(), 0).map_err(|e| {
-            let (pointer, i) = fixed.last().expect("one choice at least");
-            let message = format!("{} (with the choice at {pointer} drawn as its alternative {i})", message_of(&e));
-            SpecError::Invalid { path: e.path().to_string(), message }
-        })?;
+        let drawn = |ends: &str| match fixed.last() {
+            Some((pointer, i)) => format!("{ends}the choice at {pointer} drawn as its alternative {i}"),
+            None => ends.trim_end_matches(", ").to_string(),
+        };
+        // As written first (a malformed distribution is named as such), then at both ends.
+        for (end, ends) in
+            [(None, ""), (Some(0), "every range at its low end, "), (Some(1), "every range at its high end, ")]
+        {
+            let text = end.map_or_else(|| variant.to_string(), |end| at_end(&variant, end).to_string());
+            sample_robot(&text, 0).map_err(|e| {
+                let context = drawn(ends);
+                if context.is_empty() {
+                    return e; // the spec as written: its own error
+                }
+                SpecError::Invalid { path: e.path().to_string(), message: format!("{} ({context})", message_of(&e)) }
+            })?;
+        }
     }
     Ok(())
+}
+
+/// `v` with every `uniform` and `int` range replaced by its low (`end` 0) or high (1) end;
+/// choices are left to the draw.
+fn at_end(v: &Value, end: usize) -> Value {
+    match v {
+        Value::Object(map) if !map.contains_key("choice") && is_distribution(map) => {
+            let range = map.get("uniform").or_else(|| map.get("int")).and_then(Value::as_array);
+            match range.and_then(|r| r.get(end)) {
+                Some(x) => x.clone(),
+                None => v.clone(), // malformed: the draw's own check names it
+            }
+        }
+        Value::Object(map) => Value::Object(map.iter().map(|(k, x)| (k.clone(), at_end(x, end))).collect()),
+        Value::Array(items) => Value::Array(items.iter().map(|x| at_end(x, end)).collect()),
+        other => other.clone(),
+    }
 }
 
 fn message_of(e: &SpecError) -> &str {
