@@ -240,6 +240,8 @@ def test_impossible_simulations_are_errors_not_crashes() -> None:
             robot.simulate(zeros, zeros, zeros, steps)
     with pytest.raises(aaria.AariaError):
         robot.simulate(zeros, zeros, np.zeros((0, n)), 0)
+    with pytest.raises(aaria.SimulationDiverged):  # not a singular model: the state blew up
+        robot.simulate(zeros, zeros, np.full(n, 1e308), 100)
     spec = aaria.load_spec("aaria-reach-v0")
     spec["simulation"]["duration"] = 1e9
     with pytest.raises(aaria.SpecError) as err:

@@ -295,3 +295,18 @@ def test_deep_and_large_urdfs_are_refused_or_read_without_a_crash() -> None:
     robot = aaria.Robot.from_urdf(long_chain(100_000))
     assert robot.dof == 1
     assert robot.mass_matrix(np.zeros(1))[0, 0] > 0
+
+
+def test_urdf_and_json_texts_with_a_byte_order_mark_are_texts_not_paths(tmp_path: Path) -> None:
+    urdf = long_chain(3)
+    assert aaria.Robot.from_urdf("\ufeff" + urdf).dof == 1
+    (tmp_path / "arm.urdf").write_text("\ufeff" + urdf, encoding="utf-8")
+    assert aaria.Robot.from_urdf(tmp_path / "arm.urdf").dof == 1
+    spec = "\ufeff" + json.dumps(aaria.load_spec("aaria-v0"))
+    assert aaria.Robot.sample(spec, seed=0).dof >= 1
+
+
+def test_repr_names_fixed_joints() -> None:
+    revolute = {"type": "revolute", "alpha": 0.0, "a": 0.2, "theta": 0.0, "d": 0.0, "mass": 1.0, "com": [0.1, 0, 0]}
+    robot = aaria.Robot.from_json({"joints": [{"type": "fixed", "alpha": 0.0, "a": 0.1, "theta": 0.0, "d": 0.0}, revolute]})
+    assert 'joints="FR"' in repr(robot)

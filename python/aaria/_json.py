@@ -33,11 +33,21 @@ def _error(path: str, message: str) -> SpecError:
     return err
 
 
+#: What may come before a text's first character: white space and a byte-order mark.
+_BLANK = " \t\r\n\ufeff"
+
+
+def is_json_text(source: Any) -> bool:
+    """True when `source` is JSON object text (its first character, after white space and a
+    byte-order mark, is ``{``) rather than a name or a path."""
+    return isinstance(source, str) and source.lstrip(_BLANK).startswith("{")
+
+
 def _read_text(path: Path, field: str, text_kind: str, utf8_note: str) -> str:
     """The UTF-8 text of the file `path`; errors are SpecErrors at `field` (`text_kind` names what
     a string that is not a path should have been)."""
     try:
-        return path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8-sig")  # a byte-order mark some editors write is dropped
     except OSError as exc:
         raise _error(field, f"cannot read {str(path)!r}: {exc.strerror or exc}") from exc
     except ValueError as exc:  # a NUL character: neither text nor a path
@@ -53,8 +63,8 @@ def json_text(source: Any) -> str:
         if bad:
             raise _error(bad, "must be finite")
         return json.dumps(source)
-    if isinstance(source, str) and source.lstrip().startswith("{"):
-        return source
+    if is_json_text(source):
+        return source.lstrip(_BLANK)
     if isinstance(source, (str, os.PathLike)):
         return _read_text(Path(source), ".", "JSON text (which starts with '{')", " (a JSON spec is)")
     raise _error(".", f"expected JSON text, a dict or a path, got {type(source).__name__}")
@@ -62,8 +72,8 @@ def json_text(source: Any) -> str:
 
 def urdf_text(source: Any) -> str:
     """URDF text of ``source``: XML text (starting with ``<``) or a path (str or PathLike) to a file."""
-    if isinstance(source, str) and source.lstrip().startswith("<"):
-        return source
+    if isinstance(source, str) and source.lstrip(_BLANK).startswith("<"):
+        return source.lstrip(_BLANK)
     if isinstance(source, (str, os.PathLike)):
         return _read_text(Path(source), "urdf", "URDF text (which starts with '<')", "")
     raise _error("urdf", f"expected URDF text or a path, got {type(source).__name__}")

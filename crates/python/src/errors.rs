@@ -104,6 +104,12 @@ impl From<CoreError> for PyErr {
                     }
                     DynamicsError::BadOption(_) => classes::ArgumentError::new_err(message),
                     DynamicsError::Diverged { .. } => classes::SimulationDiverged::new_err(message),
+                    // A non-finite pivot is a state gone non-finite (huge efforts), not a singular model.
+                    DynamicsError::Singular { value, .. } if !value.is_finite() => {
+                        classes::SimulationDiverged::new_err(format!(
+                            "the simulation diverged: its state stopped being finite ({message})"
+                        ))
+                    }
                     DynamicsError::Singular { .. } => classes::SingularError::new_err(message),
                     DynamicsError::Stopped { .. } => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
                     // The enum is non-exhaustive: a variant added later is an algorithm failure too.

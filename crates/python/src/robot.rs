@@ -412,15 +412,19 @@ impl PyRobot {
         Ok((both.get_item((py.Ellipsis(), 0, &all, &all))?, both.get_item((py.Ellipsis(), 1, &all, &all))?))
     }
 
-    /// `Robot(dof=3, joints='RRP', mass=4.20 kg, payload=0.50 kg)`: R revolute, P prismatic
-    /// (lower case for motion-controlled joints).
+    /// `Robot(dof=3, joints="RRP", mass=4.20 kg, payload=0.50 kg)`: R revolute, P prismatic, F
+    /// fixed (lower case for motion-controlled joints).
     fn __repr__(&self) -> String {
         let d = &self.description;
         let joints: String = d
             .joints
             .iter()
             .map(|j| {
-                let c = if j.kind == aaria_robot::JointType::Prismatic { 'P' } else { 'R' };
+                let c = match j.kind {
+                    aaria_robot::JointType::Prismatic => 'P',
+                    aaria_robot::JointType::Revolute => 'R',
+                    aaria_robot::JointType::Fixed => 'F',
+                };
                 if j.control == aaria_robot::Control::Motion { c.to_ascii_lowercase() } else { c }
             })
             .collect();

@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from aaria import _core
+from aaria._json import is_json_text
 from aaria.errors import ArgumentError, NonFiniteError, ShapeError
 
 SEED_BOUND = 2**63
@@ -77,9 +78,9 @@ def spec_name(spec: Any) -> str:
     """A short name of a spec for ``repr``: the shipped name, a path, or the spec's ``name``."""
     if isinstance(spec, dict):
         return str(spec.get("name", "<dict>"))
-    if isinstance(spec, str) and spec.lstrip().startswith("{"):
+    if is_json_text(spec):
         try:
-            document = json.loads(spec)
+            document = json.loads(spec.lstrip(" \t\r\n\ufeff"))
         except json.JSONDecodeError:
             return "<json>"  # the spec's own parse names the fault
         return str(document.get("name", "<json>")) if isinstance(document, dict) else "<json>"

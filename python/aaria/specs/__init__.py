@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from aaria._json import json_text
+from aaria._json import is_json_text, json_text
 from aaria.errors import ArgumentError, SpecError
 
 _SHIPPED = Path(__file__).parent
@@ -73,7 +73,7 @@ def spec_text(
     ):
         raise ArgumentError(f"observation: expected a list of part names or an observation section (dict), got {observation!r}")
     folder = None  # a spec file's folder: a relative "urdf" path in it is relative to the file
-    if isinstance(spec, dict) or (isinstance(spec, str) and spec.lstrip().startswith("{")):
+    if isinstance(spec, dict) or is_json_text(spec):
         text = json_text(spec)
     else:
         path = spec_path(spec)
