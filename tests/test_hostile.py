@@ -141,6 +141,7 @@ DAMAGES = {
     "no record": "no readable record",
     "record of another shard": "not of shard 1",
     "record and shard of another shard": "not of shard 1",
+    "another run's shard, checksum rewritten": "other episodes",
 }
 
 
@@ -161,9 +162,14 @@ def test_a_damaged_shard_is_computed_again(tmp_path: Path, monkeypatch: pytest.M
         record.unlink()
     elif damage == "record of another shard":
         record.write_bytes(other_record.read_bytes())
-    else:  # both files of shard 0 copied over shard 1's: consistent with each other, not with the plan
+    elif damage == "record and shard of another shard":  # consistent with each other, not with the plan
         shard.write_bytes(other.read_bytes())
         record.write_bytes(other_record.read_bytes())
+    else:  # shard 0 copied over shard 1 and shard 1's record rewritten to its checksum
+        shard.write_bytes(other.read_bytes())
+        forged = json.loads(record.read_text())
+        forged["sha256"] = hashlib.sha256(shard.read_bytes()).hexdigest()
+        record.write_text(json.dumps(forged))
     capsys.readouterr()
     datasets.generate(short_swing(), 6, out, shard_episodes=2, progress=False)
     message = capsys.readouterr().err

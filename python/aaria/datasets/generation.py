@@ -227,6 +227,22 @@ def _shard_problem(out: Path, plan: dict[str, Any], index: int, first: int, coun
         return f"its record is not of shard {index} (episodes {first}..{first + count}, seed {plan['seed']})"
     if record.get("sha256") != sha256_of(shard_path(out, index)):
         return "its checksum does not match its record (truncated, corrupted or replaced)"
+    return _contents_problem(shard_path(out, index), plan, first, count)
+
+
+def _contents_problem(path: Path, plan: dict[str, Any], first: int, count: int) -> str | None:
+    """Why the shard file at `path` does not hold episodes `first .. first + count` of `plan`
+    by what it stores itself (its first episode and every episode's seed), whatever its record
+    says: a shard copied from another run with a rewritten checksum is caught here."""
+    seed_at = next(lab["offset"] for lab in plan["labels"] if lab["name"] == "seed")
+    try:
+        with np.load(path) as shard:
+            stored_first, ints = int(shard["first"]), shard["ints"]
+    except (OSError, ValueError, KeyError):
+        return "it cannot be read as a shard"
+    seeds = plan["seed"] + first + np.arange(count)
+    if stored_first != first or ints.shape[0] != count or not np.array_equal(ints[:, seed_at], seeds):
+        return f"it holds other episodes than {first}..{first + count} of seed {plan['seed']} (copied from another run?)"
     return None
 
 
