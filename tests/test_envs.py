@@ -81,7 +81,9 @@ def test_same_step_reports_final_obs_and_resets_at_once() -> None:
     zeros = np.zeros((2, 6), np.float32)
     for _ in range(EPISODE_STEPS - 1):
         *_, trunc, info = venv.step(zeros)
-        assert not trunc.any() and "final_obs" not in info and set(info) == {"reward_dist", "_reward_dist", "reward_ctrl", "_reward_ctrl"}
+        assert (
+            not trunc.any() and "final_obs" not in info and set(info) == {"diverged", "_diverged", "reward_dist", "_reward_dist", "reward_ctrl", "_reward_ctrl"}
+        )
     obs, _, _, trunc, info = venv.step(zeros)
     assert trunc.all() and info["_final_obs"].all()
     assert info["final_obs"][0].shape == (OBS,)
