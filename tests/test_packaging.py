@@ -63,7 +63,7 @@ def test_every_optional_import_names_a_declared_extra() -> None:
     ("module", "argv", "extra"),
     [
         ("matplotlib", ["plot", "--out", "never.png"], "plot"),
-        ("imageio", ["view", "--count", "1", "--out", "never-dir"], "plot"),
+        ("matplotlib", ["view", "--count", "1", "--out", "never-dir"], "plot"),
     ],
 )
 def test_a_missing_optional_dependency_names_the_extra(
