@@ -264,7 +264,7 @@ def test_the_in_context_model_learns_random_robots_beyond_the_prior(tmp_path: Pa
     """The learning test of one model for every morphology: 1 000 passive records of aaria-v0
     robots, 10 epochs (about a minute on two cores), scored as the identification leaderboard
     scores on 300 robots never seen (the held-out seeds): at most 0.85 of the prior's middle's
-    error overall and 0.65 on the link masses (measured: 0.78 and 0.54; the full runs are in
+    error overall and 0.65 on the link masses (measured: 0.77 and 0.54; the full runs are in
     docs/learn.md)."""
     import aaria.sysid
 
