@@ -16,8 +16,9 @@ import tempfile
 import time
 from pathlib import Path
 
-import aaria
 import numpy as np
+
+import aaria
 
 
 def numpy_beams(episodes: int, seed: int = 0) -> float:

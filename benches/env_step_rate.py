@@ -13,9 +13,10 @@ import json
 import time
 import warnings
 
-import aaria  # noqa: F401  (registers the ids)
 import gymnasium as gym
 import numpy as np
+
+import aaria  # noqa: F401  (registers the ids)
 
 
 def single_rate(env_id: str, steps: int, repeats: int) -> float:

@@ -33,9 +33,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-import aaria  # noqa: F401  (registers the Aaria env ids with Gymnasium)
 import gymnasium as gym
 import numpy as np
+
+import aaria  # noqa: F401  (registers the Aaria env ids with Gymnasium)
 from aaria.envs import AariaVectorEnv
 
 SIZES = [1, 4, 16, 64, 256, 1024, 4096]

@@ -10,8 +10,9 @@ from __future__ import annotations
 import argparse
 import time
 
-import aaria
 import numpy as np
+
+import aaria
 
 
 def rate(spec: dict, envs: int, steps: int) -> float:

@@ -20,8 +20,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-import aaria
 import numpy as np
+
+import aaria
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from test_trajectory_oracle import channel_errors, piecewise_radau, radau, thesis_torque  # noqa: E402

@@ -16,9 +16,10 @@ import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-import aaria  # noqa: E402
 from conftest import random_robot  # noqa: E402
 from test_pinocchio_oracle import pinocchio_model  # noqa: E402
+
+import aaria  # noqa: E402
 
 
 def best_per_call(fn, number: int, repeat: int = 7) -> float:

@@ -11,8 +11,9 @@ import os
 import platform
 import time
 
-import aaria
 import numpy as np
+
+import aaria
 
 
 def six_joint_seed() -> int:

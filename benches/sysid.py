@@ -29,9 +29,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+import ppo_sysid as ppo_example  # noqa: E402
+
 import aaria  # noqa: E402
 import aaria.sysid  # noqa: E402
-import ppo_sysid as ppo_example  # noqa: E402
 
 HELD_OUT_SEED, HELD_OUT = aaria.sysid.HELD_OUT_SEED, aaria.sysid.HELD_OUT
 Policy = aaria.sysid.Policy

@@ -19,9 +19,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sysid import train_supervised  # noqa: E402
+
 import aaria  # noqa: E402
 import aaria.sysid  # noqa: E402
-from sysid import train_supervised  # noqa: E402
 
 PARTS = ["q", "qd", "qdd", "effort", "mask", "tool", "imu", "imu_mask"]
 MOMENT_PARTS = ["q", "qd", "effort", "tool", "imu"]

@@ -25,12 +25,13 @@ import sys
 import time
 from pathlib import Path
 
+import gymnasium as gym
+import numpy as np
+
 import aaria
 import aaria.learn
 import aaria.specs
 import aaria.sysid
-import gymnasium as gym
-import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGETS = ["payload_mass", "mass", "length"]  # the columns of Aaria-v1's 13 estimates, in order

@@ -35,9 +35,10 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "thesis_swing"))
+import experiment as ex  # noqa: E402
+
 import aaria  # noqa: E402
 import aaria.learn  # noqa: E402
-import experiment as ex  # noqa: E402
 from aaria import identify  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

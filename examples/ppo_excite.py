@@ -15,11 +15,12 @@ from __future__ import annotations
 import argparse
 import time
 
-import aaria.excite
-import aaria.sb3
 import numpy as np
 import ppo_sysid
 from stable_baselines3 import PPO
+
+import aaria.excite
+import aaria.sb3
 
 ENV_ID = "AariaExcite-v0"
 

@@ -12,11 +12,12 @@ from __future__ import annotations
 import argparse
 import time
 
-import aaria.sb3
 import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
+
+import aaria.sb3
 
 KINEMATIC = ["q", "qd", "mask", "tool", "target"]
 

@@ -13,12 +13,13 @@ from __future__ import annotations
 import argparse
 import time
 
-import aaria.sb3
-import aaria.sysid
 import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
+
+import aaria.sb3
+import aaria.sysid
 
 ENV_ID = "Aaria-v1"
 

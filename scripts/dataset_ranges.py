@@ -12,8 +12,9 @@ from __future__ import annotations
 import argparse
 import re
 
-import aaria
 import numpy as np
+
+import aaria
 
 
 def groups(ds: aaria.datasets.Dataset) -> dict[str, list[int]]:

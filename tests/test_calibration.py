@@ -7,9 +7,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import aaria
 import numpy as np
 import pytest
+
+import aaria
 from aaria import calibration, identify
 from aaria.errors import ArgumentError
 

@@ -8,9 +8,10 @@ import argparse
 import shlex
 from pathlib import Path
 
-import aaria
 import numpy as np
 import pytest
+
+import aaria
 from aaria.cli import EXAMPLES, build_parser, main
 
 

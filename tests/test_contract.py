@@ -8,13 +8,14 @@ import subprocess
 import sys
 from typing import Any
 
-import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 from gymnasium.wrappers import vector as vw
+
+import aaria
 
 ENV_ID = "AariaReach-v0"
 STEPS = gym.spec(ENV_ID).max_episode_steps or 0

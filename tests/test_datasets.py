@@ -1,4 +1,4 @@
-"""Datasets (issue 5): determinism whatever the threads and shards, resume after a killed run,
+"""Datasets: determinism whatever the threads and shards, resume after a killed run,
 atomic shards, manifest round trip, noise regeneration, bad specs and unwritable outputs."""
 
 from __future__ import annotations
@@ -9,9 +9,10 @@ import os
 from pathlib import Path
 from typing import Any
 
-import aaria
 import numpy as np
 import pytest
+
+import aaria
 from aaria import datasets
 
 

@@ -1,4 +1,4 @@
-"""The Ray backend (issue 5): the same shards computed as tasks of a local Ray cluster started
+"""The Ray backend: the same shards computed as tasks of a local Ray cluster started
 here give the same bytes as a local run."""
 
 from __future__ import annotations
@@ -7,8 +7,9 @@ import hashlib
 from collections.abc import Iterator
 from pathlib import Path
 
-import aaria
 import pytest
+
+import aaria
 from aaria import datasets
 
 ray = pytest.importorskip("ray")

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import aaria
 import gymnasium as gym
 import pytest
+
+import aaria
 
 DOC = (Path(__file__).resolve().parents[1] / "docs" / "envs.md").read_text(encoding="utf-8")
 

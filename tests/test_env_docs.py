@@ -13,10 +13,11 @@ import pickle
 import re
 from typing import Any
 
-import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import aaria
 from aaria.envs import docs as _docs
 from aaria.envs import docs_excite as _docs_excite
 from aaria.envs import docs_sysid as _docs_sysid

@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
-from aaria.envs import AariaEnv, AariaVectorEnv
-from aaria.specs import spec_text
 from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
+
+import aaria
+from aaria.envs import AariaEnv, AariaVectorEnv
+from aaria.specs import spec_text
 
 ENV_ID = "AariaReach-v0"
 OBS = 30 + 6 * 4 * 6 + 6 * 4  # joints, tool, target; 4 IMUs per link slot; their mask

@@ -4,10 +4,11 @@ square; v0 is kept as it was; SB3 sees the identification infos."""
 
 from __future__ import annotations
 
-import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import aaria
 
 MEMORY = {"parts": ["q", "qd", "effort", "imu"], "history": {"steps": 4, "parts": ["effort", "q"]}, "statistics": ["q", "imu"]}
 
@@ -95,8 +96,9 @@ def test_bad_memory_is_a_spec_error_naming_the_field(observation: dict, path: st
 
 
 def test_sb3_infos_carry_the_estimate_error_to_vec_monitor() -> None:
-    import aaria.sb3
     from stable_baselines3.common.vec_env import VecMonitor
+
+    import aaria.sb3
 
     venv = VecMonitor(aaria.sb3.make_vec_env("Aaria-v1", n_envs=2, seed=0, monitor=False), info_keywords=("estimate_error",))
     venv.reset()

@@ -7,9 +7,10 @@ import json
 from pathlib import Path
 from typing import Any
 
-import aaria
 import numpy as np
 import pytest
+
+import aaria
 
 GOOD: dict[str, Any] = {
     "gravity": [0, 0, -9.81],

@@ -7,11 +7,12 @@ from __future__ import annotations
 
 import json
 
-import aaria
-import aaria.excite as ex
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import aaria
+import aaria.excite as ex
 
 
 def run(policy: ex.Policy, seed: int, steps: int) -> tuple[dict, dict]:

@@ -14,9 +14,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+import ppo_excite  # noqa: E402
+
 import aaria.excite  # noqa: E402
 import aaria.sb3  # noqa: E402
-import ppo_excite  # noqa: E402
 
 TIMESTEPS = 150_000
 

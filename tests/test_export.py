@@ -7,13 +7,14 @@ from __future__ import annotations
 import json
 from typing import Any
 
-import aaria
 import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
-from aaria.cli import main as cli
 from conftest import random_robot
+
+import aaria
+from aaria.cli import main as cli
 
 TOL = 1e-9
 SPECS = ["aaria-v0", "aaria-reach-v0", "thesis-swing"]

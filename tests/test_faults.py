@@ -1,4 +1,4 @@
-"""Fault injection (issue 15): a dataset run killed outright (SIGKILL, no cleanup of any kind) at
+"""Fault injection: a dataset run killed outright (SIGKILL, no cleanup of any kind) at
 nine moments of its life resumes to the bytes of a run never killed; Ctrl-C stops long native
 calls at once; a file-size limit (a disk that fills) is a DatasetError that leaves nothing half
 written; no Rust panic crosses into Python as anything but an ``aaria.InternalError``."""
@@ -14,8 +14,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-import aaria
 import pytest
+
+import aaria
 from aaria import _core, datasets
 from aaria.datasets.format import is_dataset
 

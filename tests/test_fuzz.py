@@ -1,4 +1,4 @@
-"""Property-based fuzzing of every input boundary (issue 15), with hypothesis: mutated robot JSON,
+"""Property-based fuzzing of every input boundary, with hypothesis: mutated robot JSON,
 mutated robot specs and whole env specs, distributions with hostile bounds, arbitrary text and
 bytes, arbitrary arrays into the dynamics, arbitrary actions into the envs. The property is the
 same everywhere: Aaria either works (and its outputs are finite) or raises an ``aaria.AariaError``
@@ -17,12 +17,13 @@ import os
 from collections.abc import Iterator
 from typing import Any
 
-import aaria
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
+
+import aaria
 
 EXAMPLES = int(os.environ.get("AARIA_FUZZ_EXAMPLES", "60"))
 settings.register_profile(

@@ -11,10 +11,11 @@ import os
 from pathlib import Path
 from typing import Any
 
-import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import aaria
 from aaria import datasets, teleop
 from aaria.datasets.format import locked
 

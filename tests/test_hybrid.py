@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import copy
 
-import aaria
 import numpy as np
 import pytest
 from conftest import random_robot
+
+import aaria
 
 
 @pytest.mark.parametrize("seed", range(30))

@@ -8,10 +8,11 @@ import json
 import sys
 from pathlib import Path
 
-import aaria
 import numpy as np
 import pinocchio as pin
 import pytest
+
+import aaria
 from aaria import identify
 
 REPO = Path(__file__).resolve().parents[1]
@@ -130,7 +131,7 @@ def test_geometric_least_squares_recovers_densities_payload_and_damping() -> Non
 def test_payloads_of_random_robots_by_least_squares_under_realistic_sensing(tmp_path: Path) -> None:
     """The payload example at a small size: robots of aaria-v0 tracking Fourier trajectories;
     least squares knowing the kinematics is near exact on exact signals and, under realistic
-    sensing, well within half the prior mean's error (issue 18's bar; the full run is in
+    sensing, well within half the prior mean's error (the full run is in
     docs/payload-results.md)."""
     sys.path.insert(0, str(REPO / "examples"))
     import payload_id

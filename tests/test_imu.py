@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 from typing import Any
 
-import aaria
 import numpy as np
 import pytest
+
+import aaria
 
 G = 9.81
 

@@ -6,10 +6,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import aaria
 
 torch = pytest.importorskip("torch")
 import aaria.learn  # noqa: E402

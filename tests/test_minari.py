@@ -10,12 +10,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-import aaria
-import aaria.minari as export
 import gymnasium
 import minari  # type: ignore[import-untyped]
 import numpy as np
 import pytest
+
+import aaria
+import aaria.minari as export
 from aaria.cli import main
 from aaria.errors import MissingDependencyError
 

@@ -8,11 +8,12 @@ import pickle
 from importlib.metadata import distribution
 from pathlib import Path
 
-import aaria
 import gymnasium as gym
 import jsonschema
 import numpy as np
 import pytest
+
+import aaria
 from aaria.errors import SpecError
 
 REPO = Path(__file__).resolve().parents[1]

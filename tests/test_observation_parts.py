@@ -3,11 +3,12 @@ are refused with the field's path."""
 
 from __future__ import annotations
 
-import aaria
-import aaria.sb3
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import aaria
+import aaria.sb3
 
 
 def test_imu_only_observation_has_exactly_the_chosen_slices() -> None:

@@ -11,8 +11,9 @@ import sys
 import tomllib
 from pathlib import Path
 
-import aaria
 import pytest
+
+import aaria
 from aaria import cli
 from aaria._optional import EXTRAS
 

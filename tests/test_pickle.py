@@ -8,10 +8,11 @@ import json
 import pickle
 from typing import Any
 
-import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import aaria
 from aaria.specs import spec_text
 
 

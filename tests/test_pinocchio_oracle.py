@@ -5,11 +5,12 @@ from __future__ import annotations
 
 from typing import Any
 
-import aaria
 import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import random_robot
+
+import aaria
 
 N_ROBOTS = 120
 TOL = 1e-9

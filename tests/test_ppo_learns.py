@@ -5,11 +5,12 @@ examples/ppo_reach.py does by default."""
 
 from __future__ import annotations
 
-import aaria.sb3
 import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
+
+import aaria.sb3
 
 TIMESTEPS = 300_000
 KINEMATIC = ["q", "qd", "mask", "tool", "target"]

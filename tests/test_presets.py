@@ -12,11 +12,12 @@ from importlib.metadata import distribution
 from pathlib import Path
 from types import ModuleType
 
-import aaria
-import aaria.presets
 import numpy as np
 import pinocchio as pin
 import pytest
+
+import aaria
+import aaria.presets
 from aaria.errors import SpecError
 
 REPO = Path(__file__).resolve().parents[1]

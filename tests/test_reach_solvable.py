@@ -7,9 +7,10 @@ from __future__ import annotations
 
 import json
 
-import aaria
 import gymnasium
 import numpy as np
+
+import aaria
 from aaria.envs import AariaEnv
 
 

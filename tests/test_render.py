@@ -1,4 +1,4 @@
-"""Rendering (issue 6): frames drawn by the Rust core with no display, deterministic, with the
+"""Rendering: frames drawn by the Rust core with no display, deterministic, with the
 tool's red where its projection says; RecordVideo writes a readable file; human mode without a
 display is a clear error."""
 
@@ -8,10 +8,11 @@ import gc
 import json
 from pathlib import Path
 
-import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import aaria
 
 TOOL_RED = np.array([220, 30, 30])
 

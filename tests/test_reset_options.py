@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import json
 
-import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import aaria
 
 
 def test_options_robot_sets_the_episode_robot() -> None:

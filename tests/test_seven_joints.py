@@ -7,12 +7,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import aaria
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 from test_trajectory_oracle import TOLERANCE, channel_errors, piecewise_radau
+
+import aaria
 
 #: (observation, action) widths of the shipped ids: every shipped spec has six joint slots.
 SHIPPED = {"Aaria-v0": (111, 19), "Aaria-v1": (297, 19), "AariaExcite-v0": (127, 6), "AariaReach-v0": (198, 6)}

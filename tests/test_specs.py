@@ -5,10 +5,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import aaria
 import jsonschema
 import numpy as np
 import pytest
+
+import aaria
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = json.loads((ROOT / "docs" / "spec.schema.json").read_text())

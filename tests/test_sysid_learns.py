@@ -15,9 +15,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+import ppo_sysid  # noqa: E402
+
 import aaria.sb3  # noqa: E402
 import aaria.sysid  # noqa: E402
-import ppo_sysid  # noqa: E402
 
 TIMESTEPS = 600_000
 

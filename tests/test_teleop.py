@@ -1,13 +1,14 @@
-"""Teleoperation (issue 6): inputs integrate into joint targets within range, a recorded session
+"""Teleoperation: inputs integrate into joint targets within range, a recorded session
 replays to identical observations, the input mappings, and the command without a display."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import aaria
 import numpy as np
 import pytest
+
+import aaria
 from aaria import teleop
 from aaria.cli import main
 

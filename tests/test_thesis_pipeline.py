@@ -6,9 +6,10 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import aaria
 import numpy as np
 import pytest
+
+import aaria
 
 pytest.importorskip("torch")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples" / "thesis_swing"))

@@ -8,10 +8,11 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
-import aaria
 import numpy as np
 import pytest
 from scipy import integrate
+
+import aaria
 
 TOLERANCE = 1e-3  # of each channel's range over the episode
 

@@ -10,10 +10,11 @@ from collections import defaultdict
 from importlib.metadata import distribution
 from pathlib import Path
 
-import aaria
 import numpy as np
 import pinocchio as pin
 import pytest
+
+import aaria
 from aaria.errors import SpecError
 
 ROBOTS = Path(str(distribution("example-robot-data").locate_file("cmeel.prefix/share/example-robot-data/robots")))

@@ -30,10 +30,11 @@ import torch
 
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parents[1] / "tests")]
-import aaria  # noqa: E402
-import aaria.learn  # noqa: E402
 import experiment as ex  # noqa: E402
 from test_trajectory_oracle import radau, thesis_torque  # noqa: E402
+
+import aaria  # noqa: E402
+import aaria.learn  # noqa: E402
 
 Array = npt.NDArray[np.float64]
 KINDS = ("tau", "q", "qd", "qdd")

@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from typing import Any
 
-import aaria
 import numpy as np
 import numpy.typing as npt
+
+import aaria
 
 QUANTITIES = ("tau", "q", "qd", "qdd")
 TARGETS = ("length", "mass")

@@ -18,9 +18,10 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import experiment as ex  # noqa: E402
+
 import aaria  # noqa: E402
 import aaria.learn  # noqa: E402
-import experiment as ex  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 MOUNTS = {"fractions": [0.4, 0.9], "distances": [0.05, 0.18]}

@@ -47,8 +47,9 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import aaria  # noqa: E402
 import experiment as ex  # noqa: E402
+
+import aaria  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 REALISTIC = {"encoder_resolution": 2 * np.pi / 2**16, "encoder_noise": 5e-5, "derivatives": "differentiated", "effort_noise": 0.5}

@@ -24,10 +24,11 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import aaria  # noqa: E402
-import aaria.learn  # noqa: E402
 import experiment as ex  # noqa: E402
 import imu_only  # noqa: E402
+
+import aaria  # noqa: E402
+import aaria.learn  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 import aaria
+from aaria._json import is_json_text
 from aaria.errors import ArgumentError
 
 
@@ -69,7 +70,7 @@ def demo(args: argparse.Namespace) -> int:
 
 def _robot_argument(text: str | None) -> Any:
     """`--robot`: a preset name, or a JSON robot section (``{"preset": ..., "randomise": ...}``)."""
-    if text is None or not text.lstrip().startswith("{"):
+    if text is None or not is_json_text(text):
         return text
     try:
         return json.loads(text)

@@ -14,18 +14,27 @@ from aaria._optional import require
 from aaria.specs import spec_text
 
 
-def robot_frame(spec: Any, seed: int, width: int = 480, height: int = 480, frames: bool = False, imus: bool = False) -> np.ndarray:
-    """The robot of `seed` drawn from `spec`, at rest at its first state: ``(height, width, 3)`` uint8."""
+def _at_rest(spec: Any, seed: int) -> Any:
+    """A one-env batch holding the robot of `seed` drawn from `spec`, at its first state."""
     batch = _core.Batch(spec_text(spec), 1, 0)
     batch.reset(0, seed)
+    return batch
+
+
+def _joint_types(batch: Any) -> str:
+    """The batch's robot's joint types, base first: ``"R R P"`` (F for fixed)."""
+    return " ".join(j["type"][0].upper() for j in json.loads(batch.labels(0)["robot"])["joints"])
+
+
+def robot_frame(spec: Any, seed: int, width: int = 480, height: int = 480, frames: bool = False, imus: bool = False) -> np.ndarray:
+    """The robot of `seed` drawn from `spec`, at rest at its first state: ``(height, width, 3)`` uint8."""
+    batch = _at_rest(spec, seed)
     return batch.render(0, width, height, batch.default_camera(0), frames, imus)
 
 
 def _camera(spec: Any, seed: int) -> dict[str, Any]:
     """The camera framing the robot of `seed` at rest (eye, target, up in m, world frame; fov_deg)."""
-    batch = _core.Batch(spec_text(spec), 1, 0)
-    batch.reset(0, seed)
-    return json.loads(batch.default_camera(0))
+    return json.loads(_at_rest(spec, seed).default_camera(0))
 
 
 def common_camera(spec: Any, seeds: list[int]) -> dict[str, Any]:
@@ -40,18 +49,17 @@ def robot_view(spec: Any, seed: int, out: str | Path, camera: dict[str, Any] | N
     payload and a scale bar (true at the camera's target). `camera` defaults to the robot's own
     framing (:func:`common_camera` draws several at one scale)."""
     plt = _pyplot()
-    batch = _core.Batch(spec_text(spec), 1, 0)
-    batch.reset(0, seed)
+    batch = _at_rest(spec, seed)
     camera = camera or json.loads(batch.default_camera(0))
     image = batch.render(0, size, size, json.dumps(camera), frames, imus)
     robot = json.loads(batch.labels(0)["robot"])
-    kinds = [j["type"][0].upper() for j in robot["joints"]]
+    kinds = _joint_types(batch)
     payload = robot.get("payload", {}).get("mass", 0.0)
     fig, ax = plt.subplots(figsize=(size / 100, size / 100))
     fig.subplots_adjust(0, 0, 1, 1)
     ax.imshow(image)
     ax.axis("off")
-    ax.text(8, 8, f"seed {seed}: {len(kinds)} joints {' '.join(kinds)}\npayload {payload:.1f} kg", va="top", fontsize=9)
+    ax.text(8, 8, f"seed {seed}: {len(robot['joints'])} joints {kinds}\npayload {payload:.1f} kg", va="top", fontsize=9)
     _scale_bar(ax, camera, size)
     return _save(fig, out)
 
@@ -76,11 +84,10 @@ def gallery(spec: Any, seeds: list[int], out: str | Path, columns: int = 3, size
     rows = -(-len(seeds) // columns)
     fig, axes = plt.subplots(rows, columns, figsize=(3 * columns, 3 * rows), squeeze=False)
     for ax, seed in zip(axes.flat, seeds):
-        batch = _core.Batch(spec_text(spec), 1, 0)
-        batch.reset(0, seed)
+        batch = _at_rest(spec, seed)
         ax.imshow(batch.render(0, size, size, json.dumps(camera), False, True))
-        kinds = [j["type"][0].upper() for j in json.loads(batch.labels(0)["robot"])["joints"]]
-        ax.set_title(f"seed {seed}: {len(kinds)} joints {' '.join(kinds)}", fontsize=9)
+        kinds = _joint_types(batch)
+        ax.set_title(f"seed {seed}: {len(kinds.split())} joints {kinds}", fontsize=9)
         _scale_bar(ax, camera, size)
     for ax in axes.flat:
         ax.axis("off")

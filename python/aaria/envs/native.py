@@ -10,7 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from aaria import _core
-from aaria._json import is_json_text
+from aaria._json import is_json_text, json_text
 from aaria.errors import ArgumentError, NonFiniteError, ShapeError
 
 SEED_BOUND = 2**63
@@ -80,7 +80,7 @@ def spec_name(spec: Any) -> str:
         return str(spec.get("name", "<dict>"))
     if is_json_text(spec):
         try:
-            document = json.loads(spec.lstrip(" \t\r\n\ufeff"))
+            document = json.loads(json_text(spec))
         except json.JSONDecodeError:
             return "<json>"  # the spec's own parse names the fault
         return str(document.get("name", "<json>")) if isinstance(document, dict) else "<json>"

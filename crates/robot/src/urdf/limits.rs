@@ -36,7 +36,8 @@ pub(super) fn check_size_and_depth(text: &str) -> Result<(), SpecError> {
             let end = tag_end(bytes, start);
             if rest.starts_with("</") {
                 depth = depth.saturating_sub(1);
-            } else if bytes[end.saturating_sub(2)..end].first() != Some(&b'/') || end < start + 2 {
+            } else if !(end >= start + 3 && bytes[end - 2] == b'/') {
+                // An opening tag (`<a>`), not a self-closing one (`<a/>`): one level deeper.
                 depth += 1;
                 if depth > MAX_URDF_DEPTH {
                     let reason = format!("elements nest deeper than {MAX_URDF_DEPTH} levels");
