@@ -162,5 +162,5 @@ def test_cli_writes_both_files(tmp_path: Any, capsys: pytest.CaptureFixture[str]
 
 
 def test_timestep_must_be_positive() -> None:
-    with pytest.raises(aaria.SpecError, match="timestep"):
+    with pytest.raises(aaria.ArgumentError, match="timestep"):
         aaria.Robot.sample(aaria.load_spec("aaria-v0")).to_mjcf(timestep=0.0)

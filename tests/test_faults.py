@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 import aaria
@@ -179,6 +180,61 @@ def test_ctrl_c_stops_dataset_generation_leaving_a_run_to_resume(tmp_path: Path)
     assert seconds < 5.0, f"generation went on for {seconds:.1f} s after Ctrl-C"
     assert not list(out.rglob("*.tmp")), "nothing half written is left"
     assert is_dataset(out) and json.loads((out / "manifest.json").read_text())["status"] == "incomplete"
+
+
+def interrupted_within(call: Any, after: float) -> float:
+    """Runs `call` with a SIGALRM `after` s in whose handler KeyboardInterrupt is raised (as
+    Python's own for SIGINT); returns the seconds the call went on after the signal, failing the
+    test if the call ended normally."""
+
+    def raise_interrupt(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, raise_interrupt)
+    start = time.perf_counter()
+    try:
+        signal.setitimer(signal.ITIMER_REAL, after)
+        call()
+        pytest.fail("the call ended before the interrupt stopped it")
+    except KeyboardInterrupt:
+        return time.perf_counter() - start - after
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _six_joint_robot() -> aaria.Robot:
+    return next(r for r in (aaria.Robot.sample("aaria-v0", seed=s) for s in range(100)) if r.dof == 6)
+
+
+def test_ctrl_c_stops_a_large_batched_call() -> None:
+    """A batched call over a million rows (about a second of work, the mass matrices 288 MB)
+    stops at the interrupt: the rows not begun are skipped."""
+    robot = _six_joint_robot()
+    q = np.random.default_rng(0).uniform(-1, 1, (1_000_000, 6))
+    assert interrupted_within(lambda: robot.mass_matrix(q), 0.1) < 0.3
+
+
+def test_ctrl_c_stops_a_large_urdf_import() -> None:
+    """Importing a URDF of 25 000 links (7.6 MB, over a second in the XML parser) returns at the
+    interrupt, without waiting for the parse."""
+    from test_urdf import long_chain
+
+    text = long_chain(25_000)
+    assert interrupted_within(lambda: aaria.Robot.from_urdf(text), 0.2) < 0.3
+
+
+def test_ctrl_c_stops_measuring_many_records(tmp_path: Path) -> None:
+    """Measuring 1 500 default records again (IMU noise on 72 million values, about half a
+    second) stops at the interrupt: the episodes not begun are skipped."""
+    from aaria._core import DatasetGenerator
+    from aaria.datasets.format import join_labels
+
+    data = datasets.load(datasets.generate("aaria-v0", 2, tmp_path / "ds", progress=False))
+    clean = np.ascontiguousarray(np.tile(data.clean, (750, 1, 1)))
+    ints = join_labels(data.manifest["labels"], {k: np.concatenate([v] * 750) for k, v in data.labels.items()}, len(clean))
+    generator = DatasetGenerator(json.dumps(data.manifest["spec"]))
+    assert interrupted_within(lambda: generator.measure(clean, ints), 0.05) < 0.2
 
 
 # --- a disk that fills -----------------------------------------------------------------------

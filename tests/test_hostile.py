@@ -374,7 +374,32 @@ UNTYPED_BEFORE = {
     "from_urdf tip=5": lambda: aaria.Robot.from_urdf("<robot name='r'><link name='a'/></robot>", tip=5),
     "load None": lambda: aaria.datasets.load(None),
     "ideal_imu mounts list": lambda: _sampled().ideal_imu(np.zeros(5), np.zeros(5), np.zeros(5), [1, 2, 3]),
+    "measure episode 100": lambda: _noisy_dataset().measure(100),
+    "measure episode 1.0": lambda: _noisy_dataset().measure(1.0),
+    "measure float noise seeds": lambda: _noisy_dataset().measure(0, noise_seeds=[1.5]),
+    "measure negative noise seed": lambda: _noisy_dataset().measure(0, noise_seeds=[-1]),
+    "step_labels 'no'": lambda: gym.make("Aaria-v1", step_labels="no"),
+    "render_frames 1": lambda: gym.make("Aaria-v1", render_frames=1),
+    "teleop rate text": lambda: teleop.Teleop(rate="1"),
+    "teleop rates text": lambda: teleop.Teleop().step("abc"),
 }
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _noisy_dataset_home(tmp_path_factory: pytest.TempPathFactory) -> None:
+    global _NOISY_HOME
+    _NOISY_HOME = tmp_path_factory.mktemp("noisy") / "ds"
+
+
+_NOISY_HOME: Path | None = None
+
+
+def _noisy_dataset() -> datasets.Dataset:
+    """A two-episode dataset with sensor noise (made once per module)."""
+    assert _NOISY_HOME is not None
+    if not _NOISY_HOME.exists():
+        datasets.generate({**short_swing(), "sensing": {"encoder_noise": 1e-4}}, 2, _NOISY_HOME, progress=False)
+    return datasets.load(_NOISY_HOME)
 
 
 @pytest.mark.parametrize("call", UNTYPED_BEFORE.values(), ids=UNTYPED_BEFORE.keys())

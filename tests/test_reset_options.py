@@ -61,6 +61,25 @@ def test_options_initial_state_is_the_first_observation() -> None:
         env.reset(options={"robto": robot})
 
 
+def test_an_initial_state_outside_the_joints_limits_or_huge_is_refused_naming_the_entry() -> None:
+    """A position past its joint's limit, or a velocity so large that the first step's
+    arithmetic overflows, is a SpecError naming the entry; nothing changes (the env steps on)."""
+    robot = aaria.Robot.preset("puma560")  # a real arm: every joint has limits
+    env = aaria.AariaEnv(spec="aaria-v0", observation=["q", "qd", "mask"], robot=robot)
+    limits = np.array([j["limits"] for j in json.loads(robot.to_json())["joints"] if j["type"] != "fixed"])
+    assert len(limits) == robot.dof
+    env.reset(seed=2)
+    beyond = np.zeros(robot.dof)
+    beyond[-1] = limits[-1, 1] + 1e-6
+    with pytest.raises(aaria.SpecError) as info:
+        env.reset(seed=2, options={"q": beyond})
+    assert info.value.path.endswith(f"q[{robot.dof - 1}]") and "limits" in str(info.value), info.value
+    with pytest.raises(aaria.SpecError, match=r"qd\[0\]"):
+        env.reset(seed=2, options={"qd": np.full(robot.dof, -1e308)})
+    obs, *_ = env.step(env.action_space.sample() * 0)
+    assert np.isfinite(obs).all()
+
+
 def test_an_exact_initial_state_starts_the_same_motion_as_the_robot_alone() -> None:
     """The given state is the state the physics starts from: from rest at the drawn q of the same
     robot, the episode is the same as one started without options."""

@@ -65,6 +65,33 @@ def test_replay_command_and_teleop_without_a_display(tmp_path: Path, monkeypatch
     assert "rgb_array" in capsys.readouterr().err
 
 
+HEADER = '{"format": 1, "spec": "aaria-reach-v0", "seed": 0, "rate": 1.0}'
+MALFORMED = {
+    "not JSON": ("{not json\n", "line 1: not JSON"),
+    "a list": ("[1, 2]\n", "not an aaria teleop recording"),
+    "no fields": ('{"format": 1}\n', "lacks spec, seed, rate"),
+    "not UTF-8": ("\udcff\udcfe\n", "cannot read"),
+    "text rates": (HEADER + '\n"abc"\n', "line 2: rates"),
+    "too few rates": (HEADER + "\n[1, 2]\n", "line 2: rates"),
+    "bad JSON later": (HEADER + "\n[0, 0, 0, 0, 0, 0]\n[0,\n", "line 3: not JSON"),
+    "negative seed": (HEADER.replace('"seed": 0', '"seed": -1') + "\n", "seed"),
+    "text rate": (HEADER.replace('"rate": 1.0', '"rate": "x"') + "\n", "rate"),
+}
+
+
+@pytest.mark.parametrize("text, message", MALFORMED.values(), ids=MALFORMED.keys())
+def test_a_malformed_recording_is_refused_naming_the_file_and_line(tmp_path: Path, text: str, message: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """`aaria replay` of a file that is not a recording says what is wrong where, without a
+    traceback; the Python call raises an AariaError."""
+    path = tmp_path / "r.jsonl"
+    path.write_bytes(text.encode("utf-8", "surrogateescape"))
+    with pytest.raises(aaria.AariaError, match=message):
+        teleop.replay(path)
+    assert main(["replay", str(path)]) != 0
+    err = capsys.readouterr().err
+    assert message.split(":")[-1].strip() in err and "Traceback" not in err, err
+
+
 def test_human_mode_and_interactive_teleop_on_a_dummy_display(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """With SDL's dummy video driver the window code runs headless: human rendering shows frames,
     and the interactive loop drives an episode to its end and records it (no keys pressed)."""

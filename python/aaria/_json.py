@@ -8,23 +8,54 @@ import os
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from aaria.errors import SpecError
 
 
-def _first_non_finite(value: Any, path: str = "") -> str | None:
+def _first_not_json(value: Any, path: str = "") -> tuple[str, str] | None:
+    """The path of the first value in `value` that JSON cannot hold, and why: a non-finite
+    number, or a value that is not a number, text, bool, None, list or dict with text keys
+    (numpy scalars and arrays are numbers and lists)."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    elif isinstance(value, np.generic):
+        value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
-        return path or "."
+        return path or ".", "must be finite"
+    if value is None or isinstance(value, (str, bool, int, float)):
+        return None
     if isinstance(value, dict):
         for key, item in value.items():
-            found = _first_non_finite(item, f"{path}.{key}" if path else str(key))
+            if not isinstance(key, str):
+                return path or ".", f"has a key {key!r} that is not text"
+            found = _first_not_json(item, f"{path}.{key}" if path else key)
             if found:
                 return found
+        return None
     if isinstance(value, (list, tuple)):
         for i, item in enumerate(value):
-            found = _first_non_finite(item, f"{path}[{i}]")
+            found = _first_not_json(item, f"{path}[{i}]")
             if found:
                 return found
-    return None
+        return None
+    return path or ".", f"cannot be JSON ({type(value).__name__})"
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays as the Python numbers and lists JSON writes."""
+    if isinstance(value, (np.ndarray, np.generic)):
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not JSON")
+
+
+def dumps(document: Any) -> str:
+    """JSON text of a document given as Python values (numpy numbers and arrays allowed); a
+    value JSON cannot hold is a :class:`SpecError` at its path."""
+    bad = _first_not_json(document)
+    if bad:
+        raise _error(*bad)
+    return json.dumps(document, default=_plain)
 
 
 def _error(path: str, message: str) -> SpecError:
@@ -59,10 +90,7 @@ def _read_text(path: Path, field: str, text_kind: str, utf8_note: str) -> str:
 def json_text(source: Any) -> str:
     """JSON text of ``source``: a JSON string, a mapping, or a path (str or PathLike) to a file."""
     if isinstance(source, dict):
-        bad = _first_non_finite(source)
-        if bad:
-            raise _error(bad, "must be finite")
-        return json.dumps(source)
+        return dumps(source)
     if is_json_text(source):
         return source.lstrip(_BLANK)
     if isinstance(source, (str, os.PathLike)):

@@ -3,7 +3,6 @@ window (``human``)."""
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 from dataclasses import dataclass, field
@@ -12,7 +11,8 @@ from typing import Any
 import numpy as np
 
 from aaria import _core
-from aaria.errors import ArgumentError, NoDisplayError
+from aaria._json import dumps
+from aaria.errors import ArgumentError, NoDisplayError, SpecError
 
 RENDER_MODES = ["rgb_array", "human"]
 
@@ -32,12 +32,15 @@ class RenderSettings:
     _cameras: dict[int, str] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
-        if self.mode is not None and self.mode not in RENDER_MODES:
+        if self.mode is not None and (not isinstance(self.mode, str) or self.mode not in RENDER_MODES):
             raise ArgumentError(f"render_mode: expected one of {RENDER_MODES} or None, got {self.mode!r}")
         for name in ("width", "height"):
             value = getattr(self, name)
-            if not isinstance(value, (int, np.integer)) or not 1 <= value <= 8192:
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 1 <= value <= 8192:
                 raise ArgumentError(f"render_{name}: expected an integer in 1..8192, got {value!r}")
+        for name in ("frames", "imus"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ArgumentError(f"render_{name}: expected True or False, got {getattr(self, name)!r}")
         if self.camera is not None and not isinstance(self.camera, dict):
             raise ArgumentError(f"camera: expected a dict with eye, target, up, fov_deg, got {type(self.camera).__name__}")
         if self.mode == "human":
@@ -51,7 +54,10 @@ class RenderSettings:
         """Environment `i` of `batch` as a ``(height, width, 3)`` uint8 picture. Without a camera
         the view frames the robot as it is at the first picture of the episode, and stays."""
         if self.camera is not None:
-            camera = json.dumps(self.camera)
+            try:
+                camera = dumps(self.camera)
+            except SpecError as exc:
+                raise ArgumentError(f"camera: {exc}") from None
         else:
             if i not in self._cameras:
                 self._cameras[i] = batch.default_camera(i)

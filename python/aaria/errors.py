@@ -42,6 +42,8 @@ def unknown_name(kind: str, name: str, known: list[str]) -> UnknownNameError:
     did-you-mean from :func:`difflib.get_close_matches`."""
     import difflib
 
+    if not isinstance(name, str):
+        return UnknownNameError(f"{kind}: expected a {kind} name (str), got {type(name).__name__}; the {kind}s are: {', '.join(known[:40])}")
     near = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
     hint = f" (did you mean {' or '.join(repr(n) for n in near)}?)" if near else ""
     listed = ", ".join(known[:40]) + (", ..." if len(known) > 40 else "")

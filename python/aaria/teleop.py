@@ -15,6 +15,7 @@ zone), buttons the last ones.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -42,7 +43,7 @@ class Teleop:
     inputs: list[list[float]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.rate) and self.rate > 0):
+        if isinstance(self.rate, bool) or not isinstance(self.rate, (int, float, np.integer, np.floating)) or not (math.isfinite(self.rate) and self.rate > 0):
             raise ArgumentError(f"rate: must be finite and > 0, got {self.rate!r}")
         self.env = aaria.AariaEnv(self.spec, render_mode=self.render_mode, step_labels=True)
         self.dt = float(self.env.native.control_dt)
@@ -53,7 +54,10 @@ class Teleop:
     def step(self, rates: Any) -> tuple[np.ndarray, float, bool]:
         """Moves the targets by `rates` (one per joint, clipped to [-1, 1]) over one control step
         and steps the environment; returns ``(observation, reward, episode_over)``."""
-        r = np.asarray(rates, np.float64).reshape(-1)
+        try:
+            r = np.asarray(rates, np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise ArgumentError(f"rates: expected {self.target.shape[0]} numbers, got {rates!r}") from None
         if r.shape[0] != self.target.shape[0] or not np.isfinite(r).all():
             raise ArgumentError(f"rates: expected {self.target.shape[0]} finite values, got {r.tolist()}")
         r = np.clip(r, -1.0, 1.0)
@@ -78,16 +82,14 @@ def replay(path: str | Path, episode_out: str | Path | None = None, overwrite: b
     or (with `overwrite`) an Aaria dataset, which is then replaced whole."""
     if episode_out is not None:
         _check_episode_out(Path(episode_out), overwrite)
-    lines = Path(path).read_text().splitlines()
-    if not lines:
-        raise ArgumentError(f"{path}: empty recording")
-    header = json.loads(lines[0])
-    if header.get("format") != FORMAT:
-        raise ArgumentError(f"{path}: not an aaria teleop recording (format {header.get('format')!r})")
+    header, inputs = read_recording(path)
     session = Teleop(header["spec"], seed=header["seed"], rate=header["rate"])
     observations, actions, rewards = [session.observation], [], []
-    for line in lines[1:]:
-        obs, reward, _ = session.step(json.loads(line))
+    for number, rates in inputs:
+        try:
+            obs, reward, _ = session.step(rates)
+        except ArgumentError as exc:
+            raise ArgumentError(f"{path}, line {number}: {exc}") from None
         observations.append(obs)
         actions.append(session.target.copy())
         rewards.append(reward)
@@ -99,6 +101,32 @@ def replay(path: str | Path, episode_out: str | Path | None = None, overwrite: b
     if episode_out is not None:
         _write_episode(Path(episode_out), session, header, run)
     return run
+
+
+def read_recording(path: str | Path) -> tuple[dict[str, Any], list[tuple[int, Any]]]:
+    """A recording's header (``format``, ``spec``, ``seed``, ``rate``) and its input lines as
+    ``(line number, rates)``; a file that is not one (unreadable, not UTF-8 JSON lines, a header
+    without those fields) is an :class:`aaria.ArgumentError` naming the file and the line."""
+    try:
+        lines = Path(path).read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ArgumentError(f"{path}: cannot read the recording ({exc})") from None
+    if not lines:
+        raise ArgumentError(f"{path}: empty recording")
+    parsed = []
+    for number, line in enumerate(lines, start=1):
+        try:
+            parsed.append((number, json.loads(line)))
+        except ValueError as exc:
+            raise ArgumentError(f"{path}, line {number}: not JSON ({exc})") from None
+    header = parsed[0][1]
+    if not isinstance(header, dict) or header.get("format") != FORMAT:
+        found = header.get("format") if isinstance(header, dict) else type(header).__name__
+        raise ArgumentError(f"{path}: not an aaria teleop recording (format {found!r})")
+    missing = [key for key in ("spec", "seed", "rate") if key not in header]
+    if missing:
+        raise ArgumentError(f"{path}: the recording's header lacks {', '.join(missing)}")
+    return header, parsed[1:]
 
 
 def _check_episode_out(out: Path, overwrite: bool) -> None:

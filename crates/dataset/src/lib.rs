@@ -212,37 +212,42 @@ impl Generator {
 
     /// Measures exact records (`n × record_len`) into `out` with the spec's sensing model (or
     /// `sensing`), each episode with its noise seed, dof and IMU mask from `ints` (the int labels
-    /// of the same episodes); in parallel.
+    /// of the same episodes); in parallel. Each episode first looks at `stop`: once it is raised
+    /// the rest are skipped and the result is [`GenerateError::Stopped`].
     pub fn measure(
         &self,
         sensing: Option<&config::SensingConfig>,
         clean: &[f32],
         ints: &[i64],
         out: &mut [f32],
-    ) -> Result<(), SpecError> {
+        stop: &AtomicBool,
+    ) -> Result<(), GenerateError> {
         let sensing = sensing.unwrap_or(&self.dataset.sensing);
         if sensing.tool_position != self.dataset.sensing.tool_position {
-            return Err(SpecError::invalid(
+            return Err(GenerateError::Spec(SpecError::invalid(
                 "sensing.tool_position",
                 "the tool channels are fixed when the records are generated: generate again to add or drop them",
-            ));
+            )));
         }
         let (len, ni) = (self.record_len(), self.labels.ints);
         let n = clean.len() / len.max(1);
         if clean.len() != n * len || out.len() != clean.len() || ints.len() != n * ni {
-            return Err(SpecError::invalid("records", "clean, labels and output sizes do not match the layout"));
+            return Err(SpecError::invalid("records", "clean, labels and output sizes do not match the layout").into());
         }
         let (seed_at, dof_at) = (self.labels.get("noise_seed").offset, self.labels.get("dof").offset);
         let mask = self.labels.labels.iter().find(|l| l.name == "imu_mask").map(|l| (l.offset, l.size()));
         out.par_chunks_mut(len.max(1)).zip(clean.par_chunks(len.max(1))).zip(ints.par_chunks(ni)).try_for_each(
             |((out, clean), ints)| {
+                if stop.load(Ordering::Relaxed) {
+                    return Err(GenerateError::Stopped);
+                }
                 let episode = EpisodeNoise {
                     noise_seed: ints[seed_at] as u64,
                     dof: (ints[dof_at].max(0) as usize).min(self.channels.joints),
                     imu_mask: mask.map_or(&[][..], |(o, s)| &ints[o..o + s]),
                 };
                 let imu = self.sensors.as_ref();
-                sensing::measure(sensing, &self.channels, imu, self.rate_hz(), episode, clean, out)
+                Ok(sensing::measure(sensing, &self.channels, imu, self.rate_hz(), episode, clean, out)?)
             },
         )
     }

@@ -5,7 +5,7 @@
 
 use crate::errors::classes;
 use pyo3::prelude::*;
-use pyo3::types::PyBool;
+use pyo3::types::{PyBool, PyString};
 
 /// Largest seed: seeds are 63-bit (datasets store them as int64).
 pub(crate) const MAX_SEED: u64 = (1 << 63) - 1;
@@ -45,4 +45,62 @@ pub(crate) fn link_name(value: Option<&Bound<'_, PyAny>>, name: &str) -> PyResul
             })
         })
         .transpose()
+}
+
+/// The type name of `value`, for messages.
+fn kind_of(value: &Bound<'_, PyAny>) -> String {
+    value.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string())
+}
+
+/// A real-number argument: a Python or numpy number (not a `bool`, not text), as `f64`; its range
+/// is the caller's to check.
+pub(crate) fn real(value: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let refuse = || classes::ArgumentError::new_err(format!("{name}: expected a number, got {}", kind_of(value)));
+    if value.is_instance_of::<PyBool>() || value.is_instance_of::<PyString>() {
+        return Err(refuse());
+    }
+    value.extract::<f64>().map_err(|_| refuse())
+}
+
+/// A text argument (`str`), or an `ArgumentError` naming `name`.
+pub(crate) fn text(value: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+    value
+        .extract::<String>()
+        .map_err(|_| classes::ArgumentError::new_err(format!("{name}: expected text (str), got {}", kind_of(value))))
+}
+
+/// A sequence of numbers (a list, tuple or 1-D array; not text), or an `ArgumentError`.
+pub(crate) fn reals(value: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let refuse =
+        || classes::ArgumentError::new_err(format!("{name}: expected a sequence of numbers, got {}", kind_of(value)));
+    if value.is_instance_of::<PyString>() {
+        return Err(refuse());
+    }
+    value.extract::<Vec<f64>>().map_err(|_| refuse())
+}
+
+/// Extractors for `#[pyo3(from_py_with = ...)]`, one per argument so that the error names it.
+pub(crate) mod named {
+    use pyo3::prelude::*;
+
+    macro_rules! extractor {
+        ($fn:ident -> $ty:ty = $conv:ident($name:literal)) => {
+            pub(crate) fn $fn(value: &Bound<'_, PyAny>) -> PyResult<$ty> {
+                super::$conv(value, $name)
+            }
+        };
+    }
+    extractor!(dt -> f64 = real("dt"));
+    extractor!(timestep -> f64 = real("timestep"));
+    extractor!(rate_hz -> f64 = real("rate_hz"));
+    extractor!(misalignment_sigma -> f64 = real("misalignment_sigma"));
+    extractor!(integrator -> String = text("integrator"));
+    extractor!(placement -> String = text("placement"));
+    extractor!(preset -> String = text("preset"));
+    extractor!(name -> String = text("name"));
+
+    /// `values` of `imu_mounts`: None or a sequence of numbers.
+    pub(crate) fn values(value: &Bound<'_, PyAny>) -> PyResult<Option<Vec<f64>>> {
+        if value.is_none() { Ok(None) } else { super::reals(value, "values").map(Some) }
+    }
 }

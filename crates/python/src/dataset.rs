@@ -1,7 +1,7 @@
 //! `aaria._core.DatasetGenerator`: the native dataset generator behind `aaria.datasets`.
 
 use crate::errors::py_err;
-use crate::guard::{detached, interruptible};
+use crate::guard::{detached, interruptible, interruptible_if};
 use aaria_dataset::Generator;
 use aaria_dataset::LabelKind;
 use aaria_dataset::SensingConfig;
@@ -116,7 +116,8 @@ impl PyDatasetGenerator {
         let (clean, ints) = (clean.as_slice()?, ints.as_slice()?);
         let mut out = vec![0.0_f32; clean.len()];
         let g = &self.generator;
-        detached(py, || g.measure(sensing.as_ref(), clean, ints, &mut out))?.map_err(py_err)?;
+        let long = clean.len() >= 1 << 22; // about a tenth of a second of noise
+        interruptible_if(py, long, |stop| g.measure(sensing.as_ref(), clean, ints, &mut out, stop))?.map_err(py_err)?;
         Ok(Array3::from_shape_vec((shape[0], shape[1], shape[2]), out).expect("same shape").into_pyarray(py))
     }
 }

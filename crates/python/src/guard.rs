@@ -63,13 +63,7 @@ pub(crate) fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBo
         });
         let mut interrupt = None;
         loop {
-            let taken = py.detach(|| {
-                let guard = slot.value.lock().unwrap_or_else(PoisonError::into_inner);
-                let (mut guard, _) =
-                    slot.ready.wait_timeout_while(guard, POLL, |v| v.is_none()).unwrap_or_else(PoisonError::into_inner);
-                guard.take()
-            });
-            match taken {
+            match wait_for(py, &slot) {
                 Some(result) => {
                     return match (interrupt, result) {
                         (Some(err), _) => Err(err),
@@ -86,6 +80,48 @@ pub(crate) fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBo
                 None => {}
             }
         }
+    })
+}
+
+/// [`interruptible`] when `long` (work that may take longer than about a tenth of a second),
+/// else in place of it without the GIL and with a stop flag nobody raises (no thread started).
+pub(crate) fn interruptible_if<T: Send>(
+    py: Python<'_>,
+    long: bool,
+    work: impl FnOnce(&AtomicBool) -> T + Send,
+) -> PyResult<T> {
+    if long { interruptible(py, work) } else { detached(py, || work(&AtomicBool::new(false))) }
+}
+
+/// Runs `work`, which owns what it needs, on a thread of its own with the GIL released while
+/// this thread checks for signals every [`POLL`]; on Ctrl-C returns the handler's exception at
+/// once and leaves the thread to end by itself, its result dropped. For work that cannot look at
+/// a stop flag (a third-party parser), whose time its input's size limit bounds. A panic in
+/// `work` is an `InternalError`.
+pub(crate) fn abandonable<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> T + Send + 'static) -> PyResult<T> {
+    let slot = std::sync::Arc::new(Slot { value: Mutex::new(None), ready: Condvar::new() });
+    let filled = std::sync::Arc::clone(&slot);
+    std::thread::spawn(move || {
+        let result = catch_unwind(AssertUnwindSafe(work));
+        *filled.value.lock().unwrap_or_else(PoisonError::into_inner) = Some(result);
+        filled.ready.notify_all();
+    });
+    loop {
+        match wait_for(py, &slot) {
+            Some(Ok(value)) => return Ok(value),
+            Some(Err(payload)) => return Err(internal_error(&*payload)),
+            None => py.check_signals()?,
+        }
+    }
+}
+
+/// The result in `slot`, waiting up to [`POLL`] for it with the GIL released.
+fn wait_for<T: Send>(py: Python<'_>, slot: &Slot<T>) -> Option<std::thread::Result<T>> {
+    py.detach(|| {
+        let guard = slot.value.lock().unwrap_or_else(PoisonError::into_inner);
+        let (mut guard, _) =
+            slot.ready.wait_timeout_while(guard, POLL, |v| v.is_none()).unwrap_or_else(PoisonError::into_inner);
+        guard.take()
     })
 }
 

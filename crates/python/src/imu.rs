@@ -32,11 +32,12 @@ impl PyImu {
     /// are averaged in windows of `decimation`. `seed` and `sensor` select the noise streams;
     /// `components` (dict of booleans) turns error terms off.
     #[new]
-    #[pyo3(signature = (preset="adis16485", rate_hz=100.0, seed=None, sensor=None, spec=None, components=None, decimation=None))]
+    #[pyo3(signature = (preset="adis16485".to_string(), rate_hz=100.0, seed=None, sensor=None, spec=None, components=None, decimation=None),
+        text_signature = "(preset='adis16485', rate_hz=100.0, seed=None, sensor=None, spec=None, components=None, decimation=None)")]
     fn new(
         py: Python<'_>,
-        preset: &str,
-        rate_hz: f64,
+        #[pyo3(from_py_with = crate::args::named::preset)] preset: String,
+        #[pyo3(from_py_with = crate::args::named::rate_hz)] rate_hz: f64,
         seed: Option<&Bound<'_, PyAny>>,
         sensor: Option<&Bound<'_, PyAny>>,
         spec: Option<&Bound<'_, PyAny>>,
@@ -49,7 +50,7 @@ impl PyImu {
         let custom = spec.is_some();
         let spec = match spec {
             Some(s) => parse_json(&json_text(py, s)?, "spec")?,
-            None => ImuSpec::preset(preset).map_err(py_err)?,
+            None => ImuSpec::preset(&preset).map_err(py_err)?,
         };
         let components = match components {
             Some(c) => parse_json::<Components>(&json_text(py, c)?, "components")?,

@@ -3,6 +3,12 @@
 
 use aaria_dynamics::{BatchData, Data, DynamicsError, Model};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// `Err(Stopped)` once the caller's stop flag is up (Ctrl-C during a batched call).
+pub(crate) fn check_stop(stop: &AtomicBool) -> Result<(), DynamicsError> {
+    if stop.load(Ordering::Relaxed) { Err(DynamicsError::Stopped { t: 0.0 }) } else { Ok(()) }
+}
 
 pub(crate) fn fk_kernel(model: &Model, data: &mut Data, args: &[&[f64]], out: &mut [f64]) -> Result<(), DynamicsError> {
     aaria_dynamics::forward_kinematics(model, data, args[0])?;
@@ -32,18 +38,20 @@ pub(crate) fn fd_kernel(model: &Model, data: &mut Data, args: &[&[f64]], out: &m
 const ROWS_PER_TASK: usize = 64;
 
 /// [`aaria_dynamics::actuated_forward_batch`] over tasks of [`ROWS_PER_TASK`] rows spread over
-/// the rayon pool.
+/// the rayon pool; each task first looks at `stop`.
 pub(crate) fn forward_dynamics_lanes(
     model: &Model,
     q: &[f64],
     qd: &[f64],
     tau: &[f64],
+    stop: &AtomicBool,
 ) -> Result<Vec<f64>, DynamicsError> {
     let mut qdd = vec![0.0; q.len()];
     let chunk = ROWS_PER_TASK * model.nv();
     qdd.par_chunks_mut(chunk).enumerate().try_for_each_init(
         || BatchData::new(model),
         |data, (c, out)| {
+            check_stop(stop)?;
             let span = c * chunk..c * chunk + out.len();
             aaria_dynamics::actuated_forward_batch(model, data, &q[span.clone()], &qd[span.clone()], &tau[span], out)
         },

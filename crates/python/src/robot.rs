@@ -2,9 +2,9 @@
 
 use crate::arrays::{Input, common_batch, output};
 use crate::errors::{classes, py_err};
-use crate::guard::{caught, detached, interruptible};
+use crate::guard::{abandonable, caught, interruptible_if};
 use crate::kernels::{
-    crba_kernel, energy_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes, hybrid_kernel, id_kernel,
+    check_stop, crba_kernel, energy_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes, hybrid_kernel, id_kernel,
     regressor_kernel, tool_kernel,
 };
 use aaria_dynamics::{Data, DynamicsError, Integrator, Model, StepOptions};
@@ -21,6 +21,10 @@ use std::sync::atomic::AtomicBool;
 /// Below this many integration steps `simulate` runs in place (milliseconds at most); above, on
 /// a thread of its own so that Ctrl-C can stop it.
 const INLINE_STEPS: usize = 100_000;
+
+/// Above this many output values a batched call runs on a thread of its own, so that Ctrl-C can
+/// stop it (about a tenth of a second of work).
+const INLINE_VALUES: usize = 1 << 22;
 
 /// Per-row computation: `(model, data, inputs of one row, output of one row)`.
 pub(crate) trait Kernel:
@@ -66,10 +70,11 @@ impl PyRobot {
                     Err(_) => kernel(&self.model, &mut Data::new(&self.model), &slices, &mut out),
                 })
             })?,
-            Some(_) => detached(py, || {
+            Some(_) => interruptible_if(py, out.len() >= INLINE_VALUES, |stop| {
                 out.par_chunks_mut(per_row.max(1)).enumerate().try_for_each_init(
                     || Data::new(&self.model),
                     |data, (r, o)| {
+                        check_stop(stop)?;
                         let mut rows: [&[f64]; 3] = [&[]; 3];
                         for (dst, s) in rows.iter_mut().zip(&slices) {
                             *dst = &s[r * n..(r + 1) * n];
@@ -138,14 +143,17 @@ impl PyRobot {
     ) -> PyResult<Self> {
         let (base, tip) = (crate::args::link_name(base, "base")?, crate::args::link_name(tip, "tip")?);
         let text: String = py.import("aaria._json")?.call_method1("urdf_text", (source,))?.extract()?;
-        let description = aaria_robot::from_urdf(&text, base.as_deref(), tip.as_deref()).map_err(py_err)?;
+        // A large URDF takes seconds in the XML parser, which cannot look at a stop flag: Ctrl-C
+        // returns at once and the parse ends by itself (its time bounded by the size limit).
+        let description =
+            abandonable(py, move || aaria_robot::from_urdf(&text, base.as_deref(), tip.as_deref()))?.map_err(py_err)?;
         Self::build(description)
     }
 
     /// A published arm (`Robot.presets()`: `panda`, `puma560`, `ur5`), its sources cited in
     /// `aaria.presets.preset(name)["description"]`.
     #[staticmethod]
-    fn preset(py: Python<'_>, name: &str) -> PyResult<Self> {
+    fn preset(py: Python<'_>, #[pyo3(from_py_with = crate::args::named::name)] name: String) -> PyResult<Self> {
         let text: String = py.import("aaria.presets")?.call_method1("robot_json", (name,))?.extract()?;
         Self::_from_json_text(&text)
     }
@@ -175,9 +183,9 @@ impl PyRobot {
     /// The robot as an MJCF document for MuJoCo (bodies, inertias, joints, damping, friction,
     /// limits, torque motors, gravity; `timestep` in s, MuJoCo's RK4); see docs/dynamics.md.
     #[pyo3(signature = (timestep=1e-3))]
-    fn to_mjcf(&self, timestep: f64) -> PyResult<String> {
+    fn to_mjcf(&self, #[pyo3(from_py_with = crate::args::named::timestep)] timestep: f64) -> PyResult<String> {
         if !(timestep > 0.0 && timestep.is_finite()) {
-            return Err(classes::SpecError::new_err(format!("timestep: must be > 0 and finite, got {timestep}")));
+            return Err(classes::ArgumentError::new_err(format!("timestep: must be > 0 and finite, got {timestep}")));
         }
         Ok(aaria_robot::to_mjcf(&self.model, timestep))
     }
@@ -225,7 +233,9 @@ impl PyRobot {
         match common_batch(&[&q, &qd, &tau])? {
             Some(rows) if rows > 0 && n > 0 => {
                 let (q, qd, tau) = (q.values(), qd.values(), tau.values());
-                let qdd = detached(py, || forward_dynamics_lanes(&self.model, q, qd, tau))?.map_err(py_err)?;
+                let long = q.len() >= INLINE_VALUES;
+                let qdd = interruptible_if(py, long, |stop| forward_dynamics_lanes(&self.model, q, qd, tau, stop))?
+                    .map_err(py_err)?;
                 check_finite_result(&qdd)?;
                 Ok(output(py, qdd, Some(rows), &[n]))
             }
@@ -315,7 +325,8 @@ impl PyRobot {
     /// Simulates `steps` control steps from `(q0, qd0)` with the actuator efforts `tau` held
     /// (shape `(n,)`, or `(steps, n)` for one row per step). Returns a dict of arrays `t (steps+1,)`,
     /// `q`, `qd`, `qdd`, `tau` `(steps+1, n)`.
-    #[pyo3(signature = (q0, qd0, tau, steps, dt=1e-3, substeps=None, integrator="rk4"))]
+    #[pyo3(signature = (q0, qd0, tau, steps, dt=1e-3, substeps=None, integrator="rk4".to_string()),
+        text_signature = "($self, q0, qd0, tau, steps, dt=1e-3, substeps=None, integrator='rk4')")]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
@@ -323,9 +334,9 @@ impl PyRobot {
         qd0: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
         steps: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::args::named::dt)] dt: f64,
         substeps: Option<&Bound<'py, PyAny>>,
-        integrator: &str,
+        #[pyo3(from_py_with = crate::args::named::integrator)] integrator: String,
     ) -> PyResult<Bound<'py, PyDict>> {
         let steps = crate::args::count(steps, "steps", usize::MAX)?;
         let substeps = crate::args::integer_or(substeps, "substeps", usize::MAX as u64, 1)? as usize;
@@ -346,12 +357,7 @@ impl PyRobot {
         let (q0, qd0, tau) = (q0.values(), qd0.values(), tau.values());
         // On its own thread when long, so that Ctrl-C stops it (it looks every 256 substeps).
         let run = |stop: &AtomicBool| aaria_dynamics::rollout_until(model, q0, qd0, tau, per_step, steps, &opts, stop);
-        let traj = if steps.saturating_mul(substeps) < INLINE_STEPS {
-            detached(py, || run(&AtomicBool::new(false)))?
-        } else {
-            interruptible(py, run)?
-        }
-        .map_err(py_err)?;
+        let traj = interruptible_if(py, steps.saturating_mul(substeps) >= INLINE_STEPS, run)?.map_err(py_err)?;
         let dict = PyDict::new(py);
         dict.set_item("t", output(py, traj.t, None, &[steps + 1]))?;
         for (name, v) in [("q", traj.q), ("qd", traj.qd), ("qdd", traj.qdd), ("tau", traj.tau)] {
@@ -365,17 +371,18 @@ impl PyRobot {
     /// the joint; faces cycle top, side, bottom, side; each gets a seeded misalignment of 1σ
     /// `misalignment_sigma` rad. Returns `{"body": (M,), "position": (M, 3), "rotation": (M, 3, 3)}`
     /// (position in the body frame, rotation body_R_sensor).
-    #[pyo3(signature = (placement="fractions", values=None, misalignment_sigma=0.0, seed=None))]
+    #[pyo3(signature = (placement="fractions".to_string(), values=None, misalignment_sigma=0.0, seed=None),
+        text_signature = "($self, placement='fractions', values=None, misalignment_sigma=0.0, seed=None)")]
     fn imu_mounts<'py>(
         &self,
         py: Python<'py>,
-        placement: &str,
-        values: Option<Vec<f64>>,
-        misalignment_sigma: f64,
+        #[pyo3(from_py_with = crate::args::named::placement)] placement: String,
+        #[pyo3(from_py_with = crate::args::named::values)] values: Option<Vec<f64>>,
+        #[pyo3(from_py_with = crate::args::named::misalignment_sigma)] misalignment_sigma: f64,
         seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let seed = crate::args::integer_or(seed, "seed", crate::args::MAX_SEED, 0)?;
-        let placement = match (placement, values) {
+        let placement = match (placement.as_str(), values) {
             ("fractions", v) => Placement::Fractions(v.unwrap_or_else(|| THESIS_FRACTIONS.to_vec())),
             ("distances", Some(v)) => Placement::Distances(v),
             ("distances", None) => return Err(classes::ArgumentError::new_err("values: distances need values (m)")),

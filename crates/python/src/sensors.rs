@@ -72,7 +72,10 @@ pub(crate) fn mounts_from_dict(py: Python<'_>, dict: &Bound<'_, PyAny>, n_bodies
     }
     let bodies: Vec<i64> = py
         .import("numpy")?
-        .call_method1("asarray", (dict.get_item("body")?,))?
+        .call_method1(
+            "asarray",
+            (dict.get_item("body").map_err(|_| classes::ArgumentError::new_err("mounts: missing \"body\""))?,),
+        )?
         .call_method0("tolist")?
         .extract()
         .map_err(|_| classes::ShapeError::new_err("mounts[\"body\"]: expected a 1-D array of integers"))?;

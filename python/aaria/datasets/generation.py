@@ -280,6 +280,11 @@ def _finalise(out: Path, plan: dict[str, Any], joiner: _Joiner) -> None:
     shutil.rmtree(out / "shards")
 
 
+def _is_integer(value: Any) -> bool:
+    """A Python or numpy integer, not a bool (True is no episode count or seed)."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
 def generate(
     spec: str | Path | dict[str, Any],
     episodes: int,
@@ -303,18 +308,18 @@ def generate(
     a partial run of the same dataset is resumed; one that holds another dataset is an error
     unless `overwrite`.
     """
-    if not isinstance(episodes, (int, np.integer)) or episodes < 1:
+    if not _is_integer(episodes) or episodes < 1:
         raise ArgumentError(f"episodes: must be an integer >= 1, got {episodes!r}")
-    if not isinstance(shard_episodes, (int, np.integer)) or shard_episodes < 1:
+    if not _is_integer(shard_episodes) or shard_episodes < 1:
         raise ArgumentError(f"shard_episodes: must be an integer >= 1, got {shard_episodes!r}")
-    if not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**63:
+    if not _is_integer(seed) or not 0 <= seed < 2**63:
         raise ArgumentError(f"seed: must be an integer in [0, 2**63), got {seed!r}")
     if backend not in BACKENDS:
         raise ArgumentError(f"backend: must be one of {sorted(BACKENDS)}, got {backend!r}")
-    if threads is not None and (not isinstance(threads, (int, np.integer)) or not 1 <= threads <= MAX_THREADS):
+    if threads is not None and (not _is_integer(threads) or not 1 <= threads <= MAX_THREADS):
         raise ArgumentError(f"threads: must be an integer from 1 to {MAX_THREADS} (or None for all cores), got {threads!r}")
-    if str(out) == "":
-        raise ArgumentError("out: must name a directory")
+    if not isinstance(out, (str, os.PathLike)) or str(out) == "":
+        raise ArgumentError(f"out: must name a directory (str or path), got {out!r}")
     text = spec_text(spec, robot=robot)
     gen = DatasetGenerator(text)
     out = Path(out)

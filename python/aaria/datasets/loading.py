@@ -22,6 +22,11 @@ class Labels(dict[str, Any]):
     """A dataset's labels by name: a dict whose missing keys raise
     :class:`aaria.errors.UnknownNameError` naming the labels there are."""
 
+    def __getitem__(self, name: str) -> Any:
+        if not isinstance(name, str):  # also unhashable keys: a typed error, not dict's TypeError
+            raise unknown_name("label", name, sorted(self))
+        return super().__getitem__(name)
+
     def __missing__(self, name: str) -> Any:
         raise unknown_name("label", name, sorted(self))
 
@@ -59,10 +64,9 @@ class Dataset:
     def channel(self, name: str) -> int:
         """Index of a channel by name (e.g. ``"ramp.q0"``); an unknown name raises
         :class:`aaria.errors.UnknownNameError` with the nearest names."""
-        try:
+        if isinstance(name, str) and name in self.channels:
             return self.channels.index(name)
-        except ValueError:
-            raise unknown_name("channel", name, self.channels) from None
+        raise unknown_name("channel", name, self.channels)
 
     def robots(self) -> list[str]:
         """Each episode's robot as concrete robot JSON (for ``aaria.Robot.from_json``)."""
@@ -78,19 +82,14 @@ class Dataset:
         """Measures the exact signals again, without simulating: with the stored noise seeds and
         the spec's sensing this equals ``data``; pass `sensing` (a ``sensing`` section) to change
         the sensors, `noise_seeds` (one per selected episode) for fresh noise."""
-        index = slice(None) if episodes is None else episodes
-        if isinstance(index, (int, np.integer)):
-            index = [int(index)]
+        index = selected_episodes(episodes, len(self))
         clean = np.ascontiguousarray(self.clean[index], dtype=np.float32)
         picked = {k: np.asarray(v[index]) for k, v in self.labels.items()}
         if noise_seeds is not None:
-            seeds = np.asarray(noise_seeds, dtype=np.int64).reshape(-1)
-            if seeds.shape != picked["noise_seed"].shape:
-                raise ArgumentError(f"noise_seeds: need {picked['noise_seed'].shape[0]} seeds, got {seeds.shape[0]}")
-            picked["noise_seed"] = seeds
+            picked["noise_seed"] = checked_noise_seeds(noise_seeds, picked["noise_seed"].shape[0])
         ints = join_labels(self.manifest["labels"], picked, len(clean))
         gen = DatasetGenerator(json.dumps(self.manifest["spec"]))
-        return gen.measure(clean, ints, None if sensing is None else json.dumps(sensing))
+        return gen.measure(clean, ints, None if sensing is None else sensing_text(sensing))
 
     def torch(self, channels: list[str] | None = None, targets: list[str] | None = None, include_diverged: bool = False) -> Any:
         """A ``torch.utils.data.Dataset`` of ``(x, y)``: `x` float32 ``(len(channels), T)`` read
@@ -102,6 +101,60 @@ class Dataset:
         from aaria.datasets.torch_view import TorchDataset
 
         return TorchDataset(self, channels or self.channels, targets or [], include_diverged)
+
+
+def selected_episodes(episodes: Any, count: int) -> slice | npt.NDArray[np.int64]:
+    """`episodes` of a dataset of `count` as an index: None (all), a slice, an integer or an
+    array of integers in ``[-count, count)`` or a boolean mask of length `count`; anything else
+    is an :class:`aaria.ArgumentError` naming the argument."""
+    if episodes is None:
+        return slice(None)
+    if isinstance(episodes, slice):
+        return episodes
+    if isinstance(episodes, (str, bytes, bool, np.bool_)):
+        raise ArgumentError(f"episodes: expected an integer, a slice or an array of integers, got {episodes!r}")
+    try:
+        chosen = np.asarray(episodes)
+    except (TypeError, ValueError):
+        raise ArgumentError(f"episodes: expected an integer, a slice or an array of integers, got {episodes!r}") from None
+    if chosen.dtype == np.bool_:
+        if chosen.shape != (count,):
+            raise ArgumentError(f"episodes: a boolean mask needs one entry per episode ({count}), got shape {chosen.shape}")
+        return np.flatnonzero(chosen)
+    if chosen.dtype.kind not in "iu" or chosen.ndim > 1:
+        raise ArgumentError(f"episodes: expected an integer, a slice or a 1-D array of integers, got {chosen.dtype} of shape {chosen.shape}")
+    chosen = chosen.reshape(-1).astype(np.int64)
+    outside = chosen[(chosen < -count) | (chosen >= count)]
+    if outside.size:
+        raise ArgumentError(f"episodes: {int(outside[0])} is outside the dataset's {count} episodes")
+    return chosen
+
+
+def sensing_text(sensing: Any) -> str:
+    """A ``sensing`` section (a dict) as JSON text; anything else is an ArgumentError."""
+    if not isinstance(sensing, dict):
+        raise ArgumentError(f"sensing: expected a dict (a spec's sensing section), got {type(sensing).__name__}")
+    try:
+        return json.dumps(sensing, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise ArgumentError(f"sensing: not a JSON section ({exc})") from None
+
+
+def checked_noise_seeds(noise_seeds: Any, count: int) -> npt.NDArray[np.int64]:
+    """`noise_seeds` as `count` int64 seeds in ``[0, 2**63)``; floats, text and a wrong count
+    are an :class:`aaria.ArgumentError` (a float is never truncated into a seed)."""
+    try:
+        seeds = np.asarray(noise_seeds)
+    except (TypeError, ValueError):
+        seeds = np.asarray([], dtype=object)
+    if seeds.dtype.kind not in "iu":
+        raise ArgumentError(f"noise_seeds: expected integers, got {seeds.dtype}")
+    seeds = seeds.reshape(-1)
+    if seeds.shape[0] != count:
+        raise ArgumentError(f"noise_seeds: need {count} seeds, got {seeds.shape[0]}")
+    if seeds.size and (seeds.min() < 0 or (seeds.dtype.kind == "u" and seeds.max() >= 2**63)):
+        raise ArgumentError("noise_seeds: every seed must be in [0, 2**63)")
+    return seeds.astype(np.int64)
 
 
 def load(path: str | Path) -> Dataset:

@@ -17,7 +17,7 @@ draws the episode seed from `np_random`, so the episodes after a `reset(seed=s)`
 |----------------|----------------------------------|--------|
 | `"robot"`      | `aaria.Robot`, dict or JSON text | the episode's robot, instead of a draw from the spec |
 | `"parameters"` | dict `{path: value}`             | fields of the seed's drawn robot changed |
-| `"q"`, `"qd"`  | sequences of floats              | the initial joint positions and velocities |
+| `"q"`, `"qd"`  | sequences of floats              | initial joint positions (within limits), velocities |
 
 `"robot"` is a concrete robot, or a randomised robot spec (then drawn with the seed).
 `"parameters"` paths are those of the concrete robot JSON (`info["robot"]`), e.g.

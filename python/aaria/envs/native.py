@@ -65,6 +65,14 @@ def checked_seed(seed: Any, name: str = "seed") -> int | None:
     return int(seed)
 
 
+def checked_flag(value: Any, name: str) -> bool:
+    """`value` as a bool (a Python or numpy bool); anything else, text such as ``'no'`` or a
+    number included, is an :class:`aaria.ArgumentError` naming the argument."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ArgumentError(f"{name}: expected True or False, got {value!r}")
+    return bool(value)
+
+
 def checked_options(options: Any) -> dict[str, Any]:
     """`options` of ``reset`` as a dict (None is empty); anything else is an ArgumentError."""
     if options is None:

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from aaria import _core
-from aaria._json import json_text
+from aaria._json import dumps, json_text
 from aaria.errors import ArgumentError
 
 RESET_OPTIONS = ("robot", "parameters", "q", "qd", "reset_mask")
@@ -60,7 +60,7 @@ def start_options(spec: str, options: dict[str, Any] | None, seed: int | None) -
         robot = json.loads(_core.Robot.sample(spec, seed=seed).to_json())
         for path, value in parameters.items():
             set_field(robot, str(path), value)
-        out["robot"] = json.dumps(robot)
+        out["robot"] = dumps(robot)
     if "q" in options or "qd" in options:
         try:
             given = [np.asarray(options[k], dtype=np.float64).ravel() for k in ("q", "qd") if k in options]

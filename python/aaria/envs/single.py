@@ -11,7 +11,7 @@ import numpy as np
 from aaria import _core
 from aaria._render import RENDER_MODES, RenderSettings, available_render_modes
 from aaria.envs import docs
-from aaria.envs.native import checked_actions, checked_options, checked_seed, control_fps, draw_seed, spaces_of, spec_name
+from aaria.envs.native import checked_actions, checked_flag, checked_options, checked_seed, control_fps, draw_seed, spaces_of, spec_name
 from aaria.envs.options import start_options
 from aaria.errors import ArgumentError
 from aaria.specs import spec_text
@@ -42,7 +42,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._batch = _core.Batch(self._spec, 1, 0)
         self._reward_terms = tuple(self._batch.reward_term_names)
         #: Whether `step`'s info holds the episode's labels too (they are in `reset`'s always).
-        self.step_labels = bool(step_labels)
+        self.step_labels = checked_flag(step_labels, "step_labels")
         self._estimates = self._reward_terms[0] == "reward_estimate"
         self.observation_space, self.action_space = spaces_of(self._batch)
         self.layout = self._batch.layout()

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from aaria._json import is_json_text, json_text
+from aaria._json import dumps, is_json_text, json_text
 from aaria.errors import ArgumentError, SpecError
 
 _SHIPPED = Path(__file__).parent
@@ -22,6 +22,10 @@ def spec_names() -> list[str]:
 
 def spec_path(name_or_path: str | Path) -> Path:
     """Path of a shipped spec by name (``"aaria-v0"``), or the given path if it is a file."""
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        err = SpecError(f".: expected a shipped spec's name or a path, got {type(name_or_path).__name__}")
+        err.path = "."
+        raise err
     candidate = Path(name_or_path)
     if candidate.is_file():
         return candidate
@@ -95,14 +99,14 @@ def spec_text(
     elif observation is None:
         return text  # an IMU preset, not a robot's: the text as it was
     if observation is None:
-        return json.dumps(document)
+        return dumps(document)
     if isinstance(observation, dict):
         document["observation"] = dict(observation)
     elif isinstance(observation, str) or not all(isinstance(p, str) for p in observation):
         raise ArgumentError(f"observation: expected a sequence of part names or an observation dict, got {observation!r}")
     else:
         document["observation"] = {**document.get("observation", {}), "parts": list(observation)}
-    return json.dumps(document)
+    return dumps(document)
 
 
 def real_robot_imu(imu: dict[str, Any]) -> dict[str, Any]:
