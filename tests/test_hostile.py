@@ -17,7 +17,7 @@ import pytest
 
 import aaria
 from aaria import datasets, teleop
-from aaria.datasets.format import locked
+from aaria.datasets.format import DATASET_FILES, locked
 
 
 def short_swing() -> dict[str, Any]:
@@ -54,7 +54,21 @@ def test_overwrite_replaces_an_aaria_dataset_whole(tmp_path: Path) -> None:
     assert sorted(p.name for p in out.iterdir()) == ["data.npy", "labels.npz", "manifest.json", "robots.jsonl"]
 
 
-@pytest.mark.parametrize("planted", [".aaria.lock", "shards", "manifest.json", "data.npy", "shards/shard-000000.npz"])
+PLANTED_BEFORE_A_RUN = [
+    ".aaria.lock",
+    "shards",
+    "shards/shard-000000.npz",
+    "shards/shard-000000.json",
+    "manifest.json",
+    "data.npy",
+    "clean.npy",
+    "labels.npz",
+    "robots.jsonl",
+    ".data.npy.tmp",
+]
+
+
+@pytest.mark.parametrize("planted", PLANTED_BEFORE_A_RUN)
 def test_a_symlink_planted_in_the_output_is_never_followed(tmp_path: Path, planted: str) -> None:
     """A link anywhere under the output directory, to a file or a folder outside it, is refused
     before anything is written: its target is unchanged and nothing lands outside."""
@@ -62,11 +76,11 @@ def test_a_symlink_planted_in_the_output_is_never_followed(tmp_path: Path, plant
     outside.mkdir()
     (outside / "victim.txt").write_text("precious")
     out = tmp_path / "ds"
-    if planted != "manifest.json" and planted != "data.npy":
-        out.mkdir()
-    else:  # a complete dataset, then one of its files swapped for a link
-        datasets.generate(short_swing(), 2, out, progress=False)
+    if planted in DATASET_FILES:  # a complete dataset, then one of its files swapped for a link
+        datasets.generate({**short_swing(), "sensing": {"encoder_noise": 1e-4}}, 2, out, progress=False)
         (out / planted).unlink()
+    else:
+        out.mkdir()
     (out / planted).parent.mkdir(parents=True, exist_ok=True)
     target = outside if planted == "shards" else outside / "victim.txt"
     (out / planted).symlink_to(target)
@@ -75,6 +89,36 @@ def test_a_symlink_planted_in_the_output_is_never_followed(tmp_path: Path, plant
             datasets.generate(short_swing(), 3, out, overwrite=overwrite, progress=False)
     assert (outside / "victim.txt").read_text() == "precious"
     assert sorted(p.name for p in outside.iterdir()) == ["victim.txt"], "nothing written outside"
+
+
+def test_a_shards_link_planted_during_a_run_is_not_written_through(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The shards folder swapped for a link to a folder outside after the first shard: the next
+    write is refused, nothing lands outside, and the run resumes once the link is gone."""
+    from aaria.datasets import generation
+
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    out = tmp_path / "ds"
+    write_shard = generation._write_shard
+    written: list[Path] = []
+
+    def plant_after_first(path: Path, arrays: dict[str, Any]) -> None:
+        if written:
+            shards = out / "shards"
+            kept = tmp_path / "kept-shards"
+            shards.rename(kept)
+            shards.symlink_to(outside)
+        write_shard(path, arrays)
+        written.append(path)
+
+    monkeypatch.setattr(generation, "_write_shard", plant_after_first)
+    with pytest.raises(aaria.DatasetError, match="symbolic link"):
+        datasets.generate(short_swing(), 4, out, shard_episodes=1, threads=1, progress=False)
+    assert list(outside.iterdir()) == [], "nothing written outside"
+    monkeypatch.setattr(generation, "_write_shard", write_shard)
+    (out / "shards").unlink()
+    (tmp_path / "kept-shards").rename(out / "shards")
+    assert len(datasets.load(datasets.generate(short_swing(), 4, out, shard_episodes=1, threads=1, progress=False))) == 4
 
 
 def test_overwrite_deletes_only_the_files_aaria_wrote(tmp_path: Path) -> None:

@@ -187,3 +187,25 @@ def test_fit_predicts_held_out_torque_of_default_records(tmp_path: Path) -> None
         errors.append(got.relative_error(q[h:], qd[h:], qdd[h:], tau[h:], rows[h:]))
         np.testing.assert_allclose(got.damping, ds.labels["damping"][e][:n], rtol=1e-3, atol=1e-3)
     assert np.median(errors) < 2e-6, np.median(errors)
+
+
+def test_a_smoothing_window_leaves_out_every_joints_equations_around_a_limit_contact() -> None:
+    """With `window`, the samples within `window` of a joint's arrival at (or departure from) its
+    limit are dropped for every joint (the filter smears the impact into all the coupled
+    equations); without, only the touching joint's own and their neighbours are."""
+
+    def limited(seed: int) -> list[bool]:
+        joints = json.loads(aaria.Robot.sample("aaria-v0", seed=seed).to_json())["joints"]
+        return [j.get("limits") is not None for j in joints if j["type"] != "fixed"]
+
+    seed = next(s for s in range(1000) if any(limited(s)) and not all(limited(s)))
+    robot, touching = aaria.Robot.sample("aaria-v0", seed=seed), limited(seed).index(True)
+    free = [k for k in range(robot.dof) if k != touching]
+    q = np.zeros((100, robot.dof))
+    q[40:60, touching] = 0.3  # a prismatic joint rests on its upper limit (±0.3 m) from sample 40 to 59
+    plain = identify.away_from_limits(robot, q)
+    assert plain[:, free].all() and not plain[39:61, touching].any() and plain[:39, touching].all() and plain[61:, touching].all()
+    windowed = identify.away_from_limits(robot, q, window=5)
+    dropped = ~windowed.any(axis=1)
+    assert dropped[35:45].all() and dropped[55:65].all(), "every joint, both contacts"
+    assert windowed[:35].all() and windowed[65:].all() and windowed[45:55][:, free].all(), "nothing else"

@@ -22,5 +22,7 @@ def test_readme_python_blocks_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     exec(compile(code, str(README), "exec"), namespace)  # noqa: S102
     assert "gyro" in namespace and "qdd" in namespace and "returns" in namespace
     assert (tmp_path / "data" / "swing" / "data.npy").is_file() and "loader" in namespace
-    printed = re.search(r"held-out torque error: (median \S+, worst \S+)", capsys.readouterr().out)
-    assert printed is not None and f"`{printed.group(1)}`" in README.read_text(encoding="utf-8"), "the README states what its identification block prints"
+    printed = re.findall(r"held-out torque error: (median \S+, worst \S+)", capsys.readouterr().out)
+    assert len(printed) == 2, "the exact and the realistic identification blocks"
+    for figure in printed:
+        assert f"`{figure}`" in README.read_text(encoding="utf-8"), f"the README states what its identification block prints: {figure}"

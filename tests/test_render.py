@@ -152,3 +152,16 @@ def test_tool_camera_observation() -> None:
     assert env.observation_space.contains(env.step(env.action_space.sample())[0])
     with pytest.raises(aaria.ArgumentError):
         ToolCamera(gym.make("AariaReach-v0"), width=0)
+
+
+def test_the_tool_camera_sees_the_tool_at_every_reset() -> None:
+    """Whichever way the tool points at reset (down past the floor, up at the sky), the wrist
+    camera's picture holds the robot: a good share of its pixels are not the background."""
+    from aaria.wrappers import ToolCamera
+
+    env = ToolCamera(gym.make("AariaReach-v0"), width=64, height=64)
+    for seed in range(12):
+        picture = env.reset(seed=seed)[0]["camera"].reshape(-1, 3)
+        colours, counts = np.unique(picture, axis=0, return_counts=True)
+        drawn = 1.0 - counts.max() / len(picture)  # the most common colour is the background
+        assert drawn > 0.05 and len(colours) > 8, f"seed {seed}: {drawn:.1%} of the picture drawn"

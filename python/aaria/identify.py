@@ -131,10 +131,13 @@ def equations(rows: npt.ArrayLike | None, shape: tuple[int, ...]) -> npt.NDArray
     return used
 
 
-def away_from_limits(robot: _core.Robot, q: npt.ArrayLike, margin: float = 1e-6) -> npt.NDArray[np.bool_]:
+def away_from_limits(robot: _core.Robot, q: npt.ArrayLike, margin: float = 1e-6, window: int = 0) -> npt.NDArray[np.bool_]:
     """Boolean ``(T, dof)``: the equations of joint k at the samples where it is more than
     `margin` (rad or m) inside its position limits, as are the samples before and after (a
-    joint on its limit feels a force no regressor column holds). All true without limits."""
+    joint on its limit feels a force no regressor column holds). With `window` (samples: the
+    length of a smoothing filter the signals went through), every joint's equations within
+    `window` samples of a joint's arrival at or departure from a limit are left out too: the
+    filter smears the impact over them, in every joint it couples to. All true without limits."""
     q_ = np.atleast_2d(np.asarray(q, np.float64))
     limits = [j.get("limits") for j in json.loads(robot.to_json())["joints"] if j.get("type", "revolute") != "fixed"]
     inside = np.ones(q_.shape, bool)
@@ -144,6 +147,12 @@ def away_from_limits(robot: _core.Robot, q: npt.ArrayLike, margin: float = 1e-6)
     neighbours = inside.copy()
     neighbours[1:] &= inside[:-1]
     neighbours[:-1] &= inside[1:]
+    if window > 0:
+        changes = np.flatnonzero((inside[1:] != inside[:-1]).any(axis=1)) + 1
+        near = np.zeros(len(q_), bool)
+        for t in changes:
+            near[max(t - window, 0) : t + window] = True
+        neighbours &= ~near[:, None]
     return neighbours
 
 

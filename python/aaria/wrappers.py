@@ -13,8 +13,9 @@ from aaria.errors import ArgumentError
 
 class ToolCamera(gymnasium.ObservationWrapper[dict[str, np.ndarray], np.ndarray, np.ndarray]):
     """Adds what a camera at the tool sees to the observation: ``{"state": obs, "camera":
-    uint8 (height, width, 3)}``, rendered by the Rust core from the tool frame looking along its
-    z axis (the approach direction), `fov_deg` wide.
+    uint8 (height, width, 3)}``, rendered by the Rust core from a wrist camera 25 cm behind the
+    tool along its z axis (the approach direction) and 8 cm along its x axis, looking 50 cm ahead
+    of the tool, `fov_deg` wide: the tool is in view whichever way it points.
 
     >>> env = ToolCamera(gymnasium.make("AariaReach-v0"), width=64, height=64)   # doctest: +SKIP
     """

@@ -33,11 +33,15 @@ impl Camera {
         Self { eye: eye.to_array(), target: centre.to_array(), up: [0.0, 0.0, 1.0], fov_deg }
     }
 
-    /// A camera at the tool looking along the tool frame's z axis (its approach direction), the
-    /// tool's x axis up in the picture: what a camera on the gripper sees. `fov_deg` wide.
+    /// A wrist camera: [`WRIST_BACK`] behind the tool along the tool frame's z axis (its approach
+    /// direction) and [`WRIST_LIFT`] along its x axis, looking at the point [`WRIST_AHEAD`] in
+    /// front of the tool, the tool's x axis up in the picture. It sees the tool and the scene it
+    /// approaches, so the picture holds the robot's end even where nothing lies ahead (the tool
+    /// pointing at the sky or below the floor). `fov_deg` wide.
     pub fn at_tool(tool: &aaria_dynamics::Transform, fov_deg: f64) -> Self {
-        let (eye, z, x) = (tool.trans, tool.rot.z_axis, tool.rot.x_axis);
-        Self { eye: eye.to_array(), target: (eye + z).to_array(), up: x.to_array(), fov_deg }
+        let (origin, z, x) = (tool.trans, tool.rot.z_axis, tool.rot.x_axis);
+        let eye = origin - WRIST_BACK * z + WRIST_LIFT * x;
+        Self { eye: eye.to_array(), target: (origin + WRIST_AHEAD * z).to_array(), up: x.to_array(), fov_deg }
     }
 
     /// The camera as JSON text (`{"eye": [..], "target": [..], "up": [..], "fov_deg": ..}`), as
@@ -62,6 +66,13 @@ impl Camera {
         Ok(())
     }
 }
+
+/// How far the wrist camera ([`Camera::at_tool`]) sits behind the tool, m.
+pub const WRIST_BACK: f64 = 0.25;
+/// How far the wrist camera sits off the tool's approach axis, along the tool's x axis, m.
+pub const WRIST_LIFT: f64 = 0.08;
+/// How far in front of the tool the wrist camera looks, m.
+pub const WRIST_AHEAD: f64 = 0.5;
 
 /// A camera set up for a picture of `width × height` pixels.
 #[derive(Clone, Copy, Debug)]

@@ -33,7 +33,11 @@ def file_mode() -> int:
 
 
 def temp_file(directory: Path, prefix: str) -> tuple[int, str]:
-    """A new hidden temporary file in `directory` with the user's normal permissions."""
+    """A new hidden temporary file in `directory` with the user's normal permissions; a
+    `directory` that has become a symbolic link since the run began (one planted during the
+    run) is a :class:`DatasetError`: nothing is written through it."""
+    if directory.is_symlink():
+        raise DatasetError(f"{directory}: is a symbolic link (planted while Aaria wrote there); nothing was written through it")
     fd, tmp = tempfile.mkstemp(dir=directory, prefix=prefix, suffix=".tmp")
     os.fchmod(fd, file_mode())
     return fd, tmp
