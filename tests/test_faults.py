@@ -224,6 +224,11 @@ def test_ctrl_c_stops_a_large_urdf_import() -> None:
     assert interrupted_within(lambda: aaria.Robot.from_urdf(text), 0.2) < 0.3
 
 
+def test_ctrl_c_stops_building_thousands_of_envs() -> None:
+    """Building 8 192 envs of Aaria-v1 (about a second) stops at the interrupt."""
+    assert interrupted_within(lambda: aaria.AariaVectorEnv(num_envs=8192, spec="aaria-v1"), 0.1) < 0.3
+
+
 def test_ctrl_c_stops_measuring_many_records(tmp_path: Path) -> None:
     """Measuring 1 500 default records again (IMU noise on 72 million values, about half a
     second) stops at the interrupt: the episodes not begun are skipped."""

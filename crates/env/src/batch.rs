@@ -13,6 +13,7 @@ use aaria_robot::SpecError;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Why a batch call was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -55,11 +56,15 @@ pub enum BatchError {
         /// [`MAX_ENVS`].
         max: usize,
     },
+    /// The caller's stop flag was raised (an interrupt) while the batch was being built.
+    #[error("stopped on request")]
+    Stopped,
 }
 
-/// The most environments one batch holds (each is a robot with its work space; a count past
-/// this is a mistake, not a workload).
-pub const MAX_ENVS: usize = 1 << 20;
+/// The most environments one batch holds (each is a robot with its work space and sensors,
+/// about 25 kB for `Aaria-v1`: 2¹⁶ of them take 1.6 GB; a count past this is a mistake, not a
+/// workload).
+pub const MAX_ENVS: usize = 1 << 16;
 
 /// Batches smaller than this (or any batch on a one-thread pool) step on the calling thread: no
 /// pool wake-up.
@@ -118,17 +123,24 @@ pub struct Batch {
 impl Batch {
     /// Builds `num_envs` environments of `spec` (JSON text), environment `i` seeded `seed + i`.
     pub fn new(spec: &str, num_envs: usize, seed: u64) -> Result<Self, BatchError> {
+        Self::new_until(spec, num_envs, seed, &AtomicBool::new(false))
+    }
+
+    /// [`Batch::new`], looking at `stop` before each environment: once it is raised the build
+    /// ends with [`BatchError::Stopped`] (how a caller interrupts building thousands).
+    pub fn new_until(spec: &str, num_envs: usize, seed: u64, stop: &AtomicBool) -> Result<Self, BatchError> {
         if num_envs > MAX_ENVS {
             return Err(BatchError::TooManyEnvs { got: num_envs, max: MAX_ENVS });
         }
-        Self::with_seeds(spec, (0..num_envs as u64).map(|i| seed.wrapping_add(i)).collect())
+        Self::with_seeds(spec, (0..num_envs as u64).map(|i| seed.wrapping_add(i)).collect(), stop)
     }
 
     /// Rebuilds a batch from the states of its environments (see [`Batch::states`]): each
     /// environment is reset as its state says and put where it was, which gives the same state,
     /// observation and last outcome, bit for bit. Errors name the environment and the field.
     pub fn restore(spec: &str, states: Vec<EnvState>) -> Result<Self, BatchError> {
-        let mut batch = Self::with_seeds(spec, states.iter().map(|s| s.episode.seed).collect())?;
+        let mut batch =
+            Self::with_seeds(spec, states.iter().map(|s| s.episode.seed).collect(), &AtomicBool::new(false))?;
         for (i, state) in states.into_iter().enumerate() {
             let Episode { seed, robot, initial } = &state.episode;
             if robot.is_some() || initial.is_some() {
@@ -163,14 +175,20 @@ impl Batch {
         &self.spec
     }
 
-    fn with_seeds(spec: &str, seeds: Vec<u64>) -> Result<Self, BatchError> {
+    fn with_seeds(spec: &str, seeds: Vec<u64>, stop: &AtomicBool) -> Result<Self, BatchError> {
         let num_envs = seeds.len();
         if num_envs > MAX_ENVS {
             return Err(BatchError::TooManyEnvs { got: num_envs, max: MAX_ENVS });
         }
         let crate::built::Built { robots, shared } = crate::built::built(spec)?;
         let obs = vec![0.0; num_envs * shared.layout.size];
-        let sims = seeds.iter().map(|&seed| Sim::new(&robots, &shared, seed)).collect::<Result<Vec<_>, _>>()?;
+        let build = |&seed: &u64| {
+            if stop.load(Ordering::Relaxed) {
+                return Err(BatchError::Stopped);
+            }
+            Ok(Sim::new(&robots, &shared, seed)?)
+        };
+        let sims = seeds.iter().map(build).collect::<Result<Vec<_>, BatchError>>()?;
         let episodes = seeds.iter().map(|&seed| Episode { seed, ..Episode::default() }).collect();
         let mut batch = Self {
             spec: spec.to_string(),

@@ -2,7 +2,7 @@
 
 use crate::arrays::output;
 use crate::errors::{classes, py_err};
-use crate::guard::detached;
+use crate::guard::{detached, interruptible_if};
 use aaria_env::InitialState;
 use aaria_env::OBS_BOUND;
 use aaria_env::{Batch, BatchError, EnvState};
@@ -40,7 +40,9 @@ impl PyBatch {
 impl PyBatch {
     #[new]
     fn new(py: Python<'_>, spec: &str, num_envs: usize, seed: u64) -> PyResult<Self> {
-        let batch = detached(py, || Batch::new(spec, num_envs, seed))?.map_err(py_err)?;
+        // Thousands of envs take a second or more to build: Ctrl-C stops it.
+        let batch = interruptible_if(py, num_envs >= 1024, |stop| Batch::new_until(spec, num_envs, seed, stop))?
+            .map_err(py_err)?;
         Ok(Self { batch: Mutex::new(batch) })
     }
 

@@ -123,6 +123,7 @@ impl From<CoreError> for PyErr {
                 match e {
                     BatchError::NonFinite { .. } => classes::NonFiniteError::new_err(message),
                     BatchError::ActionShape { .. } => classes::ShapeError::new_err(message),
+                    BatchError::Stopped => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
                     _ => classes::ArgumentError::new_err(message),
                 }
             }

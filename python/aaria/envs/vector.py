@@ -37,8 +37,8 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._render = RenderSettings(render_mode)
         self.autoreset_mode = AutoresetMode(autoreset_mode)
         self.render_mode = render_mode
-        if isinstance(num_envs, bool) or not isinstance(num_envs, numbers.Integral) or not 1 <= int(num_envs) <= 2**20:
-            raise ArgumentError(f"num_envs: must be an integer from 1 to 2**20, got {num_envs!r}")
+        if isinstance(num_envs, bool) or not isinstance(num_envs, numbers.Integral) or not 1 <= int(num_envs) <= 2**16:
+            raise ArgumentError(f"num_envs: must be an integer from 1 to 2**16, got {num_envs!r}")
         self.num_envs = int(num_envs)
         self._spec_name = spec_name(spec)
         self._spec = spec_text(spec, observation, robot)
