@@ -140,3 +140,15 @@ def test_a_misspelt_label_or_channel_names_the_nearest(tmp_path: Path) -> None:
     pytest.importorskip("torch")
     with pytest.raises(aaria.errors.UnknownNameError, match="did you mean 'length'"):
         ds.torch(targets=["lenght"])
+
+
+def test_an_error_of_the_whole_document_does_not_name_a_path_and_text_that_is_not_json_says_where() -> None:
+    """The document's own errors (path ``.``) read as plain sentences; text that is not JSON says
+    so, with the line and column of the fault."""
+    with pytest.raises(aaria.SpecError) as info:
+        aaria.check_spec('{"robot": {}, bad}')
+    assert info.value.path == "." and str(info.value).startswith("not JSON: ") and "line 1 column 15" in str(info.value), info.value
+    for call in (lambda: aaria.Robot.sample("aaria-v9"), lambda: aaria.Robot.from_json("no-such-file.json")):
+        with pytest.raises(aaria.SpecError) as info:
+            call()
+        assert info.value.path == "." and not str(info.value).startswith("."), info.value

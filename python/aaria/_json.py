@@ -59,7 +59,8 @@ def dumps(document: Any) -> str:
 
 
 def _error(path: str, message: str) -> SpecError:
-    err = SpecError(f"{path}: {message}")
+    """A SpecError at `path`; the document itself (path ``.``) is not named in the message."""
+    err = SpecError(message if path == "." else f"{path}: {message}")
     err.path = path
     return err
 

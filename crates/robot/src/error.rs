@@ -6,7 +6,7 @@
 #[non_exhaustive]
 pub enum SpecError {
     /// The text is not JSON, or a field has the wrong type, length or name.
-    #[error("{path}: {message}")]
+    #[error("{}", shown(path, message))]
     Parse {
         /// Path of the offending field (`.` for the document itself).
         path: String,
@@ -14,13 +14,18 @@ pub enum SpecError {
         message: String,
     },
     /// A field parses but its value is impossible (negative mass, bad inertia, …).
-    #[error("{path}: {message}")]
+    #[error("{}", shown(path, message))]
     Invalid {
         /// Path of the offending field.
         path: String,
         /// What is wrong with it.
         message: String,
     },
+}
+
+/// `path: message`, or the message alone for the document itself (path `.`).
+fn shown(path: &str, message: &str) -> String {
+    if path == "." { message.to_string() } else { format!("{path}: {message}") }
 }
 
 impl SpecError {
@@ -93,6 +98,10 @@ impl From<serde_path_to_error::Error<serde_json::Error>> for SpecError {
     fn from(e: serde_path_to_error::Error<serde_json::Error>) -> Self {
         let path = parsed_path(e.path());
         let inner = e.into_inner();
+        if inner.is_syntax() || inner.is_eof() {
+            // Not JSON: no field to name, the line and column say where.
+            return Self::Parse { path: ".".into(), message: format!("not JSON: {inner}") };
+        }
         // serde_json appends " at line L column C"; the path says where already.
         let message = inner.to_string();
         let message = with_suggestion(message.split(" at line ").next().unwrap_or(&message));

@@ -23,7 +23,7 @@ def spec_names() -> list[str]:
 def spec_path(name_or_path: str | Path) -> Path:
     """Path of a shipped spec by name (``"aaria-v0"``), or the given path if it is a file."""
     if not isinstance(name_or_path, (str, os.PathLike)):
-        err = SpecError(f".: expected a shipped spec's name or a path, got {type(name_or_path).__name__}")
+        err = SpecError(f"expected a shipped spec's name or a path, got {type(name_or_path).__name__}")
         err.path = "."
         raise err
     candidate = Path(name_or_path)
@@ -32,7 +32,7 @@ def spec_path(name_or_path: str | Path) -> Path:
     shipped = _SHIPPED / f"{name_or_path}.json"
     if shipped.is_file():
         return shipped
-    err = SpecError(f".: no spec file {str(name_or_path)!r} and no shipped spec of that name (have {spec_names()})")
+    err = SpecError(f"no spec file {str(name_or_path)!r} and no shipped spec of that name (have {spec_names()})")
     err.path = "."
     raise err
 
@@ -43,11 +43,11 @@ def load_spec(name_or_path: str | Path) -> dict[str, Any]:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        err = SpecError(f".: {path.name} is not JSON: {exc}")
+        err = SpecError(f"{path.name} is not JSON: {exc}")
         err.path = "."
         raise err from exc
     if not isinstance(data, dict):
-        err = SpecError(f".: {path.name} must hold a JSON object")
+        err = SpecError(f"{path.name} must hold a JSON object")
         err.path = "."
         raise err
     return data
