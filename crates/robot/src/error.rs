@@ -104,9 +104,19 @@ impl From<serde_path_to_error::Error<serde_json::Error>> for SpecError {
         }
         // serde_json appends " at line L column C"; the path says where already.
         let message = inner.to_string();
-        let message = with_suggestion(message.split(" at line ").next().unwrap_or(&message));
+        let message = with_suggestion(&plain_types(message.split(" at line ").next().unwrap_or(&message)));
         Self::Parse { path, message }
     }
+}
+
+/// `message` with serde's "expected struct Name" (a Rust type a spec's author never sees) said
+/// as JSON says it: "expected an object".
+fn plain_types(message: &str) -> String {
+    const STRUCT: &str = "expected struct ";
+    let Some(at) = message.find(STRUCT) else { return message.to_string() };
+    let rest = &message[at + STRUCT.len()..];
+    let end = rest.find(|c: char| !(c.is_alphanumeric() || c == '_')).unwrap_or(rest.len());
+    format!("{}expected an object{}", &message[..at], &rest[end..])
 }
 
 /// `T` from JSON `text` that holds one value and nothing after it but whitespace; errors name
@@ -171,6 +181,28 @@ mod tests {
         let m = "unknown field `zzz`, expected one of `dt`, `substeps`";
         assert_eq!(with_suggestion(m), m);
         assert_eq!(with_suggestion("invalid type: string, expected f64"), "invalid type: string, expected f64");
+    }
+
+    #[test]
+    fn rust_type_names_are_said_as_json_says_them() {
+        let m = "invalid type: integer `1`, expected struct RobotDescription";
+        assert_eq!(plain_types(m), "invalid type: integer `1`, expected an object");
+        assert_eq!(
+            plain_types("invalid type: integer `5`, expected a sequence"),
+            "invalid type: integer `5`, expected a sequence"
+        );
+        let e: SpecError = from_json_text::<crate::RobotDescription>(r#"{"joints": [1]}"#).unwrap_err();
+        assert_eq!(
+            (e.path(), e.to_string().as_str()),
+            ("joints[0]", "joints[0]: invalid type: integer `1`, expected an object")
+        );
+    }
+
+    #[test]
+    fn text_that_is_not_json_says_so_with_its_line_and_column() {
+        let e: SpecError = from_json_text::<crate::RobotDescription>("{bad").unwrap_err();
+        assert_eq!(e.path(), ".");
+        assert!(e.to_string().starts_with("not JSON: ") && e.to_string().contains("line 1 column 2"), "{e}");
     }
 
     #[test]
