@@ -25,8 +25,10 @@ use std::sync::Arc;
 
 use aaria_robot::MAX_DOF;
 
+mod initial;
 mod snapshot;
 mod stepping;
+pub use initial::InitialState;
 pub use snapshot::SimState;
 pub(crate) use stepping::{Member, step_group};
 
@@ -70,20 +72,6 @@ pub struct StepOutcome {
     pub truncated: bool,
     /// The simulation diverged; the state is the last finite one.
     pub diverged: bool,
-}
-
-/// Largest size of a given initial position (rad or m) or velocity (rad/s or m/s): beyond it
-/// the first step's arithmetic leaves float64.
-pub(crate) const MAX_INITIAL: f64 = 1e6;
-
-/// A given initial state of an episode: joint positions (rad or m) and velocities (rad/s or
-/// m/s), one per joint of the robot.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct InitialState {
-    /// Joint positions.
-    pub q: Vec<f64>,
-    /// Joint velocities.
-    pub qd: Vec<f64>,
 }
 
 /// One environment.
@@ -232,40 +220,6 @@ impl Sim {
     /// The excitation task's estimator, when the task is `excite`.
     pub fn estimator(&self) -> Option<&Estimator> {
         self.estimator.as_deref()
-    }
-
-    /// Sets the episode's given initial state: one position within its joint's limits and one
-    /// velocity per joint, each at most [`MAX_INITIAL`] in size.
-    fn set_initial_state(&mut self, start: &InitialState) -> Result<(), SpecError> {
-        let n = self.model.nv();
-        for (name, values, out) in [("q", &start.q, &mut self.state.q), ("qd", &start.qd, &mut self.state.qd)] {
-            if values.len() != n {
-                return Err(SpecError::invalid(
-                    name,
-                    format!("expected {n} values (the robot's joints), got {}", values.len()),
-                ));
-            }
-            if let Some(k) = values.iter().position(|v| !v.is_finite() || v.abs() > MAX_INITIAL) {
-                return Err(SpecError::invalid(
-                    format!("{name}[{k}]"),
-                    format!("must be finite and within ±{MAX_INITIAL:e}, got {}", values[k]),
-                ));
-            }
-            out.copy_from_slice(values);
-        }
-        for (k, &q) in self.state.q[..n].iter().enumerate() {
-            let [lo, hi] = self.model.joint_of_dof(k).limits;
-            if !(lo..=hi).contains(&q) {
-                return Err(SpecError::invalid(
-                    format!("q[{k}]"),
-                    format!("{q} is outside the joint's limits [{lo}, {hi}]"),
-                ));
-            }
-        }
-        let mut target = [0.0; MAX_DOF];
-        target[..n].copy_from_slice(&self.state.q);
-        self.targets.start(0.0, &self.state.q, &self.state.qd, &target);
-        Ok(())
     }
 
     /// Initial state near q = 0 and a target the tool can reach (the tool at random joint values).

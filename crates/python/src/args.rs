@@ -14,8 +14,10 @@ pub(crate) const MAX_SEED: u64 = (1 << 63) - 1;
 pub(crate) fn integer(value: &Bound<'_, PyAny>, name: &str, max: u64) -> PyResult<u64> {
     let refuse = || {
         let shown = value.repr().map_or_else(|_| "?".to_string(), |r| r.to_string());
-        let kind = value.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
-        classes::ArgumentError::new_err(format!("{name}: must be an integer from 0 to {max}, got {shown} ({kind})"))
+        classes::ArgumentError::new_err(format!(
+            "{name}: must be an integer from 0 to {max}, got {shown} ({})",
+            kind_of(value)
+        ))
     };
     if value.is_instance_of::<PyBool>() {
         return Err(refuse());
@@ -40,8 +42,7 @@ pub(crate) fn link_name(value: Option<&Bound<'_, PyAny>>, name: &str) -> PyResul
     value
         .map(|v| {
             v.extract::<String>().map_err(|_| {
-                let kind = v.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
-                classes::ArgumentError::new_err(format!("{name}: expected a link name (str), got {kind}"))
+                classes::ArgumentError::new_err(format!("{name}: expected a link name (str), got {}", kind_of(v)))
             })
         })
         .transpose()

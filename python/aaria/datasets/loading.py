@@ -146,7 +146,7 @@ def checked_noise_seeds(noise_seeds: Any, count: int) -> npt.NDArray[np.int64]:
     try:
         seeds = np.asarray(noise_seeds)
     except (TypeError, ValueError):
-        seeds = np.asarray([], dtype=object)
+        raise ArgumentError(f"noise_seeds: expected integers, got {noise_seeds!r}") from None
     if seeds.dtype.kind not in "iu":
         raise ArgumentError(f"noise_seeds: expected integers, got {seeds.dtype}")
     seeds = seeds.reshape(-1)
