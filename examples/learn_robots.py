@@ -9,8 +9,13 @@ dataset seeded 50 000 (the leaderboard's robots are its first 256), beside the p
 Trained once per training-set size (the first N episodes of the training dataset, seed 0), so the
 error's dependence on the data shows; one row per size and training seed.
 
-Run: python examples/learn_robots.py [--sizes 1000 8000 32000] [--test 1000] [--budget 600 |
-         --epochs 240 30 12] [--seeds 0] [--classical] [--workers 2] [--out data] [--docs]
+Run: python examples/learn_robots.py [--sizes 1000 8000 32000] [--fresh 8000] [--test 1000]
+         [--budget 600 | --epochs 240 30 12] [--seeds 0] [--classical] [--workers 2] [--out data] [--docs]
+
+`--fresh N` adds a model trained on N robots never seen in every epoch (`aaria.learn.fit`'s
+``fresh_robots``, drawn into memory): a fixed set of robots is learned by heart within a few
+epochs, new ones every epoch are not. The records carry the tool position
+(``sensing.tool_position``, as the environments' observations do).
 
 `--classical` adds the classical row on the same robots, their records generated again with the
 tool position (``sensing.tool_position``): the MDH table by kinematic calibration from the joint
@@ -36,6 +41,8 @@ import aaria.sysid
 ROOT = Path(__file__).resolve().parents[1]
 TARGETS = ["payload_mass", "mass", "length"]  # the columns of Aaria-v1's 13 estimates, in order
 TEST_SEED = aaria.sysid.HELD_OUT_SEED
+#: The recipe of the in-context rows (tuned on the validation split of 8 000 training robots).
+CROP, MOMENTS, WEIGHT_DECAY = 0.5, 32, 0.05
 
 
 def prior_range() -> tuple[np.ndarray, np.ndarray]:
@@ -93,15 +100,13 @@ def classical(dataset: aaria.datasets.Dataset, episodes: np.ndarray, spec: dict)
     return estimates
 
 
-def tool_records(test: aaria.datasets.Dataset, out: Path) -> aaria.datasets.Dataset:
-    """The held-out robots again, with the tool position recorded (``sensing.tool_position``):
-    the same seeds, so the same robots and motions, three channels more."""
+def with_tool(episodes: int, out: Path, seed: int) -> aaria.datasets.Dataset:
+    """`aaria generate aaria-v0` with the tool position recorded too (``sensing.tool_position``):
+    for a seed, the same robots and motions as the shipped spec's, three channels more (the
+    observations of the environments carry the tool position as well)."""
     spec = aaria.specs.load_spec("aaria-v0")
     spec["sensing"] = {**spec.get("sensing", {}), "tool_position": True}
-    tool = aaria.datasets.load(aaria.datasets.generate(spec, len(test), out, seed=TEST_SEED, progress=False))
-    if not np.array_equal(tool.labels["seed"], test.labels["seed"]):
-        raise SystemExit(f"{out} does not hold the held-out robots")
-    return tool
+    return aaria.datasets.load(aaria.datasets.generate(spec, episodes, out, seed=seed, progress=sys.stderr.isatty()))
 
 
 def classical_rows(tool: aaria.datasets.Dataset, episodes: np.ndarray, workers: int) -> np.ndarray:
@@ -123,14 +128,16 @@ def _classical_chunk(path: str, episodes: np.ndarray, spec: dict) -> np.ndarray:
 
 
 def in_context_rows(args: argparse.Namespace, test: aaria.datasets.Dataset, episodes: np.ndarray, truth, mask, low, high) -> tuple[list[str], list]:
-    """One trained model per training-set size and seed: the table rows and the curve."""
-    if not args.sizes:
+    """One trained model per training-set size and seed (and with `--fresh`, one per seed on new
+    robots every epoch): the table rows and the curve of (distinct robots, errors, fresh)."""
+    if not args.sizes and not args.fresh:
         return [], []
-    train = aaria.datasets.load(aaria.datasets.generate("aaria-v0", args.pool or max(args.sizes), Path(args.out) / "aaria-v0-train", seed=0))
+    if args.epochs is not None and len(args.epochs) != len(args.sizes) + bool(args.fresh):
+        raise SystemExit("--epochs: give one per --sizes entry (and one more for --fresh)")
+    train = with_tool(args.pool or max([*args.sizes, args.fresh or 0]), Path(args.out) / "aaria-v0-train-tool", seed=0)
+    runs = [(size, None) for size in args.sizes] + ([(args.fresh, args.fresh)] if args.fresh else [])
     lines, curve = [], []
-    if args.epochs is not None and len(args.epochs) != len(args.sizes):
-        raise SystemExit("--epochs: give one per --sizes entry")
-    for i, size in enumerate(args.sizes):
+    for i, (size, fresh) in enumerate(runs):
         for seed in args.seeds:
             t = time.perf_counter()
             est = aaria.learn.fit(
@@ -142,12 +149,18 @@ def in_context_rows(args: argparse.Namespace, test: aaria.datasets.Dataset, epis
                 budget=None if args.epochs else args.budget,
                 epochs=args.epochs[i] if args.epochs else None,
                 stride=args.stride,
+                crop=args.crop,
+                weight_decay=args.weight_decay,
+                model_options={"moments": args.moments} if args.moments else None,
                 fresh_noise=False,
+                fresh_robots=fresh,
                 progress=sys.stderr.isatty(),
             )
             errors = score(est.predict(test, episodes), truth, mask, low, high)
-            lines.append(row(f"in-context, seed {seed}", errors, [f"{size:,}", str(est.history["epochs"]), f"{time.perf_counter() - t:.0f} s"]))
-            curve.append((size, errors))
+            seen = size if fresh is None else fresh * est.history["epochs"]
+            robots = f"{size:,}" if fresh is None else f"{seen:,} ({fresh:,} new a epoch)"
+            lines.append(row(f"in-context, seed {seed}", errors, [robots, str(est.history["epochs"]), f"{time.perf_counter() - t:.0f} s"]))
+            curve.append((seen, errors, fresh is not None))
             print(lines[-1], flush=True)
     return lines, curve
 
@@ -161,12 +174,16 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, nargs="+", default=None, help="epochs per model, one per size (bounds the runs instead of --budget)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--stride", type=int, default=4, help="samples averaged into one network input")
+    parser.add_argument("--fresh", type=int, default=None, help="also train on this many new robots every epoch (aaria.learn.fit's fresh_robots)")
+    parser.add_argument("--crop", type=float, default=CROP, help="fraction of a record each training batch reads (random windows)")
+    parser.add_argument("--moments", type=int, default=MOMENTS, help="per-sample features whose second moments the model pools (0: none)")
+    parser.add_argument("--weight-decay", type=float, default=WEIGHT_DECAY, help="AdamW's weight decay")
     parser.add_argument("--classical", action="store_true", help="add the classical row (kinematic calibration, then least squares)")
     parser.add_argument("--workers", type=int, default=2, help="processes for the classical row")
     parser.add_argument("--out", default="data")
     parser.add_argument("--docs", action="store_true", help="write docs/learn-robots-results.md and docs/img/learn_robots.png")
     args = parser.parse_args()
-    test = aaria.datasets.load(aaria.datasets.generate("aaria-v0", args.test, Path(args.out) / "aaria-v0-test", seed=TEST_SEED))
+    test = with_tool(args.test, Path(args.out) / "aaria-v0-test-tool", seed=TEST_SEED)
     low, high = prior_range()
     episodes = np.flatnonzero(aaria.learn.records.usable(test, np.arange(len(test))))
     truth, mask = aaria.learn.records.read_targets(test, TARGETS, episodes)
@@ -176,7 +193,7 @@ def main() -> None:
     print(lines[-1], flush=True)
     if args.classical:
         t = time.perf_counter()
-        estimates = classical_rows(tool_records(test, Path(args.out) / "aaria-v0-test-tool"), episodes, args.workers)
+        estimates = classical_rows(test, episodes, args.workers)
         lines.append(row("classical: calibration + least squares", score(estimates, truth, mask, low, high), ["–", "–", f"{time.perf_counter() - t:.0f} s"]))
         print(lines[-1], flush=True)
     learned, curve = in_context_rows(args, test, episodes, truth, mask, low, high)
@@ -185,13 +202,14 @@ def main() -> None:
     if args.docs:
         budget = f"--epochs {' '.join(map(str, args.epochs))}" if args.epochs else f"--budget {args.budget:g}"
         flags = " --classical" if args.classical else ""
+        flags += f" --fresh {args.fresh}" if args.fresh else ""
         command = f"python examples/learn_robots.py --sizes {' '.join(map(str, args.sizes))} --test {args.test} {budget} --seeds {' '.join(map(str, args.seeds))}{flags} --docs"
         (ROOT / "docs" / "learn-robots-results.md").write_text(f"<!-- written by {command} -->\n" + "\n".join(lines) + "\n")
         if curve:
             plot(curve, prior, ROOT / "docs" / "img" / "learn_robots.png")
 
 
-def plot(curve: list[tuple[int, dict[str, tuple[float, float]]]], prior: dict[str, tuple[float, float]], path: Path) -> None:
+def plot(curve: list[tuple[int, dict[str, tuple[float, float]], bool]], prior: dict[str, tuple[float, float]], path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -199,11 +217,15 @@ def plot(curve: list[tuple[int, dict[str, tuple[float, float]]]], prior: dict[st
 
     fig, ax = plt.subplots(figsize=(6, 4))
     for group, colour in zip(["overall", "payload", "link masses", "link lengths"], ["k", "C0", "C1", "C2"]):
-        sizes = [s for s, _ in curve]
-        ax.plot(sizes, [e[group][0] / prior[group][0] for _, e in curve], "o-", color=colour, label=group)
+        fixed = sorted((n, e[group][0] / prior[group][0]) for n, e, fresh in curve if not fresh)
+        if fixed:
+            ax.plot(*zip(*fixed), "o-", color=colour, label=group)
+        new = [(n, e[group][0] / prior[group][0]) for n, e, fresh in curve if fresh]
+        if new:
+            ax.plot(*zip(*new), "*", ms=12, color=colour, label=f"{group}, new robots every epoch" if group == "overall" else None)
     ax.axhline(1.0, color="grey", lw=0.8, ls="--", label="prior's middle")
     ax.set_xscale("log")
-    ax.set_xlabel("training robots")
+    ax.set_xlabel("distinct training robots")
     ax.set_ylabel("error / prior's middle")
     ax.legend()
     fig.tight_layout()

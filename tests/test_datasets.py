@@ -255,3 +255,28 @@ def test_a_runaway_episode_is_flagged_and_its_record_stays_finite(tmp_path: Path
     assert not np.any(ds.clean[0, -1])  # the last samples are the cut's zeros
     pytest.importorskip("torch")
     assert len(ds.torch(targets=["mass"])) == 0 and len(ds.torch(targets=["mass"], include_diverged=True)) == 1
+
+
+def test_a_drawn_dataset_is_the_generated_one_in_memory(tmp_path: Path) -> None:
+    spec = {**short_swing(), **NOISY}
+    written = datasets.load(datasets.generate(spec, 6, tmp_path / "d", seed=11, progress=False))
+    drawn = datasets.draw(spec, 6, seed=11)
+    assert drawn.path is None and drawn.channels == written.channels and len(drawn) == 6
+    np.testing.assert_array_equal(drawn.data, written.data)
+    np.testing.assert_array_equal(drawn.clean, written.clean)
+    assert sorted(drawn.labels) == sorted(written.labels)
+    for name in written.labels:
+        np.testing.assert_array_equal(drawn.labels[name], written.labels[name])
+    assert drawn.robots() == written.robots()
+    np.testing.assert_array_equal(drawn.measure([1, 4]), written.data[[1, 4]])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d"]  # drawing wrote nothing
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"), [({"episodes": 0}, "episodes"), ({"episodes": True}, "episodes"), ({"seed": -1}, "seed"), ({"threads": 0}, "threads")]
+)
+def test_draw_refuses_bad_arguments(kwargs: dict[str, Any], match: str) -> None:
+    options: dict[str, Any] = {"episodes": 2, "seed": 0}
+    options.update(kwargs)
+    with pytest.raises(aaria.ArgumentError, match=match):
+        datasets.draw(short_swing(), **options)

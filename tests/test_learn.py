@@ -126,6 +126,10 @@ def test_a_budget_run_is_the_epochs_run_of_as_many_epochs(beams: aaria.datasets.
         ({"lr": float("nan")}, "lr"),
         ({"model_options": {"widht": 3}}, "model_options"),
         ({"model_options": {"width": 0}}, "positive integers"),
+        ({"crop": 0.0}, "crop"),
+        ({"crop": 1.5}, "crop"),
+        ({"weight_decay": -1e-3}, "weight_decay"),
+        ({"weight_decay": True}, "weight_decay"),
     ],
 )
 def test_bad_arguments_raise_typed_errors(beams: aaria.datasets.Dataset, kwargs: dict[str, Any], match: str) -> None:
@@ -185,11 +189,46 @@ def test_per_joint_labels_count_only_the_joints_a_robot_has(robots: aaria.datase
 
 
 def test_an_in_context_estimator_saves_loads_and_keeps_its_spec(robots: aaria.datasets.Dataset, beams: aaria.datasets.Dataset, tmp_path: Path) -> None:
-    est = aaria.learn.fit(robots, ["length"], model="in-context", epochs=1, stride=5, progress=False, model_options={"width": 16, "depth": 2})
+    options = {"width": 16, "depth": 2, "moments": 4}
+    est = aaria.learn.fit(robots, ["length"], model="in-context", epochs=2, stride=5, crop=0.5, progress=False, model_options=options)
+    again = aaria.learn.fit(robots, ["length"], model="in-context", epochs=2, stride=5, crop=0.5, progress=False, model_options=options)
+    np.testing.assert_array_equal(again.predict(robots), est.predict(robots))  # the crops are seeded
     back = aaria.learn.load(aaria.learn.save(est, tmp_path / "r.pt"))
     np.testing.assert_array_equal(back.predict(robots), est.predict(robots))
     with pytest.raises(aaria.learn.SpecMismatchError, match="Aaria-v0"):
         back.predict(beams)
+
+
+def test_fresh_robots_train_on_new_robots_every_epoch(robots: aaria.datasets.Dataset, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every epoch draws new robots of the dataset's spec, seeded by the fit's seed and the epoch,
+    and the run is deterministic; the dataset's validation split still picks the epoch."""
+    import aaria.datasets
+
+    seeds: list[int] = []
+    real_draw = aaria.datasets.draw
+
+    def recording_draw(spec: Any, episodes: int, seed: int = 0, **kw: Any) -> aaria.datasets.Dataset:
+        seeds.append(seed)
+        return real_draw(spec, episodes, seed=seed, **kw)
+
+    monkeypatch.setattr(aaria.datasets, "draw", recording_draw)
+    options: dict[str, Any] = {
+        "model": "in-context",
+        "epochs": 3,
+        "stride": 5,
+        "progress": False,
+        "fresh_robots": 12,
+        "model_options": {"width": 8, "depth": 2},
+    }
+    est = aaria.learn.fit(robots, ["mass"], **options)
+    first = aaria.learn.fitting.FRESH_SEED
+    assert seeds == [first, first + 12, first + 24] and est.history["fresh_robots"] == 12
+    again = aaria.learn.fit(robots, ["mass"], **options)
+    np.testing.assert_array_equal(again.predict(robots), est.predict(robots))
+    other = aaria.learn.fit(robots, ["mass"], **{**options, "seed": 1})
+    assert seeds[-1] == first + (65536 + 2) * 12 and not np.array_equal(other.predict(robots), est.predict(robots))
+    with pytest.raises(aaria.ArgumentError, match="fresh_robots"):
+        aaria.learn.fit(robots, ["mass"], **{**options, "fresh_robots": 1})
 
 
 def test_whitening_decorrelates_nearly_collinear_channels() -> None:
@@ -235,6 +274,10 @@ def test_the_fit_and_evaluate_commands(beams: aaria.datasets.Dataset, tmp_path: 
     missing = str(tmp_path / "no" / "m.pt")
     assert main(["fit", str(beams.path), "--targets", "mass", "--out", missing, "--epochs", "1", "--quiet"]) == 2
     assert "does not exist" in capsys.readouterr().err
+    fresh = ["fit", str(beams.path), "--targets", "length", "--out", str(model), "--episodes", "0:20", "--epochs", "2", "--quiet"]
+    assert main([*fresh, "--model", "in-context", "--fresh-robots", "8", "--crop", "0.5", "--moments", "3"]) == 0
+    assert aaria.learn.load(model).history["fresh_robots"] == 8 and aaria.learn.load(model).options == {"moments": 3}
+    assert main([*fresh, "--crop", "0"]) == 2 and "crop" in capsys.readouterr().err
 
 
 def test_the_thesis_recipe_learns_beams_to_a_few_percent(tmp_path: Path) -> None:

@@ -52,6 +52,9 @@ def fit(args: argparse.Namespace) -> int:
         epochs=args.epochs,
         budget=args.budget,
         sensing=_sensing(args.sensing),
+        fresh_robots=args.fresh_robots,
+        crop=args.crop,
+        model_options={"moments": args.moments} if args.moments else None,
         progress=not args.quiet,
     )
     path = aaria.learn.save(est, args.out)
@@ -91,6 +94,9 @@ def add_fit_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--budget", type=float, default=None, help="seconds of training (default 600 without --epochs, none with it)")
     p.add_argument("--seed", type=int, default=0, help="seed of the initialisation, the split and the batches (default 0)")
     p.add_argument("--sensing", default=None, help="a JSON sensing section: train on the records measured so, fresh noise every epoch")
+    p.add_argument("--fresh-robots", type=int, default=None, help="train every epoch on this many new robots of the dataset's spec, drawn into memory")
+    p.add_argument("--crop", type=float, default=1.0, help="fraction of a record each training batch reads, at a random offset (default 1: all)")
+    p.add_argument("--moments", type=int, default=0, help="in-context model: per-sample features whose second moments it pools (default 0: none)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=fit)
 

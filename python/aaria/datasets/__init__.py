@@ -1,4 +1,5 @@
-"""Synthetic datasets: ``generate`` writes a dataset directory, ``load`` opens one.
+"""Synthetic datasets: ``generate`` writes a dataset directory, ``load`` opens one, ``draw``
+makes one in memory (module ``memory``).
 
 ``generate`` (module ``generation``: sharded, resumable, local cores or Ray), ``format`` (the files
 and their atomic writes, the manifest's versions, label packing; shared with ``aaria teleop``),
@@ -23,5 +24,6 @@ from __future__ import annotations
 from aaria.datasets.format import FORMAT
 from aaria.datasets.generation import BACKENDS, DEFAULT_SHARD_EPISODES, compute_shard, generate
 from aaria.datasets.loading import Dataset, load
+from aaria.datasets.memory import draw
 
-__all__ = ["BACKENDS", "DEFAULT_SHARD_EPISODES", "FORMAT", "Dataset", "compute_shard", "generate", "load"]
+__all__ = ["BACKENDS", "DEFAULT_SHARD_EPISODES", "FORMAT", "Dataset", "compute_shard", "draw", "generate", "load"]

@@ -35,16 +35,19 @@ class Labels(dict[str, Any]):
 class Dataset:
     """A complete dataset directory, opened by :func:`load`.
 
-    ``data`` and ``clean`` are read-only memory maps of shape ``(episodes, T, channels)``
+    ``data`` and ``clean`` are read-only memory maps (arrays for a dataset drawn into memory by
+    :func:`aaria.datasets.draw`, whose ``path`` is ``None``) of shape ``(episodes, T, channels)``
     (``clean`` is ``data`` when the spec has no noise); ``labels`` maps names to arrays with a
     leading episode axis; ``manifest`` is the parsed ``manifest.json``.
     """
 
-    path: Path
+    path: Path | None
     manifest: dict[str, Any]
-    data: np.memmap[Any, np.dtype[np.float32]]
-    clean: np.memmap[Any, np.dtype[np.float32]]
+    data: np.memmap[Any, np.dtype[np.float32]] | npt.NDArray[np.float32]
+    clean: np.memmap[Any, np.dtype[np.float32]] | npt.NDArray[np.float32]
     labels: dict[str, npt.NDArray[Any]]
+    #: Each episode's robot JSON, for a dataset drawn into memory (``path`` None).
+    robot_texts: list[str] | None = None
     channels: list[str] = field(init=False)
     units: dict[str, str] = field(init=False)
 
@@ -70,6 +73,8 @@ class Dataset:
 
     def robots(self) -> list[str]:
         """Each episode's robot as concrete robot JSON (for ``aaria.Robot.from_json``)."""
+        if self.path is None:
+            return list(self.robot_texts or [])
         return (self.path / "robots.jsonl").read_text().splitlines()
 
     def measure(

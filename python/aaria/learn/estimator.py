@@ -83,7 +83,7 @@ class Estimator:
         if records.spec_hash(dataset) != self.spec_hash:
             raise SpecMismatchError(
                 f"this estimator was trained on records of spec {self.spec_name!r} (hash {self.spec_hash[:12]}); "
-                f"{dataset.path} holds spec {records.spec_name(dataset)!r} (hash {records.spec_hash(dataset)[:12]}): "
+                f"{dataset.path or 'the dataset drawn into memory'} holds spec {records.spec_name(dataset)!r} (hash {records.spec_hash(dataset)[:12]}): "
                 "train one on this spec, or pass the records as arrays to skip the check"
             )
 

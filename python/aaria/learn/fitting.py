@@ -11,11 +11,12 @@ import numpy as np
 import numpy.typing as npt
 import torch
 
+from aaria.datasets.memory import MAX_DRAWN
 from aaria.errors import ArgumentError
 from aaria.learn import records
 from aaria.learn.estimator import Estimator
 from aaria.learn.models import build
-from aaria.learn.training import Recipe, split, train
+from aaria.learn.training import Recipe, Split, split, train
 from aaria.learn.transforms import InputNorm, TargetTransform
 
 if TYPE_CHECKING:
@@ -27,6 +28,9 @@ EPOCH_SEED_STEP = 7919
 
 #: Seconds of training when neither `epochs` nor `budget` is given.
 DEFAULT_BUDGET = 600.0
+#: With ``fresh_robots``, epoch e of a fit seeded s trains on the robots of seeds
+#: ``FRESH_SEED + ((s mod 4096)·65536 + e)·N`` onwards: far from every seed the docs use.
+FRESH_SEED = 2**40
 
 
 def fit(
@@ -44,10 +48,13 @@ def fit(
     budget: float | None = None,
     batch_size: int = 64,
     lr: float = 2e-3,
+    weight_decay: float = 1e-4,
+    crop: float = 1.0,
     centre: str = "time",
     decorrelate: bool = True,
     sensing: dict[str, Any] | None = None,
     fresh_noise: bool | None = None,
+    fresh_robots: int | None = None,
     model_options: dict[str, Any] | None = None,
     progress: bool = True,
 ) -> Estimator:
@@ -68,11 +75,19 @@ def fit(
       measured the same way.
     - `fresh_noise`: new sensor noise every epoch (default: with `sensing`, or when the spec's own
       sensing is noisy); the dataset's stored noise otherwise.
+    - `fresh_robots`: every epoch trains on that many robots never seen, drawn from the dataset's
+      spec into memory (:func:`aaria.datasets.draw`, seeded from :data:`FRESH_SEED` on); the
+      dataset's own training episodes then set only the normalisation, its validation split still
+      picks the best epoch. A learner that overfits a fixed set of robots stops doing so.
     - `centre` (``"time"`` or ``"channel"``) and `decorrelate`: :class:`~aaria.learn.transforms.InputNorm`.
+    - `weight_decay` (AdamW's) and `crop`: each training batch reads a random window of that
+      fraction of the record (for stationary excitations such as ``random``; a timed one, the
+      thesis's ramp and step, needs the whole record and ``crop=1``).
 
     Deterministic given the seed, torch's thread count and the number of epochs run.
     """
     _check_arguments(seed, model, stride, validation, epochs, budget, batch_size, lr, centre)
+    _check_regularisation(weight_decay, crop, fresh_robots)
     if epochs is None and budget is None:
         budget = DEFAULT_BUDGET
     spec = records.InputSpec(records.select_channels(dataset, channels), stride, _context(dataset, model, context))
@@ -91,11 +106,21 @@ def fit(
     if fresh_noise is None:
         fresh_noise = sensing is not None or bool(dataset.manifest.get("has_noise"))
     fresh = _fresh_inputs(dataset, spec, chosen[~is_val], sensing, norm) if fresh_noise else None
+    if fresh_robots is not None:
+        fresh = _fresh_robots(dataset, spec, targets, fresh_robots, seed, sensing, norm, transform)
     train_split, val_split = split(z[~is_val], c[~is_val], yz[~is_val], m[~is_val]), split(z[is_val], c[is_val], yz[is_val], m[is_val])
     with _progress(progress) as bar:
-        history = train(net, train_split, val_split, Recipe(epochs=epochs, budget=budget, batch_size=batch_size, lr=lr), seed, fresh, bar)
+        history = train(
+            net,
+            train_split,
+            val_split,
+            Recipe(epochs=epochs, budget=budget, batch_size=batch_size, lr=lr, weight_decay=weight_decay, crop=crop),
+            seed,
+            fresh,
+            bar,
+        )
     history.update(threads=torch.get_num_threads(), train_episodes=int((~is_val).sum()), val_episodes=int(is_val.sum()))
-    history.update(sensing=json.dumps(sensing), fresh_noise=bool(fresh_noise))
+    history.update(sensing=json.dumps(sensing), fresh_noise=bool(fresh_noise), fresh_robots=fresh_robots)
     net.eval()
     return Estimator(
         model=net,
@@ -152,6 +177,20 @@ def _check_arguments(seed: Any, model: str, stride: Any, validation: Any, epochs
             raise ArgumentError(message)
 
 
+def _check_regularisation(weight_decay: Any, crop: Any, fresh_robots: Any) -> None:
+    def fraction(x: Any, low_open: bool) -> bool:
+        if not isinstance(x, (int, float, np.integer, np.floating)) or isinstance(x, bool) or not math.isfinite(float(x)):
+            return False
+        return (0.0 < x <= 1.0) if low_open else (0.0 <= x < 1.0)
+
+    if not fraction(weight_decay, low_open=False):
+        raise ArgumentError(f"weight_decay: a number in [0, 1), got {weight_decay!r}")
+    if not fraction(crop, low_open=True):
+        raise ArgumentError(f"crop: a fraction of the record in (0, 1], got {crop!r}")
+    if fresh_robots is not None and not (isinstance(fresh_robots, (int, np.integer)) and not isinstance(fresh_robots, bool) and 2 <= fresh_robots <= MAX_DRAWN):
+        raise ArgumentError(f"fresh_robots: robots per epoch, an integer from 2 to {MAX_DRAWN} (or None), got {fresh_robots!r}")
+
+
 def _context(dataset: Dataset, model: str, context: list[str] | None) -> tuple[str, ...]:
     if context is not None:
         return tuple(context)
@@ -171,6 +210,32 @@ def _fresh_inputs(
     def fresh(epoch: int) -> torch.Tensor:
         data = _measure(dataset, episodes, sensing, epoch)
         return torch.from_numpy(norm.apply(records.read_inputs(dataset, spec, episodes, data)))
+
+    return fresh
+
+
+def _fresh_robots(
+    dataset: Dataset,
+    spec: records.InputSpec,
+    targets: list[str] | tuple[str, ...],
+    count: int,
+    seed: int,
+    sensing: dict[str, Any] | None,
+    norm: InputNorm,
+    transform: TargetTransform,
+) -> Callable[[int], Split]:
+    """Epoch → the normalised split of `count` robots drawn for it (the usable ones)."""
+    from aaria.datasets import draw
+
+    def fresh(epoch: int) -> Split:
+        drawn = draw(dataset.manifest["spec"], count, seed=FRESH_SEED + ((seed % 4096) * 65536 + epoch) * count)
+        every = np.arange(count)
+        data = drawn.measure(every, sensing=sensing) if sensing is not None else None
+        keep = every[records.usable(drawn, every, data)]
+        data = None if data is None else data[keep]
+        y, m = records.read_targets(drawn, targets, keep)
+        x = norm.apply(records.read_inputs(drawn, spec, keep, data))
+        return split(x, records.read_context(drawn, spec, keep), transform.forward(y, m), m)
 
     return fresh
 

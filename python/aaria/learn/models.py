@@ -57,17 +57,46 @@ class _ConditionedBlock(nn.Module):  # type: ignore[misc]
         return x + self.conv2(nn.functional.gelu(h))  # type: ignore[no-any-return]
 
 
+class _SecondMoments(nn.Module):  # type: ignore[misc]
+    """Per sample, `m` features of the input and its neighbours (a two-layer convolution whose
+    hidden layer the context scales and shifts); over the record, the upper triangle of their
+    second-moment matrix, each entry as sign·√|·| and the whole layer-normalised:
+    ``(batch, m(m+1)/2)``."""
+
+    def __init__(self, channels: int, context: int, m: int, hidden: int = 128) -> None:
+        super().__init__()
+        self.inner = nn.Conv1d(channels, hidden, 3, padding=1)
+        self.film = nn.Linear(context, 2 * hidden) if context else None
+        self.outer = nn.Conv1d(hidden, m, 1)
+        self.register_buffer("upper", torch.triu_indices(m, m), persistent=False)
+        self.norm = nn.LayerNorm(m * (m + 1) // 2)
+
+    def forward(self, x: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
+        h = self.inner(x)
+        if self.film is not None:
+            scale, shift = self.film(c).unsqueeze(-1).chunk(2, dim=1)
+            h = h * (1 + scale) + shift
+        p = self.outer(nn.functional.gelu(h))
+        g = torch.einsum("bit,bjt->bij", p, p)[:, self.upper[0], self.upper[1]] / p.shape[-1]
+        return self.norm(torch.sign(g) * torch.sqrt(g.abs() + 1e-8))  # type: ignore[no-any-return]
+
+
 class InContextEncoder(nn.Module):  # type: ignore[misc]
     """Stem (stride `stem_stride`), `depth` conditioned residual blocks (dilations 1, 2, 4 in
     turn, halving the time axis after every second block), attention pooling with `heads` heads plus
-    the mean, and a head that also reads the context."""
+    the mean, with `moments` > 0 the pooled second moments of as many per-sample features
+    (:class:`_SecondMoments`), and a head that also reads the context."""
 
-    def __init__(self, channels: int, samples: int, context: int, outputs: int, width: int = 96, depth: int = 6, heads: int = 4, stem_stride: int = 2) -> None:
+    def __init__(
+        self, channels: int, samples: int, context: int, outputs: int, width: int = 96, depth: int = 6, heads: int = 4, stem_stride: int = 2, moments: int = 0
+    ) -> None:
         super().__init__()
         self.stem = nn.Conv1d(channels, width, 5, stride=stem_stride, padding=2)
         self.blocks = nn.ModuleList(_ConditionedBlock(width, context, 2 ** (k % 3)) for k in range(depth))
         self.score = nn.Conv1d(width, heads, 1)
-        self.head = nn.Sequential(nn.Linear(width * (heads + 1) + context, 2 * width), nn.GELU(), nn.Linear(2 * width, outputs))
+        self.moments = _SecondMoments(channels, context, moments) if moments else None
+        pooled = width * (heads + 1) + (moments * (moments + 1) // 2 if moments else 0)
+        self.head = nn.Sequential(nn.Linear(pooled + context, 2 * width), nn.GELU(), nn.Linear(2 * width, outputs))
 
     def forward(self, x: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
         h = self.stem(x)
@@ -76,8 +105,10 @@ class InContextEncoder(nn.Module):  # type: ignore[misc]
             if k % 2 == 1 and h.shape[-1] > 8:
                 h = nn.functional.avg_pool1d(h, 2, ceil_mode=True)
         weights = torch.softmax(self.score(h), dim=-1)  # (batch, heads, T)
-        pooled = torch.einsum("bht,bwt->bhw", weights, h).flatten(1)
-        return self.head(torch.cat([pooled, h.mean(-1), c], dim=1))  # type: ignore[no-any-return]
+        pooled = [torch.einsum("bht,bwt->bhw", weights, h).flatten(1), h.mean(-1)]
+        if self.moments is not None:
+            pooled.append(self.moments(x, c))
+        return self.head(torch.cat([*pooled, c], dim=1))  # type: ignore[no-any-return]
 
 
 MODELS: dict[str, type[nn.Module]] = {"cnn": TimedCNN, "in-context": InContextEncoder}

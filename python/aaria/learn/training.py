@@ -1,6 +1,8 @@
 """The training loop of :func:`aaria.learn.fit`: AdamW, a linear warm-up into a cosine decay
 to zero over the run, masked mean-squared error in the standardised target space, the best
-validation epoch kept.
+validation epoch kept. With ``crop`` < 1, every training batch reads a window of that fraction of
+the record at a random offset (validation and prediction read whole records): for records whose
+excitation is stationary, each window is another record of the same robot.
 
 A run is bounded by `epochs`, by a wall-clock `budget` (seconds), or both. With a budget, the
 first epoch is timed and the number of epochs set from it, so that the schedule still anneals to
@@ -26,7 +28,8 @@ from torch import nn
 @dataclass
 class Recipe:
     """How to train: `epochs` and/or `budget` (s) bound the run; `batch_size`, peak learning rate
-    `lr`, `weight_decay` and the linear warm-up in epochs."""
+    `lr`, `weight_decay`, the linear warm-up in epochs and the fraction `crop` of the record a
+    training batch reads."""
 
     epochs: int | None = None
     budget: float | None = None
@@ -34,6 +37,7 @@ class Recipe:
     lr: float = 2e-3
     weight_decay: float = 1e-4
     warmup: float = 1.0
+    crop: float = 1.0
 
 
 @dataclass
@@ -86,16 +90,16 @@ def train(
     val: Split,
     recipe: Recipe,
     seed: int,
-    fresh_inputs: Callable[[int], torch.Tensor] | None = None,
+    fresh_inputs: Callable[[int], torch.Tensor | Split] | None = None,
     progress: Any = None,
 ) -> dict[str, Any]:
     """Trains `model` in place, leaving it at its best validation epoch; returns the history
     (per-epoch train and validation loss, epochs run, seconds). `fresh_inputs(epoch)`, if given,
-    returns new training inputs for the same episodes (fresh sensor noise every epoch; epoch 0's
-    are the stored ones)."""
+    returns new training inputs for the same episodes (a tensor: fresh sensor noise every epoch;
+    epoch 0's are the stored ones) or a whole new split (fresh robots every epoch)."""
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
-    per_epoch = max(1, math.ceil(len(train_split.x) / recipe.batch_size))
+    per_epoch = max(1, math.ceil(len(train_split.x) / recipe.batch_size))  # fresh splits: as many rows
     planned = recipe.epochs if recipe.epochs is not None else 10_000
     total = [planned * per_epoch]
     optimiser = torch.optim.AdamW(model.parameters(), lr=recipe.lr, weight_decay=recipe.weight_decay)
@@ -104,8 +108,10 @@ def train(
     best, best_state, start = math.inf, None, time.perf_counter()
     epoch = 0
     while epoch < planned:
-        x = train_split.x if fresh_inputs is None else fresh_inputs(epoch)  # epoch 0 as well: timed like the rest
-        history["train_loss"].append(_one_epoch(model, x, train_split, optimiser, scheduler, recipe.batch_size, rng))
+        fresh = None if fresh_inputs is None else fresh_inputs(epoch)  # epoch 0 as well: timed like the rest
+        data = fresh if isinstance(fresh, Split) else train_split
+        x = fresh if isinstance(fresh, torch.Tensor) else data.x
+        history["train_loss"].append(_one_epoch(model, x, data, optimiser, scheduler, recipe, rng))
         history["val_loss"].append(validation_loss(model, val) if len(val.x) else history["train_loss"][-1])
         if epoch == 0 and recipe.budget is not None:
             fits = max(math.ceil(recipe.warmup) + 1, int(recipe.budget / max(time.perf_counter() - start, 1e-6)))
@@ -133,15 +139,19 @@ def _one_epoch(
     data: Split,
     optimiser: torch.optim.Optimizer,
     scheduler: torch.optim.lr_scheduler.LambdaLR,
-    batch: int,
+    recipe: Recipe,
     rng: np.random.Generator,
 ) -> float:
-    """One pass over the training rows in a fresh random order; returns the mean batch loss."""
+    """One pass over the training rows in a fresh random order (each batch a window of
+    ``recipe.crop`` of the samples at a random offset); returns the mean batch loss."""
     model.train()
     losses = []
-    for idx in np.array_split(rng.permutation(len(x)), max(1, math.ceil(len(x) / batch))):
+    samples = x.shape[-1]
+    window = max(1, min(samples, round(recipe.crop * samples)))
+    for idx in np.array_split(rng.permutation(len(x)), max(1, math.ceil(len(x) / recipe.batch_size))):
         i = torch.from_numpy(idx)
-        loss = masked_mse(model(x[i], data.c[i]), data.y[i], data.m[i])
+        start = int(rng.integers(0, samples - window + 1))
+        loss = masked_mse(model(x[i][..., start : start + window], data.c[i]), data.y[i], data.m[i])
         optimiser.zero_grad(set_to_none=True)
         loss.backward()
         optimiser.step()
