@@ -41,8 +41,10 @@ import aaria.sysid
 ROOT = Path(__file__).resolve().parents[1]
 TARGETS = ["payload_mass", "mass", "length"]  # the columns of Aaria-v1's 13 estimates, in order
 TEST_SEED = aaria.sysid.HELD_OUT_SEED
-#: The recipe of the in-context rows (tuned on the validation split of 8 000 training robots).
-CROP, MOMENTS, WEIGHT_DECAY = 0.5, 32, 0.05
+#: The recipe of the in-context rows, chosen on validation robots of the training seeds (episodes
+#: 30 000-30 999 of the training data, never trained on), never on the held-out ones: whole records
+#: (random windows did worse), the second-moment branch and each drawn set trained on twice.
+CROP, MOMENTS, WEIGHT_DECAY, FRESH_PASSES = 1.0, 32, 1e-4, 2
 
 
 def prior_range() -> tuple[np.ndarray, np.ndarray]:
@@ -154,6 +156,7 @@ def in_context_rows(args: argparse.Namespace, test: aaria.datasets.Dataset, epis
                 model_options={"moments": args.moments} if args.moments else None,
                 fresh_noise=False,
                 fresh_robots=fresh,
+                fresh_passes=args.fresh_passes,
                 progress=sys.stderr.isatty(),
             )
             errors = score(est.predict(test, episodes), truth, mask, low, high)
@@ -175,6 +178,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--stride", type=int, default=4, help="samples averaged into one network input")
     parser.add_argument("--fresh", type=int, default=None, help="also train on this many new robots every epoch (aaria.learn.fit's fresh_robots)")
+    parser.add_argument("--fresh-passes", type=int, default=FRESH_PASSES, help="epochs each drawn set of --fresh robots is trained on")
     parser.add_argument("--crop", type=float, default=CROP, help="fraction of a record each training batch reads (random windows)")
     parser.add_argument("--moments", type=int, default=MOMENTS, help="per-sample features whose second moments the model pools (0: none)")
     parser.add_argument("--weight-decay", type=float, default=WEIGHT_DECAY, help="AdamW's weight decay")
@@ -202,7 +206,7 @@ def main() -> None:
     if args.docs:
         budget = f"--epochs {' '.join(map(str, args.epochs))}" if args.epochs else f"--budget {args.budget:g}"
         flags = " --classical" if args.classical else ""
-        flags += f" --fresh {args.fresh}" if args.fresh else ""
+        flags += f" --fresh {args.fresh} --fresh-passes {args.fresh_passes}" if args.fresh else ""
         command = f"python examples/learn_robots.py --sizes {' '.join(map(str, args.sizes))} --test {args.test} {budget} --seeds {' '.join(map(str, args.seeds))}{flags} --docs"
         (ROOT / "docs" / "learn-robots-results.md").write_text(f"<!-- written by {command} -->\n" + "\n".join(lines) + "\n")
         if curve:

@@ -229,6 +229,11 @@ def test_fresh_robots_train_on_new_robots_every_epoch(robots: aaria.datasets.Dat
     assert seeds[-1] == first + (65536 + 2) * 12 and not np.array_equal(other.predict(robots), est.predict(robots))
     with pytest.raises(aaria.ArgumentError, match="fresh_robots"):
         aaria.learn.fit(robots, ["mass"], **{**options, "fresh_robots": 1})
+    seeds.clear()
+    aaria.learn.fit(robots, ["mass"], **{**options, "fresh_passes": 2})
+    assert seeds == [first, first + 12]  # epochs 0 and 1 train on one draw, epoch 2 on the next
+    with pytest.raises(aaria.ArgumentError, match="fresh_passes"):
+        aaria.learn.fit(robots, ["mass"], **{**options, "fresh_passes": 0})
 
 
 def test_whitening_decorrelates_nearly_collinear_channels() -> None:

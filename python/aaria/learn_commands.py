@@ -53,6 +53,7 @@ def fit(args: argparse.Namespace) -> int:
         budget=args.budget,
         sensing=_sensing(args.sensing),
         fresh_robots=args.fresh_robots,
+        fresh_passes=args.fresh_passes,
         crop=args.crop,
         model_options={"moments": args.moments} if args.moments else None,
         progress=not args.quiet,
@@ -95,6 +96,7 @@ def add_fit_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the initialisation, the split and the batches (default 0)")
     p.add_argument("--sensing", default=None, help="a JSON sensing section: train on the records measured so, fresh noise every epoch")
     p.add_argument("--fresh-robots", type=int, default=None, help="train every epoch on this many new robots of the dataset's spec, drawn into memory")
+    p.add_argument("--fresh-passes", type=int, default=1, help="epochs each drawn set of --fresh-robots is trained on (default 1)")
     p.add_argument("--crop", type=float, default=1.0, help="fraction of a record each training batch reads, at a random offset (default 1: all)")
     p.add_argument("--moments", type=int, default=0, help="in-context model: per-sample features whose second moments it pools (default 0: none)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -55,6 +55,7 @@ def fit(
     sensing: dict[str, Any] | None = None,
     fresh_noise: bool | None = None,
     fresh_robots: int | None = None,
+    fresh_passes: int = 1,
     model_options: dict[str, Any] | None = None,
     progress: bool = True,
 ) -> Estimator:
@@ -79,6 +80,9 @@ def fit(
       spec into memory (:func:`aaria.datasets.draw`, seeded from :data:`FRESH_SEED` on); the
       dataset's own training episodes then set only the normalisation, its validation split still
       picks the best epoch. A learner that overfits a fixed set of robots stops doing so.
+      `fresh_passes`: epochs each drawn set is trained on (a draw costs more than an epoch; with
+      a budget, the first epoch's draw is timed as if every epoch drew, so the run ends early
+      rather than late).
     - `centre` (``"time"`` or ``"channel"``) and `decorrelate`: :class:`~aaria.learn.transforms.InputNorm`.
     - `weight_decay` (AdamW's) and `crop`: each training batch reads a random window of that
       fraction of the record (for stationary excitations such as ``random``; a timed one, the
@@ -87,7 +91,7 @@ def fit(
     Deterministic given the seed, torch's thread count and the number of epochs run.
     """
     _check_arguments(seed, model, stride, validation, epochs, budget, batch_size, lr, centre)
-    _check_regularisation(weight_decay, crop, fresh_robots)
+    _check_regularisation(weight_decay, crop, fresh_robots, fresh_passes)
     if epochs is None and budget is None:
         budget = DEFAULT_BUDGET
     spec = records.InputSpec(records.select_channels(dataset, channels), stride, _context(dataset, model, context))
@@ -107,7 +111,7 @@ def fit(
         fresh_noise = sensing is not None or bool(dataset.manifest.get("has_noise"))
     fresh = _fresh_inputs(dataset, spec, chosen[~is_val], sensing, norm) if fresh_noise else None
     if fresh_robots is not None:
-        fresh = _fresh_robots(dataset, spec, targets, fresh_robots, seed, sensing, norm, transform)
+        fresh = _fresh_robots(dataset, spec, targets, (fresh_robots, fresh_passes), seed, sensing, norm, transform)
     train_split, val_split = split(z[~is_val], c[~is_val], yz[~is_val], m[~is_val]), split(z[is_val], c[is_val], yz[is_val], m[is_val])
     with _progress(progress) as bar:
         history = train(
@@ -120,7 +124,7 @@ def fit(
             bar,
         )
     history.update(threads=torch.get_num_threads(), train_episodes=int((~is_val).sum()), val_episodes=int(is_val.sum()))
-    history.update(sensing=json.dumps(sensing), fresh_noise=bool(fresh_noise), fresh_robots=fresh_robots)
+    history.update(sensing=json.dumps(sensing), fresh_noise=bool(fresh_noise), fresh_robots=fresh_robots, fresh_passes=fresh_passes)
     net.eval()
     return Estimator(
         model=net,
@@ -177,7 +181,7 @@ def _check_arguments(seed: Any, model: str, stride: Any, validation: Any, epochs
             raise ArgumentError(message)
 
 
-def _check_regularisation(weight_decay: Any, crop: Any, fresh_robots: Any) -> None:
+def _check_regularisation(weight_decay: Any, crop: Any, fresh_robots: Any, fresh_passes: Any) -> None:
     def fraction(x: Any, low_open: bool) -> bool:
         if not isinstance(x, (int, float, np.integer, np.floating)) or isinstance(x, bool) or not math.isfinite(float(x)):
             return False
@@ -189,6 +193,8 @@ def _check_regularisation(weight_decay: Any, crop: Any, fresh_robots: Any) -> No
         raise ArgumentError(f"crop: a fraction of the record in (0, 1], got {crop!r}")
     if fresh_robots is not None and not (isinstance(fresh_robots, (int, np.integer)) and not isinstance(fresh_robots, bool) and 2 <= fresh_robots <= MAX_DRAWN):
         raise ArgumentError(f"fresh_robots: robots per epoch, an integer from 2 to {MAX_DRAWN} (or None), got {fresh_robots!r}")
+    if not (isinstance(fresh_passes, (int, np.integer)) and not isinstance(fresh_passes, bool) and fresh_passes >= 1):
+        raise ArgumentError(f"fresh_passes: epochs per drawn set, a positive integer, got {fresh_passes!r}")
 
 
 def _context(dataset: Dataset, model: str, context: list[str] | None) -> tuple[str, ...]:
@@ -218,24 +224,32 @@ def _fresh_robots(
     dataset: Dataset,
     spec: records.InputSpec,
     targets: list[str] | tuple[str, ...],
-    count: int,
+    draws: tuple[int, int],
     seed: int,
     sensing: dict[str, Any] | None,
     norm: InputNorm,
     transform: TargetTransform,
 ) -> Callable[[int], Split]:
-    """Epoch → the normalised split of `count` robots drawn for it (the usable ones)."""
+    """Epoch → the normalised split of the robots drawn for it: ``draws = (count, passes)``, a
+    new set of `count` every `passes` epochs (the usable ones)."""
     from aaria.datasets import draw
 
+    count, passes = draws
+    held: dict[int, Split] = {}
+
     def fresh(epoch: int) -> Split:
-        drawn = draw(dataset.manifest["spec"], count, seed=FRESH_SEED + ((seed % 4096) * 65536 + epoch) * count)
-        every = np.arange(count)
-        data = drawn.measure(every, sensing=sensing) if sensing is not None else None
-        keep = every[records.usable(drawn, every, data)]
-        data = None if data is None else data[keep]
-        y, m = records.read_targets(drawn, targets, keep)
-        x = norm.apply(records.read_inputs(drawn, spec, keep, data))
-        return split(x, records.read_context(drawn, spec, keep), transform.forward(y, m), m)
+        index = epoch // passes
+        if index not in held:
+            held.clear()
+            drawn = draw(dataset.manifest["spec"], count, seed=FRESH_SEED + ((seed % 4096) * 65536 + index) * count)
+            every = np.arange(count)
+            data = drawn.measure(every, sensing=sensing) if sensing is not None else None
+            keep = every[records.usable(drawn, every, data)]
+            data = None if data is None else data[keep]
+            y, m = records.read_targets(drawn, targets, keep)
+            x = norm.apply(records.read_inputs(drawn, spec, keep, data))
+            held[index] = split(x, records.read_context(drawn, spec, keep), transform.forward(y, m), m)
+        return held[index]
 
     return fresh
 
