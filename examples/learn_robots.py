@@ -160,8 +160,8 @@ def in_context_rows(args: argparse.Namespace, test: aaria.datasets.Dataset, epis
                 progress=sys.stderr.isatty(),
             )
             errors = score(est.predict(test, episodes), truth, mask, low, high)
-            seen = size if fresh is None else fresh * est.history["epochs"]
-            robots = f"{size:,}" if fresh is None else f"{seen:,} ({fresh:,} new a epoch)"
+            seen = size if fresh is None else fresh * -(-est.history["epochs"] // args.fresh_passes)
+            robots = f"{size:,}" if fresh is None else f"{seen:,} ({fresh:,} new every {args.fresh_passes} epochs)"
             lines.append(row(f"in-context, seed {seed}", errors, [robots, str(est.history["epochs"]), f"{time.perf_counter() - t:.0f} s"]))
             curve.append((seen, errors, fresh is not None))
             print(lines[-1], flush=True)
@@ -186,7 +186,11 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2, help="processes for the classical row")
     parser.add_argument("--out", default="data")
     parser.add_argument("--docs", action="store_true", help="write docs/learn-robots-results.md and docs/img/learn_robots.png")
+    parser.add_argument("--replot", action="store_true", help="only redraw docs/img/learn_robots.png from docs/learn-robots-results.md")
     args = parser.parse_args()
+    if args.replot:
+        replot(ROOT / "docs" / "learn-robots-results.md", ROOT / "docs" / "img" / "learn_robots.png")
+        return
     test = with_tool(args.test, Path(args.out) / "aaria-v0-test-tool", seed=TEST_SEED)
     low, high = prior_range()
     episodes = np.flatnonzero(aaria.learn.records.usable(test, np.arange(len(test))))
@@ -213,25 +217,44 @@ def main() -> None:
             plot(curve, prior, ROOT / "docs" / "img" / "learn_robots.png")
 
 
+def replot(results: Path, picture: Path) -> None:
+    """The picture of the rows of `results` (a file `--docs` wrote): the prior's middle and every
+    in-context row, at its count of distinct training robots."""
+    groups = ["payload", "link masses", "link lengths", "overall"]
+    prior, curve = None, []
+    for line in results.read_text().splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) != 8 or not cells[1][:1].isdigit():
+            continue
+        errors = {g: (float(c.split("±")[0]), float(c.split("±")[1])) for g, c in zip(groups, cells[1:5])}
+        if cells[0] == "prior's middle":
+            prior = errors
+        elif cells[0].startswith("in-context"):
+            curve.append((int(cells[5].split()[0].replace(",", "")), errors, "new" in cells[5]))
+    if prior is None or not curve:
+        raise SystemExit(f"{results}: no prior's middle or in-context rows")
+    plot(curve, prior, picture)
+
+
 def plot(curve: list[tuple[int, dict[str, tuple[float, float]], bool]], prior: dict[str, tuple[float, float]], path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(8, 4))
     for group, colour in zip(["overall", "payload", "link masses", "link lengths"], ["k", "C0", "C1", "C2"]):
         fixed = sorted((n, e[group][0] / prior[group][0]) for n, e, fresh in curve if not fresh)
         if fixed:
             ax.plot(*zip(*fixed), "o-", color=colour, label=group)
         new = [(n, e[group][0] / prior[group][0]) for n, e, fresh in curve if fresh]
         if new:
-            ax.plot(*zip(*new), "*", ms=12, color=colour, label=f"{group}, new robots every epoch" if group == "overall" else None)
+            ax.plot(*zip(*new), "*", ms=12, color=colour, label="new robots drawn while training" if group == "overall" else None)
     ax.axhline(1.0, color="grey", lw=0.8, ls="--", label="prior's middle")
     ax.set_xscale("log")
     ax.set_xlabel("distinct training robots")
     ax.set_ylabel("error / prior's middle")
-    ax.legend()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

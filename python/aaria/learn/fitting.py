@@ -28,8 +28,9 @@ EPOCH_SEED_STEP = 7919
 
 #: Seconds of training when neither `epochs` nor `budget` is given.
 DEFAULT_BUDGET = 600.0
-#: With ``fresh_robots``, epoch e of a fit seeded s trains on the robots of seeds
-#: ``FRESH_SEED + ((s mod 4096)·65536 + e)·N`` onwards: far from every seed the docs use.
+#: With ``fresh_robots=N``, draw d (epochs d·k … d·k + k − 1 for ``fresh_passes=k``) of a fit
+#: seeded s holds the robots of seeds ``FRESH_SEED + ((s mod 4096)·65536 + d)·N`` onwards: far
+#: from every seed the docs use.
 FRESH_SEED = 2**40
 
 
