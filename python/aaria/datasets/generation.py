@@ -42,7 +42,8 @@ DEFAULT_SHARD_EPISODES = 1000
 MAX_THREADS = 256
 
 
-def _plan(spec: dict[str, Any], gen: DatasetGenerator, episodes: int, seed: int, shard_episodes: int) -> dict[str, Any]:
+def dataset_plan(spec: dict[str, Any], gen: DatasetGenerator, episodes: int, seed: int, shard_episodes: int) -> dict[str, Any]:
+    """The manifest of a dataset of `episodes` episodes of `spec` seeded `seed`, before any is made."""
     return {
         "format": FORMAT,
         "spec": spec,
@@ -280,7 +281,7 @@ def _finalise(out: Path, plan: dict[str, Any], joiner: _Joiner) -> None:
     shutil.rmtree(out / "shards")
 
 
-def _is_integer(value: Any) -> bool:
+def is_integer(value: Any) -> bool:
     """A Python or numpy integer, not a bool (True is no episode count or seed)."""
     return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
 
@@ -308,22 +309,22 @@ def generate(
     a partial run of the same dataset is resumed; one that holds another dataset is an error
     unless `overwrite`.
     """
-    if not _is_integer(episodes) or episodes < 1:
+    if not is_integer(episodes) or episodes < 1:
         raise ArgumentError(f"episodes: must be an integer >= 1, got {episodes!r}")
-    if not _is_integer(shard_episodes) or shard_episodes < 1:
+    if not is_integer(shard_episodes) or shard_episodes < 1:
         raise ArgumentError(f"shard_episodes: must be an integer >= 1, got {shard_episodes!r}")
-    if not _is_integer(seed) or not 0 <= seed < 2**63:
+    if not is_integer(seed) or not 0 <= seed < 2**63:
         raise ArgumentError(f"seed: must be an integer in [0, 2**63), got {seed!r}")
     if backend not in BACKENDS:
         raise ArgumentError(f"backend: must be one of {sorted(BACKENDS)}, got {backend!r}")
-    if threads is not None and (not _is_integer(threads) or not 1 <= threads <= MAX_THREADS):
+    if threads is not None and (not is_integer(threads) or not 1 <= threads <= MAX_THREADS):
         raise ArgumentError(f"threads: must be an integer from 1 to {MAX_THREADS} (or None for all cores), got {threads!r}")
     if not isinstance(out, (str, os.PathLike)) or str(out) == "":
         raise ArgumentError(f"out: must name a directory (str or path), got {out!r}")
     text = spec_text(spec, robot=robot)
     gen = DatasetGenerator(text)
     out = Path(out)
-    plan = _plan(json.loads(text), gen, int(episodes), int(seed), int(shard_episodes))
+    plan = dataset_plan(json.loads(text), gen, int(episodes), int(seed), int(shard_episodes))
     check_writable_here(out)
     if not overwrite and _is_complete(out, plan):
         if (out / "shards").is_dir():  # a run killed after marking it complete, before tidying

@@ -16,7 +16,7 @@ import numpy as np
 
 from aaria._core import DatasetGenerator
 from aaria.datasets.format import split_labels, versions
-from aaria.datasets.generation import MAX_THREADS, _is_integer, _plan, compute_shard
+from aaria.datasets.generation import MAX_THREADS, compute_shard, dataset_plan, is_integer
 from aaria.datasets.loading import Dataset
 from aaria.errors import ArgumentError
 from aaria.specs import spec_text
@@ -29,15 +29,15 @@ def draw(spec: str | Path | dict[str, Any], episodes: int, seed: int = 0, *, thr
     """The `episodes` episodes of `spec` (a shipped spec name, a path or a dict; `robot` as for
     :func:`~aaria.datasets.generate`) seeded `seed`, in memory: ``data``, ``clean`` and
     ``labels`` are arrays, ``path`` is ``None`` (``robots()`` gives each episode's robot JSON)."""
-    if not _is_integer(episodes) or not 1 <= episodes <= MAX_DRAWN:
+    if not is_integer(episodes) or not 1 <= episodes <= MAX_DRAWN:
         raise ArgumentError(f"episodes: an integer from 1 to {MAX_DRAWN}, got {episodes!r}")
-    if not _is_integer(seed) or not 0 <= seed < 2**63 - episodes:
+    if not is_integer(seed) or not 0 <= seed < 2**63 - episodes:
         raise ArgumentError(f"seed: an integer in [0, 2**63 - episodes), got {seed!r}")
-    if threads is not None and (not _is_integer(threads) or not 1 <= threads <= MAX_THREADS):
+    if threads is not None and (not is_integer(threads) or not 1 <= threads <= MAX_THREADS):
         raise ArgumentError(f"threads: an integer from 1 to {MAX_THREADS} (or None for all cores), got {threads!r}")
     text = spec_text(spec, robot=robot)
     gen = DatasetGenerator(text)
-    plan = _plan(json.loads(text), gen, int(episodes), int(seed), int(episodes))
+    plan = dataset_plan(json.loads(text), gen, int(episodes), int(seed), int(episodes))
     shard = compute_shard(text, int(seed), 0, int(episodes), threads)
     labels = split_labels(plan["labels"], shard["ints"], shard["floats"])
     manifest = {**plan, "status": "complete", "versions": versions(), "noise_seeds": labels["noise_seed"].tolist()}
