@@ -276,7 +276,7 @@ def _finalise(out: Path, plan: dict[str, Any], joiner: _Joiner) -> None:
     labels = split_labels(plan["labels"], ints, floats)
     atomic_write(out / "labels.npz", lambda f: np.savez(f, **labels))
     atomic_write(out / "robots.jsonl", lambda f: f.write("".join(r + "\n" for r in robots)), mode="w")
-    manifest = {**plan, "status": "complete", "versions": versions(), "noise_seeds": labels["noise_seed"].tolist()}
+    manifest = complete_manifest(plan, labels)
     atomic_write(out / "manifest.json", lambda f: f.write(json.dumps(manifest, indent=1)), mode="w")
     shutil.rmtree(out / "shards")
 
@@ -284,6 +284,18 @@ def _finalise(out: Path, plan: dict[str, Any], joiner: _Joiner) -> None:
 def is_integer(value: Any) -> bool:
     """A Python or numpy integer, not a bool (True is no episode count or seed)."""
     return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def complete_manifest(plan: dict[str, Any], labels: dict[str, Any]) -> dict[str, Any]:
+    """The manifest of a finished dataset: its plan, marked complete, with the versions that made
+    it and every episode's noise seed."""
+    return {**plan, "status": "complete", "versions": versions(), "noise_seeds": labels["noise_seed"].tolist()}
+
+
+def check_threads(threads: Any) -> None:
+    """`threads`: None (every core) or an integer from 1 to :data:`MAX_THREADS`."""
+    if threads is not None and (not is_integer(threads) or not 1 <= threads <= MAX_THREADS):
+        raise ArgumentError(f"threads: must be an integer from 1 to {MAX_THREADS} (or None for all cores), got {threads!r}")
 
 
 def generate(
@@ -317,8 +329,7 @@ def generate(
         raise ArgumentError(f"seed: must be an integer in [0, 2**63), got {seed!r}")
     if backend not in BACKENDS:
         raise ArgumentError(f"backend: must be one of {sorted(BACKENDS)}, got {backend!r}")
-    if threads is not None and (not is_integer(threads) or not 1 <= threads <= MAX_THREADS):
-        raise ArgumentError(f"threads: must be an integer from 1 to {MAX_THREADS} (or None for all cores), got {threads!r}")
+    check_threads(threads)
     if not isinstance(out, (str, os.PathLike)) or str(out) == "":
         raise ArgumentError(f"out: must name a directory (str or path), got {out!r}")
     text = spec_text(spec, robot=robot)

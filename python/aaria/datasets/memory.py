@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 
 from aaria._core import DatasetGenerator
-from aaria.datasets.format import split_labels, versions
-from aaria.datasets.generation import MAX_THREADS, compute_shard, dataset_plan, is_integer
+from aaria.datasets.format import split_labels
+from aaria.datasets.generation import check_threads, complete_manifest, compute_shard, dataset_plan, is_integer
 from aaria.datasets.loading import Dataset
 from aaria.errors import ArgumentError
 from aaria.specs import spec_text
@@ -33,14 +33,13 @@ def draw(spec: str | Path | dict[str, Any], episodes: int, seed: int = 0, *, thr
         raise ArgumentError(f"episodes: an integer from 1 to {MAX_DRAWN}, got {episodes!r}")
     if not is_integer(seed) or not 0 <= seed < 2**63 - episodes:
         raise ArgumentError(f"seed: an integer in [0, 2**63 - episodes), got {seed!r}")
-    if threads is not None and (not is_integer(threads) or not 1 <= threads <= MAX_THREADS):
-        raise ArgumentError(f"threads: an integer from 1 to {MAX_THREADS} (or None for all cores), got {threads!r}")
+    check_threads(threads)
     text = spec_text(spec, robot=robot)
     gen = DatasetGenerator(text)
     plan = dataset_plan(json.loads(text), gen, int(episodes), int(seed), int(episodes))
     shard = compute_shard(text, int(seed), 0, int(episodes), threads)
     labels = split_labels(plan["labels"], shard["ints"], shard["floats"])
-    manifest = {**plan, "status": "complete", "versions": versions(), "noise_seeds": labels["noise_seed"].tolist()}
+    manifest = complete_manifest(plan, labels)
     data = shard["data"]
     robots = [str(r) for r in np.asarray(shard["robots"]).tolist()]
     return Dataset(path=None, manifest=manifest, data=data, clean=shard.get("clean", data), labels=labels, robot_texts=robots)

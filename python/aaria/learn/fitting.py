@@ -11,6 +11,7 @@ import numpy as np
 import numpy.typing as npt
 import torch
 
+from aaria.datasets.generation import is_integer
 from aaria.datasets.memory import MAX_DRAWN
 from aaria.errors import ArgumentError
 from aaria.learn import records
@@ -110,9 +111,11 @@ def fit(
     net = build(model, len(spec.channels), z.shape[2], c.shape[1], len(columns), **options)
     if fresh_noise is None:
         fresh_noise = sensing is not None or bool(dataset.manifest.get("has_noise"))
-    fresh = _fresh_inputs(dataset, spec, chosen[~is_val], sensing, norm) if fresh_noise else None
+    fresh: Callable[[int], Any] | None = None
     if fresh_robots is not None:
         fresh = _fresh_robots(dataset, spec, targets, (fresh_robots, fresh_passes), seed, sensing, norm, transform)
+    elif fresh_noise:
+        fresh = _fresh_inputs(dataset, spec, chosen[~is_val], sensing, norm)
     train_split, val_split = split(z[~is_val], c[~is_val], yz[~is_val], m[~is_val]), split(z[is_val], c[is_val], yz[is_val], m[is_val])
     with _progress(progress) as bar:
         history = train(
@@ -192,9 +195,9 @@ def _check_regularisation(weight_decay: Any, crop: Any, fresh_robots: Any, fresh
         raise ArgumentError(f"weight_decay: a number in [0, 1), got {weight_decay!r}")
     if not fraction(crop, low_open=True):
         raise ArgumentError(f"crop: a fraction of the record in (0, 1], got {crop!r}")
-    if fresh_robots is not None and not (isinstance(fresh_robots, (int, np.integer)) and not isinstance(fresh_robots, bool) and 2 <= fresh_robots <= MAX_DRAWN):
+    if fresh_robots is not None and not (is_integer(fresh_robots) and 2 <= fresh_robots <= MAX_DRAWN):
         raise ArgumentError(f"fresh_robots: robots per epoch, an integer from 2 to {MAX_DRAWN} (or None), got {fresh_robots!r}")
-    if not (isinstance(fresh_passes, (int, np.integer)) and not isinstance(fresh_passes, bool) and fresh_passes >= 1):
+    if not (is_integer(fresh_passes) and fresh_passes >= 1):
         raise ArgumentError(f"fresh_passes: epochs per drawn set, a positive integer, got {fresh_passes!r}")
 
 

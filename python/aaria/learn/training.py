@@ -150,7 +150,7 @@ def _one_epoch(
     window = max(1, min(samples, round(recipe.crop * samples)))
     for idx in np.array_split(rng.permutation(len(x)), max(1, math.ceil(len(x) / recipe.batch_size))):
         i = torch.from_numpy(idx)
-        start = int(rng.integers(0, samples - window + 1))
+        start = int(rng.integers(0, samples - window + 1)) if window < samples else 0  # whole records draw nothing
         loss = masked_mse(model(x[i][..., start : start + window], data.c[i]), data.y[i], data.m[i])
         optimiser.zero_grad(set_to_none=True)
         loss.backward()
