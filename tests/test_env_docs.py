@@ -19,6 +19,7 @@ import pytest
 
 import aaria
 from aaria.envs import docs as _docs
+from aaria.envs import docs_active as _docs_active
 from aaria.envs import docs_excite as _docs_excite
 from aaria.envs import docs_sysid as _docs_sysid
 
@@ -27,6 +28,7 @@ IDS = {
     "Aaria-v0": ("aaria-v0", "AariaSysidEnv", _docs_sysid.AARIA_V0),
     "Aaria-v1": ("aaria-v1", "AariaSysidV1Env", _docs_sysid.AARIA_V1),
     "AariaExcite-v0": ("aaria-excite-v0", "AariaExciteEnv", _docs_excite.AARIA_EXCITE_V0),
+    "AariaActive-v0": ("aaria-active-v0", "AariaActiveEnv", _docs_active.AARIA_ACTIVE_V0),
     "AariaReach-v0": ("aaria-reach-v0", "AariaReachEnv", _docs.AARIA_REACH_V0),
 }
 GYMNASIUM_SECTIONS = [
@@ -39,8 +41,8 @@ GYMNASIUM_SECTIONS = [
     "Arguments",
     "Version History",
 ]
-TERMS = {"Aaria-v0": "reward_estimate", "Aaria-v1": "reward_estimate", "AariaExcite-v0": "reward_estimate", "AariaReach-v0": "reward_dist"}
-SINGLE_DOCS = [_docs.AARIA_ENV, _docs_sysid.AARIA_V0, _docs_sysid.AARIA_V1, _docs_excite.AARIA_EXCITE_V0, _docs.AARIA_REACH_V0]
+TERMS = {"Aaria-v0": "reward_estimate", "Aaria-v1": "reward_estimate", "AariaExcite-v0": "reward_estimate", "AariaActive-v0": "reward_estimate", "AariaReach-v0": "reward_dist"}
+SINGLE_DOCS = [_docs.AARIA_ENV, _docs_sysid.AARIA_V0, _docs_sysid.AARIA_V1, _docs_excite.AARIA_EXCITE_V0, _docs_active.AARIA_ACTIVE_V0, _docs.AARIA_REACH_V0]
 
 
 def section(doc: str, title: str) -> str:
@@ -133,7 +135,7 @@ def test_each_id_is_its_own_subclass_with_its_docstring(env_id: str) -> None:
     assert aaria.AariaVectorEnv.__doc__ == _docs.AARIA_VECTOR_ENV
 
 
-@pytest.mark.parametrize("doc", SINGLE_DOCS, ids=["env", "v0", "v1", "excite", "reach"])
+@pytest.mark.parametrize("doc", SINGLE_DOCS, ids=["env", "v0", "v1", "excite", "active", "reach"])
 def test_the_gymnasium_sections_are_there_in_order(doc: str) -> None:
     positions = [doc.index(f"## {title}\n") for title in GYMNASIUM_SECTIONS]
     assert positions == sorted(positions)
@@ -303,7 +305,7 @@ def test_arguments_tables_name_the_constructor_parameters() -> None:
         check_arguments(doc, {**parameters(type(make(env_id))), **gym.spec(env_id).kwargs})
 
 
-@pytest.mark.parametrize("doc", [*SINGLE_DOCS, _docs.AARIA_VECTOR_ENV], ids=["env", "v0", "v1", "excite", "reach", "vector"])
+@pytest.mark.parametrize("doc", [*SINGLE_DOCS, _docs.AARIA_VECTOR_ENV], ids=["env", "v0", "v1", "excite", "active", "reach", "vector"])
 def test_the_examples_run(doc: str) -> None:
     blocks = re.findall(r"```python\n(.*?)```", doc, flags=re.S)
     assert blocks
@@ -315,7 +317,7 @@ def test_the_examples_run(doc: str) -> None:
                 value.close()
 
 
-@pytest.mark.parametrize("doc", SINGLE_DOCS, ids=["env", "v0", "v1", "excite", "reach"])
+@pytest.mark.parametrize("doc", SINGLE_DOCS, ids=["env", "v0", "v1", "excite", "active", "reach"])
 def test_every_reset_option_is_documented(doc: str) -> None:
     options = [code(row["Option"].split(",")[0]) for row in first_table(section(doc, "Reset Options"))]
     assert options == ['"robot"', '"parameters"', '"q"']

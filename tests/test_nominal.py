@@ -104,7 +104,7 @@ def test_generate_on_a_preset(tmp_path: Path) -> None:
     assert not np.array_equal(nominal.labels["mass"], drawn.labels["mass"])
 
 
-@pytest.mark.parametrize("env_id", ["Aaria-v0", "Aaria-v1", "AariaExcite-v0", "AariaReach-v0"])
+@pytest.mark.parametrize("env_id", ["Aaria-v0", "Aaria-v1", "AariaExcite-v0", "AariaActive-v0", "AariaReach-v0"])
 def test_every_task_runs_on_randomised_real_arms(env_id: str) -> None:
     """The PUMA 560's link 3 lies on the triangle-inequality boundary (a flat body): scaled by the
     mass draw it must stay valid (it did not, before the inertia check's tolerance scaled with

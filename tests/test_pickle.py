@@ -55,7 +55,7 @@ def _actions(space: gym.spaces.Box, steps: int, seed: int) -> np.ndarray:
     return rng.uniform(-1, 1, (steps, *space.shape)).astype(np.float32)
 
 
-@pytest.mark.parametrize("env_id", ["Aaria-v0", "Aaria-v1", "AariaExcite-v0", "AariaReach-v0"])
+@pytest.mark.parametrize("env_id", ["Aaria-v0", "Aaria-v1", "AariaExcite-v0", "AariaActive-v0", "AariaReach-v0"])
 def test_env_copy_steps_to_the_same_bytes(env_id: str) -> None:
     env = gym.make(env_id)
     env.reset(seed=11)

@@ -14,7 +14,7 @@ from stable_baselines3.common.env_checker import check_env
 import aaria.sb3
 
 
-@pytest.mark.parametrize("env_id", ["Aaria-v0", "Aaria-v1", "AariaExcite-v0", "AariaReach-v0"])
+@pytest.mark.parametrize("env_id", ["Aaria-v0", "Aaria-v1", "AariaExcite-v0", "AariaActive-v0", "AariaReach-v0"])
 def test_sb3_check_env_passes_without_warnings(env_id: str) -> None:
     env = gym.make(env_id)  # (Aaria-v0 warns that v1 exists, as Gymnasium does for an old version)
     with warnings.catch_warnings():

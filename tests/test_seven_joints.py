@@ -16,9 +16,9 @@ from test_trajectory_oracle import TOLERANCE, channel_errors, piecewise_radau
 import aaria
 
 #: (observation, action) widths of the shipped ids: every shipped spec has six joint slots.
-SHIPPED = {"Aaria-v0": (111, 19), "Aaria-v1": (297, 19), "AariaExcite-v0": (127, 6), "AariaReach-v0": (198, 6)}
+SHIPPED = {"Aaria-v0": (111, 19), "Aaria-v1": (297, 19), "AariaExcite-v0": (127, 6), "AariaActive-v0": (303, 6), "AariaReach-v0": (198, 6)}
 #: The same ids on the Panda: every joint part one slot wider, the estimates 1 + 2·7.
-PANDA = {"Aaria-v0": (129, 22), "Aaria-v1": (345, 22), "AariaExcite-v0": (147, 7), "AariaReach-v0": (230, 7)}
+PANDA = {"Aaria-v0": (129, 22), "Aaria-v1": (345, 22), "AariaExcite-v0": (147, 7), "AariaActive-v0": (352, 7), "AariaReach-v0": (230, 7)}
 RANDOMISE = {"mass": 0.1, "com": 0.005, "inertia": 0.05, "damping": 0.2, "payload": {"mass": {"uniform": [0.0, 3.0]}}}
 
 

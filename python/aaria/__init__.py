@@ -8,7 +8,7 @@ and fast, streamed to learning code.
 from __future__ import annotations
 
 from aaria._core import Imu, Robot, __version__
-from aaria.envs import AariaEnv, AariaExciteEnv, AariaReachEnv, AariaSysidEnv, AariaSysidV1Env, AariaVectorEnv
+from aaria.envs import AariaActiveEnv, AariaEnv, AariaExciteEnv, AariaReachEnv, AariaSysidEnv, AariaSysidV1Env, AariaVectorEnv
 from aaria.envs import register as _register
 from aaria.errors import (
     AariaError,
@@ -32,6 +32,7 @@ from aaria import datasets, presets  # noqa: E402  (after the envs are registere
 __all__ = [
     "AariaEnv",
     "AariaError",
+    "AariaActiveEnv",
     "AariaExciteEnv",
     "AariaReachEnv",
     "AariaSysidEnv",

@@ -118,17 +118,24 @@ def make_vec_env(
     threads and the env's starve each other (PPO on ``AariaReach-v0`` on a loaded 2-core machine:
     390 steps/s with torch's default two threads, 2 680 with one; on a quiet one the same either
     way). ``None`` leaves torch as it is."""
-    if torch_threads is not None:
-        if not isinstance(torch_threads, int) or torch_threads < 1:
-            raise ArgumentError(f"torch_threads: must be an integer >= 1 or None, got {torch_threads!r}")
-        import torch
-
-        torch.set_num_threads(torch_threads)
+    set_torch_threads(torch_threads)
     venv = _same_step_venv(env_id, n_envs, env_kwargs)
     env: VecEnv = AariaSB3VecEnv(venv)
     if seed is not None:
         env.seed(seed)
     return VecMonitor(env) if monitor else env
+
+
+def set_torch_threads(torch_threads: int | None) -> None:
+    """``torch.set_num_threads(torch_threads)`` (process-wide) after checking it; ``None`` leaves
+    torch as it is (see :func:`make_vec_env`)."""
+    if torch_threads is None:
+        return
+    if isinstance(torch_threads, bool) or not isinstance(torch_threads, int) or torch_threads < 1:
+        raise ArgumentError(f"torch_threads: must be an integer >= 1 or None, got {torch_threads!r}")
+    import torch
+
+    torch.set_num_threads(torch_threads)
 
 
 def random_policy(action_dim: int, seed: int = 0) -> Callable[[np.ndarray], np.ndarray]:

@@ -23,6 +23,7 @@
 
 use super::excitation::ProfileSpec;
 use aaria_robot::SpecError;
+use aaria_robot::motors::NoLoadSpeed;
 use aaria_robot::sample_value;
 use rand_pcg::Pcg64;
 use serde::Deserialize;
@@ -106,34 +107,6 @@ impl SensingConfig {
     }
 }
 
-/// The no-load speeds of the excitation's motors by joint kind (`f64::INFINITY` for an ideal
-/// effort source).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub(crate) struct NoLoadSpeed {
-    /// Revolute joints, rad/s.
-    pub revolute: f64,
-    /// Prismatic joints, m/s.
-    pub prismatic: f64,
-}
-
-impl Default for NoLoadSpeed {
-    fn default() -> Self {
-        Self { revolute: f64::INFINITY, prismatic: f64::INFINITY }
-    }
-}
-
-impl NoLoadSpeed {
-    fn validate(&self) -> Result<(), SpecError> {
-        for (name, v) in [("revolute", self.revolute), ("prismatic", self.prismatic)] {
-            if v.is_nan() || v <= 0.0 {
-                return Err(SpecError::invalid(format!("excitation.no_load_speed.{name}"), "must be > 0"));
-            }
-        }
-        Ok(())
-    }
-}
-
 /// The dataset settings of a spec file.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct DatasetConfig {
@@ -170,12 +143,8 @@ impl DatasetConfig {
             None => vec![CopyConfig { name: "random".into(), joints: serde_json::json!({"kind": "random"}) }],
             Some(v) => parse_copies(v)?,
         };
-        let no_load_speed = match excitation.get("no_load_speed") {
-            None => NoLoadSpeed::default(),
-            Some(v) => NoLoadSpeed::deserialize(v)
-                .map_err(|e| SpecError::invalid("excitation.no_load_speed", e.to_string()))?,
-        };
-        no_load_speed.validate()?;
+        let no_load_speed =
+            excitation.get("no_load_speed").map(NoLoadSpeed::from_value).transpose()?.unwrap_or_default();
         Ok(Self { copies, no_load_speed, sensing: sections.sensing })
     }
 }

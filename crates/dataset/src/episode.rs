@@ -61,8 +61,8 @@ impl Episode {
         if bare.nv() > ctx.channels.joints {
             return Err(SpecError::invalid("robot.joints", "a robot has more joints than the channels hold"));
         }
-        let back_emf = back_emf(ctx, &bare);
-        let model = with_added_damping(bare, &back_emf)?;
+        let back_emf = ctx.dataset.no_load_speed.back_emf(&ctx.setup.action, &bare);
+        let model = aaria_robot::motors::with_added_damping(bare, &back_emf)?;
         let mut rng = Stream::Excitation.rng(seed);
         let mut profiles = Vec::with_capacity(ctx.dataset.copies.len());
         for (c, copy) in ctx.dataset.copies.iter().enumerate() {
@@ -195,36 +195,6 @@ impl Episode {
         }
         super::labels::write_float_labels(&self.robot, &self.model, labels, floats);
     }
-}
-
-/// By dof of `model`, the back-EMF coefficient of the motor driving it: its kind's effort scale
-/// over its no-load speed; 0 for a motion-controlled joint or an ideal effort source.
-fn back_emf(ctx: &EpisodeContext<'_>, model: &Model) -> [f64; MAX_DOF] {
-    let (action, speed) = (&ctx.setup.action, &ctx.dataset.no_load_speed);
-    std::array::from_fn(|k| {
-        if k >= model.nv() || model.joint_of_dof(k).actuation == Actuation::Motion {
-            return 0.0;
-        }
-        match model.joint_of_dof(k).kind {
-            JointKind::Prismatic => action.prismatic_effort / speed.prismatic,
-            _ => action.revolute_effort / speed.revolute,
-        }
-    })
-}
-
-/// `model` with `extra[k]` (N·m·s/rad or N·s/m) added to the damping of dof `k`'s joint.
-fn with_added_damping(model: Model, extra: &[f64; MAX_DOF]) -> Result<Model, SpecError> {
-    if extra.iter().all(|&b| b == 0.0) {
-        return Ok(model);
-    }
-    let mut joints = model.joints().to_vec();
-    for (body, joint) in joints.iter_mut().enumerate() {
-        if let Some(k) = model.dof_of(body) {
-            joint.damping += extra[k];
-        }
-    }
-    Model::new(joints, model.gravity(), Some(model.tool()), model.payload())
-        .map_err(|e| SpecError::invalid("excitation.no_load_speed", e.to_string()))
 }
 
 /// One copy of an episode while it is recorded: the robot's state, its work space, drive and

@@ -9,6 +9,7 @@ use crate::observation::{ObsConfig, ObsLayout};
 use crate::sim::Shared;
 use crate::task::excite::Nominal;
 use crate::task::sysid::Prior;
+use aaria_robot::motors::NoLoadSpeed;
 use aaria_robot::{ImuConfig, RobotSpec, SensorSetup, SpecError, SpecFile};
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, PoisonError};
@@ -57,13 +58,29 @@ fn build(spec: &str) -> Result<Built, SpecError> {
     let sensors = ImuConfig::from_file(&file)?.map(|c| SensorSetup::new(&c)).transpose()?;
     let robots = Arc::new(RobotSpec::from_file(&file)?);
     let slots = robots.joint_slots()?;
-    let prior =
-        matches!(config.task, TaskConfig::Sysid { .. }).then(|| Prior::from_robots(&robots, slots)).transpose()?;
+    let identifies = matches!(config.task, TaskConfig::Sysid { .. } | TaskConfig::Active { .. });
+    let prior = identifies.then(|| Prior::from_robots(&robots, slots)).transpose()?;
+    let motors = motors_of(&config.task, &file)?;
     let nominal =
         matches!(config.task, TaskConfig::Excite { .. }).then(|| Nominal::from_robots(&robots)).transpose()?;
     let per_link = sensors.as_ref().map(|s| s.per_link);
     let layout = ObsLayout::new(&config.task, per_link, slots, &ObsConfig::from_file(&file)?)?;
-    Ok(Built { robots, shared: Arc::new(Shared { config, sensors, prior, nominal, layout }) })
+    Ok(Built { robots, shared: Arc::new(Shared { config, sensors, prior, nominal, motors, layout }) })
+}
+
+/// The motors of the active task (its spec must name their no-load speeds); the other tasks
+/// drive their joints as ideal effort sources.
+fn motors_of(task: &TaskConfig, file: &SpecFile) -> Result<Option<NoLoadSpeed>, SpecError> {
+    if !matches!(task, TaskConfig::Active { .. }) {
+        return Ok(None);
+    }
+    match NoLoadSpeed::from_file(file)? {
+        Some(speeds) => Ok(Some(speeds)),
+        None => Err(SpecError::invalid(
+            "excitation.no_load_speed",
+            "the active task drives its joints through motors: give their no-load speeds",
+        )),
+    }
 }
 
 #[cfg(test)]

@@ -29,6 +29,15 @@ pub enum TaskConfig {
         #[serde(default = "default_effort_cost")]
         effort_cost: f64,
     },
+    /// Excite the robot for an estimator outside the environment (active identification): the
+    /// action is the efforts only, each through the motor of the spec's
+    /// `excitation.no_load_speed` (required; see [`aaria_robot::motors`]); reward
+    /// −effort_cost·mean(a²), the estimator's reward added by whoever runs it at the episode end.
+    Active {
+        /// Weight of the mean squared action in the reward.
+        #[serde(default = "default_effort_cost")]
+        effort_cost: f64,
+    },
     /// Excite the robot so that least squares identifies it (the kinematics are known): the
     /// action is the efforts only; the environment keeps a regularised least-squares estimate of
     /// the inertial parameters and damping (see [`crate::task::excite`]); reward `ln(e_before/e_after)`
@@ -53,6 +62,7 @@ impl TaskConfig {
         match *self {
             TaskConfig::Reach { effort_cost }
             | TaskConfig::Sysid { effort_cost }
+            | TaskConfig::Active { effort_cost }
             | TaskConfig::Excite { effort_cost, .. } => effort_cost,
         }
     }
@@ -76,7 +86,9 @@ impl TaskConfig {
     pub fn reward_term_names(&self) -> [&'static str; 2] {
         match self {
             TaskConfig::Reach { .. } => ["reward_dist", "reward_ctrl"],
-            TaskConfig::Sysid { .. } | TaskConfig::Excite { .. } => ["reward_estimate", "reward_ctrl"],
+            TaskConfig::Sysid { .. } | TaskConfig::Active { .. } | TaskConfig::Excite { .. } => {
+                ["reward_estimate", "reward_ctrl"]
+            }
         }
     }
 }

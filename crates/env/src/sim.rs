@@ -17,6 +17,7 @@ use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, Tr
 use aaria_robot::MotionTargets;
 use aaria_robot::RobotDescription;
 use aaria_robot::SpecError;
+use aaria_robot::motors::{NoLoadSpeed, with_added_damping};
 use aaria_robot::{RobotSpec, Stream};
 use aaria_robot::{SensorSetup, SensorSuite};
 use rand::RngExt;
@@ -36,7 +37,7 @@ pub(crate) use stepping::{Member, step_group};
 /// [`n_estimates`] of `sysid`.
 pub fn action_dim(task: &TaskConfig, slots: usize) -> usize {
     match task {
-        TaskConfig::Reach { .. } | TaskConfig::Excite { .. } => slots,
+        TaskConfig::Reach { .. } | TaskConfig::Excite { .. } | TaskConfig::Active { .. } => slots,
         TaskConfig::Sysid { .. } => slots + n_estimates(slots),
     }
 }
@@ -52,6 +53,8 @@ pub struct Shared {
     pub prior: Option<Prior>,
     /// The spec's mean unknowns, for the excitation task.
     pub nominal: Option<Nominal>,
+    /// The motors between the actions and the joints, for the active task.
+    pub motors: Option<NoLoadSpeed>,
     /// The observation layout (and the spec's joint slots, `layout.slots`).
     pub layout: ObsLayout,
 }
@@ -85,9 +88,14 @@ pub struct Sim {
     seed: u64,
     /// The known kinematics the `dh` part shows (excitation task only; empty otherwise).
     kinematics: Box<[f32]>,
+    /// The robot, with its motors' back-EMF `E/ω₀` added to the joints' damping (active task).
     model: Model,
+    /// By dof, the motors' back-EMF coefficient (N·m·s/rad or N·s/m; 0 for an ideal effort
+    /// source): the joint receives the commanded effort less `back_emf·qd`.
+    back_emf: [f64; MAX_DOF],
     state: State,
-    /// Joint accelerations and actuator efforts of the last evaluation (the first `nv` entries).
+    /// Joint accelerations and the efforts the joints received (the motors' back-EMF taken off) at
+    /// the last evaluation (the first `nv` entries).
     qdd: [f64; MAX_DOF],
     tau: [f64; MAX_DOF],
     /// The state before the last step, restored if the step diverges (preallocated).
@@ -135,6 +143,8 @@ impl Sim {
             let message = format!("an environment's robot has at most {slots} joint rows");
             return Err(SpecError::invalid("robot.joints", message));
         }
+        let back_emf = shared.motors.map_or([0.0; MAX_DOF], |m| m.back_emf(&config.action, &model));
+        let model = with_added_damping(model, &back_emf)?;
         let rate_hz = 1.0 / config.control_dt();
         let suite = sensors.map(|s| SensorSuite::new(s, &robot, seed, rate_hz, slots)).transpose()?;
         let state = State::zeros(&model);
@@ -154,6 +164,7 @@ impl Sim {
             seed,
             kinematics,
             model,
+            back_emf,
             qdd: [0.0; MAX_DOF],
             tau: [0.0; MAX_DOF],
             backup: state.clone(),
@@ -261,8 +272,8 @@ impl Sim {
     fn record_evaluation(&mut self, data: &Data) {
         let n = self.model.nv();
         self.qdd[..n].copy_from_slice(&data.qdd);
-        self.tau[..n].copy_from_slice(&data.tau);
         for k in 0..n {
+            self.tau[k] = data.tau[k] - self.back_emf[k] * self.state.qd[k];
             self.effort[k] = self.tau[k] / self.effort_scale(k).max(f64::MIN_POSITIVE);
         }
     }
@@ -374,6 +385,7 @@ impl Sim {
     fn task_reward(&mut self, action: &[f32], log_reduction: f64) -> f64 {
         match (&self.shared.config.task, &self.shared.prior) {
             (TaskConfig::Excite { .. }, _) => log_reduction,
+            (TaskConfig::Active { .. }, _) => 0.0,
             (TaskConfig::Sysid { .. }, Some(prior)) => {
                 let estimate = prior.decode(&action[self.slots..]);
                 self.estimate_error = prior.normalised_error(&estimate, &self.truth.0, &self.truth.1);

@@ -258,6 +258,15 @@ impl PyBatch {
         self.with(|b| b.config().task.reward_term_names())
     }
 
+    /// Whether the environment keeps an estimate whose error `info["estimate_error"]` reports
+    /// (identification and excitation; the active task's estimator runs outside it).
+    #[getter]
+    fn estimates(&self) -> bool {
+        self.with(|b| {
+            !matches!(b.config().task, aaria_env::TaskConfig::Reach { .. } | aaria_env::TaskConfig::Active { .. })
+        })
+    }
+
     /// The last step's reward terms `(task, ctrl)`, each `(num_envs,)` float64; their sum is the
     /// reward.
     fn reward_terms<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>) {
@@ -309,6 +318,7 @@ impl PyBatch {
     #[pyo3(signature = (i, robot=true))]
     fn labels<'py>(&self, py: Python<'py>, i: usize, robot: bool) -> PyResult<Bound<'py, PyDict>> {
         self.check_index(i)?;
+        let active = self.with(|b| matches!(b.config().task, aaria_env::TaskConfig::Active { .. }));
         let (robot, dof, target, truth, error, prior, sensors, excite) = self.with(|b| -> PyResult<_> {
             let s = b.sim(i);
             let excite = s.estimator().is_some();
@@ -330,14 +340,15 @@ impl PyBatch {
         }
         dict.set_item("dof", dof)?;
         dict.set_item("target", output(py, target.to_vec(), None, &[3]))?;
+        let reports_error = (prior.is_some() && !active) || excite;
         if let Some((lo, hi)) = prior {
             let n = truth.0.len();
             dict.set_item("parameters", output(py, truth.0, None, &[n]))?;
             dict.set_item("parameters_mask", Array1::from_iter(truth.1).into_pyarray(py))?;
             dict.set_item("prior_low", output(py, lo, None, &[n]))?;
             dict.set_item("prior_high", output(py, hi, None, &[n]))?;
-            dict.set_item("estimate_error", error)?;
-        } else if excite {
+        }
+        if reports_error {
             dict.set_item("estimate_error", error)?;
         }
         Ok(dict)

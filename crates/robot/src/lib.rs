@@ -25,6 +25,7 @@ mod description;
 mod error;
 mod export;
 mod imu_suite;
+pub mod motors;
 mod mounts;
 mod nominal;
 mod sections;

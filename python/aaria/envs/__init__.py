@@ -13,7 +13,7 @@
 from __future__ import annotations
 
 from aaria.envs.single import AariaEnv
-from aaria.envs.tasks import AariaExciteEnv, AariaReachEnv, AariaSysidEnv, AariaSysidV1Env
+from aaria.envs.tasks import AariaActiveEnv, AariaExciteEnv, AariaReachEnv, AariaSysidEnv, AariaSysidV1Env
 from aaria.envs.vector import AariaVectorEnv
 
 #: The registered ids: (Gymnasium id, shipped spec, class in this package).
@@ -21,6 +21,7 @@ ENV_IDS = (
     ("Aaria-v0", "aaria-v0", "AariaSysidEnv"),
     ("Aaria-v1", "aaria-v1", "AariaSysidV1Env"),
     ("AariaExcite-v0", "aaria-excite-v0", "AariaExciteEnv"),
+    ("AariaActive-v0", "aaria-active-v0", "AariaActiveEnv"),
     ("AariaReach-v0", "aaria-reach-v0", "AariaReachEnv"),
 )
 
@@ -43,4 +44,4 @@ def register() -> None:
         )
 
 
-__all__ = ["ENV_IDS", "AariaEnv", "AariaExciteEnv", "AariaReachEnv", "AariaSysidEnv", "AariaSysidV1Env", "AariaVectorEnv", "register"]
+__all__ = ["ENV_IDS", "AariaActiveEnv", "AariaEnv", "AariaExciteEnv", "AariaReachEnv", "AariaSysidEnv", "AariaSysidV1Env", "AariaVectorEnv", "register"]

@@ -43,7 +43,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._reward_terms = tuple(self._batch.reward_term_names)
         #: Whether `step`'s info holds the episode's labels too (they are in `reset`'s always).
         self.step_labels = checked_flag(step_labels, "step_labels")
-        self._estimates = self._reward_terms[0] == "reward_estimate"
+        self._estimates = bool(self._batch.estimates)
         self.observation_space, self.action_space = spaces_of(self._batch)
         self.layout = self._batch.layout()
         self._needs_reset = True

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from aaria.envs import docs, docs_excite, docs_sysid
+from aaria.envs import docs, docs_active, docs_excite, docs_sysid
 from aaria.envs.single import AariaEnv
 from aaria.errors import ArgumentError
 
@@ -37,6 +37,13 @@ class AariaExciteEnv(AariaEnv):
         if found is None:
             raise ArgumentError("estimator(): the spec's task is not 'excite'")
         return found
+
+
+class AariaActiveEnv(AariaEnv):
+    __doc__ = docs_active.AARIA_ACTIVE_V0
+
+    def __init__(self, spec: Any = "aaria-active-v0", **kwargs: Any) -> None:
+        super().__init__(spec, **kwargs)
 
 
 class AariaReachEnv(AariaEnv):

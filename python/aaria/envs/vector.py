@@ -113,7 +113,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         for name, term in zip(self._reward_terms, terms):
             infos[name] = np.where(stepped, term, 0.0)
             infos[f"_{name}"] = stepped.copy()
-        if "reward_estimate" in infos:  # identification and excitation: the normalised estimate error
+        if self._batch.estimates:  # identification and excitation: the normalised estimate error
             infos["estimate_error"] = np.where(stepped, errors, 0.0)
             infos["_estimate_error"] = stepped.copy()
         return infos

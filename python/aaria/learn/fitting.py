@@ -58,6 +58,7 @@ def fit(
     fresh_noise: bool | None = None,
     fresh_robots: int | None = None,
     fresh_passes: int = 1,
+    draw: Callable[..., Any] | None = None,
     model_options: dict[str, Any] | None = None,
     progress: bool = True,
 ) -> Estimator:
@@ -84,7 +85,9 @@ def fit(
       picks the best epoch. A learner that overfits a fixed set of robots stops doing so.
       `fresh_passes`: epochs each drawn set is trained on (a draw costs more than an epoch; with
       a budget, the first epoch's draw is timed as if every epoch drew, so the run ends early
-      rather than late).
+      rather than late). `draw` (``draw(spec, episodes, seed=…)`` → a dataset) draws them
+      instead of :func:`aaria.datasets.draw`, e.g. :func:`aaria.active.record` for the records
+      an environment makes.
     - `centre` (``"time"`` or ``"channel"``) and `decorrelate`: :class:`~aaria.learn.transforms.InputNorm`.
     - `weight_decay` (AdamW's) and `crop`: each training batch reads a random window of that
       fraction of the record (for stationary excitations such as ``random``; a timed one, the
@@ -113,7 +116,7 @@ def fit(
         fresh_noise = sensing is not None or bool(dataset.manifest.get("has_noise"))
     fresh: Callable[[int], Any] | None = None
     if fresh_robots is not None:
-        fresh = _fresh_robots(dataset, spec, targets, (fresh_robots, fresh_passes), seed, sensing, norm, transform)
+        fresh = _fresh_robots(dataset, spec, targets, (fresh_robots, fresh_passes), seed, sensing, norm, transform, draw)
     elif fresh_noise:
         fresh = _fresh_inputs(dataset, spec, chosen[~is_val], sensing, norm)
     train_split, val_split = split(z[~is_val], c[~is_val], yz[~is_val], m[~is_val]), split(z[is_val], c[is_val], yz[is_val], m[is_val])
@@ -233,10 +236,13 @@ def _fresh_robots(
     sensing: dict[str, Any] | None,
     norm: InputNorm,
     transform: TargetTransform,
+    draw: Callable[..., Any] | None,
 ) -> Callable[[int], Split]:
     """Epoch → the normalised split of the robots drawn for it: ``draws = (count, passes)``, a
-    new set of `count` every `passes` epochs (the usable ones)."""
-    from aaria.datasets import draw
+    new set of `count` every `passes` epochs (the usable ones), by `draw` (default
+    :func:`aaria.datasets.draw`)."""
+    if draw is None:
+        from aaria.datasets import draw
 
     count, passes = draws
     held: dict[int, Split] = {}

@@ -1,0 +1,126 @@
+"""Active identification on AariaActive-v0: train the in-context estimator on the environment's own
+records (new robots every second epoch, under random excitations of every bandwidth from 0.5 to
+50 Hz), then train SB3 PPO to choose the torques whose record that estimator reads best, and score
+every policy on the leaderboard's 256 held-out robots (env seeds 50 000-50 255) beside the prior's
+middle: rows of the identification leaderboard (docs/envs.md).
+
+Run: python examples/active_identification.py [--estimator-epochs 24] [--fresh 8000]
+         [--timesteps 1000000] [--ppo generic tuned] [--seeds 0] [--out data] [--retrain]
+
+The estimator is written to OUT/active-estimator.pt and reused by later runs (``--retrain``
+trains it again). Every score is the estimator's overall normalised error on one episode's record
+of the policy (0 = exact; the prior's middle about 0.27), mean ± standard error over the robots.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecNormalize
+
+import aaria.active
+import aaria.learn
+import aaria.sb3
+import aaria.sysid
+
+#: The estimator's recipe: examples/learn_robots.py's in-context one (whole records, the
+#: second-moment branch, each drawn set trained on twice).
+MOMENTS, FRESH_PASSES = 32, 2
+#: Env seeds of the estimator's base records (normalisation and the validation robots).
+BASE_SEED, BASE_EPISODES = 0, 4000
+#: PPO set-ups: the issue's generic one (SB3 defaults but the update shape), and one whose
+#: discount reaches the episode's end (the reward comes on the 500th step).
+PPO_SETUPS = {
+    "generic": {"n_steps": 128, "batch_size": 1024, "learning_rate": 3e-4},
+    "tuned": {"n_steps": 512, "batch_size": 2048, "learning_rate": 3e-4, "gamma": 0.999, "gae_lambda": 0.98},
+}
+
+
+def train_estimator(path: Path, epochs: int, fresh: int, seed: int = 0) -> aaria.learn.Estimator:
+    base = aaria.active.record(episodes=BASE_EPISODES, seed=BASE_SEED)
+    est = aaria.learn.fit(
+        base,
+        list(aaria.active.TARGETS),
+        model="in-context",
+        seed=seed,
+        epochs=epochs,
+        model_options={"moments": MOMENTS},
+        fresh_robots=fresh,
+        fresh_passes=FRESH_PASSES,
+        draw=aaria.active.record,
+        progress=sys.stderr.isatty(),
+    )
+    aaria.learn.save(est, path)
+    return est
+
+
+def train_ppo(estimator: aaria.learn.Estimator, setup: str, timesteps: int, seed: int) -> aaria.active.Policy:
+    torch.manual_seed(seed)
+    env = aaria.active.make_vec_env(estimator, n_envs=32, seed=seed)
+    update = PPO_SETUPS[setup]
+    if setup == "tuned":
+        env = VecNormalize(env, gamma=update["gamma"])
+    model = PPO("MlpPolicy", env, seed=seed, device="cpu", **update)
+    model.learn(total_timesteps=timesteps)
+    if isinstance(env, VecNormalize):
+        env.training = False
+    return aaria.sb3.model_policy(model)
+
+
+def row(name: str, errors: dict[str, np.ndarray], cells: list[str]) -> str:
+    groups = ["payload", "link masses", "link lengths", "overall"]
+    stats = [f"{errors[g].mean():.3f} ± {errors[g].std(ddof=1) / np.sqrt(errors[g].size):.3f}" for g in groups]
+    ratio = errors["overall"].mean() / errors["prior"].mean()
+    return "| " + " | ".join([name, *stats, f"{ratio:.2f}×", *cells]) + " |"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--estimator-epochs", type=int, default=24)
+    parser.add_argument("--fresh", type=int, default=8000, help="new robots per drawn set")
+    parser.add_argument("--timesteps", type=int, default=1_000_000)
+    parser.add_argument("--ppo", nargs="*", default=["generic", "tuned"], choices=sorted(PPO_SETUPS))
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--out", default="data")
+    parser.add_argument("--retrain", action="store_true")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    path = Path(args.out) / "active-estimator.pt"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    if args.retrain or not path.exists():
+        estimator = train_estimator(path, args.estimator_epochs, args.fresh)
+        print(f"estimator: {estimator.history['epochs']} epochs, {time.perf_counter() - start:.0f} s -> {path}", flush=True)
+    estimator = aaria.learn.load(path)
+    print("| policy | payload | link masses | link lengths | overall | / prior | training | wall time |")
+    print("|---|---|---|---|---|---|---|---|")
+    slots = 6
+    baselines = {
+        "no excitation": lambda obs: np.zeros((len(obs), slots), np.float32),
+        "random actions": aaria.sb3.random_policy(slots, seed=0),
+    }
+    for name, policy in baselines.items():
+        t = time.perf_counter()
+        errors = aaria.active.score(policy, estimator)
+        if name == "no excitation":
+            prior = {k: errors["prior"] for k in ("payload", "link masses", "link lengths", "overall", "prior")}
+            print(row("prior's middle", prior, ["none", "–"]), flush=True)
+        print(row(name, errors, ["none", f"{time.perf_counter() - t:.0f} s"]), flush=True)
+    random_record = aaria.active.record(episodes=aaria.sysid.HELD_OUT, seed=aaria.sysid.HELD_OUT_SEED)
+    print(row("random excitation (the estimator's training family)", aaria.active.record_errors(estimator, random_record), ["none", "–"]), flush=True)
+    for setup in args.ppo:
+        for seed in args.seeds:
+            t = time.perf_counter()
+            policy = train_ppo(estimator, setup, args.timesteps, seed)
+            errors = aaria.active.score(policy, estimator)
+            print(row(f"PPO {setup}, seed {seed}", errors, [f"{args.timesteps:,} steps", f"{time.perf_counter() - t:.0f} s"]), flush=True)
+
+
+if __name__ == "__main__":
+    main()
