@@ -19,7 +19,14 @@ def section(env_id: str) -> str:
 
 
 @pytest.mark.parametrize(
-    ("env_id", "spec"), [("Aaria-v0", "aaria-v0"), ("Aaria-v1", "aaria-v1"), ("AariaExcite-v0", "aaria-excite-v0"), ("AariaActive-v0", "aaria-active-v0"), ("AariaReach-v0", "aaria-reach-v0")]
+    ("env_id", "spec"),
+    [
+        ("Aaria-v0", "aaria-v0"),
+        ("Aaria-v1", "aaria-v1"),
+        ("AariaExcite-v0", "aaria-excite-v0"),
+        ("AariaActive-v0", "aaria-active-v0"),
+        ("AariaReach-v0", "aaria-reach-v0"),
+    ],
 )
 def test_documented_spaces_and_scales_match_the_specs(env_id: str, spec: str) -> None:
     text = section(env_id)

@@ -41,7 +41,13 @@ GYMNASIUM_SECTIONS = [
     "Arguments",
     "Version History",
 ]
-TERMS = {"Aaria-v0": "reward_estimate", "Aaria-v1": "reward_estimate", "AariaExcite-v0": "reward_estimate", "AariaActive-v0": "reward_estimate", "AariaReach-v0": "reward_dist"}
+TERMS = {
+    "Aaria-v0": "reward_estimate",
+    "Aaria-v1": "reward_estimate",
+    "AariaExcite-v0": "reward_estimate",
+    "AariaActive-v0": "reward_estimate",
+    "AariaReach-v0": "reward_dist",
+}
 SINGLE_DOCS = [_docs.AARIA_ENV, _docs_sysid.AARIA_V0, _docs_sysid.AARIA_V1, _docs_excite.AARIA_EXCITE_V0, _docs_active.AARIA_ACTIVE_V0, _docs.AARIA_REACH_V0]
 
 

@@ -24,7 +24,13 @@ EPISODE_STEPS = gym.spec(ENV_ID).max_episode_steps or 0
 @pytest.mark.parametrize("env_id", ALL_IDS)
 def test_registered_with_both_entry_points(env_id: str) -> None:
     spec = gym.spec(env_id)
-    cls = {"Aaria-v0": "AariaSysidEnv", "Aaria-v1": "AariaSysidV1Env", "AariaExcite-v0": "AariaExciteEnv", "AariaActive-v0": "AariaActiveEnv", ENV_ID: "AariaReachEnv"}[env_id]
+    cls = {
+        "Aaria-v0": "AariaSysidEnv",
+        "Aaria-v1": "AariaSysidV1Env",
+        "AariaExcite-v0": "AariaExciteEnv",
+        "AariaActive-v0": "AariaActiveEnv",
+        ENV_ID: "AariaReachEnv",
+    }[env_id]
     assert spec.entry_point == f"aaria.envs:{cls}" and issubclass(getattr(aaria, cls), AariaEnv)
     assert spec.vector_entry_point == "aaria.envs:AariaVectorEnv"
     sim = aaria.load_spec(spec.kwargs["spec"])["simulation"]
