@@ -101,19 +101,17 @@ def main() -> None:
     print("| policy | payload | link masses | link lengths | overall | / prior | training | wall time |")
     print("|---|---|---|---|---|---|---|---|")
     slots = 6
+    held_out = aaria.active.record(episodes=aaria.sysid.HELD_OUT, seed=aaria.sysid.HELD_OUT_SEED)
+    prior = aaria.active.prior_errors(held_out)
+    print(row("prior's middle", {**prior, "prior": prior["overall"]}, ["none", "–"]), flush=True)
+    print(row("random excitation (the estimator's training family)", aaria.active.record_errors(estimator, held_out), ["none", "–"]), flush=True)
     baselines = {
         "no excitation": lambda obs: np.zeros((len(obs), slots), np.float32),
-        "random actions": aaria.sb3.random_policy(slots, seed=0),
+        "random actions (uniform, every step)": aaria.sb3.random_policy(slots, seed=0),
     }
     for name, policy in baselines.items():
         t = time.perf_counter()
-        errors = aaria.active.score(policy, estimator)
-        if name == "no excitation":
-            prior = {k: errors["prior"] for k in ("payload", "link masses", "link lengths", "overall", "prior")}
-            print(row("prior's middle", prior, ["none", "–"]), flush=True)
-        print(row(name, errors, ["none", f"{time.perf_counter() - t:.0f} s"]), flush=True)
-    random_record = aaria.active.record(episodes=aaria.sysid.HELD_OUT, seed=aaria.sysid.HELD_OUT_SEED)
-    print(row("random excitation (the estimator's training family)", aaria.active.record_errors(estimator, random_record), ["none", "–"]), flush=True)
+        print(row(name, aaria.active.score(policy, estimator), ["none", f"{time.perf_counter() - t:.0f} s"]), flush=True)
     for setup in args.ppo:
         for seed in args.seeds:
             t = time.perf_counter()

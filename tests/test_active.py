@@ -63,10 +63,14 @@ def test_a_record_is_the_episode_s_observations_in_channel_order() -> None:
     ds = aaria.active.record(episodes=3, seed=7)
     assert ds.data.shape == (3, 500, 99) and ds.channels[:2] == ["tau0", "tau1"] and ds.channels[-1] == "tool_z"
     env = aaria.AariaActiveEnv()
-    actions = aaria.active.random_excitation([8], 500, 6)[0]
+    layout = aaria.active.RecordLayout(env.layout)
+    excite = aaria.active.RandomExcitation([8], 500, layout, env.layout["q"], env.layout["qd"])
     obs, info = env.reset(seed=8)
-    rows = [env.step(a)[0] for a in actions]
-    columns = aaria.active.RecordLayout(env.layout).columns
+    rows = []
+    for t in range(500):
+        obs = env.step(excite(obs[None], t)[0])[0]
+        rows.append(obs)
+    columns = layout.columns
     np.testing.assert_array_equal(ds.data[1], np.asarray(rows)[:, columns])
     assert ds.labels["payload_mass"][1] == info["parameters"][0]
     assert list(ds.labels["joint_type"][1][: info["dof"]]) == [1 if j["type"] == "revolute" else 2 for j in json.loads(info["robot"])["joints"]]

@@ -274,6 +274,8 @@ def test_the_reward_is_the_sum_of_the_documented_terms(env_id: str) -> None:
         if term == "reward_dist":
             tool = obs[slice(*env.layout["tool"])]
             assert info[term] == pytest.approx(-np.linalg.norm(tool - info["target"]), abs=1e-5)
+        elif env_id == "AariaActive-v0":  # the estimator is outside: nothing but the control cost
+            assert info[term] == 0.0 and "estimate_error" not in info
         elif env_id == "AariaExcite-v0":  # ln(error before / error after), the errors in info
             assert info["estimate_error"] > 0  # (one measurement may also make it worse)
             assert info[term] == pytest.approx(np.log(before / info["estimate_error"]), rel=1e-9)
@@ -393,7 +395,9 @@ def test_the_vector_infos_hold_the_reward_terms_with_masks(env_id: str) -> None:
     for name in (term, "reward_ctrl"):
         assert infos[name].shape == (3,) and infos[f"_{name}"].all()
     np.testing.assert_allclose(reward, infos[term] + infos["reward_ctrl"], atol=1e-12)
-    if term == "reward_estimate":
+    if env_id == "AariaActive-v0":
+        assert "estimate_error" not in infos, "the environment keeps no estimate"
+    elif term == "reward_estimate":
         assert '`"estimate_error"`' in section(_docs.AARIA_VECTOR_ENV, "Info") and infos["_estimate_error"].all()
         errors = [venv.unwrapped.labels(i)["estimate_error"] for i in range(3)]
         np.testing.assert_array_equal(infos["estimate_error"], errors)

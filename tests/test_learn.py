@@ -199,6 +199,15 @@ def test_an_in_context_estimator_saves_loads_and_keeps_its_spec(robots: aaria.da
         back.predict(beams)
 
 
+def test_the_schedule_anneals_over_the_fresh_sets_whatever_their_size(robots: aaria.datasets.Dataset) -> None:
+    """With more fresh robots than the dataset's training split (48 episodes, 43 of them for
+    training), the learning rate reaches zero at the last step, not before it."""
+    options: dict[str, Any] = {"model": "in-context", "epochs": 4, "stride": 10, "batch_size": 8, "progress": False}
+    est = aaria.learn.fit(robots, ["mass"], fresh_robots=96, model_options={"width": 4, "depth": 1}, **options)
+    lr = est.history["lr"]
+    assert len(lr) == 4 and min(lr[:-1]) > 1e-5 and lr[-1] == pytest.approx(0.0, abs=1e-12)
+
+
 def test_fresh_robots_train_on_new_robots_every_epoch(robots: aaria.datasets.Dataset, monkeypatch: pytest.MonkeyPatch) -> None:
     """Every epoch draws new robots of the dataset's spec, seeded by the fit's seed and the epoch,
     and the run is deterministic; the dataset's validation split still picks the epoch."""

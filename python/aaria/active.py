@@ -94,28 +94,38 @@ def as_dataset(spec: dict[str, Any], layout: RecordLayout, data: np.ndarray, lab
     return Dataset(path=None, manifest=manifest, data=data, clean=data, labels=labels)
 
 
-def random_excitation(seeds: npt.ArrayLike, steps: int, slots: int) -> np.ndarray:
-    """``(len(seeds), steps, slots)`` actions in [-1, 1], each episode's from its own seed: per
-    joint a band-limited random signal (16 sinusoids up to a bandwidth drawn log-uniformly in
-    0.5-50 Hz, peak drawn in 0.3-1) plus, on half the episodes, white noise of a standard
-    deviation drawn in 0-1 (what PPO's exploration adds), clipped to [-1, 1]."""
-    t = (np.arange(steps) * 0.01)[:, None, None]
-    out = np.empty((len(np.atleast_1d(seeds)), steps, slots), np.float32)
-    for e, s in enumerate(np.atleast_1d(seeds)):
-        rng = np.random.default_rng([EXCITATION_ENTROPY, int(s)])
-        bandwidth = np.exp(rng.uniform(np.log(0.5), np.log(50.0), (slots, 1)))
-        freq, phase = rng.uniform(0, 1, (slots, 16)) * bandwidth, rng.uniform(0, 2 * np.pi, (slots, 16))
-        weight = rng.uniform(0, 1, (slots, 16))
-        weight *= rng.uniform(0.3, 1.0, (slots, 1)) / weight.sum(1, keepdims=True)
-        signal = (weight * np.sin(2 * np.pi * freq * t + phase)).sum(-1)
-        noise = rng.uniform(0, 1, slots) * (rng.uniform() < 0.5)
-        out[e] = np.clip(signal + noise * rng.standard_normal((steps, slots)), -1.0, 1.0)
-    return out
+class RandomExcitation:
+    """The excitation :func:`record` drives an episode with, each episode's from its own seed:
+    per joint a band-limited random signal (16 sinusoids up to a bandwidth drawn log-uniformly in
+    0.5-50 Hz, peak drawn in 0.3-1); on half the episodes white noise of a standard deviation
+    drawn in 0-1 on top (what PPO's exploration adds); on half (drawn apart) linear feedback of
+    the joint's position and velocity, gains drawn in ±2 (what a state-feedback policy adds);
+    clipped to [-1, 1]. ``self(obs, t)`` is the actions of step `t` for the rows of `obs`."""
+
+    def __init__(self, seeds: npt.ArrayLike, steps: int, layout: RecordLayout, q: tuple[int, int], qd: tuple[int, int]) -> None:
+        seeds = np.atleast_1d(seeds)
+        slots, t = layout.slots, (np.arange(steps) * 0.01)[:, None, None]
+        self.open_loop = np.empty((len(seeds), steps, slots), np.float32)
+        self.gains = np.zeros((len(seeds), 2, slots))
+        for e, s in enumerate(seeds):
+            rng = np.random.default_rng([EXCITATION_ENTROPY, int(s)])
+            bandwidth = np.exp(rng.uniform(np.log(0.5), np.log(50.0), (slots, 1)))
+            freq, phase = rng.uniform(0, 1, (slots, 16)) * bandwidth, rng.uniform(0, 2 * np.pi, (slots, 16))
+            weight = rng.uniform(0, 1, (slots, 16))
+            weight *= rng.uniform(0.3, 1.0, (slots, 1)) / weight.sum(1, keepdims=True)
+            noise = rng.uniform(0, 1, slots) * (rng.uniform() < 0.5)
+            self.open_loop[e] = (weight * np.sin(2 * np.pi * freq * t + phase)).sum(-1) + noise * rng.standard_normal((steps, slots))
+            self.gains[e] = rng.uniform(-2.0, 2.0, (2, slots)) * (rng.uniform() < 0.5)
+        self.q, self.qd = slice(*q), slice(*qd)
+
+    def __call__(self, obs: np.ndarray, t: int) -> np.ndarray:
+        feedback = self.gains[:, 0] * obs[:, self.q] + self.gains[:, 1] * obs[:, self.qd]
+        return np.clip(self.open_loop[:, t] + feedback, -1.0, 1.0).astype(np.float32)
 
 
 def record(spec: Any = SPEC, episodes: int = 1000, seed: int = 0, *, policy: Policy | None = None) -> Dataset:
     """`episodes` episodes of the environment (robots of env seeds ``seed, seed + 1, …``) under
-    :func:`random_excitation` (or `policy`: observations → actions, batched), recorded into an
+    :class:`RandomExcitation` (or `policy`: observations → actions, batched), recorded into an
     in-memory dataset; a diverged episode is flagged (``diverged``) and its record zero after."""
     if not is_integer(episodes) or not 1 <= episodes <= 100_000:
         raise ArgumentError(f"episodes: an integer from 1 to 100000, got {episodes!r}")
@@ -139,11 +149,11 @@ def _record_chunk(spec: dict[str, Any], n: int, seed: int, policy: Policy | None
     obs, _ = venv.reset(seed=seed)
     labels = episode_labels(venv, range(n), layout)
     steps = venv.native.episode_steps
-    actions = random_excitation(np.arange(seed, seed + n), steps, layout.slots) if policy is None else None
+    excite = RandomExcitation(np.arange(seed, seed + n), steps, layout, venv.layout["q"], venv.layout["qd"])
     data = np.zeros((n, steps, len(layout.channels)), np.float32)
     live = np.ones(n, dtype=bool)
     for t in range(steps):
-        action = actions[:, t] if actions is not None else np.asarray(policy(obs), np.float32)
+        action = excite(obs, t) if policy is None else np.asarray(policy(obs), np.float32)
         obs, _, terminated, truncated, info = venv.step(action)
         ended = terminated | truncated
         last = _last_observations(obs, ended, info)
@@ -280,8 +290,14 @@ def record_errors(estimator: Any, ds: Dataset) -> dict[str, np.ndarray]:
     ``"prior"``: the prior's middle's overall error on the same robots."""
     truth, mask, low, high = _truth(ds.labels)
     errors = group_errors(_loaded(estimator).predict(ds), truth, mask, low, high)
-    errors["prior"] = group_errors(np.broadcast_to((low + high) / 2, truth.shape), truth, mask, low, high)["overall"]
+    errors["prior"] = prior_errors(ds)["overall"]
     return errors
 
 
-__all__ = ["ENV_ID", "GROUPS", "RECORD_PARTS", "TARGETS", "ActiveReward", "as_dataset", "make_vec_env", "random_excitation", "record", "record_errors", "score"]
+def prior_errors(ds: Dataset) -> dict[str, np.ndarray]:
+    """Per-record group errors of the prior's middle on the robots of `ds` (:func:`record`'s)."""
+    truth, mask, low, high = _truth(ds.labels)
+    return group_errors(np.broadcast_to((low + high) / 2, truth.shape), truth, mask, low, high)
+
+
+__all__ = ["ENV_ID", "GROUPS", "RECORD_PARTS", "TARGETS", "ActiveReward", "as_dataset", "RandomExcitation", "make_vec_env", "prior_errors", "record", "record_errors", "score"]

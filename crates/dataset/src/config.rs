@@ -23,7 +23,7 @@
 
 use super::excitation::ProfileSpec;
 use aaria_robot::SpecError;
-use aaria_robot::motors::NoLoadSpeed;
+use aaria_robot::NoLoadSpeed;
 use aaria_robot::sample_value;
 use rand_pcg::Pcg64;
 use serde::Deserialize;

@@ -62,7 +62,7 @@ impl Episode {
             return Err(SpecError::invalid("robot.joints", "a robot has more joints than the channels hold"));
         }
         let back_emf = ctx.dataset.no_load_speed.back_emf(&ctx.setup.action, &bare);
-        let model = aaria_robot::motors::with_added_damping(bare, &back_emf)?;
+        let model = aaria_robot::with_added_damping(bare, &back_emf)?;
         let mut rng = Stream::Excitation.rng(seed);
         let mut profiles = Vec::with_capacity(ctx.dataset.copies.len());
         for (c, copy) in ctx.dataset.copies.iter().enumerate() {

@@ -9,7 +9,7 @@ use crate::observation::{ObsConfig, ObsLayout};
 use crate::sim::Shared;
 use crate::task::excite::Nominal;
 use crate::task::sysid::Prior;
-use aaria_robot::motors::NoLoadSpeed;
+use aaria_robot::NoLoadSpeed;
 use aaria_robot::{ImuConfig, RobotSpec, SensorSetup, SpecError, SpecFile};
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, PoisonError};

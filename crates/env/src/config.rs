@@ -31,7 +31,7 @@ pub enum TaskConfig {
     },
     /// Excite the robot for an estimator outside the environment (active identification): the
     /// action is the efforts only, each through the motor of the spec's
-    /// `excitation.no_load_speed` (required; see [`aaria_robot::motors`]); reward
+    /// `excitation.no_load_speed` (required; see [`aaria_robot::NoLoadSpeed`]); reward
     /// −effort_cost·mean(a²), the estimator's reward added by whoever runs it at the episode end.
     Active {
         /// Weight of the mean squared action in the reward.

@@ -17,7 +17,7 @@ use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, Tr
 use aaria_robot::MotionTargets;
 use aaria_robot::RobotDescription;
 use aaria_robot::SpecError;
-use aaria_robot::motors::{NoLoadSpeed, with_added_damping};
+use aaria_robot::{NoLoadSpeed, with_added_damping};
 use aaria_robot::{RobotSpec, Stream};
 use aaria_robot::{SensorSetup, SensorSuite};
 use rand::RngExt;

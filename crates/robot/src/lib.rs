@@ -25,7 +25,7 @@ mod description;
 mod error;
 mod export;
 mod imu_suite;
-pub mod motors;
+mod motors;
 mod mounts;
 mod nominal;
 mod sections;
@@ -48,6 +48,7 @@ pub use description::{
 pub use error::{SpecError, closest, from_json_text, unknown_message, with_suggestion};
 pub use export::{to_mjcf, to_urdf};
 pub use imu_suite::{ImuConfig, SensorProgress, SensorSetup, SensorSuite};
+pub use motors::{NoLoadSpeed, with_added_damping};
 pub use mounts::{
     DEFAULT_SECTION, Placement, body_motion, default_mounts, each_ideal_reading, ideal_readings, link_box,
 };

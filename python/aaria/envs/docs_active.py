@@ -96,7 +96,7 @@ state; no NaN is ever emitted.
 ## Info
 """
     + INFO_COMMON
-    + r"""| `"parameters"`      | float64 `(13,)` | the true payload mass, link masses and link lengths | yes | `step_labels` |
+    + r"""| `"parameters"`      | float64 `(13,)` | true payload mass, link masses, link lengths | yes | `step_labels` |
 | `"parameters_mask"` | bool `(13,)`    | which of them the robot has | yes | `step_labels` |
 | `"prior_low"`       | float64 `(13,)` | the low end of each quantity's prior range | yes | `step_labels` |
 | `"prior_high"`      | float64 `(13,)` | the high end of each quantity's prior range | yes | `step_labels` |

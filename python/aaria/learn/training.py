@@ -99,20 +99,24 @@ def train(
     epoch 0's are the stored ones) or a whole new split (fresh robots every epoch)."""
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
-    per_epoch = max(1, math.ceil(len(train_split.x) / recipe.batch_size))  # fresh splits: as many rows
+    start = time.perf_counter()
+    first = None if fresh_inputs is None else fresh_inputs(0)  # timed with epoch 0, as every draw
+    rows = len(first.x) if isinstance(first, Split) else len(train_split.x)  # a fresh set's, whatever its size
+    per_epoch = max(1, math.ceil(rows / recipe.batch_size))
     planned = recipe.epochs if recipe.epochs is not None else 10_000
     total = [planned * per_epoch]
     optimiser = torch.optim.AdamW(model.parameters(), lr=recipe.lr, weight_decay=recipe.weight_decay)
     scheduler = _schedule(optimiser, recipe, per_epoch, total)
-    history: dict[str, Any] = {"train_loss": [], "val_loss": [], "best_epoch": 0, "seconds": 0.0}
-    best, best_state, start = math.inf, None, time.perf_counter()
+    history: dict[str, Any] = {"train_loss": [], "val_loss": [], "lr": [], "best_epoch": 0, "seconds": 0.0}
+    best, best_state = math.inf, None
     epoch = 0
     while epoch < planned:
-        fresh = None if fresh_inputs is None else fresh_inputs(epoch)  # epoch 0 as well: timed like the rest
+        fresh = first if epoch == 0 else fresh_inputs(epoch) if fresh_inputs is not None else None
         data = fresh if isinstance(fresh, Split) else train_split
         x = fresh if isinstance(fresh, torch.Tensor) else data.x
         history["train_loss"].append(_one_epoch(model, x, data, optimiser, scheduler, recipe, rng))
         history["val_loss"].append(validation_loss(model, val) if len(val.x) else history["train_loss"][-1])
+        history["lr"].append(float(optimiser.param_groups[0]["lr"]))
         if epoch == 0 and recipe.budget is not None:
             fits = max(math.ceil(recipe.warmup) + 1, int(recipe.budget / max(time.perf_counter() - start, 1e-6)))
             planned = min(planned, fits)
