@@ -64,7 +64,7 @@ def test_a_record_is_the_episode_s_observations_in_channel_order() -> None:
     assert ds.data.shape == (3, 500, 99) and ds.channels[:2] == ["tau0", "tau1"] and ds.channels[-1] == "tool_z"
     env = aaria.AariaActiveEnv()
     layout = aaria.active.RecordLayout(env.layout)
-    excite = aaria.active.RandomExcitation([8], 500, layout, env.layout["q"], env.layout["qd"])
+    excite = aaria.active.RandomExcitation([8], 500, env.layout)
     obs, info = env.reset(seed=8)
     rows = []
     for t in range(500):

@@ -100,11 +100,12 @@ class RandomExcitation:
     0.5-50 Hz, peak drawn in 0.3-1); on half the episodes white noise of a standard deviation
     drawn in 0-1 on top (what PPO's exploration adds); on half (drawn apart) linear feedback of
     the joint's position and velocity, gains drawn in ±2 (what a state-feedback policy adds);
-    clipped to [-1, 1]. ``self(obs, t)`` is the actions of step `t` for the rows of `obs`."""
+    clipped to [-1, 1]. ``self(obs, t)`` is the actions of step `t` for the rows of `obs`, an
+    observation of `layout` (``{part: (start, end)}``)."""
 
-    def __init__(self, seeds: npt.ArrayLike, steps: int, layout: RecordLayout, q: tuple[int, int], qd: tuple[int, int]) -> None:
+    def __init__(self, seeds: npt.ArrayLike, steps: int, layout: dict[str, tuple[int, int]]) -> None:
         seeds = np.atleast_1d(seeds)
-        slots, t = layout.slots, (np.arange(steps) * 0.01)[:, None, None]
+        slots, t = layout["q"][1] - layout["q"][0], (np.arange(steps) * 0.01)[:, None, None]
         self.open_loop = np.empty((len(seeds), steps, slots), np.float32)
         self.gains = np.zeros((len(seeds), 2, slots))
         for e, s in enumerate(seeds):
@@ -116,7 +117,7 @@ class RandomExcitation:
             noise = rng.uniform(0, 1, slots) * (rng.uniform() < 0.5)
             self.open_loop[e] = (weight * np.sin(2 * np.pi * freq * t + phase)).sum(-1) + noise * rng.standard_normal((steps, slots))
             self.gains[e] = rng.uniform(-2.0, 2.0, (2, slots)) * (rng.uniform() < 0.5)
-        self.q, self.qd = slice(*q), slice(*qd)
+        self.q, self.qd = slice(*layout["q"]), slice(*layout["qd"])
 
     def __call__(self, obs: np.ndarray, t: int) -> np.ndarray:
         feedback = self.gains[:, 0] * obs[:, self.q] + self.gains[:, 1] * obs[:, self.qd]
@@ -149,7 +150,7 @@ def _record_chunk(spec: dict[str, Any], n: int, seed: int, policy: Policy | None
     obs, _ = venv.reset(seed=seed)
     labels = episode_labels(venv, range(n), layout)
     steps = venv.native.episode_steps
-    excite = RandomExcitation(np.arange(seed, seed + n), steps, layout, venv.layout["q"], venv.layout["qd"])
+    excite = RandomExcitation(np.arange(seed, seed + n), steps, venv.layout)
     data = np.zeros((n, steps, len(layout.channels)), np.float32)
     live = np.ones(n, dtype=bool)
     for t in range(steps):
@@ -178,11 +179,13 @@ def _last_observations(obs: np.ndarray, ended: np.ndarray, info: dict[str, Any])
 
 class ActiveReward(VectorWrapper):
     """Keeps each sub-env's record and, on the step its episode ends, adds ``e_prior − e`` to its
-    reward (and sets ``info["reward_estimate"]``, 0 on every other step, to it): `e` is the overall normalised error (``aaria.sysid.group_errors``) of `estimator`'s
-    estimates from the record, ``e_prior`` that of the prior's middle for the same robot.
-    ``info["estimate_error"]`` and ``info["prior_error"]`` carry both (for the ending envs).
-    The environment must be an :class:`~aaria.envs.AariaVectorEnv` of ``AariaActive-v0``'s task in
-    ``SAME_STEP`` autoreset mode."""
+    reward (and sets ``info["reward_estimate"]``, 0 on every other step, to it): `e` is the
+    overall normalised error (``aaria.sysid.group_errors``) of `estimator`'s estimates from the
+    record, ``e_prior`` that of the prior's middle for the same robot; ``info["estimate_error"]``
+    and ``info["prior_error"]`` carry both for the envs whose episode ends. An episode cut short
+    by a divergence is scored on the record it has (zero after). The environment must be an
+    :class:`~aaria.envs.AariaVectorEnv` of ``AariaActive-v0``'s task in ``SAME_STEP`` autoreset
+    mode; a reset with ``options={"reset_mask": m}`` restarts the records of the envs in `m`."""
 
     def __init__(self, env: AariaVectorEnv, estimator: Any) -> None:
         super().__init__(env)
@@ -203,9 +206,19 @@ class ActiveReward(VectorWrapper):
 
     def reset(self, *, seed: Any = None, options: Any = None) -> tuple[np.ndarray, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)
-        self._labels = episode_labels(self.env, range(self.num_envs), self.layout)
-        self._t[:] = 0
+        mask = (options or {}).get("reset_mask")
+        if mask is None or not self._labels:
+            self._labels = episode_labels(self.env, range(self.num_envs), self.layout)
+            self._data[:], self._t[:] = 0.0, 0
+        else:
+            self._restart(np.flatnonzero(mask))
         return obs, info
+
+    def _restart(self, envs: np.ndarray) -> None:
+        """New records for `envs`, whose episodes have just begun: their labels read again."""
+        for key, value in episode_labels(self.env, envs, self.layout).items():
+            self._labels[key][envs] = value
+        self._data[envs], self._t[envs] = 0.0, 0
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(actions)
@@ -224,11 +237,7 @@ class ActiveReward(VectorWrapper):
             for key, value in (("estimate_error", estimate), ("prior_error", prior)):
                 info[key], info[f"_{key}"] = np.zeros(self.num_envs), ended
                 info[key][done] = value
-            fresh = episode_labels(self.env, done, self.layout)
-            for key, value in fresh.items():
-                self._labels[key][done] = value
-            self._data[done] = 0.0
-            self._t[done] = 0
+            self._restart(done)
         return obs, reward, terminated, truncated, info
 
     def _errors(self, envs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -300,4 +309,17 @@ def prior_errors(ds: Dataset) -> dict[str, np.ndarray]:
     return group_errors(np.broadcast_to((low + high) / 2, truth.shape), truth, mask, low, high)
 
 
-__all__ = ["ENV_ID", "GROUPS", "RECORD_PARTS", "TARGETS", "ActiveReward", "as_dataset", "RandomExcitation", "make_vec_env", "prior_errors", "record", "record_errors", "score"]
+__all__ = [
+    "ENV_ID",
+    "GROUPS",
+    "RECORD_PARTS",
+    "TARGETS",
+    "ActiveReward",
+    "as_dataset",
+    "RandomExcitation",
+    "make_vec_env",
+    "prior_errors",
+    "record",
+    "record_errors",
+    "score",
+]
