@@ -60,7 +60,9 @@ def train_estimator(path: Path, epochs: int, fresh: int, seed: int = 0) -> aaria
     return est
 
 
-def train_ppo(estimator: aaria.learn.Estimator, setup: str, timesteps: int, seed: int) -> aaria.active.Policy:
+def train_ppo(estimator: aaria.learn.Estimator, setup: str, timesteps: int, seed: int) -> tuple[aaria.active.Policy, aaria.active.Policy]:
+    """PPO's deterministic policy (the mean action) and its sampled one (the exploration it
+    trained with)."""
     torch.manual_seed(seed)
     env = aaria.active.make_vec_env(estimator, n_envs=32, seed=seed)
     update = PPO_SETUPS[setup]
@@ -70,7 +72,13 @@ def train_ppo(estimator: aaria.learn.Estimator, setup: str, timesteps: int, seed
     model.learn(total_timesteps=timesteps)
     if isinstance(env, VecNormalize):
         env.training = False
-    return aaria.sb3.model_policy(model)
+
+    def sampled(obs: np.ndarray) -> np.ndarray:
+        if isinstance(env, VecNormalize):
+            obs = env.normalize_obs(obs)
+        return np.asarray(model.predict(obs, deterministic=False)[0], np.float32)
+
+    return aaria.sb3.model_policy(model), sampled
 
 
 def row(name: str, errors: dict[str, np.ndarray], cells: list[str]) -> str:
@@ -115,9 +123,10 @@ def main() -> None:
     for setup in args.ppo:
         for seed in args.seeds:
             t = time.perf_counter()
-            policy = train_ppo(estimator, setup, args.timesteps, seed)
-            errors = aaria.active.score(policy, estimator)
-            print(row(f"PPO {setup}, seed {seed}", errors, [f"{args.timesteps:,} steps", f"{time.perf_counter() - t:.0f} s"]), flush=True)
+            mean, sampled = train_ppo(estimator, setup, args.timesteps, seed)
+            cells = [f"{args.timesteps:,} steps", f"{time.perf_counter() - t:.0f} s"]
+            print(row(f"PPO {setup}, seed {seed}, mean action", aaria.active.score(mean, estimator), cells), flush=True)
+            print(row(f"PPO {setup}, seed {seed}, sampled actions", aaria.active.score(sampled, estimator), cells), flush=True)
 
 
 if __name__ == "__main__":

@@ -105,3 +105,21 @@ def test_the_reward_of_an_episode_s_end_is_the_estimator_s_gain_on_its_record(es
     errors = aaria.active.record_errors(estimator, aaria.active.record(episodes=4, seed=900, policy=policy))
     np.testing.assert_allclose(total, errors["prior"] - errors["overall"], rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose([i["estimate_error"] for i in ends], errors["overall"], rtol=1e-5)
+
+
+def test_a_partial_reset_restarts_only_the_records_it_names(estimator: aaria.learn.Estimator) -> None:
+    from gymnasium.vector import AutoresetMode
+
+    venv = aaria.active.ActiveReward(aaria.AariaVectorEnv(num_envs=2, spec="aaria-active-v0", autoreset_mode=AutoresetMode.SAME_STEP), estimator)
+    venv.reset(seed=[300, 301])
+    zero = np.zeros((2, 6), np.float32)
+    for _ in range(100):
+        venv.step(zero)
+    venv.reset(seed=[400, None], options={"reset_mask": np.array([True, False])})
+    ended = {}
+    for _ in range(400):
+        _, reward, _, truncated, info = venv.step(zero)
+        ended = {i: reward[i] for i in np.flatnonzero(truncated)} or ended
+    assert list(ended) == [1], "env 1 ends after its 500 steps, env 0 (restarted) 100 steps later"
+    errors = aaria.active.record_errors(estimator, aaria.active.record(episodes=1, seed=301, policy=lambda o: np.zeros((len(o), 6), np.float32)))
+    assert ended[1] == pytest.approx(errors["prior"][0] - errors["overall"][0], rel=1e-5)

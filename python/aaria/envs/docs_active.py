@@ -93,6 +93,17 @@ integrator steps each).
 A step whose simulation diverges is truncated with `info["diverged"] = True` and the last finite
 state; no NaN is ever emitted.
 
+## Baselines
+The estimator's overall error on the 256 held-out robots (env seeds 50 000–50 255;
+`aaria.active.score`, `python examples/active_identification.py`; docs/envs.md has every group):
+
+| Policy | Overall error |
+|--------|---------------|
+| prior's middle | 0.269 |
+| no excitation | 0.136 |
+| random actions | 0.134 |
+| PPO `MlpPolicy`, 1 M steps (two seeds) | 0.156 / 0.159 |
+
 ## Info
 """
     + INFO_COMMON
