@@ -22,8 +22,8 @@
 //! out) the excitation is an ideal effort source.
 
 use super::excitation::ProfileSpec;
-use aaria_robot::SpecError;
 use aaria_robot::NoLoadSpeed;
+use aaria_robot::SpecError;
 use aaria_robot::sample_value;
 use rand_pcg::Pcg64;
 use serde::Deserialize;
