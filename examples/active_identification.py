@@ -6,6 +6,7 @@ middle: rows of the identification leaderboard (docs/envs.md).
 
 Run: python examples/active_identification.py [--estimator-epochs 24] [--fresh 8000]
          [--timesteps 1000000] [--ppo generic tuned] [--seeds 0] [--out data] [--retrain]
+     python examples/active_identification.py --compare-excitations   (~16 min)
 
 The estimator is written to OUT/active-estimator.pt and reused by later runs (``--retrain``
 trains it again). Every score is the estimator's overall normalised error on one episode's record
@@ -15,6 +16,7 @@ of the policy (0 = exact; the prior's middle about 0.27), mean ± standard error
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 import time
 from pathlib import Path
@@ -24,6 +26,7 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
+import aaria
 import aaria.active
 import aaria.learn
 import aaria.sb3
@@ -81,6 +84,28 @@ def train_ppo(estimator: aaria.learn.Estimator, setup: str, timesteps: int, seed
     return aaria.sb3.model_policy(model), sampled
 
 
+def compare_excitations(seed: int = 0) -> None:
+    """Does excitation help a learned estimator? Small estimators (2 000 base records, 2 000 new
+    robots an epoch, 6 epochs), each trained and scored (512 robots of env seeds 70 000 on) on
+    records of one excitation, at the shipped motor speed and at four times it."""
+    for speed in (2 * np.pi, 8 * np.pi):
+        spec = aaria.load_spec(aaria.active.SPEC)
+        spec["excitation"]["no_load_speed"] = {"revolute": speed, "prismatic": speed / (2 * np.pi)}
+        for name, policy in (("no excitation", lambda obs: np.zeros((len(obs), 6), np.float32)), ("RandomExcitation", None)):
+            draw = functools.partial(_record_with, policy=policy)
+            t = time.perf_counter()
+            est = aaria.learn.fit(
+                draw(spec, 2000, seed=0), list(aaria.active.TARGETS), model="in-context", seed=seed, epochs=6, fresh_robots=2000, draw=draw, progress=False
+            )
+            errors = aaria.active.record_errors(est, draw(spec, 512, seed=70_000))
+            stats = f"{errors['overall'].mean():.3f} ± {errors['overall'].std(ddof=1) / np.sqrt(512):.3f}"
+            print(f"| {name} | ω₀ = {speed:.2f} rad/s | {stats} | {errors['prior'].mean():.3f} | {time.perf_counter() - t:.0f} s |", flush=True)
+
+
+def _record_with(spec: dict, episodes: int, seed: int = 0, *, policy: aaria.active.Policy | None) -> aaria.datasets.Dataset:
+    return aaria.active.record(spec, episodes, seed, policy=policy)
+
+
 def row(name: str, errors: dict[str, np.ndarray], cells: list[str]) -> str:
     groups = ["payload", "link masses", "link lengths", "overall"]
     stats = [f"{errors[g].mean():.3f} ± {errors[g].std(ddof=1) / np.sqrt(errors[g].size):.3f}" for g in groups]
@@ -97,8 +122,12 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--out", default="data")
     parser.add_argument("--retrain", action="store_true")
+    parser.add_argument("--compare-excitations", action="store_true", help="only the small no-excitation / random-excitation estimators")
     args = parser.parse_args()
     torch.set_num_threads(1)
+    if args.compare_excitations:
+        compare_excitations()
+        return
     path = Path(args.out) / "active-estimator.pt"
     path.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
