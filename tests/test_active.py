@@ -123,3 +123,13 @@ def test_a_partial_reset_restarts_only_the_records_it_names(estimator: aaria.lea
     assert list(ended) == [1], "env 1 ends after its 500 steps, env 0 (restarted) 100 steps later"
     errors = aaria.active.record_errors(estimator, aaria.active.record(episodes=1, seed=301, policy=lambda o: np.zeros((len(o), 6), np.float32)))
     assert ended[1] == pytest.approx(errors["prior"][0] - errors["overall"][0], rel=1e-5)
+
+
+def test_an_estimator_of_another_spec_is_refused_at_once(estimator: aaria.learn.Estimator) -> None:
+    from gymnasium.vector import AutoresetMode
+
+    spec = aaria.load_spec("aaria-active-v0")
+    spec["simulation"]["duration"] = 2.0
+    venv = aaria.AariaVectorEnv(num_envs=2, spec=spec, autoreset_mode=AutoresetMode.SAME_STEP)
+    with pytest.raises(aaria.learn.SpecMismatchError, match="trained on records of spec"):
+        aaria.active.ActiveReward(venv, estimator)

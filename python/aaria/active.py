@@ -199,6 +199,8 @@ class ActiveReward(VectorWrapper):
         self._data = np.zeros((env.num_envs, self._steps, len(self.layout.channels)), np.float32)
         self._t = np.zeros(env.num_envs, dtype=np.int64)
         self._labels: dict[str, np.ndarray] = {}
+        if hasattr(self.estimator, "check"):  # another spec's estimator: refused now, not 500 steps on
+            self.estimator.check(as_dataset(self._spec, self.layout, self._data[:0], {}))
 
     @property
     def native(self) -> Any:
