@@ -195,9 +195,9 @@ class ActiveReward(VectorWrapper):
         self.layout = RecordLayout(env.layout)
         self.autoreset_mode = env.autoreset_mode
         self._spec = json.loads(env.spec_text)
-        self._steps = env.native.episode_steps
-        self._data = np.zeros((env.num_envs, self._steps, len(self.layout.channels)), np.float32)
+        self._data = np.zeros((env.num_envs, env.native.episode_steps, len(self.layout.channels)), np.float32)
         self._t = np.zeros(env.num_envs, dtype=np.int64)
+        self._envs = np.arange(env.num_envs)
         self._labels: dict[str, np.ndarray] = {}
         if hasattr(self.estimator, "check"):  # another spec's estimator: refused now, not 500 steps on
             self.estimator.check(as_dataset(self._spec, self.layout, self._data[:0], {}))
@@ -226,8 +226,7 @@ class ActiveReward(VectorWrapper):
         obs, reward, terminated, truncated, info = self.env.step(actions)
         ended = terminated | truncated
         last = _last_observations(obs, ended, info)
-        rows = np.flatnonzero(self._t < self._steps)
-        self._data[rows, self._t[rows]] = self.layout.rows(last[rows])
+        self._data[self._envs, self._t] = self.layout.rows(last)  # an episode ends on its last sample
         self._t += 1
         if ended.any():
             done = np.flatnonzero(ended)
@@ -245,15 +244,8 @@ class ActiveReward(VectorWrapper):
     def _errors(self, envs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The overall normalised error of the estimator and of the prior's middle for `envs`."""
         labels = {k: v[envs] for k, v in self._labels.items()}
-        ds = as_dataset(self._spec, self.layout, self._data[envs], labels)
-        return overall_errors(self.estimator.predict(ds), labels)
-
-
-def overall_errors(estimates: np.ndarray, labels: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """The overall normalised error of `estimates` (``(n, 13)``) and of the prior's middle."""
-    truth, mask, low, high = _truth(labels)
-    middle = np.broadcast_to((low + high) / 2, truth.shape)
-    return group_errors(estimates, truth, mask, low, high)["overall"], group_errors(middle, truth, mask, low, high)["overall"]
+        errors = record_errors(self.estimator, as_dataset(self._spec, self.layout, self._data[envs], labels))
+        return errors["overall"], errors["prior"]
 
 
 def _truth(labels: dict[str, np.ndarray]) -> tuple[np.ndarray, ...]:

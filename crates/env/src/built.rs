@@ -74,13 +74,8 @@ fn motors_of(task: &TaskConfig, file: &SpecFile) -> Result<Option<NoLoadSpeed>, 
     if !matches!(task, TaskConfig::Active { .. }) {
         return Ok(None);
     }
-    match NoLoadSpeed::from_file(file)? {
-        Some(speeds) => Ok(Some(speeds)),
-        None => Err(SpecError::invalid(
-            "excitation.no_load_speed",
-            "the active task drives its joints through motors: give their no-load speeds",
-        )),
-    }
+    let message = "the active task drives its joints through motors: give their no-load speeds";
+    NoLoadSpeed::from_file(file)?.map(Some).ok_or_else(|| SpecError::invalid("excitation.no_load_speed", message))
 }
 
 #[cfg(test)]

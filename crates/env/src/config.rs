@@ -93,6 +93,14 @@ impl TaskConfig {
     }
 }
 
+impl TaskConfig {
+    /// Whether the environment keeps an estimate whose error it reports (identification and
+    /// excitation; the active task's estimator runs outside it).
+    pub fn keeps_estimate(&self) -> bool {
+        matches!(self, TaskConfig::Sysid { .. } | TaskConfig::Excite { .. })
+    }
+}
+
 impl Default for TaskConfig {
     fn default() -> Self {
         TaskConfig::Reach { effort_cost: default_effort_cost() }

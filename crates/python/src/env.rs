@@ -262,9 +262,7 @@ impl PyBatch {
     /// (identification and excitation; the active task's estimator runs outside it).
     #[getter]
     fn estimates(&self) -> bool {
-        self.with(|b| {
-            !matches!(b.config().task, aaria_env::TaskConfig::Reach { .. } | aaria_env::TaskConfig::Active { .. })
-        })
+        self.with(|b| b.config().task.keeps_estimate())
     }
 
     /// The last step's reward terms `(task, ctrl)`, each `(num_envs,)` float64; their sum is the
@@ -318,17 +316,16 @@ impl PyBatch {
     #[pyo3(signature = (i, robot=true))]
     fn labels<'py>(&self, py: Python<'py>, i: usize, robot: bool) -> PyResult<Bound<'py, PyDict>> {
         self.check_index(i)?;
-        let active = self.with(|b| matches!(b.config().task, aaria_env::TaskConfig::Active { .. }));
-        let (robot, dof, target, truth, error, prior, sensors, excite) = self.with(|b| -> PyResult<_> {
+        let reports_error = self.estimates();
+        let (robot, dof, target, truth, error, prior, sensors) = self.with(|b| -> PyResult<_> {
             let s = b.sim(i);
-            let excite = s.estimator().is_some();
             let prior = b.prior().map(|p| (p.lo[..p.n_estimates()].to_vec(), p.hi[..p.n_estimates()].to_vec()));
             let sensors = s.sensors().map(|x| (x.mounts().to_vec(), x.slots().to_vec(), x.mask.len(), x.noise_seed));
             let error = s.estimate_error;
             let (values, valid) = s.truth();
             let truth = (values.to_vec(), valid.to_vec());
             let robot = robot.then(|| s.robot_json()).transpose().map_err(py_err)?;
-            Ok((robot, s.dof(), s.target().to_array(), truth, error, prior, sensors, excite))
+            Ok((robot, s.dof(), s.target().to_array(), truth, error, prior, sensors))
         })?;
         let dict = PyDict::new(py);
         if let Some((mounts, slots, n_slots, noise_seed)) = sensors {
@@ -340,7 +337,6 @@ impl PyBatch {
         }
         dict.set_item("dof", dof)?;
         dict.set_item("target", output(py, target.to_vec(), None, &[3]))?;
-        let reports_error = (prior.is_some() && !active) || excite;
         if let Some((lo, hi)) = prior {
             let n = truth.0.len();
             dict.set_item("parameters", output(py, truth.0, None, &[n]))?;

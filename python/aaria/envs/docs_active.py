@@ -3,7 +3,8 @@ the code by ``tests/test_env_docs.py`` as the other ids' are."""
 
 from __future__ import annotations
 
-from aaria.envs.docs import ENV_ARGUMENTS, IMU_NOTES, INFO_COMMON, INFO_NOTES, PICKLING, RESET_OPTIONS, ROBOTS
+from aaria.envs.docs import ENV_ARGUMENTS, IMU_NOTES, INFO_COMMON, INFO_NOTES, PICKLING, RESET_OPTIONS, ROBOTS, section_of
+from aaria.envs.docs_sysid import AARIA_V0
 
 AARIA_ACTIVE_V0 = (
     ROBOTS.format(
@@ -78,22 +79,10 @@ The total reward is: ***reward*** *=* *reward_estimate + reward_ctrl*, both in `
 - *reward_ctrl* = $-c\,\frac{1}{n}\sum_{k<n} a_k^2$ with $c$ = `task.effort_cost` = 0 (the motors
   bound the effort) and $n$ the robot's joints (`info["dof"]`).
 
-## Starting State
-Each joint uniform in ±0.1 rad or m (within its limits), at rest. The robot comes from the structure
-stream, the initial state from the initial-state stream and the sensors from the noise stream of the
-episode seed. `info["target"]` is drawn as in `AariaReach-v0` but plays no part in this task. See
-*Reset Options* to fix the robot, some of its parameters or the initial state.
-
-## Episode End
-### Termination
-The environment never terminates.
-### Truncation
-After `simulation.duration` = 5 s: 500 steps (control steps of 0.01 s, 4 × 2.5 ms exponential
-integrator steps each).
-A step whose simulation diverges is truncated with `info["diverged"] = True` and the last finite
-state; no NaN is ever emitted.
-
-## Baselines
+"""
+    + section_of(AARIA_V0, "Starting State")
+    + section_of(AARIA_V0, "Episode End")
+    + r"""## Baselines
 The estimator's overall error on the 256 held-out robots (env seeds 50 000–50 255;
 `aaria.active.score`, `python examples/active_identification.py`; docs/envs.md has every group):
 

@@ -111,7 +111,7 @@ def train(
     best, best_state = math.inf, None
     epoch = 0
     while epoch < planned:
-        fresh = first if epoch == 0 else fresh_inputs(epoch) if fresh_inputs is not None else None
+        fresh = first if epoch == 0 or fresh_inputs is None else fresh_inputs(epoch)
         data = fresh if isinstance(fresh, Split) else train_split
         x = fresh if isinstance(fresh, torch.Tensor) else data.x
         history["train_loss"].append(_one_epoch(model, x, data, optimiser, scheduler, recipe, rng))
