@@ -1,4 +1,4 @@
-"""Writes the robot presets, python/aaria/presets/*.json, from their published tables.
+"""Writes the robot presets, crates/robot/presets/*.json, from their published tables.
 
 Run: python scripts/make_presets.py   (needs `pip install example-robot-data` for the UR5's URDF)
 
@@ -21,7 +21,7 @@ from typing import Any
 
 import aaria
 
-OUT = Path(__file__).resolve().parents[1] / "python" / "aaria" / "presets"
+OUT = Path(__file__).resolve().parents[1] / "crates" / "robot" / "presets"
 PI = math.pi
 
 # --- Franka Emika Panda -------------------------------------------------------------------------

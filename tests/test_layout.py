@@ -158,3 +158,28 @@ def test_the_python_package_has_no_import_cycle_between_its_subpackages() -> Non
         deps.discard("aaria")  # the package root only re-exports; importing it is importing the API
     cycles = strongly_connected(graph)
     assert not cycles, f"subpackages that import each other: {cycles}"
+
+
+def test_the_native_module_never_calls_into_the_python_package() -> None:
+    """The native module reads specs, robots and URDFs itself (crates/python/src/sources.rs, the
+    robot's source resolved by crates/robot/src/resolve.rs): it imports no module of the `aaria`
+    package (numpy's are fine; the exception classes of `aaria.errors` are bound by
+    `import_exception!`, not called)."""
+    calls = re.compile(r"""\.import\(\s*"aaria""")
+    found = [
+        f"{p.relative_to(ROOT)}:{n}"
+        for p in sorted((ROOT / "crates" / "python" / "src").rglob("*.rs"))
+        for n, line in enumerate(p.read_text().splitlines(), 1)
+        if calls.search(line)
+    ]
+    assert not found, f"native calls into the Python package: {found}"
+
+
+def test_a_spec_names_its_robot_in_one_place() -> None:
+    """`preset` and `urdf` robot sections are resolved in crates/robot/src/resolve.rs only: no
+    Python module reads a preset file or turns a preset or URDF into a nominal robot itself."""
+    found = [
+        str(p.relative_to(ROOT)) for p in sorted(PACKAGE.rglob("*.py")) if re.search(r'\[\s*"nominal"\s*\]\s*=|"preset"\s+in\s', p.read_text())
+    ]
+    assert not found, f"robot sections resolved outside crates/robot/src/resolve.rs: {found}"
+    assert not list(PACKAGE.glob("presets/*.json")), "the presets are crates/robot/presets/*.json, embedded in the core"

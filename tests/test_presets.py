@@ -43,7 +43,7 @@ def test_shipped_presets_are_what_the_script_writes() -> None:
     for build in (make.panda, make.puma560, make.ur5):
         written = build()
         shipped = aaria.presets.preset(written["name"])
-        assert json.loads(json.dumps(written)) == shipped, f"python/aaria/presets/{written['name']}.json is stale: run scripts/make_presets.py"
+        assert json.loads(json.dumps(written)) == shipped, f"crates/robot/presets/{written['name']}.json is stale: run scripts/make_presets.py"
     assert aaria.Robot.presets() == ["panda", "puma560", "ur5"] == aaria.presets.preset_names()
     for name in aaria.Robot.presets():
         assert "description" in aaria.presets.preset(name) and len(aaria.presets.preset(name)["description"]) > 200

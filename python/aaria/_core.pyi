@@ -6,7 +6,7 @@ from typing import Any, Literal, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Batch", "DatasetGenerator", "Imu", "Robot", "__version__", "_panic_for_tests", "check_spec"]
+__all__ = ["Batch", "DatasetGenerator", "Imu", "Robot", "__version__", "_panic_for_tests", "check_spec", "json_dumps", "resolve_spec"]
 __version__: str
 
 _Array = npt.ArrayLike
@@ -15,6 +15,15 @@ _Source = str | PathLike[str] | dict[str, Any]
 
 def check_spec(spec: str) -> None:
     """Checks a whole spec (JSON text) as every consumer reads it; raises SpecError."""
+
+def resolve_spec(text: str, folder: str | PathLike[str] | None = None, robot: Any = None, observation: Any = None) -> str:
+    """The spec ``text`` (of a file in ``folder``) with its robot resolved (a ``preset`` or a
+    ``urdf`` becomes the ``nominal`` robot) and the overrides applied (``robot`` a robot section
+    or a preset's name, ``observation`` part names or a section), as JSON text; raises SpecError."""
+
+def json_dumps(value: Any) -> str:
+    """JSON text of a Python value (numpy numbers and arrays as numbers and lists); a value JSON
+    cannot hold is a SpecError at its path."""
 
 def _panic_for_tests(message: str, held_gil: bool) -> None:
     """Panics inside the boundary's net (with or without the GIL held): raises InternalError."""
@@ -39,6 +48,10 @@ class Robot:
     @staticmethod
     def presets() -> list[str]:
         """Names of the presets: ``["panda", "puma560", "ur5"]``."""
+
+    @staticmethod
+    def preset_text(name: str) -> str:
+        """The preset file ``name`` as JSON text: ``name``, ``description``, ``robot``."""
 
     @staticmethod
     def sample(spec: _Source, seed: int | None = None) -> Robot:

@@ -2,60 +2,19 @@
 
 from __future__ import annotations
 
-import json
-import math
 import os
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from aaria.errors import SpecError
-
-
-def _first_not_json(value: Any, path: str = "") -> tuple[str, str] | None:
-    """The path of the first value in `value` that JSON cannot hold, and why: a non-finite
-    number, or a value that is not a number, text, bool, None, list or dict with text keys
-    (numpy scalars and arrays are numbers and lists)."""
-    if isinstance(value, np.ndarray):
-        value = value.tolist()
-    elif isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return path or ".", "must be finite"
-    if value is None or isinstance(value, (str, bool, int, float)):
-        return None
-    if isinstance(value, dict):
-        for key, item in value.items():
-            if not isinstance(key, str):
-                return path or ".", f"has a key {key!r} that is not text"
-            found = _first_not_json(item, f"{path}.{key}" if path else key)
-            if found:
-                return found
-        return None
-    if isinstance(value, (list, tuple)):
-        for i, item in enumerate(value):
-            found = _first_not_json(item, f"{path}[{i}]")
-            if found:
-                return found
-        return None
-    return path or ".", f"cannot be JSON ({type(value).__name__})"
-
-
-def _plain(value: Any) -> Any:
-    """numpy scalars and arrays as the Python numbers and lists JSON writes."""
-    if isinstance(value, (np.ndarray, np.generic)):
-        return value.tolist()
-    raise TypeError(f"{type(value).__name__} is not JSON")
 
 
 def dumps(document: Any) -> str:
     """JSON text of a document given as Python values (numpy numbers and arrays allowed); a
     value JSON cannot hold is a :class:`SpecError` at its path."""
-    bad = _first_not_json(document)
-    if bad:
-        raise _error(*bad)
-    return json.dumps(document, default=_plain)
+    from aaria import _core
+
+    return _core.json_dumps(document)
 
 
 def _error(path: str, message: str) -> SpecError:
@@ -97,12 +56,3 @@ def json_text(source: Any) -> str:
     if isinstance(source, (str, os.PathLike)):
         return _read_text(Path(source), ".", "JSON text (which starts with '{')", " (a JSON spec is)")
     raise _error(".", f"expected JSON text, a dict or a path, got {type(source).__name__}")
-
-
-def urdf_text(source: Any) -> str:
-    """URDF text of ``source``: XML text (starting with ``<``) or a path (str or PathLike) to a file."""
-    if isinstance(source, str) and source.lstrip(_BLANK).startswith("<"):
-        return source.lstrip(_BLANK)
-    if isinstance(source, (str, os.PathLike)):
-        return _read_text(Path(source), "urdf", "URDF text (which starts with '<')", "")
-    raise _error("urdf", f"expected URDF text or a path, got {type(source).__name__}")

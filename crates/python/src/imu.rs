@@ -3,7 +3,7 @@
 use crate::arrays::{output, real_f64_array};
 use crate::errors::{CoreError, classes, py_err};
 use crate::guard::detached;
-use crate::robot::json_text;
+use crate::sources::json_text;
 use aaria_imu::glam::DVec3;
 use aaria_imu::{Components, Imu, ImuOptions, ImuSpec, PRESET_NAMES, Progress};
 use numpy::{PyArrayDyn, PyUntypedArrayMethods};
@@ -35,7 +35,6 @@ impl PyImu {
     #[pyo3(signature = (preset="adis16485".to_string(), rate_hz=100.0, seed=None, sensor=None, spec=None, components=None, decimation=None),
         text_signature = "(preset='adis16485', rate_hz=100.0, seed=None, sensor=None, spec=None, components=None, decimation=None)")]
     fn new(
-        py: Python<'_>,
         #[pyo3(from_py_with = crate::args::named::preset)] preset: String,
         #[pyo3(from_py_with = crate::args::named::rate_hz)] rate_hz: f64,
         seed: Option<&Bound<'_, PyAny>>,
@@ -49,11 +48,11 @@ impl PyImu {
         let decimation = crate::args::integer_or(decimation, "decimation", usize::MAX as u64, 1)? as usize;
         let custom = spec.is_some();
         let spec = match spec {
-            Some(s) => parse_json(&json_text(py, s)?, "spec")?,
+            Some(s) => parse_json(&json_text(s)?, "spec")?,
             None => ImuSpec::preset(&preset).map_err(py_err)?,
         };
         let components = match components {
-            Some(c) => parse_json::<Components>(&json_text(py, c)?, "components")?,
+            Some(c) => parse_json::<Components>(&json_text(c)?, "components")?,
             None => Components::ALL,
         };
         let options = ImuOptions { rate_hz, decimation, seed, sensor, components };

@@ -11,6 +11,7 @@ mod imu;
 mod kernels;
 mod robot;
 mod sensors;
+mod sources;
 
 use pyo3::prelude::*;
 
@@ -51,6 +52,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::PyBatch>()?;
     m.add_class::<dataset::PyDatasetGenerator>()?;
     m.add_function(wrap_pyfunction!(check_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(sources::resolve_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(sources::json_dumps, m)?)?;
+    sources::locate_shipped_specs(m);
     m.add_function(wrap_pyfunction!(guard::_panic_for_tests, m)?)?;
     Ok(())
 }

@@ -125,8 +125,8 @@ impl PyRobot {
 
     /// Builds a robot from its JSON description: a JSON string, a dict, or a path to a file.
     #[staticmethod]
-    fn from_json(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let text = json_text(py, source)?;
+    fn from_json(source: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let text = crate::sources::json_text(source)?;
         Self::_from_json_text(&text)
     }
 
@@ -142,7 +142,7 @@ impl PyRobot {
         tip: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (base, tip) = (crate::args::link_name(base, "base")?, crate::args::link_name(tip, "tip")?);
-        let text: String = py.import("aaria._json")?.call_method1("urdf_text", (source,))?.extract()?;
+        let text = crate::sources::urdf_source(source)?;
         // A large URDF takes seconds in the XML parser, which cannot look at a stop flag: Ctrl-C
         // returns at once and the parse ends by itself (its time bounded by the size limit).
         let description =
@@ -153,24 +153,31 @@ impl PyRobot {
     /// A published arm (`Robot.presets()`: `panda`, `puma560`, `ur5`), its sources cited in
     /// `aaria.presets.preset(name)["description"]`.
     #[staticmethod]
-    fn preset(py: Python<'_>, #[pyo3(from_py_with = crate::args::named::name)] name: String) -> PyResult<Self> {
-        let text: String = py.import("aaria.presets")?.call_method1("robot_json", (name,))?.extract()?;
-        Self::_from_json_text(&text)
+    fn preset(#[pyo3(from_py_with = crate::args::named::name)] name: String) -> PyResult<Self> {
+        Self::build(aaria_robot::preset_robot(&name).map_err(py_err)?)
     }
 
     /// Names of the presets.
     #[staticmethod]
-    fn presets(py: Python<'_>) -> PyResult<Vec<String>> {
-        py.import("aaria.presets")?.call_method0("preset_names")?.extract()
+    fn presets() -> Vec<&'static str> {
+        aaria_robot::preset_names()
+    }
+
+    /// The preset file `name` as JSON text: `name`, `description` (where every number comes
+    /// from) and the concrete `robot`.
+    #[staticmethod]
+    fn preset_text(#[pyo3(from_py_with = crate::args::named::name)] name: String) -> PyResult<&'static str> {
+        aaria_robot::preset_text(&name).map_err(py_err)
     }
 
     /// Draws a robot from a randomised spec (a shipped spec name such as `"aaria-v0"`, JSON
     /// string, dict or path; see `docs/spec.md`) with `seed`.
     #[staticmethod]
     #[pyo3(signature = (spec, seed=None))]
-    fn sample(py: Python<'_>, spec: &Bound<'_, PyAny>, seed: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn sample(spec: &Bound<'_, PyAny>, seed: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let seed = crate::args::integer_or(seed, "seed", crate::args::MAX_SEED, 0)?;
-        let text: String = py.import("aaria.specs")?.call_method1("spec_text", (spec,))?.extract()?;
+        let (text, folder) = crate::sources::spec_source(spec)?;
+        let text = aaria_robot::resolve_spec(&text, folder.as_deref(), &Default::default()).map_err(py_err)?;
         let description = sample_robot(&text, seed).map_err(py_err)?;
         Self::build(description)
     }
@@ -444,9 +451,4 @@ impl PyRobot {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
         Ok((slf.get_type().getattr("_from_json_text")?, (slf.get().description.to_json(),)))
     }
-}
-
-/// JSON text from a string, dict or path, by the Python helper `aaria._json.json_text`.
-pub(crate) fn json_text(py: Python<'_>, source: &Bound<'_, PyAny>) -> PyResult<String> {
-    py.import("aaria._json")?.call_method1("json_text", (source,))?.extract()
 }

@@ -13,6 +13,9 @@
 //!   motion control).
 //! - [`SpecFile`]: a whole spec file parsed once, its top-level sections checked; every reader
 //!   of a section (here, in `aaria-env`, in `aaria-dataset`) reads it from the parsed tree.
+//! - Where a spec's robot comes from ([`resolve_spec`]): the shipped presets of published arms
+//!   ([`preset_names`], [`preset_robot`]), URDF files, and the robot and observation a user gives
+//!   beside a spec ([`SpecOverrides`]), resolved into the `nominal` robot the readers read.
 //! - Sensors on a robot: [`ImuConfig`] (the `imu` section), the default mounts along the links
 //!   ([`default_mounts`]), the IMU suite of one episode ([`SensorSetup`], [`SensorSuite`]) and the
 //!   exact ideal readings ([`ideal_readings`]).
@@ -28,6 +31,7 @@ mod imu_suite;
 mod motors;
 mod mounts;
 mod nominal;
+mod resolve;
 mod sections;
 mod setup;
 mod spec;
@@ -51,6 +55,9 @@ pub use imu_suite::{ImuConfig, SensorProgress, SensorSetup, SensorSuite};
 pub use motors::{NoLoadSpeed, with_added_damping};
 pub use mounts::{
     DEFAULT_SECTION, Placement, body_motion, default_mounts, each_ideal_reading, ideal_readings, link_box,
+};
+pub use resolve::{
+    SpecOverrides, preset_names, preset_robot, preset_text, real_robot_imu, resolve_spec, robot_section, urdf_text,
 };
 pub use sections::{SPEC_SECTIONS, SpecFile, check_sections};
 pub use setup::{ActionConfig, MAX_EPISODE_STEPS, MotionTargets, Setup, SimulationConfig};

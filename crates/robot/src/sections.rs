@@ -39,7 +39,9 @@ pub struct SpecFile {
 
 impl SpecFile {
     /// Parses a spec file (JSON text of one object, nothing after it) and checks that each
-    /// top-level key is one of [`SPEC_SECTIONS`].
+    /// top-level key is one of [`SPEC_SECTIONS`]. A robot section that names a `preset` or a
+    /// `urdf` (a relative path: from the working directory) is resolved into its `nominal` robot
+    /// ([`crate::robot_section`]).
     pub fn parse(spec: &str) -> Result<Self, SpecError> {
         let document: Value = serde_json::from_str(spec).map_err(|e| not_an_object(spec, Some(e)))?;
         Self::from_document(document, spec)
@@ -54,7 +56,20 @@ impl SpecFile {
         if let Some(key) = sections.keys().find(|k| !SPEC_SECTIONS.contains(&k.as_str())) {
             return Err(SpecError::unknown_field("", key, &SPEC_SECTIONS));
         }
+        let mut document = document;
+        if let Some(robot) = document.get_mut("robot").filter(|r| crate::resolve::names_a_robot(r)) {
+            *robot = crate::robot_section(robot, None)?;
+        }
         Ok(Self { document })
+    }
+
+    /// Reads and parses the spec file at `path`; a relative `urdf` path in it is relative to the
+    /// file's folder. Errors that the file cannot be read are at the document (`.`).
+    pub fn open(path: &std::path::Path) -> Result<Self, SpecError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SpecError::invalid(".", format!("cannot read {:?}: {e}", path.display().to_string())))?;
+        let resolved = crate::resolve_spec(&text, path.parent(), &crate::SpecOverrides::default())?;
+        Self::parse(&resolved)
     }
 
     /// The whole tree.
