@@ -178,8 +178,6 @@ def test_the_native_module_never_calls_into_the_python_package() -> None:
 def test_a_spec_names_its_robot_in_one_place() -> None:
     """`preset` and `urdf` robot sections are resolved in crates/robot/src/resolve.rs only: no
     Python module reads a preset file or turns a preset or URDF into a nominal robot itself."""
-    found = [
-        str(p.relative_to(ROOT)) for p in sorted(PACKAGE.rglob("*.py")) if re.search(r'\[\s*"nominal"\s*\]\s*=|"preset"\s+in\s', p.read_text())
-    ]
+    found = [str(p.relative_to(ROOT)) for p in sorted(PACKAGE.rglob("*.py")) if re.search(r'\[\s*"nominal"\s*\]\s*=|"preset"\s+in\s', p.read_text())]
     assert not found, f"robot sections resolved outside crates/robot/src/resolve.rs: {found}"
     assert not list(PACKAGE.glob("presets/*.json")), "the presets are crates/robot/presets/*.json, embedded in the core"
