@@ -216,13 +216,41 @@ def test_step_one_is_step_of_a_batch_of_one() -> None:
         action = rng.uniform(-1, 1, one.action_dim).astype(np.float32)
         got = one.step_one(action, t % 2 == 0)
         want = twin.step(action[None, :], None, 0 if t % 2 == 0 else None)
-        np.testing.assert_array_equal(got[0], want[0][0])
-        assert got[0].shape == want[0][0].shape and got[0].dtype == np.float32
-        for g, w in zip(got[1:8], want[1:8]):
-            assert type(g) in (float, bool) and g == w[0]
+        np.testing.assert_array_equal(got["obs"], want["obs"][0])
+        assert got["obs"].shape == want["obs"][0].shape and got["obs"].dtype == np.float32
+        assert got.keys() == want.keys()
+        for name in STEP_NAMES - {"obs"}:
+            assert type(got[name]) in (float, bool) and got[name] == want[name][0], name
         if t % 2 == 0:
-            assert "robot" not in got[8] and got[8].keys() | {"robot"} == want[8].keys()
-            assert got[8]["dof"] == want[8]["dof"]
+            assert "robot" not in got["labels"] and got["labels"].keys() | {"robot"} == want["labels"].keys()
+            assert got["labels"]["dof"] == want["labels"]["dof"]
     pair = aaria._core.Batch(spec_text("aaria-v0"), 2, 5)
     with pytest.raises(aaria.ArgumentError, match="batch of one env"):
         pair.step_one(np.zeros(pair.action_dim, np.float32))
+
+
+STEP_NAMES = {"obs", "reward", "terminated", "truncated", "diverged", "reward_task", "reward_ctrl", "estimate_error"}
+
+
+def test_the_native_step_names_what_it_returns() -> None:
+    batch = aaria._core.Batch(spec_text("aaria-v1"), 3, 0)
+    actions = np.zeros((3, batch.action_dim), np.float32)
+    step = batch.step(actions)
+    assert set(step) == STEP_NAMES
+    assert step["obs"].shape == batch.observations().shape and step["reward"].shape == (3,)
+    assert set(batch.step(actions, labels_of=1)) == STEP_NAMES | {"labels"}
+    one = aaria._core.Batch(spec_text("aaria-v1"), 1, 0)
+    assert set(one.step_one(actions[:1])) == STEP_NAMES and set(one.step_one(actions[:1], True)) == STEP_NAMES | {"labels"}
+
+
+def test_reset_many_resets_as_one_reset_per_env_does() -> None:
+    text = spec_text("aaria-reach-v0")
+    one_by_one, at_once = aaria._core.Batch(text, 4, 0), aaria._core.Batch(text, 4, 0)
+    for i, seed in ((1, 11), (3, 33)):
+        one_by_one.reset(i, seed)
+    at_once.reset_many([1, 3], [11, 33])
+    np.testing.assert_array_equal(at_once.observations(), one_by_one.observations())
+    with pytest.raises(aaria.ArgumentError, match="one per env"):
+        at_once.reset_many([0, 1], [5])
+    with pytest.raises(aaria.ArgumentError):
+        at_once.reset_many([7], [5])

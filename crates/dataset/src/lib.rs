@@ -67,11 +67,11 @@ pub struct Generator {
     dataset: DatasetConfig,
     sensors: Option<SensorSetup>,
     /// Channel names and positions.
-    pub channels: ChannelLayout,
+    channels: ChannelLayout,
     /// Label names, shapes and positions.
-    pub labels: LabelLayout,
+    labels: LabelLayout,
     /// Output samples per episode (the spec's control steps).
-    pub samples: usize,
+    samples: usize,
 }
 
 /// Joint rows of the dataset's channels: the most rows a robot of the spec has (no padding).
@@ -84,6 +84,21 @@ fn joint_rows(robots: &RobotSpec) -> Result<usize, SpecError> {
 }
 
 impl Generator {
+    /// Channel names, units and positions in a record.
+    pub fn channels(&self) -> &ChannelLayout {
+        &self.channels
+    }
+
+    /// Label names, shapes and positions.
+    pub fn labels(&self) -> &LabelLayout {
+        &self.labels
+    }
+
+    /// Output samples per episode (the spec's control steps).
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
     /// Reads and checks a spec (JSON text): its robot, simulation, actuation, IMU, excitation and
     /// sensing sections; draws one episode to check that the draws are valid.
     pub fn new(spec: &str) -> Result<Self, SpecError> {

@@ -52,9 +52,9 @@ fn an_episode_is_the_same_bits_alone_and_in_any_group() {
 /// The largest difference of each joint channel over the episode, relative to its range in the
 /// reference; the worst of all of them.
 fn worst_channel_error(generator: &Generator, got: &[f32], want: &[f32]) -> (f64, String) {
-    let width = generator.channels.channels.len();
+    let width = generator.channels().channels.len();
     let mut worst = (0.0, String::new());
-    for (c, channel) in generator.channels.channels.iter().enumerate() {
+    for (c, channel) in generator.channels().channels.iter().enumerate() {
         let column = |r: &[f32]| r.iter().skip(c).step_by(width).map(|&v| f64::from(v)).collect::<Vec<_>>();
         let (g, w) = (column(got), column(want));
         let range = w.iter().cloned().fold(f64::MIN, f64::max) - w.iter().cloned().fold(f64::MAX, f64::min);

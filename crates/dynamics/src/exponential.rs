@@ -33,6 +33,8 @@ use nalgebra::{SMatrix, SymmetricEigen};
 /// stack).
 pub const MAX_DOF: usize = 8;
 const N: usize = MAX_DOF;
+// The errors of this crate that name the limit spell it out ("at most 8"): they are `&'static str`.
+const _: () = assert!(MAX_DOF == 8, "update the messages that say \"at most 8\"");
 
 /// `(e^z, φ1(z), φ2(z), φ3(z), φ4(z))` for `z <= 0`, accurate to rounding (series near 0).
 pub fn phi_functions(z: f64) -> [f64; 5] {

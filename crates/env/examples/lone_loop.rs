@@ -9,7 +9,7 @@ fn main() {
     let start = std::time::Instant::now();
     for _ in 0..steps {
         batch.step(&actions, None).expect("actions of the batch's shape");
-        if batch.outcomes[0].truncated {
+        if batch.outcomes()[0].truncated {
             batch.reset(0, 1).expect("reset");
         }
     }

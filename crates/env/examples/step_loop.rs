@@ -9,5 +9,5 @@ fn main() {
     for _ in 0..100 {
         batch.step(&actions, None).expect("actions of the batch's shape");
     }
-    println!("observation checksum {}", batch.obs.iter().map(|&v| f64::from(v)).sum::<f64>());
+    println!("observation checksum {}", batch.observations().iter().map(|&v| f64::from(v)).sum::<f64>());
 }

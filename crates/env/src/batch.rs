@@ -115,12 +115,22 @@ pub struct Batch {
     sims: Vec<Sim>,
     episodes: Vec<Episode>,
     /// Observations, row-major `N × layout.size`.
-    pub obs: Vec<f32>,
+    obs: Vec<f32>,
     /// Per environment, the last step's outcome.
-    pub outcomes: Vec<StepOutcome>,
+    outcomes: Vec<StepOutcome>,
 }
 
 impl Batch {
+    /// The observations, row-major `num_envs × layout().size` (float32, the spec's scales).
+    pub fn observations(&self) -> &[f32] {
+        &self.obs
+    }
+
+    /// Per environment, the last step's outcome (reward, its terms, the end flags).
+    pub fn outcomes(&self) -> &[StepOutcome] {
+        &self.outcomes
+    }
+
     /// Builds `num_envs` environments of `spec` (JSON text), environment `i` seeded `seed + i`.
     pub fn new(spec: &str, num_envs: usize, seed: u64) -> Result<Self, BatchError> {
         Self::new_until(spec, num_envs, seed, &AtomicBool::new(false))

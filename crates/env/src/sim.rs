@@ -117,10 +117,16 @@ pub struct Sim {
     estimator: Option<Box<Estimator>>,
     /// Normalised estimate error of the last step (identification task) or of the current
     /// least-squares estimate (excitation task).
-    pub estimate_error: f64,
+    pub(crate) estimate_error: f64,
 }
 
 impl Sim {
+    /// Normalised estimate error of the last step (identification task) or of the current
+    /// least-squares estimate (excitation task); 0 for a task without an estimate.
+    pub fn estimate_error(&self) -> f64 {
+        self.estimate_error
+    }
+
     /// Draws the robot (from `robots`), initial state, target (and sensors, with `sensors`) of
     /// `seed`.
     pub fn new(robots: &Arc<RobotSpec>, shared: &Arc<Shared>, seed: u64) -> Result<Self, SpecError> {

@@ -57,7 +57,7 @@ fn allocations_per_run(spec: &str, num_envs: usize, steps: usize) -> usize {
         count += ALLOCATIONS.load(Ordering::Relaxed) - before;
         // An ended episode starts again (a reset draws a robot: not counted).
         for i in 0..num_envs {
-            if batch.outcomes[i].truncated || batch.outcomes[i].terminated {
+            if batch.outcomes()[i].truncated || batch.outcomes()[i].terminated {
                 batch.reset(i, 100 + s as u64).expect("reset");
             }
         }

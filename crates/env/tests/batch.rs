@@ -27,8 +27,8 @@ fn env_i_of_a_batch_equals_a_batch_of_one_seeded_s_plus_i() {
         for (i, single) in singles.iter_mut().enumerate().filter(|&(i, _)| active[i]) {
             single.step(&a[i * SLOTS..(i + 1) * SLOTS], None).unwrap();
             let d = single.layout().size;
-            assert_eq!(&batch.obs[i * d..(i + 1) * d], &single.obs[..], "env {i} at step {t}");
-            assert_eq!(batch.outcomes[i], single.outcomes[0]);
+            assert_eq!(&batch.observations()[i * d..(i + 1) * d], single.observations(), "env {i} at step {t}");
+            assert_eq!(batch.outcomes()[i], single.outcomes()[0]);
         }
     }
 }
@@ -42,7 +42,7 @@ fn one_and_two_threads_give_the_same_bits() {
             for t in 0..20 {
                 batch.step(&actions(8, t), None).unwrap();
             }
-            batch.obs.clone()
+            batch.observations().to_vec()
         })
     };
     assert_eq!(run(1), run(2));
@@ -51,12 +51,12 @@ fn one_and_two_threads_give_the_same_bits() {
 #[test]
 fn bad_actions_are_refused_and_nothing_moves() {
     let mut batch = Batch::new(SPEC, 2, 1).unwrap();
-    let before = batch.obs.clone();
+    let before = batch.observations().to_vec();
     let mut a = actions(2, 0);
     a[5] = f32::NAN;
     assert_eq!(batch.step(&a, None), Err(BatchError::NonFinite { index: 5 }));
     assert!(matches!(batch.step(&a[..3], None), Err(BatchError::ActionShape { .. })));
-    assert_eq!(batch.obs, before);
+    assert_eq!(batch.observations(), before);
 }
 
 #[test]
@@ -66,8 +66,8 @@ fn episodes_truncate_at_the_time_limit_and_reset_draws_a_new_robot() {
     assert_eq!(steps, 200);
     for t in 0..steps {
         batch.step(&actions(1, t), None).unwrap();
-        assert_eq!(batch.outcomes[0].truncated, t + 1 == steps, "step {t}");
-        assert!(batch.obs.iter().all(|v| v.is_finite()));
+        assert_eq!(batch.outcomes()[0].truncated, t + 1 == steps, "step {t}");
+        assert!(batch.observations().iter().all(|v| v.is_finite()));
     }
     let old = batch.sim(0).robot().unwrap();
     batch.reset(0, 4).unwrap();
@@ -90,11 +90,11 @@ fn sysid_rewards_the_true_parameters_most() {
         a
     };
     batch.step(&encode(&truth), None).unwrap();
-    let exact = batch.outcomes[0].reward;
+    let exact = batch.outcomes()[0].reward;
     assert!(exact.abs() < 1e-6, "true parameters score about 0: {exact}");
     let off: Vec<f64> = truth.iter().zip(&prior.hi).map(|(t, h)| 0.5 * (t + h)).collect();
     batch.step(&encode(&off), None).unwrap();
-    assert!(batch.outcomes[0].reward < exact - 0.01);
+    assert!(batch.outcomes()[0].reward < exact - 0.01);
     assert!(matches!(batch.step(&[0.0; SLOTS], None), Err(BatchError::ActionShape { .. })));
 }
 
@@ -116,10 +116,10 @@ fn a_diverging_simulation_truncates_with_a_flag_and_never_emits_nan() {
     let mut diverged_at = None;
     for t in 0..before_episode_end {
         batch.step(&[1.0, -1.0, 0.0, 0.0, 0.0, 0.0], None).unwrap();
-        assert!(batch.obs.iter().all(|v| v.is_finite()), "NaN in the observation at step {t}");
-        assert!(batch.outcomes[0].reward.is_finite());
-        if batch.outcomes[0].diverged {
-            assert!(batch.outcomes[0].truncated, "divergence ends the episode");
+        assert!(batch.observations().iter().all(|v| v.is_finite()), "NaN in the observation at step {t}");
+        assert!(batch.outcomes()[0].reward.is_finite());
+        if batch.outcomes()[0].diverged {
+            assert!(batch.outcomes()[0].truncated, "divergence ends the episode");
             diverged_at = Some(t);
             break;
         }
@@ -176,17 +176,17 @@ fn a_batch_restored_from_its_states_continues_bit_for_bit() {
         assert!(states[1].episode.initial.is_some() && states[1].episode.robot.is_some());
         let through_json = states.iter().map(|s| EnvState::from_json(&s.to_json()).unwrap()).collect();
         let mut restored = Batch::restore(spec, through_json).unwrap();
-        assert_eq!(restored.obs, batch.obs);
-        assert_eq!(restored.outcomes, batch.outcomes);
+        assert_eq!(restored.observations(), batch.observations());
+        assert_eq!(restored.outcomes(), batch.outcomes());
         assert_eq!(restored.sim(1).robot_json().unwrap(), batch.sim(1).robot_json().unwrap());
         let dim = batch.action_dim();
         for t in 22..60 {
             let a: Vec<f32> = (0..3 * dim).map(|i| ((i * 5 + t * 3) % 11) as f32 / 5.0 - 1.0).collect();
             batch.step(&a, None).unwrap();
             restored.step(&a, None).unwrap();
-            assert_eq!(restored.obs, batch.obs, "step {t}");
-            assert_eq!(restored.outcomes, batch.outcomes, "step {t}");
-            assert_eq!(restored.sim(0).estimate_error.to_bits(), batch.sim(0).estimate_error.to_bits());
+            assert_eq!(restored.observations(), batch.observations(), "step {t}");
+            assert_eq!(restored.outcomes(), batch.outcomes(), "step {t}");
+            assert_eq!(restored.sim(0).estimate_error().to_bits(), batch.sim(0).estimate_error().to_bits());
         }
     }
 }

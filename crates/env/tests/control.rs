@@ -23,7 +23,7 @@ const MOTION: &str = r#"{
 
 fn column(batch: &Batch, part: &str) -> Vec<f64> {
     let start = batch.layout().start(part).unwrap();
-    batch.obs[start..start + SLOTS].iter().map(|&v| f64::from(v)).collect()
+    batch.observations()[start..start + SLOTS].iter().map(|&v| f64::from(v)).collect()
 }
 
 #[test]
@@ -58,7 +58,7 @@ fn observation_parts_choose_and_order_the_slices() {
     let batch = Batch::new(&spec, 2, 0).unwrap();
     let names: Vec<_> = batch.layout().parts.iter().map(|p| (p.0, p.1, p.2)).collect();
     assert_eq!(names, [("q", 0, 6), ("qdd", 6, 12), ("target", 12, 15)]);
-    assert_eq!(batch.obs.len(), 2 * 15);
+    assert_eq!(batch.observations().len(), 2 * 15);
     let bad = MOTION.replace(r#""task""#, r#""observation": {"parts": ["q", "imu"]}, "task""#);
     match Batch::new(&bad, 1, 0) {
         Err(BatchError::Spec(e)) => assert_eq!(e.path(), "observation.parts[1]"),

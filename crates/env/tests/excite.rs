@@ -29,16 +29,16 @@ fn swing(num_envs: usize, t: usize) -> Vec<f32> {
 fn nearly_noiseless_measurements_identify_the_efforts() {
     let spec = with_task(r#"{"kind": "excite", "effort_noise": 1e-7}"#);
     let mut batch = Batch::new(&spec, 6, 11).unwrap();
-    let start: Vec<f64> = (0..6).map(|i| batch.sim(i).estimate_error).collect();
+    let start: Vec<f64> = (0..6).map(|i| batch.sim(i).estimate_error()).collect();
     for t in 0..200 {
         batch.step(&swing(6, t), None).unwrap();
         for i in 0..6 {
-            let (e, reward) = (batch.sim(i).estimate_error, batch.outcomes[i].reward);
+            let (e, reward) = (batch.sim(i).estimate_error(), batch.outcomes()[i].reward);
             assert!(e.is_finite() && e >= 0.0 && reward.is_finite(), "env {i}, step {t}: error {e}, reward {reward}");
         }
     }
     for (i, e0) in start.iter().enumerate() {
-        let e = batch.sim(i).estimate_error;
+        let e = batch.sim(i).estimate_error();
         assert!(*e0 > 0.01, "env {i}: the nominal robot is not the truth (e0 = {e0})");
         assert!(e < 1e-4, "env {i}: exact rows must identify the efforts, e = {e} (e0 = {e0})");
     }
@@ -47,11 +47,11 @@ fn nearly_noiseless_measurements_identify_the_efforts() {
 #[test]
 fn the_prior_is_the_nominal_robot_and_rewards_sum_to_the_reduction() {
     let mut batch = Batch::new(SPEC, 4, 3).unwrap();
-    let start: Vec<f64> = (0..4).map(|i| batch.sim(i).estimate_error).collect();
+    let start: Vec<f64> = (0..4).map(|i| batch.sim(i).estimate_error()).collect();
     let mut rewards = [0.0; 4];
     for t in 0..50 {
         batch.step(&swing(4, t), None).unwrap();
-        for (r, o) in rewards.iter_mut().zip(&batch.outcomes) {
+        for (r, o) in rewards.iter_mut().zip(batch.outcomes()) {
             *r += o.reward_task;
         }
     }
@@ -61,7 +61,7 @@ fn the_prior_is_the_nominal_robot_and_rewards_sum_to_the_reduction() {
         let expected = model.n_bodies() * 10 + model.nv();
         assert_eq!(estimator.n_params(), expected);
         assert_eq!(estimator.truth().len(), expected);
-        let e = batch.sim(i).estimate_error;
+        let e = batch.sim(i).estimate_error();
         assert!(((start[i] / e).ln() - rewards[i]).abs() < 1e-9, "env {i}: rewards sum to ln(e0 / e)");
         assert!(e < start[i], "env {i}: 50 steps of data improve the estimate ({} -> {e})", start[i]);
     }
@@ -71,7 +71,7 @@ fn the_prior_is_the_nominal_robot_and_rewards_sum_to_the_reduction() {
 fn the_information_part_starts_at_zero_and_grows() {
     let mut batch = Batch::new(SPEC, 1, 5).unwrap();
     let start = batch.layout().start("information").unwrap();
-    let read = |b: &Batch| b.obs[start..start + 66].to_vec();
+    let read = |b: &Batch| b.observations()[start..start + 66].to_vec();
     let before = read(&batch);
     assert!(before.iter().all(|&v| v == 0.0));
     batch.step(&swing(1, 0), None).unwrap();
@@ -89,7 +89,7 @@ fn the_kinematics_part_shows_the_dh_table() {
     let batch = Batch::new(SPEC, 1, 9).unwrap();
     let start = batch.layout().start("dh").unwrap();
     let robot = batch.sim(0).robot().unwrap();
-    let dh = &batch.obs[start..start + 34];
+    let dh = &batch.observations()[start..start + 34];
     for (k, joint) in robot.joints.iter().enumerate() {
         assert_eq!(dh[5 * k + 2], joint.a as f32);
         assert_eq!(dh[5 * k + 4], joint.d as f32);

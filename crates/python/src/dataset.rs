@@ -35,7 +35,7 @@ impl PyDatasetGenerator {
     /// Output samples per episode.
     #[getter]
     fn samples(&self) -> usize {
-        self.generator.samples
+        self.generator.samples()
     }
 
     /// Output rate, Hz.
@@ -53,20 +53,20 @@ impl PyDatasetGenerator {
     /// `(name, unit)` of every channel, in order.
     #[getter]
     fn channels(&self) -> Vec<(String, String)> {
-        self.generator.channels.channels.iter().map(|c| (c.name.clone(), c.unit.to_string())).collect()
+        self.generator.channels().channels.iter().map(|c| (c.name.clone(), c.unit.to_string())).collect()
     }
 
     /// Copy names.
     #[getter]
     fn copies(&self) -> Vec<String> {
-        self.generator.channels.copies.clone()
+        self.generator.channels().copies.clone()
     }
 
     /// `(name, shape, "int" | "float", unit, offset)` of every label.
     #[getter]
     fn labels(&self) -> Vec<(String, Vec<usize>, String, String, usize)> {
         let kind = |k: LabelKind| if k == LabelKind::Int { "int" } else { "float" }.to_string();
-        let labels = &self.generator.labels.labels;
+        let labels = &self.generator.labels().labels;
         labels
             .iter()
             .map(|l| (l.name.to_string(), l.shape.clone(), kind(l.kind), l.unit.to_string(), l.offset))
@@ -87,10 +87,10 @@ impl PyDatasetGenerator {
     ) -> PyResult<Shard<'py>> {
         let g = &self.generator;
         let records = interruptible(py, |stop| g.generate_on(threads, seed, first, count, stop))?.map_err(py_err)?;
-        let width = g.channels.channels.len();
-        let clean = Array3::from_shape_vec((count, g.samples, width), records.clean).expect("record size");
-        let ints = Array2::from_shape_vec((count, g.labels.ints), records.ints).expect("label size");
-        let floats = Array2::from_shape_vec((count, g.labels.floats), records.floats).expect("label size");
+        let width = g.channels().channels.len();
+        let clean = Array3::from_shape_vec((count, g.samples(), width), records.clean).expect("record size");
+        let ints = Array2::from_shape_vec((count, g.labels().ints), records.ints).expect("label size");
+        let floats = Array2::from_shape_vec((count, g.labels().floats), records.floats).expect("label size");
         Ok((clean.into_pyarray(py), ints.into_pyarray(py), floats.into_pyarray(py), records.robots))
     }
 

@@ -9,6 +9,7 @@ use aaria_env::{Batch, BatchError, EnvState};
 use aaria_robot::MAX_DOF;
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::sync::{Mutex, PoisonError};
@@ -160,12 +161,28 @@ impl PyBatch {
         self.with(|b| detached(py, || b.reset_with(i, seed, robot.as_deref(), initial.as_ref())))?.map_err(py_err)
     }
 
+    /// Resets the environments `envs` with `seeds` (one each: a new robot, state and target from
+    /// the batch's spec) in one call, without the GIL: the autoreset of the envs that ended.
+    fn reset_many(&self, py: Python<'_>, envs: Vec<usize>, seeds: Vec<u64>) -> PyResult<()> {
+        if envs.len() != seeds.len() {
+            let message = format!("seeds: expected {} seeds (one per env), got {}", envs.len(), seeds.len());
+            return Err(classes::ArgumentError::new_err(message));
+        }
+        for &i in &envs {
+            self.check_index(i)?;
+        }
+        self.with(|b| {
+            detached(py, || envs.iter().zip(&seeds).try_for_each(|(&i, &seed)| b.reset_with(i, seed, None, None)))
+        })?
+        .map_err(py_err)
+    }
+
     /// Steps the environments whose `active` entry is true (all if None) with `actions`
     /// `(num_envs, max_dof)` float32, in parallel without the GIL, and returns everything the
-    /// step gave in one call (EnvPool's `step`): `(observations (num_envs, obs_size) float32,
-    /// reward, terminated, truncated, diverged, reward_task, reward_ctrl, estimate_error)`, each
-    /// but the first `(num_envs,)` (float64 or bool), then with `labels_of=i` the labels of
-    /// environment `i` after the step (as `labels(i)`).
+    /// step gave in one call, by name (EnvPool's `step`): `obs` `(num_envs, obs_size)` float32,
+    /// `reward`, `terminated`, `truncated`, `diverged`, `reward_task`, `reward_ctrl`,
+    /// `estimate_error`, each `(num_envs,)` (float64 or bool), and with `labels_of=i` `labels`,
+    /// the labels of environment `i` after the step (as `labels(i)`).
     #[pyo3(signature = (actions, active=None, labels_of=None))]
     fn step<'py>(
         &self,
@@ -173,7 +190,7 @@ impl PyBatch {
         actions: PyReadonlyArrayDyn<'_, f32>,
         active: Option<Vec<bool>>,
         labels_of: Option<usize>,
-    ) -> PyResult<Bound<'py, PyTuple>> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         if let Some(i) = labels_of {
             self.check_index(i)?;
         }
@@ -182,43 +199,38 @@ impl PyBatch {
         // One lock for the step and everything it gave.
         let (obs, outcomes, errors) = self.with(|b| {
             detached(py, || b.step(a, active.as_deref()))?.map_err(py_err)?;
-            Ok::<_, PyErr>((obs_array_parts(b), b.outcomes.clone(), estimate_errors_of(b)))
+            Ok::<_, PyErr>((obs_array_parts(b), b.outcomes().to_vec(), estimate_errors_of(b)))
         })?;
         let (reward, terminated, truncated, diverged) = outcome_arrays(py, &outcomes);
         let (task, ctrl) = reward_term_arrays(py, &outcomes);
         let n = errors.len();
-        let items = [
-            obs_array(py, obs).into_any(),
-            reward.into_any(),
-            terminated,
-            truncated,
-            diverged,
-            task.into_any(),
-            ctrl.into_any(),
-            output(py, errors, None, &[n]).into_any(),
-        ];
-        match labels_of {
-            None => PyTuple::new(py, items),
-            Some(i) => {
-                let labels = self.labels(py, i, true)?.into_any();
-                PyTuple::new(py, items.into_iter().chain([labels]).collect::<Vec<_>>())
-            }
+        let step = PyDict::new(py);
+        step.set_item(intern!(py, "obs"), obs_array(py, obs))?;
+        step.set_item(intern!(py, "reward"), reward)?;
+        step.set_item(intern!(py, "terminated"), terminated)?;
+        step.set_item(intern!(py, "truncated"), truncated)?;
+        step.set_item(intern!(py, "diverged"), diverged)?;
+        step.set_item(intern!(py, "reward_task"), task)?;
+        step.set_item(intern!(py, "reward_ctrl"), ctrl)?;
+        step.set_item(intern!(py, "estimate_error"), output(py, errors, None, &[n]))?;
+        if let Some(i) = labels_of {
+            step.set_item(intern!(py, "labels"), self.labels(py, i, true)?)?;
         }
+        Ok(step)
     }
 
     /// Steps the one environment of a batch of one under `action` (its action row, float32), for
-    /// the single env: `(observation (obs_size,) float32, reward, terminated, truncated,
-    /// diverged, reward_task, reward_ctrl, estimate_error)` with the outcomes as Python scalars
-    /// (one array per step where [`step`](Self::step) makes eight), then with `labels=True` its
-    /// labels after the step but the robot, which a step does not change (as `labels(0,
-    /// robot=False)`).
+    /// the single env: the names of [`step`](Self::step), `obs` `(obs_size,)` float32 and the
+    /// outcomes as Python scalars (one array per step where `step` makes eight), and with
+    /// `labels=True` `labels`, its labels after the step but the robot, which a step does not
+    /// change (as `labels(0, robot=False)`).
     #[pyo3(signature = (action, labels=false))]
     fn step_one<'py>(
         &self,
         py: Python<'py>,
         action: PyReadonlyArrayDyn<'_, f32>,
         labels: bool,
-    ) -> PyResult<Bound<'py, PyTuple>> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let a = action.as_slice().map_err(|_| classes::ShapeError::new_err("action: must be C-contiguous float32"))?;
         let (obs, o, error) = self.with(|b| {
             if b.num_envs() != 1 {
@@ -226,16 +238,21 @@ impl PyBatch {
                 return Err(classes::ArgumentError::new_err(message));
             }
             detached(py, || b.step(a, None))?.map_err(py_err)?;
-            Ok((b.obs.clone(), b.outcomes[0], b.sim(0).estimate_error))
+            Ok((b.observations().to_vec(), b.outcomes()[0], b.sim(0).estimate_error()))
         })?;
-        let obs = Array1::from_vec(obs).into_pyarray(py);
-        let (r, te, tr, d, task, ctrl) =
-            (o.reward, o.terminated, o.truncated, o.diverged, o.reward_task, o.reward_ctrl);
+        let step = PyDict::new(py);
+        step.set_item(intern!(py, "obs"), Array1::from_vec(obs).into_pyarray(py))?;
+        step.set_item(intern!(py, "reward"), o.reward)?;
+        step.set_item(intern!(py, "terminated"), o.terminated)?;
+        step.set_item(intern!(py, "truncated"), o.truncated)?;
+        step.set_item(intern!(py, "diverged"), o.diverged)?;
+        step.set_item(intern!(py, "reward_task"), o.reward_task)?;
+        step.set_item(intern!(py, "reward_ctrl"), o.reward_ctrl)?;
+        step.set_item(intern!(py, "estimate_error"), error)?;
         if labels {
-            (obs, r, te, tr, d, task, ctrl, error, self.labels(py, 0, false)?).into_pyobject(py)
-        } else {
-            (obs, r, te, tr, d, task, ctrl, error).into_pyobject(py)
+            step.set_item(intern!(py, "labels"), self.labels(py, 0, false)?)?;
         }
+        Ok(step)
     }
 
     /// A fresh copy of the observations, `(num_envs, obs_size)` float32.
@@ -249,7 +266,7 @@ impl PyBatch {
         &self,
         py: Python<'py>,
     ) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>) {
-        outcome_arrays(py, &self.with(|b| b.outcomes.clone()))
+        outcome_arrays(py, &self.with(|b| b.outcomes().to_vec()))
     }
 
     /// Names of the reward's two terms (`reward_dist` or `reward_estimate`, then `reward_ctrl`).
@@ -268,7 +285,7 @@ impl PyBatch {
     /// The last step's reward terms `(task, ctrl)`, each `(num_envs,)` float64; their sum is the
     /// reward.
     fn reward_terms<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>) {
-        reward_term_arrays(py, &self.with(|b| b.outcomes.clone()))
+        reward_term_arrays(py, &self.with(|b| b.outcomes().to_vec()))
     }
 
     /// The normalised estimate error of every environment, `(num_envs,)` float64: the last step's
@@ -290,7 +307,7 @@ impl PyBatch {
             s.estimator().map(|e| {
                 let vectors = [e.estimate(), e.truth(), e.prior_mean()].map(<[f64]>::to_vec);
                 let matrices = [e.information(), e.validation_gram()].map(<[f64]>::to_vec);
-                (vectors, matrices, e.n_bodies(), s.dof(), e.samples, e.error)
+                (vectors, matrices, e.n_bodies(), s.dof(), e.samples(), e.error())
             })
         }) else {
             return Ok(None);
@@ -321,7 +338,7 @@ impl PyBatch {
             let s = b.sim(i);
             let prior = b.prior().map(|p| (p.lo[..p.n_estimates()].to_vec(), p.hi[..p.n_estimates()].to_vec()));
             let sensors = s.sensors().map(|x| (x.mounts().to_vec(), x.slots().to_vec(), x.mask.len(), x.noise_seed));
-            let error = s.estimate_error;
+            let error = s.estimate_error();
             let (values, valid) = s.truth();
             let truth = (values.to_vec(), valid.to_vec());
             let robot = robot.then(|| s.robot_json()).transpose().map_err(py_err)?;
@@ -401,7 +418,7 @@ impl PyBatch {
 
 /// A copy of the observations with their shape `(num_envs, obs_size)`.
 fn obs_array_parts(b: &Batch) -> (Vec<f32>, [usize; 2]) {
-    (b.obs.clone(), [b.num_envs(), b.layout().size])
+    (b.observations().to_vec(), [b.num_envs(), b.layout().size])
 }
 
 fn obs_array<'py>(py: Python<'py>, (obs, shape): (Vec<f32>, [usize; 2])) -> Bound<'py, PyArrayDyn<f32>> {
@@ -410,7 +427,7 @@ fn obs_array<'py>(py: Python<'py>, (obs, shape): (Vec<f32>, [usize; 2])) -> Boun
 
 /// Every environment's normalised estimate error (0 for tasks without one).
 fn estimate_errors_of(b: &Batch) -> Vec<f64> {
-    (0..b.num_envs()).map(|i| b.sim(i).estimate_error).collect()
+    (0..b.num_envs()).map(|i| b.sim(i).estimate_error()).collect()
 }
 
 /// `(reward float64, terminated, truncated, diverged bool)` arrays of the step's outcomes.

@@ -39,8 +39,9 @@ mod urdf;
 
 /// The most joint rows (bodies) a robot of an environment or a dataset has: the capacity of the
 /// fixed-size per-joint arrays of the episode state (and the exponential integrator's limit).
-/// Layouts are not padded to it: they have [`RobotSpec::joint_slots`] slots.
-pub const MAX_DOF: usize = 8;
+/// Layouts are not padded to it: they have [`RobotSpec::joint_slots`] slots. One constant with
+/// the dynamics' ([`aaria_dynamics::exponential::MAX_DOF`]).
+pub const MAX_DOF: usize = aaria_dynamics::exponential::MAX_DOF;
 
 /// The fewest joint slots of a padded observation or action: the thesis's six, so that every spec
 /// of up to six joint rows keeps the layout (and the bytes) it has always had.

@@ -107,15 +107,15 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         if self._needs_reset:
             raise ArgumentError("step() before reset(): call reset() first (and again after close())")
         a = checked_actions(action, self.action_space.shape, "action")
+        step = self._batch.step_one(a, self.step_labels)
         if self.step_labels:
-            obs, reward, terminated, truncated, diverged, task, ctrl, error, info = self._batch.step_one(a, True)
+            info = step["labels"]
             info["robot"] = self._robot_json
         else:
-            obs, reward, terminated, truncated, diverged, task, ctrl, error = self._batch.step_one(a)
-            info = {"estimate_error": error} if self._estimates else {}
-        info["diverged"] = diverged
-        for name, term in zip(self._reward_terms, (task, ctrl)):
+            info = {"estimate_error": step["estimate_error"]} if self._estimates else {}
+        info["diverged"] = step["diverged"]
+        for name, term in zip(self._reward_terms, (step["reward_task"], step["reward_ctrl"])):
             info[name] = term
         if self.render_mode == "human":
             self.render()
-        return obs, reward, terminated, truncated, info
+        return step["obs"], step["reward"], step["terminated"], step["truncated"], info

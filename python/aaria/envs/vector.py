@@ -105,12 +105,22 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._batch.reset(i, seed, **start_options(self._spec, options, seed))
         self._done[i] = False
 
-    def _reward_infos(self, stepped: np.ndarray, terms: tuple[np.ndarray, np.ndarray], errors: np.ndarray, diverged: np.ndarray) -> dict[str, Any]:
-        """Whether each sub-env `diverged`, the reward `terms` (task, ctrl) and estimate `errors`
-        of the last step as Gymnasium's vector envs report infos: an array per name and a
-        ``_name`` mask of the sub-envs that stepped."""
-        infos: dict[str, Any] = {"diverged": np.asarray(diverged, dtype=bool) & stepped, "_diverged": stepped.copy()}
-        for name, term in zip(self._reward_terms, terms):
+    def _autoreset(self, envs: np.ndarray) -> None:
+        """Resets the sub-envs `envs` that ended, each with the next seed of its stream, in one
+        native call."""
+        envs = [int(i) for i in envs]
+        for i in envs:
+            self._render.new_episode(i)
+        self._batch.reset_many(envs, [self._seeds.draw(i) for i in envs])
+        self._done[envs] = False
+
+    def _reward_infos(self, stepped: np.ndarray, step: dict[str, np.ndarray]) -> dict[str, Any]:
+        """Whether each sub-env diverged, the reward terms (task, ctrl) and estimate errors of the
+        native `step` as Gymnasium's vector envs report infos: an array per name and a ``_name``
+        mask of the sub-envs that stepped."""
+        infos: dict[str, Any] = {"diverged": np.asarray(step["diverged"], dtype=bool) & stepped, "_diverged": stepped.copy()}
+        errors = step["estimate_error"]
+        for name, term in zip(self._reward_terms, (step["reward_task"], step["reward_ctrl"])):
             infos[name] = np.where(stepped, term, 0.0)
             infos[f"_{name}"] = stepped.copy()
         if self._batch.estimates:  # identification and excitation: the normalised estimate error
@@ -157,14 +167,15 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise ArgumentError(f"envs {np.flatnonzero(self._done).tolist()} are done: reset them with options={{'reset_mask': ...}}")
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._done.any():
             return self._step_next_step(a)
-        obs, reward, terminated, truncated, diverged, task, ctrl, errors = self._batch.step(a)
+        step = self._batch.step(a)
+        obs, reward, terminated, truncated = step["obs"], step["reward"], step["terminated"], step["truncated"]
         done = terminated | truncated
-        infos = self._reward_infos(np.ones(self.num_envs, dtype=bool), (task, ctrl), errors, diverged)
+        infos = self._reward_infos(np.ones(self.num_envs, dtype=bool), step)
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             final_obs = np.array([None] * self.num_envs, dtype=object)
             for i in np.flatnonzero(done):
                 final_obs[i] = obs[i].copy()
-                self._reset_one(int(i), None)
+            self._autoreset(np.flatnonzero(done))
             final_info = {k: (v & done if v.dtype == bool else np.where(done, v, 0.0)) if not k.startswith("_") else done.copy() for k, v in infos.items()}
             infos.update({"final_obs": final_obs, "_final_obs": done.copy(), "final_info": final_info, "_final_info": done.copy()})
             obs = self._batch.observations()
@@ -174,9 +185,9 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
 
     def _step_next_step(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         ended = self._done.copy()
-        for i in np.flatnonzero(ended):
-            self._reset_one(int(i), None)
-        obs, reward, terminated, truncated, diverged, task, ctrl, errors = self._batch.step(a, (~ended).tolist())
+        self._autoreset(np.flatnonzero(ended))
+        step = self._batch.step(a, (~ended).tolist())
+        obs, reward, terminated, truncated = step["obs"], step["reward"], step["terminated"], step["truncated"]
         reward[ended], terminated[ended], truncated[ended] = 0.0, False, False
         self._done = terminated | truncated
-        return obs, reward, terminated, truncated, self._reward_infos(~ended, (task, ctrl), errors, diverged)
+        return obs, reward, terminated, truncated, self._reward_infos(~ended, step)

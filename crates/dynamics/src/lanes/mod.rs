@@ -333,7 +333,7 @@ where
     } else {
         sweep::impulse_backward_pass(data);
     }
-    sweep::forward_pass_2(data, bias);
+    sweep::accelerations(data, bias);
     Ok(())
 }
 

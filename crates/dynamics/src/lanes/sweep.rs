@@ -327,7 +327,7 @@ fn pass_inertia<const W: usize>(
 /// `bias` the base accelerates against gravity and each body by its `c`, without (impulses
 /// alone) neither, and prescribed joints are held.
 #[inline(always)]
-pub(super) fn forward_pass_2<const W: usize>(d: &mut LaneData<W>, bias: bool)
+pub(super) fn accelerations<const W: usize>(d: &mut LaneData<W>, bias: bool)
 where
     Lanes<W>: Width,
 {

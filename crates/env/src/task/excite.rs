@@ -242,12 +242,22 @@ pub struct Estimator {
     data: Data,
     rng: Pcg64,
     /// Samples added.
-    pub samples: usize,
+    pub(crate) samples: usize,
     /// `e` of the current estimate.
-    pub error: f64,
+    pub(crate) error: f64,
 }
 
 impl Estimator {
+    /// Samples added.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// `e` of the current estimate: its normalised error.
+    pub fn error(&self) -> f64 {
+        self.error
+    }
+
     /// The estimator of an episode of `model` (the truth) whose known part is `nominal` (the
     /// same kinematics, the unknowns at the spec's means); draws the validation states and the
     /// measurement noise from `seed`'s estimation stream.
