@@ -181,3 +181,17 @@ def test_a_spec_names_its_robot_in_one_place() -> None:
     found = [str(p.relative_to(ROOT)) for p in sorted(PACKAGE.rglob("*.py")) if re.search(r'\[\s*"nominal"\s*\]\s*=|"preset"\s+in\s', p.read_text())]
     assert not found, f"robot sections resolved outside crates/robot/src/resolve.rs: {found}"
     assert not list(PACKAGE.glob("presets/*.json")), "the presets are crates/robot/presets/*.json, embedded in the core"
+
+
+def test_every_core_error_is_mapped_by_name() -> None:
+    """The binding maps each variant of each core error to its exception class by name: no
+    wildcard arm in crates/python/src/errors.rs and no `#[non_exhaustive]` core error enum, so a
+    new variant fails to compile until it is mapped."""
+    mapping = (ROOT / "crates" / "python" / "src" / "errors.rs").read_text()
+    assert not re.findall(r"^\s*(?:_|other)\s*=>", mapping, re.MULTILINE), "a wildcard arm in the error mapping"
+    marked = [
+        str(p.relative_to(ROOT))
+        for p in sorted((ROOT / "crates").glob("*/src/**/*.rs"))
+        if re.search(r"#\[non_exhaustive\]\s*pub enum \w*Error", p.read_text())
+    ]
+    assert not marked, f"non-exhaustive error enums: {marked}"

@@ -2,7 +2,6 @@
 
 /// Why an algorithm call was refused or failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[non_exhaustive]
 pub enum DynamicsError {
     /// An input slice has the wrong length.
     #[error("{what}: expected length {expected}, got {got}")]

@@ -40,7 +40,6 @@ pub struct BodyInertia {
 
 /// Why an inertia is not physically possible.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[non_exhaustive]
 pub enum InertiaError {
     /// The mass is negative or not finite.
     #[error("mass must be finite and >= 0, got {0}")]

@@ -97,7 +97,6 @@ impl Joint {
 
 /// Where a model is wrong; `field` is a JSON-style path such as `joints[2].damping`.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[non_exhaustive]
 pub enum ModelError {
     /// A field has a value no real robot can have.
     #[error("{field}: {reason}")]

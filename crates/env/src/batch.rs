@@ -17,7 +17,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Why a batch call was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[non_exhaustive]
 pub enum BatchError {
     /// The actions have the wrong length.
     #[error("actions: expected {expected} values ({num_envs} × {dim}), got {got}")]

@@ -2,7 +2,6 @@
 
 /// Why a spec, option, mount or argument was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[non_exhaustive]
 pub enum ImuError {
     /// [`crate::ImuSpec::preset`] was given a name it does not know.
     #[error("preset: unknown name {name:?} (known: {})", .known.join(", "))]

@@ -1,10 +1,8 @@
 //! Core errors → the exception classes of `aaria.errors` (defined in Python so that they can
 //! also be `ValueError`s), as Polars' `error.rs` does it: one error type, [`CoreError`], with a
 //! `From` for each core crate's error, and one mapping, `impl From<CoreError> for PyErr`, with an
-//! arm for every `CoreError` variant. Below that it is not exhaustive: `DynamicsError` and
-//! `BatchError` are `#[non_exhaustive]`, so their variants without an arm of their own fall to a
-//! wildcard arm (`SingularError` and `ArgumentError`), and every `GenerateError` but `Spec` and
-//! `Stopped` becomes `CoreError::Threads`. Call sites convert with `?` through [`py_err`]; every
+//! arm for every variant of every core error (no wildcard: the core error enums are not
+//! `#[non_exhaustive]`, so a variant added to one fails to compile here until it is mapped). Call sites convert with `?` through [`py_err`]; every
 //! class the binding raises is a Rust type of [`classes`].
 
 use aaria_dynamics::DynamicsError;
@@ -46,7 +44,7 @@ impl From<aaria_dataset::GenerateError> for CoreError {
         match e {
             aaria_dataset::GenerateError::Spec(s) => Self::Spec(s),
             aaria_dataset::GenerateError::Stopped => Self::Stopped,
-            other => Self::Threads(other.to_string()),
+            e @ aaria_dataset::GenerateError::Threads(_) => Self::Threads(e.to_string()),
         }
     }
 }
@@ -73,7 +71,11 @@ impl From<BatchError> for CoreError {
     fn from(e: BatchError) -> Self {
         match e {
             BatchError::Spec(s) => Self::Spec(s),
-            other => Self::Batch(other),
+            e @ (BatchError::ActionShape { .. }
+            | BatchError::NonFinite { .. }
+            | BatchError::Index { .. }
+            | BatchError::TooManyEnvs { .. }
+            | BatchError::Stopped) => Self::Batch(e),
         }
     }
 }
@@ -92,10 +94,12 @@ impl From<CoreError> for PyErr {
     fn from(e: CoreError) -> Self {
         match e {
             CoreError::Spec(e) => spec_error_at(e.to_string(), e.path()),
-            CoreError::Imu { error: error @ ImuError::SizeMismatch { .. }, .. } => {
-                classes::ShapeError::new_err(error.to_string())
-            }
-            CoreError::Imu { error, at } => spec_error_at(error.to_string(), at.as_deref().unwrap_or(error.field())),
+            CoreError::Imu { error, at } => match error {
+                ImuError::SizeMismatch { .. } => classes::ShapeError::new_err(error.to_string()),
+                ImuError::UnknownPreset { .. } | ImuError::InvalidField { .. } => {
+                    spec_error_at(error.to_string(), at.as_deref().unwrap_or(error.field()))
+                }
+            },
             CoreError::Dynamics(e) => {
                 let message = e.to_string();
                 match e {
@@ -112,8 +116,6 @@ impl From<CoreError> for PyErr {
                     }
                     DynamicsError::Singular { .. } => classes::SingularError::new_err(message),
                     DynamicsError::Stopped { .. } => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
-                    // The enum is non-exhaustive: a variant added later is an algorithm failure too.
-                    _ => classes::SingularError::new_err(message),
                 }
             }
             CoreError::Threads(message) => classes::ArgumentError::new_err(message),
@@ -124,7 +126,11 @@ impl From<CoreError> for PyErr {
                     BatchError::NonFinite { .. } => classes::NonFiniteError::new_err(message),
                     BatchError::ActionShape { .. } => classes::ShapeError::new_err(message),
                     BatchError::Stopped => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
-                    _ => classes::ArgumentError::new_err(message),
+                    BatchError::Index { .. } | BatchError::TooManyEnvs { .. } => {
+                        classes::ArgumentError::new_err(message)
+                    }
+                    // Converted to `CoreError::Spec` on the way in; mapped the same way if it comes here.
+                    BatchError::Spec(e) => spec_error_at(message, e.path()),
                 }
             }
         }

@@ -203,7 +203,7 @@ impl RobotDescription {
         let g = DVec3::from_array(self.gravity);
         let model = Model::new(joints, g, Some(tool), payload).map_err(|e| match e {
             aaria_dynamics::ModelError::Invalid { field, reason } => SpecError::invalid(field, reason),
-            other => SpecError::invalid("joints", other.to_string()),
+            e @ aaria_dynamics::ModelError::Size(_) => SpecError::invalid("joints", e.to_string()),
         })?;
         check_not_singular(&model)?;
         Ok(model)

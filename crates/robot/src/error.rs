@@ -3,7 +3,6 @@
 /// A robot description or spec that cannot be used; `path` names the offending field in
 /// JSON-pointer-like form (`joints[2].inertia`).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[non_exhaustive]
 pub enum SpecError {
     /// The text is not JSON, or a field has the wrong type, length or name.
     #[error("{}", shown(path, message))]
