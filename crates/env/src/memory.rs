@@ -6,6 +6,7 @@
 //! the observation's parts show (before clipping). Nothing allocates after [`EpisodeMemory::new`].
 
 use crate::observation::MemoryLayout;
+use crate::part::{Entry, Part};
 use serde::{Deserialize, Serialize};
 
 /// History ring and running sums of one episode.
@@ -78,22 +79,22 @@ impl EpisodeMemory {
 
     /// Records one sample; `instant(part, out)` writes the current values of `part` into `out`
     /// (zeros past the robot's joints).
-    pub(crate) fn record(&mut self, mut instant: impl FnMut(&str, &mut [f32])) {
+    pub(crate) fn record(&mut self, mut instant: impl FnMut(Part, &mut [f32])) {
         if self.layout.history_steps > 0 {
             let row = (self.samples % self.layout.history_steps) * self.history_width;
             let mut offset = row;
-            for &(name, len) in &self.layout.history {
+            for &(part, len) in &self.layout.history {
                 let dst = &mut self.ring[offset..offset + len];
                 dst.fill(0.0);
-                instant(name, dst);
+                instant(part, dst);
                 offset += len;
             }
         }
         let mut offset = 0;
-        for &(name, len) in &self.layout.statistics {
+        for &(part, len) in &self.layout.statistics {
             let dst = &mut self.sample[offset..offset + len];
             dst.fill(0.0);
-            instant(name, dst);
+            instant(part, dst);
             offset += len;
         }
         for ((s, sq), &v) in self.sum.iter_mut().zip(&mut self.sum_sq).zip(&self.sample) {
@@ -104,23 +105,20 @@ impl EpisodeMemory {
         self.samples += 1;
     }
 
-    /// Writes the entry `entry` of the layout (`history.<part>`, `mean.<part>` or `rms.<part>`)
-    /// into `out`; returns false for any other name.
-    pub(crate) fn write(&self, entry: &str, out: &mut [f32]) -> bool {
-        if let Some(part) = entry.strip_prefix("history.") {
-            self.write_history(part, out);
-        } else if let Some(part) = entry.strip_prefix("mean.") {
-            self.write_statistic(part, out, |sum, _, n| sum / n);
-        } else if let Some(part) = entry.strip_prefix("rms.") {
-            self.write_statistic(part, out, |_, sum_sq, n| (sum_sq / n).sqrt());
-        } else {
-            return false;
+    /// Writes the memory entry `entry` of the layout (a history, mean or rms) into `out`;
+    /// returns false for a part's current value, which the memory does not hold.
+    pub(crate) fn write(&self, entry: Entry, out: &mut [f32]) -> bool {
+        match entry {
+            Entry::History(part) => self.write_history(part, out),
+            Entry::Mean(part) => self.write_statistic(part, out, |sum, _, n| sum / n),
+            Entry::Rms(part) => self.write_statistic(part, out, |_, sum_sq, n| (sum_sq / n).sqrt()),
+            Entry::Now(_) => return false,
         }
         true
     }
 
     /// The last `history_steps` samples of `part`, oldest first, zeros before the reset.
-    fn write_history(&self, part: &str, out: &mut [f32]) {
+    fn write_history(&self, part: Part, out: &mut [f32]) {
         let Some((offset, len)) = find(&self.layout.history, part) else { return };
         let steps = self.layout.history_steps;
         for (k, dst) in out.chunks_exact_mut(len).enumerate().take(steps) {
@@ -136,7 +134,7 @@ impl EpisodeMemory {
     }
 
     /// `value(sum, sum of squares, samples)` of every value of `part` (zeros before any sample).
-    fn write_statistic(&self, part: &str, out: &mut [f32], value: impl Fn(f64, f64, f64) -> f64) {
+    fn write_statistic(&self, part: Part, out: &mut [f32], value: impl Fn(f64, f64, f64) -> f64) {
         let Some((offset, len)) = find(&self.layout.statistics, part) else { return };
         let n = self.samples as f64;
         for (k, dst) in out.iter_mut().enumerate().take(len) {
@@ -159,10 +157,10 @@ pub(crate) struct MemoryState {
 }
 
 /// Offset and size of `part` among the concatenated `(part, size)` entries.
-fn find(parts: &[(&'static str, usize)], part: &str) -> Option<(usize, usize)> {
+fn find(parts: &[(Part, usize)], part: Part) -> Option<(usize, usize)> {
     let mut offset = 0;
-    for &(name, len) in parts {
-        if name == part {
+    for &(p, len) in parts {
+        if p == part {
             return Some((offset, len));
         }
         offset += len;
@@ -175,18 +173,21 @@ mod tests {
     use super::*;
 
     fn memory(steps: usize) -> EpisodeMemory {
-        let layout =
-            MemoryLayout { history_steps: steps, history: vec![("q", 2), ("tool", 3)], statistics: vec![("qd", 2)] };
+        let layout = MemoryLayout {
+            history_steps: steps,
+            history: vec![(Part::Q, 2), (Part::Tool, 3)],
+            statistics: vec![(Part::Qd, 2)],
+        };
         EpisodeMemory::new(&layout)
     }
 
     /// Sample `s` has q = (s, -s), tool = (10 s, 0, 1), qd = (s, 2).
     fn record(m: &mut EpisodeMemory, s: f32) {
         m.record(|part, out| match part {
-            "q" => out.copy_from_slice(&[s, -s]),
-            "tool" => out.copy_from_slice(&[10.0 * s, 0.0, 1.0]),
-            "qd" => out.copy_from_slice(&[s, 2.0]),
-            _ => panic!("unexpected part {part}"),
+            Part::Q => out.copy_from_slice(&[s, -s]),
+            Part::Tool => out.copy_from_slice(&[10.0 * s, 0.0, 1.0]),
+            Part::Qd => out.copy_from_slice(&[s, 2.0]),
+            _ => panic!("unexpected part {part:?}"),
         });
     }
 
@@ -194,19 +195,19 @@ mod tests {
     fn history_is_oldest_first_with_zeros_before_the_reset() {
         let mut m = memory(3);
         let mut out = [9.0_f32; 6];
-        m.write("history.q", &mut out);
+        m.write(Entry::History(Part::Q), &mut out);
         assert_eq!(out, [0.0; 6]);
         record(&mut m, 1.0);
         record(&mut m, 2.0);
-        m.write("history.q", &mut out);
+        m.write(Entry::History(Part::Q), &mut out);
         assert_eq!(out, [0.0, 0.0, 1.0, -1.0, 2.0, -2.0]);
         for s in 3..=7 {
             record(&mut m, s as f32);
         }
-        m.write("history.q", &mut out);
+        m.write(Entry::History(Part::Q), &mut out);
         assert_eq!(out, [5.0, -5.0, 6.0, -6.0, 7.0, -7.0]);
         let mut tool = [0.0_f32; 9];
-        m.write("history.tool", &mut tool);
+        m.write(Entry::History(Part::Tool), &mut tool);
         assert_eq!(tool, [50.0, 0.0, 1.0, 60.0, 0.0, 1.0, 70.0, 0.0, 1.0]);
     }
 
@@ -217,9 +218,9 @@ mod tests {
             record(&mut m, s);
         }
         let (mut mean, mut rms) = ([0.0_f32; 2], [0.0_f32; 2]);
-        assert!(m.write("mean.qd", &mut mean) && m.write("rms.qd", &mut rms));
+        assert!(m.write(Entry::Mean(Part::Qd), &mut mean) && m.write(Entry::Rms(Part::Qd), &mut rms));
         assert_eq!(mean, [2.5, 2.0]);
         assert!((rms[0] - 7.5_f32.sqrt()).abs() < 1e-6 && rms[1] == 2.0);
-        assert!(!m.write("q", &mut mean));
+        assert!(!m.write(Entry::Now(Part::Q), &mut mean));
     }
 }

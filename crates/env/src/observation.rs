@@ -28,25 +28,13 @@
 //! every sample since the reset, in the part's own units.
 
 use crate::config::TaskConfig;
+use crate::part::{Entry, Part};
 use aaria_robot::SpecError;
 use serde::Deserialize;
 
 /// Every observation entry is clipped to ±this (rad, m, rad/s, m/s, effort ratio), so the
 /// observation space can have finite bounds.
 pub const OBS_BOUND: f32 = 100.0;
-
-/// Every part name, in layout order.
-pub const PART_NAMES: [&str; 11] =
-    ["q", "qd", "qdd", "effort", "mask", "tool", "target", "imu", "imu_mask", "dh", "information"];
-
-/// The parts the episode memory can follow (the masks do not change within an episode).
-pub(crate) const MEMORY_PARTS: [&str; 7] = ["q", "qd", "qdd", "effort", "tool", "target", "imu"];
-
-/// Layout names of the memory entries, one per [`MEMORY_PARTS`] entry: history, mean, rms.
-const HISTORY_NAMES: [&str; 7] =
-    ["history.q", "history.qd", "history.qdd", "history.effort", "history.tool", "history.target", "history.imu"];
-const MEAN_NAMES: [&str; 7] = ["mean.q", "mean.qd", "mean.qdd", "mean.effort", "mean.tool", "mean.target", "mean.imu"];
-const RMS_NAMES: [&str; 7] = ["rms.q", "rms.qd", "rms.qdd", "rms.effort", "rms.tool", "rms.target", "rms.imu"];
 
 /// Most control samples a history may keep.
 pub(crate) const MAX_HISTORY_STEPS: usize = 256;
@@ -72,19 +60,30 @@ pub struct ObsConfig {
 pub struct HistoryConfig {
     /// Control samples kept, the current one included (1 to [`MAX_HISTORY_STEPS`]).
     pub steps: usize,
-    /// Parts kept, from [`MEMORY_PARTS`].
+    /// Parts kept, from [`Part::MEMORABLE`].
     pub parts: Vec<String>,
 }
 
 /// What the episode memory keeps: `(part, size)` pairs, in layout order.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct MemoryLayout {
+pub(crate) struct MemoryLayout {
     /// Control samples each history keeps (0: no history).
-    pub history_steps: usize,
+    pub(crate) history_steps: usize,
     /// Parts with a history.
-    pub history: Vec<(&'static str, usize)>,
+    pub(crate) history: Vec<(Part, usize)>,
     /// Parts with running statistics.
-    pub statistics: Vec<(&'static str, usize)>,
+    pub(crate) statistics: Vec<(Part, usize)>,
+}
+
+/// Where one entry lies in the flat observation: `start..end`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EntrySlice {
+    /// What the values are.
+    pub entry: Entry,
+    /// First index.
+    pub start: usize,
+    /// One past the last index.
+    pub end: usize,
 }
 
 #[derive(Deserialize)]
@@ -100,32 +99,44 @@ impl ObsConfig {
     }
 }
 
-/// Named slices of the flat observation vector.
+/// Where each entry lies in the flat observation vector.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObsLayout {
-    /// `(name, start, end)` per part, in order.
-    pub parts: Vec<(&'static str, usize, usize)>,
+    /// The entries, in order, contiguous.
+    entries: Vec<EntrySlice>,
     /// Total length.
     pub size: usize,
     /// Joint slots every joint part is padded to (the spec's
     /// [`joint_slots`](aaria_robot::RobotSpec::joint_slots)).
     pub slots: usize,
     /// What the episode memory behind the `history.*`, `mean.*` and `rms.*` entries keeps.
-    pub memory: MemoryLayout,
+    pub(crate) memory: MemoryLayout,
 }
 
 impl ObsLayout {
+    /// The entries, in order.
+    pub fn entries(&self) -> &[EntrySlice] {
+        &self.entries
+    }
+
+    /// `(name, start, end)` of every entry, in order: the layout as names.
+    pub fn named(&self) -> impl Iterator<Item = (&'static str, usize, usize)> + '_ {
+        self.entries.iter().map(|e| (e.entry.name(), e.start, e.end))
+    }
+
     /// Bounds of every entry, `(low, high)`, each `size` long: masks are 0 or 1, every other
     /// entry is clipped to ±[`OBS_BOUND`]. The observation space is built from these.
     pub fn bounds(&self) -> (Vec<f32>, Vec<f32>) {
         let bound = OBS_BOUND;
         let (mut low, mut high) = (vec![-bound; self.size], vec![bound; self.size]);
-        for &(name, start, end) in &self.parts {
-            if matches!(name, "mask" | "imu_mask") {
-                low[start..end].fill(0.0);
-                high[start..end].fill(1.0);
-            } else if name.starts_with("rms.") || name == "information" {
-                low[start..end].fill(0.0);
+        for &EntrySlice { entry, start, end } in &self.entries {
+            match entry {
+                Entry::Now(part) if part.is_mask() => {
+                    low[start..end].fill(0.0);
+                    high[start..end].fill(1.0);
+                }
+                Entry::Rms(_) | Entry::Now(Part::Information) => low[start..end].fill(0.0),
+                Entry::Now(_) | Entry::History(_) | Entry::Mean(_) => {}
             }
         }
         (low, high)
@@ -139,69 +150,64 @@ impl ObsLayout {
         slots: usize,
         config: &ObsConfig,
     ) -> Result<Self, SpecError> {
-        let available = |name: &str| match name {
-            "target" => matches!(task, TaskConfig::Reach { .. }),
-            "dh" | "information" => matches!(task, TaskConfig::Excite { .. }),
-            "imu" | "imu_mask" => imu_per_link.is_some(),
-            _ => true,
+        let available = |part: Part| match part {
+            Part::Target => matches!(task, TaskConfig::Reach { .. }),
+            Part::Dh | Part::Information => matches!(task, TaskConfig::Excite { .. }),
+            Part::Imu | Part::ImuMask => imu_per_link.is_some(),
+            Part::Q | Part::Qd | Part::Qdd | Part::Effort | Part::Mask | Part::Tool => true,
         };
         let chosen = match &config.parts {
-            None => PART_NAMES.iter().filter(|&&n| n != "qdd" && available(n)).copied().collect(),
-            Some(names) => chosen_parts(names, "observation.parts", &PART_NAMES, &available)?,
+            None => Part::ALL.into_iter().filter(|&p| p != Part::Qdd && available(p)).collect(),
+            Some(names) => chosen_parts(names, "observation.parts", &Part::ALL, &available)?,
         };
-        let size = |name: &str| part_size(name, imu_per_link.unwrap_or(0), slots);
-        let mut parts = Vec::with_capacity(chosen.len());
+        let size = |part: Part| part_size(part, imu_per_link.unwrap_or(0), slots);
+        let mut entries = Vec::with_capacity(chosen.len());
         let mut start = 0;
-        let mut push = |name: &'static str, len: usize| {
-            parts.push((name, start, start + len));
+        let mut push = |entry: Entry, len: usize| {
+            entries.push(EntrySlice { entry, start, end: start + len });
             start += len;
         };
-        for name in PART_NAMES.into_iter().filter(|n| chosen.contains(n)) {
-            push(name, size(name));
+        for part in Part::ALL.into_iter().filter(|p| chosen.contains(p)) {
+            push(Entry::Now(part), size(part));
         }
         let memory = memory_layout(config, &available, &size)?;
-        for &(name, len) in &memory.history {
-            push(memory_name(&HISTORY_NAMES, name), memory.history_steps * len);
+        for &(part, len) in &memory.history {
+            push(Entry::History(part), memory.history_steps * len);
         }
-        for names in [&MEAN_NAMES, &RMS_NAMES] {
-            for &(name, len) in &memory.statistics {
-                push(memory_name(names, name), len);
+        for statistic in [Entry::Mean as fn(Part) -> Entry, Entry::Rms] {
+            for &(part, len) in &memory.statistics {
+                push(statistic(part), len);
             }
         }
-        Ok(Self { parts, size: start, slots, memory })
+        Ok(Self { entries, size: start, slots, memory })
     }
 
-    /// Start of part `name`, if the layout has it.
-    pub fn start(&self, name: &str) -> Option<usize> {
-        self.parts.iter().find(|p| p.0 == name).map(|p| p.1)
-    }
-}
-
-/// Values in part `name` with `per_link` IMU slots per link and `slots` joint slots.
-fn part_size(name: &str, per_link: usize, slots: usize) -> usize {
-    match name {
-        "tool" | "target" => 3,
-        "imu" => 6 * slots * per_link,
-        "imu_mask" => slots * per_link,
-        "dh" => crate::task::excite::kinematics_size(slots),
-        "information" => crate::task::excite::information_size(slots),
-        _ => slots,
+    /// Start of the current value of `part`, if the layout has it.
+    pub fn start(&self, part: Part) -> Option<usize> {
+        self.entries.iter().find(|e| e.entry == Entry::Now(part)).map(|e| e.start)
     }
 }
 
-/// The layout name of memory part `part` in `names` (aligned with [`MEMORY_PARTS`]).
-fn memory_name(names: &[&'static str; 7], part: &str) -> &'static str {
-    names[MEMORY_PARTS.iter().position(|&p| p == part).unwrap_or(0)]
+/// Values in `part` with `per_link` IMU slots per link and `slots` joint slots.
+fn part_size(part: Part, per_link: usize, slots: usize) -> usize {
+    match part {
+        Part::Tool | Part::Target => 3,
+        Part::Imu => 6 * slots * per_link,
+        Part::ImuMask => slots * per_link,
+        Part::Dh => crate::task::excite::kinematics_size(slots),
+        Part::Information => crate::task::excite::information_size(slots),
+        Part::Q | Part::Qd | Part::Qdd | Part::Effort | Part::Mask => slots,
+    }
 }
 
 /// The history and statistics `config` asks for, checked, in layout order.
 fn memory_layout(
     config: &ObsConfig,
-    available: &impl Fn(&str) -> bool,
-    size: &impl Fn(&str) -> usize,
+    available: &impl Fn(Part) -> bool,
+    size: &impl Fn(Part) -> usize,
 ) -> Result<MemoryLayout, SpecError> {
-    let in_order = |chosen: Vec<&'static str>| -> Vec<(&'static str, usize)> {
-        MEMORY_PARTS.into_iter().filter(|n| chosen.contains(n)).map(|n| (n, size(n))).collect()
+    let in_order = |chosen: Vec<Part>| -> Vec<(Part, usize)> {
+        Part::MEMORABLE.into_iter().filter(|p| chosen.contains(p)).map(|p| (p, size(p))).collect()
     };
     let mut memory = MemoryLayout::default();
     if let Some(history) = &config.history {
@@ -210,40 +216,42 @@ fn memory_layout(
             return Err(SpecError::invalid("observation.history.steps", message));
         }
         memory.history_steps = history.steps;
-        memory.history = in_order(chosen_parts(&history.parts, "observation.history.parts", &MEMORY_PARTS, available)?);
+        memory.history =
+            in_order(chosen_parts(&history.parts, "observation.history.parts", &Part::MEMORABLE, available)?);
     }
     if let Some(names) = &config.statistics {
-        memory.statistics = in_order(chosen_parts(names, "observation.statistics", &MEMORY_PARTS, available)?);
+        memory.statistics = in_order(chosen_parts(names, "observation.statistics", &Part::MEMORABLE, available)?);
     }
     Ok(memory)
 }
 
-/// The requested part names (at `field`) as the static names of `known_names`, checked: known,
-/// available, no repeats, not empty.
+/// The requested part names (at `field`) as parts of `known`, checked: known, available, no
+/// repeats, not empty.
 fn chosen_parts(
     names: &[String],
     field: &str,
-    known_names: &[&'static str],
-    available: &impl Fn(&str) -> bool,
-) -> Result<Vec<&'static str>, SpecError> {
+    known: &[Part],
+    available: &impl Fn(Part) -> bool,
+) -> Result<Vec<Part>, SpecError> {
     let mut chosen = Vec::with_capacity(names.len());
     for (i, name) in names.iter().enumerate() {
         let path = format!("{field}[{i}]");
-        let Some(&known) = known_names.iter().find(|&&n| n == name) else {
-            return Err(SpecError::unknown_name(path, "part", name, known_names));
+        let Some(part) = Part::from_name(name).filter(|p| known.contains(p)) else {
+            let known_names: Vec<&str> = known.iter().map(|p| p.name()).collect();
+            return Err(SpecError::unknown_name(path, "part", name, &known_names));
         };
-        if !available(known) {
-            let why = match known {
-                "target" => "only the reach task has a target",
-                "dh" | "information" => "only the excitation task knows the kinematics and keeps an estimate",
+        if !available(part) {
+            let why = match part {
+                Part::Target => "only the reach task has a target",
+                Part::Dh | Part::Information => "only the excitation task knows the kinematics and keeps an estimate",
                 _ => "the spec has no imu",
             };
             return Err(SpecError::invalid(path, format!("part {name:?} is not available: {why}")));
         }
-        if chosen.contains(&known) {
+        if chosen.contains(&part) {
             return Err(SpecError::invalid(path, format!("part {name:?} is listed twice")));
         }
-        chosen.push(known);
+        chosen.push(part);
     }
     if chosen.is_empty() {
         return Err(SpecError::invalid(field, "must name at least one part"));
@@ -263,12 +271,12 @@ mod tests {
     fn default_layout_has_every_available_part_but_qdd() {
         let reach = TaskConfig::Reach { effort_cost: 0.0 };
         let layout = ObsLayout::new(&reach, Some(4), 6, &ObsConfig::default()).unwrap();
-        let names: Vec<_> = layout.parts.iter().map(|p| p.0).collect();
+        let names: Vec<_> = layout.named().map(|p| p.0).collect();
         assert_eq!(names, ["q", "qd", "effort", "mask", "tool", "target", "imu", "imu_mask"]);
         assert_eq!(layout.size, 4 * 6 + 3 + 3 + 144 + 24);
         let sysid = TaskConfig::Sysid { effort_cost: 0.0 };
         let layout = ObsLayout::new(&sysid, None, 6, &ObsConfig::default()).unwrap();
-        assert_eq!(layout.start("target"), None);
+        assert_eq!(layout.start(Part::Target), None);
         assert_eq!(layout.size, 27);
         let seven = ObsLayout::new(&reach, Some(4), 7, &ObsConfig::default()).unwrap();
         assert_eq!(seven.size, 4 * 7 + 3 + 3 + 6 * 7 * 4 + 7 * 4, "every joint part follows the slots");
@@ -279,7 +287,7 @@ mod tests {
     fn chosen_parts_keep_layout_order_and_contiguous_slices() {
         let reach = TaskConfig::Reach { effort_cost: 0.0 };
         let layout = ObsLayout::new(&reach, Some(2), 6, &parts(&["imu_mask", "qdd", "imu"])).unwrap();
-        assert_eq!(layout.parts, vec![("qdd", 0, 6), ("imu", 6, 78), ("imu_mask", 78, 90)]);
+        assert_eq!(layout.named().collect::<Vec<_>>(), vec![("qdd", 0, 6), ("imu", 6, 78), ("imu_mask", 78, 90)]);
     }
 
     #[test]
@@ -310,8 +318,8 @@ mod tests {
             ("rms.qd", 132, 138),
             ("rms.imu", 138, 210),
         ];
-        assert_eq!(layout.parts, expected);
-        assert_eq!(layout.memory.history, vec![("q", 6), ("effort", 6)]);
+        assert_eq!(layout.named().collect::<Vec<_>>(), expected);
+        assert_eq!(layout.memory.history, vec![(Part::Q, 6), (Part::Effort, 6)]);
         let (low, _) = layout.bounds();
         assert!(low[132..210].iter().all(|&v| v == 0.0) && low[54] < 0.0);
     }

@@ -8,7 +8,8 @@
 use crate::config::{EnvConfig, TaskConfig};
 use crate::memory::EpisodeMemory;
 use crate::motion::JointTargets;
-use crate::observation::{OBS_BOUND, ObsLayout};
+use crate::observation::{EntrySlice, OBS_BOUND, ObsLayout};
+use crate::part::Part;
 use crate::task::excite::{Estimator, EstimatorSettings, Nominal};
 use crate::task::sysid::{N_ESTIMATES, Prior, n_estimates, truth};
 use crate::work::with_work;
@@ -431,42 +432,41 @@ impl Sim {
         self.memory = memory;
     }
 
-    /// Writes the current values of part `name` (a [`crate::observation::PART_NAMES`] entry)
+    /// Writes the current values of `part`
     /// into `dst` (its size; entries past the robot's joints are left as they are).
-    fn write_part(&self, name: &str, dst: &mut [f32]) {
+    fn write_part(&self, part: Part, dst: &mut [f32]) {
         let n = self.model.nv();
         let joints = |dst: &mut [f32], values: &[f64]| {
             for (d, v) in dst.iter_mut().zip(&values[..n]) {
                 *d = *v as f32;
             }
         };
-        match name {
-            "q" => joints(dst, &self.state.q),
-            "qd" => joints(dst, &self.state.qd),
-            "qdd" => joints(dst, &self.qdd),
-            "effort" => joints(dst, &self.effort),
-            "mask" => dst[..n].fill(1.0),
-            "tool" => dst.copy_from_slice(&self.tool.trans.to_array().map(|v| v as f32)),
-            "target" => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
-            "imu" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
-            "imu_mask" => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
-            "dh" => dst.copy_from_slice(&self.kinematics),
-            "information" => {
+        match part {
+            Part::Q => joints(dst, &self.state.q),
+            Part::Qd => joints(dst, &self.state.qd),
+            Part::Qdd => joints(dst, &self.qdd),
+            Part::Effort => joints(dst, &self.effort),
+            Part::Mask => dst[..n].fill(1.0),
+            Part::Tool => dst.copy_from_slice(&self.tool.trans.to_array().map(|v| v as f32)),
+            Part::Target => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
+            Part::Imu => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
+            Part::ImuMask => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
+            Part::Dh => dst.copy_from_slice(&self.kinematics),
+            Part::Information => {
                 if let Some(estimator) = &self.estimator {
                     estimator.write_information(dst);
                 }
             }
-            _ => {}
         }
     }
 
     /// Writes the observation, laid out by `layout` (the batch's), into `out`.
     pub fn observe(&self, layout: &ObsLayout, out: &mut [f32]) {
         out.fill(0.0);
-        for &(name, start, end) in &layout.parts {
+        for &EntrySlice { entry, start, end } in layout.entries() {
             let dst = &mut out[start..end];
-            if !self.memory.write(name, dst) {
-                self.write_part(name, dst);
+            if !self.memory.write(entry, dst) {
+                self.write_part(entry.part(), dst);
             }
         }
         for v in out.iter_mut() {

@@ -1,7 +1,7 @@
 //! Motion control from actions and the choice of observation parts.
 
 use aaria_dynamics::{Data, rnea};
-use aaria_env::{Batch, BatchError};
+use aaria_env::{Batch, BatchError, Part};
 use std::f64::consts::PI;
 
 /// Joint slots of the shipped specs (six, as for every spec of up to six joint rows).
@@ -21,7 +21,7 @@ const MOTION: &str = r#"{
   "task": {"kind": "reach"}
 }"#;
 
-fn column(batch: &Batch, part: &str) -> Vec<f64> {
+fn column(batch: &Batch, part: Part) -> Vec<f64> {
     let start = batch.layout().start(part).unwrap();
     batch.observations()[start..start + SLOTS].iter().map(|&v| f64::from(v)).collect()
 }
@@ -33,19 +33,19 @@ fn motion_controlled_joints_reach_their_targets_and_report_the_torque_they_need(
     let mut previous_error = f64::INFINITY;
     for t in 0..200 {
         batch.step(&action, None).unwrap();
-        let q = column(&batch, "q");
+        let q = column(&batch, Part::Q);
         let error = (q[0] - PI / 2.0).abs() + (q[1] + 0.5).abs();
         assert!(error <= previous_error + 1e-12, "critically damped: no overshoot (step {t})");
         previous_error = error;
     }
-    let (q, qd) = (column(&batch, "q"), column(&batch, "qd"));
+    let (q, qd) = (column(&batch, Part::Q), column(&batch, Part::Qd));
     assert!((q[0] - PI / 2.0).abs() < 1e-6, "-1..1 spans ±π without limits: {}", q[0]);
     assert!((q[1] + 0.5).abs() < 1e-6, "-1..1 spans the limits: {}", q[1]);
     assert!(qd[..2].iter().all(|v| v.abs() < 1e-5));
     let model = batch.sim(0).robot().unwrap().to_model().unwrap();
     let mut data = Data::new(&model);
     let gravity = rnea(&model, &mut data, &q[..2], &[0.0; 2], &[0.0; 2]).unwrap().to_vec();
-    let effort = column(&batch, "effort");
+    let effort = column(&batch, Part::Effort);
     assert!(gravity[1].abs() > 1.0, "the test needs a loaded joint");
     for k in 0..2 {
         assert!((effort[k] * 20.0 - gravity[k]).abs() < 1e-4 * (1.0 + gravity[k].abs()), "joint {k}");
@@ -56,7 +56,7 @@ fn motion_controlled_joints_reach_their_targets_and_report_the_torque_they_need(
 fn observation_parts_choose_and_order_the_slices() {
     let spec = MOTION.replace(r#""task""#, r#""observation": {"parts": ["qdd", "q", "target"]}, "task""#);
     let batch = Batch::new(&spec, 2, 0).unwrap();
-    let names: Vec<_> = batch.layout().parts.iter().map(|p| (p.0, p.1, p.2)).collect();
+    let names: Vec<_> = batch.layout().named().collect();
     assert_eq!(names, [("q", 0, 6), ("qdd", 6, 12), ("target", 12, 15)]);
     assert_eq!(batch.observations().len(), 2 * 15);
     let bad = MOTION.replace(r#""task""#, r#""observation": {"parts": ["q", "imu"]}, "task""#);
@@ -80,9 +80,9 @@ fn observed_accelerations_integrate_to_the_observed_velocities() {
     let action = [0.3, -0.1, 0.0, 0.0, 0.0, 0.0];
     batch.step(&action, None).unwrap(); // the reset state's accelerations are those of a zero action
     for _ in 0..100 {
-        let (qd0, qdd0) = (column(&batch, "qd"), column(&batch, "qdd"));
+        let (qd0, qdd0) = (column(&batch, Part::Qd), column(&batch, Part::Qdd));
         batch.step(&action, None).unwrap();
-        let (qd1, qdd1) = (column(&batch, "qd"), column(&batch, "qdd"));
+        let (qd1, qdd1) = (column(&batch, Part::Qd), column(&batch, Part::Qdd));
         for k in 0..2 {
             let predicted = qd0[k] + 0.5e-4 * (qdd0[k] + qdd1[k]);
             assert!((qd1[k] - predicted).abs() < 1e-3 * (1e-3 + (qd1[k] - qd0[k]).abs()), "joint {k}");
@@ -95,15 +95,15 @@ fn relative_targets_hold_at_zero_and_move_by_at_most_the_step() {
     let spec =
         MOTION.replace(r#""motion_bandwidth": 10.0"#, r#""motion_bandwidth": 10.0, "motion_targets": "relative""#);
     let mut batch = Batch::new(&spec, 1, 3).unwrap();
-    let q0 = column(&batch, "q");
+    let q0 = column(&batch, Part::Q);
     for _ in 0..50 {
         batch.step(&[0.0; SLOTS], None).unwrap();
     }
-    assert_eq!(column(&batch, "q"), q0, "action 0 holds a joint at rest");
+    assert_eq!(column(&batch, Part::Q), q0, "action 0 holds a joint at rest");
     let mut previous = q0[1];
     for t in 0..300 {
         batch.step(&[0.0, 1.0, 0.0, 0.0, 0.0, 0.0], None).unwrap();
-        let q = column(&batch, "q")[1];
+        let q = column(&batch, Part::Q)[1];
         assert!(q >= previous - 1e-9 && q - previous <= 0.2 + 1e-9, "step {t}: {previous} -> {q}");
         assert!(q <= 1.0 + 1e-6, "targets stay within the limits");
         previous = q;

@@ -2,7 +2,7 @@
 //! estimate finds the true efforts), the prior is the nominal robot, rewards sum to the error's
 //! reduction, and the information part grows.
 
-use aaria_env::Batch;
+use aaria_env::{Batch, Part};
 
 /// Joint slots of the shipped specs (six, as for every spec of up to six joint rows).
 const SLOTS: usize = aaria_robot::MIN_JOINT_SLOTS;
@@ -70,7 +70,7 @@ fn the_prior_is_the_nominal_robot_and_rewards_sum_to_the_reduction() {
 #[test]
 fn the_information_part_starts_at_zero_and_grows() {
     let mut batch = Batch::new(SPEC, 1, 5).unwrap();
-    let start = batch.layout().start("information").unwrap();
+    let start = batch.layout().start(Part::Information).unwrap();
     let read = |b: &Batch| b.observations()[start..start + 66].to_vec();
     let before = read(&batch);
     assert!(before.iter().all(|&v| v == 0.0));
@@ -87,7 +87,7 @@ fn the_information_part_starts_at_zero_and_grows() {
 #[test]
 fn the_kinematics_part_shows_the_dh_table() {
     let batch = Batch::new(SPEC, 1, 9).unwrap();
-    let start = batch.layout().start("dh").unwrap();
+    let start = batch.layout().start(Part::Dh).unwrap();
     let robot = batch.sim(0).robot().unwrap();
     let dh = &batch.observations()[start..start + 34];
     for (k, joint) in robot.joints.iter().enumerate() {

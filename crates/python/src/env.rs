@@ -134,7 +134,7 @@ impl PyBatch {
     /// `{name: (start, end)}` of the observation vector.
     fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
-        for (name, start, end) in self.with(|b| b.layout().parts.clone()) {
+        for (name, start, end) in self.with(|b| b.layout().named().collect::<Vec<_>>()) {
             dict.set_item(name, (start, end))?;
         }
         Ok(dict)
