@@ -195,3 +195,14 @@ def test_every_core_error_is_mapped_by_name() -> None:
         if re.search(r"#\[non_exhaustive\]\s*pub enum \w*Error", p.read_text())
     ]
     assert not marked, f"non-exhaustive error enums: {marked}"
+
+
+def test_a_task_keeps_its_state_in_its_module() -> None:
+    """One environment (`Sim`, crates/env/src/sim.rs) holds the one task it has
+    (`TaskState`, crates/env/src/task/mod.rs): no task's state — estimator, truth, known
+    kinematics, estimate error — is a field of `Sim`."""
+    source = (ROOT / "crates" / "env" / "src" / "sim.rs").read_text()
+    body = source[source.index("pub struct Sim {") :]
+    fields = set(re.findall(r"^\s+(?:pub(?:\(crate\))?\s+)?(\w+):", body[: body.index("\n}\n")], re.MULTILINE))
+    assert "task" in fields, "Sim holds its task"
+    assert not fields & {"estimator", "truth", "kinematics", "estimate_error", "prior", "nominal"}, sorted(fields)

@@ -10,8 +10,9 @@ use crate::memory::EpisodeMemory;
 use crate::motion::JointTargets;
 use crate::observation::{EntrySlice, OBS_BOUND, ObsLayout};
 use crate::part::Part;
-use crate::task::excite::{Estimator, EstimatorSettings, Nominal};
-use crate::task::sysid::{N_ESTIMATES, Prior, n_estimates, truth};
+use crate::task::TaskState;
+use crate::task::excite::{Estimator, Nominal};
+use crate::task::sysid::{Prior, n_estimates};
 use crate::work::with_work;
 use aaria_dynamics::glam::DVec3;
 use aaria_dynamics::{Actuation, Data, DynamicsError, JointKind, Model, State, Transform, rnea};
@@ -87,8 +88,6 @@ pub struct Sim {
     /// is drawn again from the two when asked for (labels, pictures), not kept.
     robots: Arc<RobotSpec>,
     seed: u64,
-    /// The known kinematics the `dh` part shows (excitation task only; empty otherwise).
-    kinematics: Box<[f32]>,
     /// The robot, with its motors' back-EMF `E/ω₀` added to the joints' damping (active task).
     model: Model,
     /// By dof, the motors' back-EMF coefficient (N·m·s/rad or N·s/m; 0 for an ideal effort
@@ -113,19 +112,15 @@ pub struct Sim {
     sensors: Option<SensorSuite>,
     /// The history and running statistics the observation shows.
     memory: EpisodeMemory,
-    truth: ([f64; N_ESTIMATES], [bool; N_ESTIMATES]),
-    /// The least-squares estimate of the excitation task.
-    estimator: Option<Box<Estimator>>,
-    /// Normalised estimate error of the last step (identification task) or of the current
-    /// least-squares estimate (excitation task).
-    pub(crate) estimate_error: f64,
+    /// What the spec's task keeps for this episode.
+    task: TaskState,
 }
 
 impl Sim {
     /// Normalised estimate error of the last step (identification task) or of the current
     /// least-squares estimate (excitation task); 0 for a task without an estimate.
     pub fn estimate_error(&self) -> f64 {
-        self.estimate_error
+        self.task.estimate_error()
     }
 
     /// Draws the robot (from `robots`), initial state, target (and sensors, with `sensors`) of
@@ -160,16 +155,12 @@ impl Sim {
             *m = model.joint_of_dof(k).actuation == Actuation::Motion;
         }
         let targets = JointTargets::new(motion, config.action.motion_bandwidth);
-        let mut kinematics = Box::default();
-        if matches!(config.task, TaskConfig::Excite { .. }) {
-            kinematics = vec![0.0; crate::task::excite::kinematics_size(slots)].into_boxed_slice();
-            crate::task::excite::write_kinematics(&robot, &mut kinematics);
-        }
+        let effort_scale = std::array::from_fn(|k| if k < model.nv() { effort_scale(&model, config, k) } else { 1.0 });
+        let task = TaskState::new(&config.task, shared.nominal.as_ref(), (&robot, &model), slots, effort_scale, seed)?;
         let mut sim = Self {
             shared: Arc::clone(shared),
             robots: Arc::clone(robots),
             seed,
-            kinematics,
             model,
             back_emf,
             qdd: [0.0; MAX_DOF],
@@ -184,12 +175,8 @@ impl Sim {
             slots,
             sensors: suite,
             memory: EpisodeMemory::new(&shared.layout.memory),
-            truth: ([0.0; N_ESTIMATES], [false; N_ESTIMATES]),
-            estimator: None,
-            estimate_error: 0.0,
+            task,
         };
-        sim.truth = truth(&robot, &sim.model, slots);
-        sim.start_estimator(&robot, seed)?;
         with_work(&mut sim, |sim| &sim.model, |sim, data| sim.start_episode(data, seed, initial))?;
         Ok(sim)
     }
@@ -205,57 +192,33 @@ impl Sim {
         Ok(())
     }
 
-    /// The excitation task's estimator for this episode's robot.
-    fn start_estimator(&mut self, robot: &RobotDescription, seed: u64) -> Result<(), SpecError> {
-        let shared = Arc::clone(&self.shared);
-        let (TaskConfig::Excite { effort_noise, validation_states, .. }, Some(nominal)) =
-            (shared.config.task, &shared.nominal)
-        else {
-            return Ok(());
-        };
-        let nominal_model = nominal.robot(robot).to_model()?;
-        let effort_scale = std::array::from_fn(|k| if k < self.model.nv() { self.effort_scale(k) } else { 1.0 });
-        let settings = EstimatorSettings { effort_noise, validation_states, effort_scale };
-        let estimator = Estimator::new(&self.model, &nominal_model, &settings, seed)?;
-        self.estimate_error = estimator.error;
-        self.estimator = Some(Box::new(estimator));
-        Ok(())
-    }
-
     /// Adds the current state and efforts to the excitation task's estimate; the reward term is
     /// the step's reduction of the logarithm of the estimate's error, `ln(e_before / e_after)`.
     fn update_estimate(&mut self) -> f64 {
-        let Some(estimator) = self.estimator.as_mut() else { return 0.0 };
+        let Some(estimator) = self.task.estimator_mut() else { return 0.0 };
         let before = estimator.error;
         let (q, qd, n) = (&self.state.q, &self.state.qd, self.model.nv());
-        if estimator.add_sample(&self.model, q, qd, &self.qdd[..n], &self.tau[..n]).is_ok() {
-            self.estimate_error = estimator.error;
-        }
+        // On failure the estimate, and its error, stay as they were.
+        let _ = estimator.add_sample(&self.model, q, qd, &self.qdd[..n], &self.tau[..n]);
         let floor = f64::MIN_POSITIVE;
-        (before.max(floor) / self.estimate_error.max(floor)).ln()
+        (before.max(floor) / estimator.error.max(floor)).ln()
     }
 
     /// The excitation task's estimator, when the task is `excite`.
     pub fn estimator(&self) -> Option<&Estimator> {
-        self.estimator.as_deref()
+        self.task.estimator()
     }
 
-    /// Initial state near q = 0 and a target the tool can reach (the tool at random joint values).
+    /// Initial state near q = 0 and the episode's target ([`crate::task::reach::draw_target`]).
     fn draw_episode(&mut self, data: &mut Data, seed: u64) -> Result<(), DynamicsError> {
-        let n = self.model.nv();
         let mut init = Stream::InitialState.rng(seed);
-        let mut task = Stream::Task.rng(seed);
-        let mut q_target = vec![0.0; n];
-        for k in 0..n {
+        for k in 0..self.model.nv() {
             let joint = self.model.joint_of_dof(k);
-            let (lo, hi) = (joint.limits[0].max(-1.5), joint.limits[1].min(1.5));
             self.state.q[k] = init.random_range(-0.1..=0.1_f64).clamp(joint.limits[0], joint.limits[1]);
-            q_target[k] = task.random_range(lo..=hi);
         }
         self.state.qd.fill(0.0);
         self.state.t = 0.0;
-        aaria_dynamics::forward_kinematics(&self.model, data, &q_target)?;
-        self.target = data.world_m_tool.trans;
+        self.target = crate::task::reach::draw_target(&self.model, data, seed)?;
         self.effort = [0.0; MAX_DOF];
         self.targets.hold(0.0, &self.state.q);
         self.steps = 0;
@@ -381,24 +344,17 @@ impl Sim {
     }
 
     fn effort_scale(&self, k: usize) -> f64 {
-        match self.model.joint_of_dof(k).kind {
-            JointKind::Prismatic => self.shared.config.action.prismatic_effort,
-            _ => self.shared.config.action.revolute_effort,
-        }
+        effort_scale(&self.model, &self.shared.config, k)
     }
 
     /// The task's reward term; `log_reduction` is the excitation task's (see
     /// `update_estimate`).
     fn task_reward(&mut self, action: &[f32], log_reduction: f64) -> f64 {
-        match (&self.shared.config.task, &self.shared.prior) {
-            (TaskConfig::Excite { .. }, _) => log_reduction,
-            (TaskConfig::Active { .. }, _) => 0.0,
-            (TaskConfig::Sysid { .. }, Some(prior)) => {
-                let estimate = prior.decode(&action[self.slots..]);
-                self.estimate_error = prior.normalised_error(&estimate, &self.truth.0, &self.truth.1);
-                -self.estimate_error
-            }
-            _ => -self.tool.trans.distance(self.target),
+        match (&self.task, &self.shared.prior) {
+            (TaskState::Reach, _) => crate::task::reach::reward(self.tool.trans, self.target),
+            (TaskState::Sysid { .. }, Some(prior)) => self.task.identification_reward(prior, &action[self.slots..]),
+            (TaskState::Excite { .. }, _) => log_reduction,
+            (TaskState::Active { .. } | TaskState::Sysid { .. }, _) => 0.0,
         }
     }
 
@@ -411,7 +367,7 @@ impl Sim {
     /// [`crate::task::sysid::truth`]), the [`n_estimates`] of the spec's joint slots.
     pub fn truth(&self) -> (&[f64], &[bool]) {
         let n = n_estimates(self.slots);
-        (&self.truth.0[..n], &self.truth.1[..n])
+        self.task.truth().map_or((&[], &[]), |(values, valid)| (&values[..n], &valid[..n]))
     }
 
     /// Forward kinematics at the current state, once per step: the tool position the reward and
@@ -451,9 +407,13 @@ impl Sim {
             Part::Target => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
             Part::Imu => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
             Part::ImuMask => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
-            Part::Dh => dst.copy_from_slice(&self.kinematics),
+            Part::Dh => {
+                if let TaskState::Excite { kinematics, .. } = &self.task {
+                    dst.copy_from_slice(kinematics);
+                }
+            }
             Part::Information => {
-                if let Some(estimator) = &self.estimator {
+                if let Some(estimator) = self.task.estimator() {
                     estimator.write_information(dst);
                 }
             }
@@ -472,5 +432,13 @@ impl Sim {
         for v in out.iter_mut() {
             *v = v.clamp(-OBS_BOUND, OBS_BOUND);
         }
+    }
+}
+
+/// The effort of action 1 on dof `k` of `model` (N·m or N): the spec's revolute or prismatic scale.
+fn effort_scale(model: &Model, config: &EnvConfig, k: usize) -> f64 {
+    match model.joint_of_dof(k).kind {
+        JointKind::Prismatic => config.action.prismatic_effort,
+        _ => config.action.revolute_effort,
     }
 }

@@ -61,8 +61,8 @@ impl Sim {
             effort: self.effort[..n].to_vec(),
             sensors,
             memory: self.memory.memory_state(),
-            estimator: self.estimator.as_ref().map(|e| e.running_state()),
-            estimate_error: self.estimate_error,
+            estimator: self.task.estimator().map(|e| e.running_state()),
+            estimate_error: self.task.estimate_error(),
         }
     }
 
@@ -72,7 +72,8 @@ impl Sim {
     pub fn restore(&mut self, state: &SimState) -> Result<(), SpecError> {
         self.check_state(state)?;
         let n = self.model.nv();
-        (self.steps, self.state.t, self.estimate_error) = (state.steps, state.t, state.estimate_error);
+        (self.steps, self.state.t) = (state.steps, state.t);
+        self.task.set_estimate_error(state.estimate_error);
         self.state.q.copy_from_slice(&state.q);
         self.state.qd.copy_from_slice(&state.qd);
         self.qdd[..n].copy_from_slice(&state.qdd);
@@ -82,7 +83,7 @@ impl Sim {
         if let (Some(suite), Some(s)) = (self.sensors.as_mut(), &state.sensors) {
             suite.resume(&s.progress, &s.readings)?;
         }
-        if let (Some(estimator), Some(s)) = (self.estimator.as_mut(), &state.estimator) {
+        if let (Some(estimator), Some(s)) = (self.task.estimator_mut(), &state.estimator) {
             estimator.set_running_state(s).map_err(|(f, m)| invalid(&format!("estimator.{f}"), m))?;
         }
         with_work(self, |sim| &sim.model, |sim, data| sim.update_tool(data)).map_err(|e| invalid("q", e.to_string()))
@@ -118,7 +119,7 @@ impl Sim {
                 format!("must be at most steps + 1 = {most}"),
             ));
         }
-        if self.estimator.is_some() != state.estimator.is_some() {
+        if self.task.estimator().is_some() != state.estimator.is_some() {
             return Err(invalid("estimator", "must be given exactly when the task is excite"));
         }
         Ok(())
