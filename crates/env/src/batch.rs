@@ -55,6 +55,14 @@ pub enum BatchError {
         /// [`MAX_ENVS`].
         max: usize,
     },
+    /// A changed parameter names a field the drawn robot does not have.
+    #[error("options['parameters']: {path:?}: {message}")]
+    Parameter {
+        /// The field path as given.
+        path: String,
+        /// What the robot lacks there.
+        message: String,
+    },
     /// The caller's stop flag was raised (an interrupt) while the batch was being built.
     #[error("stopped on request")]
     Stopped,
@@ -265,6 +273,29 @@ impl Batch {
         self.outcomes[i] = StepOutcome::default();
         self.observe(i);
         Ok(())
+    }
+
+    /// Resets environment `i` with `seed` and the robot `seed` draws from the batch's spec with
+    /// the fields of `parameters` set (`(path, value)`: a path in the concrete robot JSON,
+    /// `joints[1].a`, `payload.mass`; every other value as drawn), starting at `initial` when
+    /// given. A path the drawn robot lacks changes nothing.
+    pub fn reset_with_parameters(
+        &mut self,
+        i: usize,
+        seed: u64,
+        parameters: &[(String, serde_json::Value)],
+        initial: Option<&InitialState>,
+    ) -> Result<(), BatchError> {
+        if i >= self.sims.len() {
+            return Err(BatchError::Index { index: i, num_envs: self.sims.len() });
+        }
+        let mut robot: serde_json::Value =
+            serde_json::from_str(&self.robots.sample(seed)?.to_json()).expect("a robot's JSON is JSON");
+        for (path, value) in parameters {
+            crate::parameters::set_field(&mut robot, path, value.clone())
+                .map_err(|e| BatchError::Parameter { path: e.path, message: e.message })?;
+        }
+        self.reset_with(i, seed, Some(&robot.to_string()), initial)
     }
 
     /// Length of one action row.

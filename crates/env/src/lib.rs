@@ -19,6 +19,7 @@ mod config;
 mod memory;
 mod motion;
 mod observation;
+mod parameters;
 mod part;
 mod sim;
 mod task;

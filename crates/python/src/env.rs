@@ -142,14 +142,19 @@ impl PyBatch {
 
     /// Resets environment `i` with `seed` (a new robot, state and target); the robot is drawn
     /// from `robot` (a robot spec as JSON text: concrete, or with distributions) instead of the
-    /// batch's spec when given, and the episode starts at `q`, `qd` when given (both or neither).
-    #[pyo3(signature = (i, seed, robot=None, q=None, qd=None))]
+    /// batch's spec when given, or is the one `seed` draws with the fields of `parameters` set
+    /// (JSON text of `[[path, value], ...]`, set in order: `joints[1].a`, `payload.mass`); the
+    /// episode starts at `q`,
+    /// `qd` when given (both or neither).
+    #[pyo3(signature = (i, seed, robot=None, parameters=None, q=None, qd=None))]
+    #[allow(clippy::too_many_arguments)]
     fn reset(
         &self,
         py: Python<'_>,
         i: usize,
         seed: u64,
         robot: Option<String>,
+        parameters: Option<String>,
         q: Option<Vec<f64>>,
         qd: Option<Vec<f64>>,
     ) -> PyResult<()> {
@@ -158,7 +163,17 @@ impl PyBatch {
             (Some(q), Some(qd)) => Some(InitialState { q, qd }),
             _ => return Err(classes::ArgumentError::new_err("q and qd: give both or neither")),
         };
-        self.with(|b| detached(py, || b.reset_with(i, seed, robot.as_deref(), initial.as_ref())))?.map_err(py_err)
+        let parameters = parameters.map(|text| changed_fields(&text)).transpose()?;
+        if parameters.is_some() && robot.is_some() {
+            return Err(classes::ArgumentError::new_err("options: give 'robot' or 'parameters', not both"));
+        }
+        self.with(|b| {
+            detached(py, || match &parameters {
+                Some(fields) => b.reset_with_parameters(i, seed, fields, initial.as_ref()),
+                None => b.reset_with(i, seed, robot.as_deref(), initial.as_ref()),
+            })
+        })?
+        .map_err(py_err)
     }
 
     /// Resets the environments `envs` with `seeds` (one each: a new robot, state and target from
@@ -464,4 +479,11 @@ fn scene_of(
         shapes.push(aaria_render::scene::target_ball(sim.target()));
     }
     Ok(shapes)
+}
+
+/// The `(path, value)` pairs of changed fields, from JSON text of `[[path, value], ...]`.
+fn changed_fields(text: &str) -> PyResult<Vec<(String, serde_json::Value)>> {
+    serde_json::from_str(text).map_err(|e| {
+        classes::ArgumentError::new_err(format!("options['parameters']: expected field path -> value pairs ({e})"))
+    })
 }

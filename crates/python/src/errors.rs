@@ -75,6 +75,7 @@ impl From<BatchError> for CoreError {
             | BatchError::NonFinite { .. }
             | BatchError::Index { .. }
             | BatchError::TooManyEnvs { .. }
+            | BatchError::Parameter { .. }
             | BatchError::Stopped) => Self::Batch(e),
         }
     }
@@ -126,7 +127,7 @@ impl From<CoreError> for PyErr {
                     BatchError::NonFinite { .. } => classes::NonFiniteError::new_err(message),
                     BatchError::ActionShape { .. } => classes::ShapeError::new_err(message),
                     BatchError::Stopped => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
-                    BatchError::Index { .. } | BatchError::TooManyEnvs { .. } => {
+                    BatchError::Index { .. } | BatchError::TooManyEnvs { .. } | BatchError::Parameter { .. } => {
                         classes::ArgumentError::new_err(message)
                     }
                     // Converted to `CoreError::Spec` on the way in; mapped the same way if it comes here.

@@ -1,8 +1,8 @@
-"""The ``options`` of ``reset``: a given robot, changed parameters of the drawn one, an initial state."""
+"""The ``options`` of ``reset``: a given robot, changed parameters of the drawn one (set by the
+native reset), an initial state."""
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 import numpy as np
@@ -14,31 +14,12 @@ from aaria.errors import ArgumentError
 RESET_OPTIONS = ("robot", "parameters", "q", "qd", "reset_mask")
 
 
-def set_field(robot: dict[str, Any], path: str, value: Any) -> None:
-    """Sets the field at `path` (``joints[1].a``, ``payload.mass``: a path in the concrete robot
-    JSON, as ``info["robot"]`` shows it) of `robot` to `value`; every part of the path but the
-    last must exist."""
-    node: Any = robot
-    parts = path.replace("[", ".[").split(".")
-    for k, part in enumerate(parts):
-        last = k == len(parts) - 1
-        key: Any = int(part[1:-1]) if part.startswith("[") and part.endswith("]") else part
-        if isinstance(key, int):
-            if not isinstance(node, list) or not -len(node) <= key < len(node):
-                raise ArgumentError(f"options['parameters']: {path!r}: the spec's robot has no {part} there")
-        elif not isinstance(node, dict) or not key or (not last and key not in node):
-            raise ArgumentError(f"options['parameters']: {path!r}: the spec's robot has no field {part!r} there")
-        if last:
-            node[key] = value
-        else:
-            node = node[key]
-
-
-def start_options(spec: str, options: dict[str, Any] | None, seed: int | None) -> dict[str, Any]:
+def start_options(options: dict[str, Any] | None) -> dict[str, Any]:
     """The keyword arguments of ``Batch.reset`` that `options` asks for: ``robot`` (a robot spec
-    as JSON text) from ``options["robot"]``, or the robot `seed` draws from `spec` with the fields
-    of ``options["parameters"]`` set (every other value stays as drawn), and the initial state
-    ``q``, ``qd`` (a missing one is zeros)."""
+    as JSON text) from ``options["robot"]``, or ``parameters``, the fields of
+    ``options["parameters"]`` (path -> value) the native reset sets in the robot the episode's
+    seed draws (every other value stays as drawn), and the initial state ``q``, ``qd`` (a missing
+    one is zeros)."""
     options = options or {}
     if not isinstance(options, dict):
         raise ArgumentError(f"options: expected a dict, got {type(options).__name__}")
@@ -55,12 +36,7 @@ def start_options(spec: str, options: dict[str, Any] | None, seed: int | None) -
         parameters = options["parameters"]
         if not isinstance(parameters, dict):
             raise ArgumentError("options['parameters']: expected a dict of field path -> value")
-        if seed is None:
-            raise ArgumentError("options['parameters']: needs the episode's seed (the robot it draws is changed)")
-        robot = json.loads(_core.Robot.sample(spec, seed=seed).to_json())
-        for path, value in parameters.items():
-            set_field(robot, str(path), value)
-        out["robot"] = dumps(robot)
+        out["parameters"] = dumps([[str(path), value] for path, value in parameters.items()])
     if "q" in options or "qd" in options:
         try:
             given = [np.asarray(options[k], dtype=np.float64).ravel() for k in ("q", "qd") if k in options]

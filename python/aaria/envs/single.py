@@ -96,7 +96,7 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             raise ArgumentError("options['reset_mask'] is for the vector env")
         super().reset(seed=seed)
         env_seed = seed if seed is not None else draw_seed(self.np_random)
-        self._batch.reset(0, env_seed, **start_options(self._spec, options, env_seed))
+        self._batch.reset(0, env_seed, **start_options(options))
         self._render.new_episode(0)
         self._needs_reset = False
         if self.render_mode == "human":

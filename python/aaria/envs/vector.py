@@ -102,7 +102,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             self._seeds.seed(i, seed)
         else:
             seed = self._seeds.draw(i)
-        self._batch.reset(i, seed, **start_options(self._spec, options, seed))
+        self._batch.reset(i, seed, **start_options(options))
         self._done[i] = False
 
     def _autoreset(self, envs: np.ndarray) -> None:
@@ -149,7 +149,7 @@ class AariaVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise ArgumentError(f"options['reset_mask']: expected a bool array of shape ({self.num_envs},)")
         elif not mask.any():
             raise ArgumentError("options['reset_mask']: resets nothing (all False)")
-        start_options(self._spec, options, 0)  # bad options fail before any env is reset
+        start_options(options)  # bad options fail before any env is reset
         for i in np.flatnonzero(mask):
             self._reset_one(int(i), seeds[i], options)
         self._needs_reset = False
