@@ -57,7 +57,7 @@ def info_arrays(info: dict[str, Any]) -> list[np.ndarray]:
     return out
 
 
-def env_fingerprint(spec: str, kwargs: dict[str, Any], envs: int, steps: int) -> str:
+def env_fingerprint(spec: Any, kwargs: dict[str, Any], envs: int, steps: int) -> str:
     """Digest of `steps` steps of `envs` sub-envs under seeded uniform actions, with autoreset."""
     env = AariaVectorEnv(envs, spec=spec, **kwargs)
     env.action_space.seed(0)
@@ -71,7 +71,7 @@ def env_fingerprint(spec: str, kwargs: dict[str, Any], envs: int, steps: int) ->
     return h.hexdigest()
 
 
-def dataset_fingerprint(spec: str, episodes: int, robot: Any = None) -> str:
+def dataset_fingerprint(spec: Any, episodes: int, robot: Any = None) -> str:
     """Digest of a small dataset's records (exact and measured) and labels, seed 3."""
     with tempfile.TemporaryDirectory() as folder:
         ds = aaria.datasets.load(aaria.datasets.generate(spec, episodes, Path(folder) / "d", seed=3, progress=False, robot=robot))
@@ -94,8 +94,19 @@ def urdf_spec(folder: Path) -> Path:
     return folder / "spec.json"
 
 
+def with_integrator(name: str, integrator: str) -> dict[str, Any]:
+    """Shipped spec `name` under another integrator (the scalar engine's paths)."""
+    spec = aaria.specs.load_spec(name)
+    spec["simulation"] = {**spec["simulation"], "integrator": integrator}
+    return spec
+
+
 def fingerprint(envs: int, steps: int, episodes: int) -> dict[str, str]:
     out: dict[str, str] = {}
+    for integrator in ("rk4", "semi_implicit_euler"):
+        for name in ("aaria-v0", "aaria-reach-v0"):
+            out[f"env:{name}:{integrator}"] = env_fingerprint(with_integrator(name, integrator), {}, envs, steps)
+        out[f"dataset:aaria-v0:{integrator}"] = dataset_fingerprint(with_integrator("aaria-v0", integrator), episodes)
     with tempfile.TemporaryDirectory() as folder:
         path = urdf_spec(Path(folder))
         out["env:sysid:urdf"] = env_fingerprint(str(path), {}, envs, steps)

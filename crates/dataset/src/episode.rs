@@ -7,8 +7,8 @@ use super::drive::ProfileDrive;
 use super::excitation::Profile;
 use super::layout::{ChannelLayout, LabelLayout};
 use aaria_dynamics::{
-    Actuation, Data, DynamicsError, Integrator, JointKind, LaneRobot, Model, State, StepOptions, advance,
-    evaluate_state, rnea, set_effort,
+    Actuation, Data, DynamicsError, Integrator, JointKind, LaneRobot, Model, State, StepOptions, evaluate_state, rnea,
+    set_effort,
 };
 use aaria_robot::MAX_DOF;
 use aaria_robot::Setup;
@@ -110,17 +110,6 @@ impl Episode {
     /// The realised excitation of joint `k` in copy `c`.
     pub(crate) fn profile(&self, c: usize, k: usize) -> &Profile {
         &self.profiles[c][k]
-    }
-
-    /// Simulates every copy into `out` (`samples × channels`, row-major) by the scalar engine;
-    /// returns whether any copy diverged (its later samples are then zero).
-    pub(crate) fn record(&self, ctx: &EpisodeContext<'_>, out: &mut [f32]) -> bool {
-        let mut diverged = false;
-        for c in 0..self.profiles.len() {
-            let mut run = CopyRun::new(ctx, self, c);
-            diverged |= run.record_scalar(ctx, out).is_err();
-        }
-        diverged
     }
 
     fn write_sample(
@@ -236,24 +225,6 @@ impl<'e> CopyRun<'e> {
             effort: [0.0; MAX_DOF],
             imu: vec![0.0; 6 * mounts],
         }
-    }
-
-    /// The scalar engine's record of the copy into `out` (`samples × channels`); an error is a
-    /// divergence (the samples from it on are left as they are).
-    fn record_scalar(&mut self, ctx: &EpisodeContext<'_>, out: &mut [f32]) -> Result<(), DynamicsError> {
-        let (n, width) = (self.episode.model.nv(), ctx.channels.channels.len());
-        let (calls, opts) = integration_calls(ctx);
-        for (i, row) in out.chunks_exact_mut(width).take(ctx.samples).enumerate() {
-            self.sample(ctx, i, row)?;
-            for s in 0..calls {
-                if s > 0 {
-                    self.hold_effort(ctx);
-                }
-                let model = &self.episode.model;
-                advance(model, &mut self.data, &mut self.state, &self.effort[..n], &self.drive, &opts)?;
-            }
-        }
-        Ok(())
     }
 
     /// Sample `i` (`t = i·Δ`, Δ the control step) of the copy into its `row`: the efforts then,

@@ -273,10 +273,9 @@ impl Generator {
 enum Path {
     /// Lanes of one structure ([`lanes`]: semi-implicit Euler, one-joint closed form).
     Structure,
-    /// The exponential integrator's lanes for any structure ([`mixed_lanes`]).
-    Mixed,
-    /// One episode by the scalar engine.
-    Scalar,
+    /// The dynamics' group entry ([`mixed_lanes`]): four at a time when the lanes take them
+    /// (the exponential integrator, serial chains), alone otherwise.
+    Engine { grouped: bool },
 }
 
 /// Episodes recorded together (by their index in the call) and their path.
@@ -290,32 +289,31 @@ struct Group {
 fn path_of(ctx: &EpisodeContext<'_>, episode: &Episode) -> Path {
     if lanes::qualifies(ctx, episode) {
         Path::Structure
-    } else if mixed_lanes::qualifies(ctx, episode) {
-        Path::Mixed
     } else {
-        Path::Scalar
+        Path::Engine { grouped: mixed_lanes::qualifies(ctx, episode) }
     }
 }
 
 /// Episodes that share lanes, in order: those of [`Path::Structure`] by structure four at a
-/// time, those of [`Path::Mixed`] four at a time; every other episode alone.
+/// time, those the engine groups four at a time; every other episode alone.
 fn groups(ctx: &EpisodeContext<'_>, episodes: &[Episode]) -> Vec<Group> {
     let mut by_structure: std::collections::BTreeMap<Vec<u8>, Vec<usize>> = std::collections::BTreeMap::new();
-    let (mut mixed, mut groups) = (Vec::new(), Vec::new());
+    let (mut grouped, mut groups) = (Vec::new(), Vec::new());
     for (i, e) in episodes.iter().enumerate() {
         match path_of(ctx, e) {
             Path::Structure => {
                 let key = lanes::structure_key(e.model()).iter().map(|k| *k as u8).collect();
                 by_structure.entry(key).or_default().push(i);
             }
-            Path::Mixed => mixed.push(i),
-            Path::Scalar => groups.push(Group { path: Path::Scalar, members: vec![i] }),
+            Path::Engine { grouped: true } => grouped.push(i),
+            path @ Path::Engine { grouped: false } => groups.push(Group { path, members: vec![i] }),
         }
     }
     for members in by_structure.into_values() {
         groups.extend(members.chunks(LANES).map(|g| Group { path: Path::Structure, members: g.to_vec() }));
     }
-    groups.extend(mixed.chunks(LANES).map(|g| Group { path: Path::Mixed, members: g.to_vec() }));
+    let path = Path::Engine { grouped: true };
+    groups.extend(grouped.chunks(LANES).map(|g| Group { path, members: g.to_vec() }));
     groups
 }
 
@@ -346,32 +344,25 @@ fn record_group(
     outs: &mut [&mut [f32]],
 ) -> Vec<bool> {
     let members: Vec<&Episode> = members.iter().map(|&i| &episodes[i]).collect();
-    let result = match path {
-        Path::Scalar => return vec![members[0].record(ctx, outs[0])],
-        Path::Mixed => mixed_lanes::record_group(ctx, &members, outs),
-        Path::Structure => lanes::record_group(ctx, &members, outs),
-    };
-    if let Ok(diverged) = result {
+    if let Path::Engine { .. } = path {
+        return mixed_lanes::record_group(ctx, &members, outs);
+    }
+    if let Ok(diverged) = lanes::record_group(ctx, &members, outs) {
         return diverged;
     }
-    // A sweep that fails in one lane of a structure's lanes fails all four (a group error of
-    // the mixed lanes, which a generated robot never meets, too): each member alone in the lanes
-    // then, so the others keep the bytes they have in any group (the scalar engine only for the
-    // one that fails again).
+    // A sweep that fails in one lane of a structure's lanes fails all four: each member alone in
+    // the lanes then, so the others keep the bytes they have in any group (the engine only for
+    // the one that fails again).
     members
         .iter()
         .zip(outs.iter_mut())
         .map(|(e, o)| {
             o.fill(0.0);
-            let alone = match path {
-                Path::Mixed => mixed_lanes::record_group(ctx, &[*e], std::slice::from_mut(o)),
-                _ => lanes::record_group(ctx, &[*e], std::slice::from_mut(o)),
-            };
-            match alone {
+            match lanes::record_group(ctx, &[*e], std::slice::from_mut(o)) {
                 Ok(d) => d[0],
                 Err(_) => {
                     o.fill(0.0);
-                    e.record(ctx, o)
+                    mixed_lanes::record_group(ctx, &[*e], std::slice::from_mut(o))[0]
                 }
             }
         })

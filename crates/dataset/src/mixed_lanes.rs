@@ -1,11 +1,12 @@
-//! Up to four episodes of any structure at once under the exponential integrator: each
-//! substep's stages of all of them one sweep of [`aaria_dynamics::advance_lanes`] (an absent
-//! joint a lane held still, the joint types per lane), with their IMUs, motion-controlled joints,
-//! gravity compensation, friction and limits. A robot's bits are the same alone and in any group,
-//! so an episode's record does not depend on which episodes share its lanes, nor on the threads.
+//! Up to four episodes of any structure at once, stepped by the dynamics' group entry
+//! ([`aaria_dynamics::advance_group`]): under the exponential integrator each substep's stages
+//! of all of them one sweep of the SIMD lanes (an absent joint a lane held still, the joint types
+//! per lane), under the others robot by robot, with their IMUs, motion-controlled joints, gravity
+//! compensation, friction and limits. A robot's bits are the same alone and in any group, so an
+//! episode's record does not depend on which episodes share its lanes, nor on the threads.
 
 use super::episode::{CopyRun, Episode, EpisodeContext, integration_calls};
-use aaria_dynamics::{DynamicsError, Integrator, LANES, LaneData, LaneRobot, advance_lanes};
+use aaria_dynamics::{GroupWork, Integrator, LANES, LaneRobot, advance_group};
 
 /// True when `episode` can run on these lanes: the exponential integrator, a serial chain of at
 /// most [`aaria_robot::MAX_DOF`] bodies (every generated robot is one).
@@ -15,22 +16,16 @@ pub(super) fn qualifies(ctx: &EpisodeContext<'_>, episode: &Episode) -> bool {
     ctx.setup.simulation.integrator == Integrator::Exponential && chain && model.n_bodies() <= aaria_robot::MAX_DOF
 }
 
-/// Records copy by copy the `group` (1 to [`LANES`] episodes that [`qualify`](qualifies)) into
-/// `outs`; returns per member whether it diverged, or the group's error (a robot that does not
-/// fit the lanes: nothing is trusted of `outs` then).
-pub(super) fn record_group(
-    ctx: &EpisodeContext<'_>,
-    group: &[&Episode],
-    outs: &mut [&mut [f32]],
-) -> Result<Vec<bool>, DynamicsError> {
-    let bodies = group.iter().map(|e| e.model().n_bodies()).max().unwrap_or(0);
-    let mut lanes = LaneData::<LANES>::for_chains(bodies);
+/// Records copy by copy the `group` (1 to [`LANES`] episodes) into `outs`; returns per member
+/// whether it diverged.
+pub(super) fn record_group(ctx: &EpisodeContext<'_>, group: &[&Episode], outs: &mut [&mut [f32]]) -> Vec<bool> {
+    let mut work = GroupWork::default();
     let mut diverged = vec![false; group.len()];
     for c in 0..ctx.dataset.copies.len() {
         let mut runs: Vec<CopyRun<'_>> = group.iter().map(|e| CopyRun::new(ctx, e, c)).collect();
-        record_copy(ctx, &mut lanes, &mut runs, outs, &mut diverged)?;
+        record_copy(ctx, &mut work, &mut runs, outs, &mut diverged);
     }
-    Ok(diverged)
+    diverged
 }
 
 /// One copy of every member: a sample per control step, then the step on the lanes (one call
@@ -39,11 +34,11 @@ pub(super) fn record_group(
 /// (its later samples stay as they are: zero).
 fn record_copy(
     ctx: &EpisodeContext<'_>,
-    lanes: &mut LaneData<LANES>,
+    work: &mut GroupWork,
     runs: &mut [CopyRun<'_>],
     outs: &mut [&mut [f32]],
     diverged: &mut [bool],
-) -> Result<(), DynamicsError> {
+) {
     let width = ctx.channels.channels.len();
     let (calls, opts) = integration_calls(ctx);
     let mut ended = vec![false; runs.len()];
@@ -61,7 +56,7 @@ fn record_copy(
             for ((slot, run), _) in robots.iter_mut().zip(runs.iter_mut()).zip(&ended).filter(|(_, e)| !**e) {
                 *slot = Some(run.lane_robot());
             }
-            let results = advance_lanes(lanes, &mut robots, &opts)?;
+            let results = advance_group(work, &mut robots, &opts);
             for (e, r) in ended.iter_mut().zip(results) {
                 *e |= r.is_err();
             }
@@ -70,5 +65,4 @@ fn record_copy(
     for (d, e) in diverged.iter_mut().zip(ended) {
         *d |= e;
     }
-    Ok(())
 }

@@ -84,7 +84,6 @@ pub struct Data {
 /// Buffers of length `nv` used by the integrators and the passive-force solves.
 #[derive(Clone, Debug)]
 pub(crate) struct Scratch {
-    pub(crate) q: Vec<f64>,
     pub(crate) qd: Vec<f64>,
     pub(crate) u: Vec<f64>,
     pub(crate) effort: Vec<f64>,
@@ -94,9 +93,17 @@ pub(crate) struct Scratch {
     pub(crate) column: Vec<f64>,
     /// Per dof, which limit it was put back on at the end of the last substep.
     pub(crate) snapped: Vec<Snap>,
+    pub(crate) rk4: Rk4Work,
+    pub(crate) exp: crate::exponential::Modes,
+}
+
+/// RK4's work space: the four stages' slopes of `q` and `qd` and the stage state.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Rk4Work {
     pub(crate) k_q: [Vec<f64>; 4],
     pub(crate) k_qd: [Vec<f64>; 4],
-    pub(crate) exp: crate::exponential::Modes,
+    pub(crate) q: Vec<f64>,
+    pub(crate) qd: Vec<f64>,
 }
 
 impl Data {
@@ -131,7 +138,6 @@ impl Data {
             d_inv: Vec::new(),
             u: Vec::new(),
             scratch: Scratch {
-                q: Vec::new(),
                 qd: Vec::new(),
                 u: Vec::new(),
                 effort: Vec::new(),
@@ -140,8 +146,7 @@ impl Data {
                 response: Vec::new(),
                 column: Vec::new(),
                 snapped: Vec::new(),
-                k_q: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
-                k_qd: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
+                rk4: Rk4Work::default(),
                 exp: crate::exponential::Modes::default(),
             },
         }
@@ -185,14 +190,13 @@ impl Data {
         for x in [&mut self.d_inv, &mut self.u] {
             refill(x, nb, 0.0);
         }
-        for x in
-            [&mut self.qdd, &mut self.tau, &mut s.q, &mut s.qd, &mut s.u, &mut s.effort, &mut s.rhs, &mut s.impulse]
-        {
+        for x in [&mut self.qdd, &mut self.tau, &mut s.qd, &mut s.u, &mut s.effort, &mut s.rhs, &mut s.impulse] {
             refill(x, nv, 0.0);
         }
         refill(&mut s.column, nv, 0.0);
         refill(&mut s.snapped, nv, Snap::None);
-        for x in s.k_q.iter_mut().chain(s.k_qd.iter_mut()) {
+        let rk4 = &mut s.rk4;
+        for x in rk4.k_q.iter_mut().chain(rk4.k_qd.iter_mut()).chain([&mut rk4.q, &mut rk4.qd]) {
             refill(x, nv, 0.0);
         }
         for x in [&mut self.mass_matrix, &mut s.response] {
@@ -200,6 +204,20 @@ impl Data {
         }
         self.regressor.clear();
         s.exp = crate::exponential::Modes::default();
+    }
+
+    /// Runs `f` with the scratch buffer `pick` chooses lent out of this work space, so that `f`
+    /// can use both at once; the buffer is put back whatever `f` returns (an early `?` in `f`
+    /// cannot lose it).
+    pub(crate) fn lend<B: Default, T>(
+        &mut self,
+        pick: fn(&mut Scratch) -> &mut B,
+        f: impl FnOnce(&mut Data, &mut B) -> T,
+    ) -> T {
+        let mut buffer = std::mem::take(pick(&mut self.scratch));
+        let out = f(self, &mut buffer);
+        *pick(&mut self.scratch) = buffer;
+        out
     }
 
     /// True when this work space was made for a model of this size.

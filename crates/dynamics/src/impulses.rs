@@ -11,12 +11,14 @@ use crate::state::State;
 /// Velocity response of the free joints (prescribed ones held) to a unit impulse on dof `k`,
 /// into `scratch.column`: column `k` of the free-joint inverse mass matrix.
 fn unit_response(model: &Model, data: &mut Data, q: &[f64], k: usize) -> Result<(), DynamicsError> {
-    let mut rhs = std::mem::take(&mut data.scratch.rhs);
-    rhs.fill(0.0);
-    rhs[k] = 1.0;
-    let r = sweep_unchecked(model, data, q, q, &rhs, Sweep { hybrid: true, bias: false, armature: Armature::None });
-    data.scratch.rhs = rhs;
-    r?;
+    data.lend(
+        |s| &mut s.rhs,
+        |data, rhs| {
+            rhs.fill(0.0);
+            rhs[k] = 1.0;
+            sweep_unchecked(model, data, q, q, rhs, Sweep { hybrid: true, bias: false, armature: Armature::None })
+        },
+    )?;
     data.scratch.column.copy_from_slice(&data.qdd);
     Ok(())
 }
@@ -120,9 +122,7 @@ pub(crate) fn stop_at_limit(state: &mut State, k: usize, response: &[f64]) {
 /// position first, then in joint order each joint still moving outward is stopped by an impulse
 /// at the corrected positions.
 pub(crate) fn enforce_limits(model: &Model, data: &mut Data, state: &mut State) -> Result<(), DynamicsError> {
-    let mut snapped = std::mem::take(&mut data.scratch.snapped);
-    let any = snap_limits(model, state, &mut snapped);
-    data.scratch.snapped = snapped;
+    let any = snap_limits(model, state, &mut data.scratch.snapped);
     if any { stop_outward(model, data, state) } else { Ok(()) }
 }
 

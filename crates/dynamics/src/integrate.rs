@@ -16,7 +16,7 @@
 
 use crate::aba::{Armature, Sweep, sweep_unchecked};
 use crate::crba::crba;
-use crate::data::{BaseMotion, Data};
+use crate::data::{BaseMotion, Data, Rk4Work};
 use crate::error::{DynamicsError, check_len};
 use crate::exponential::exponential_update;
 use crate::impulses::{apply_friction, enforce_limits};
@@ -175,10 +175,10 @@ pub(crate) fn begin_advance(
 ) -> Result<(), DynamicsError> {
     if prepare_advance(model, data, state, effort, drive, opts)? {
         // The damping operator, frozen over this call's substeps.
-        let mut work = std::mem::take(&mut data.scratch.exp);
-        let r = crba(model, data, &state.q).and_then(|mass| work.decompose(model, mass));
-        data.scratch.exp = work;
-        r?;
+        data.lend(
+            |s| &mut s.exp,
+            |data, modes| crba(model, data, &state.q).and_then(|mass| modes.decompose(model, mass)),
+        )?;
     }
     Ok(())
 }
@@ -271,11 +271,13 @@ fn stage_accel(
     out: &mut [f64],
 ) -> Result<(), DynamicsError> {
     data.base = drive.base(t);
-    let mut u = std::mem::take(&mut data.scratch.u);
-    stage_input(model, &data.scratch.effort, t, q, qd, drive, &mut u);
-    let r = sweep_unchecked(model, data, q, qd, &u, Sweep { hybrid: true, bias: true, armature });
-    data.scratch.u = u;
-    r?;
+    data.lend(
+        |s| &mut s.u,
+        |data, u| {
+            stage_input(model, &data.scratch.effort, t, q, qd, drive, u);
+            sweep_unchecked(model, data, q, qd, u, Sweep { hybrid: true, bias: true, armature })
+        },
+    )?;
     out.copy_from_slice(&data.qdd);
     Ok(())
 }
@@ -306,9 +308,7 @@ pub(crate) fn stage_input(
 /// Ends a step of length `h`: the time advances and the prescribed joints take their values at it.
 pub(crate) fn end_step(data: &mut Data, state: &mut State, drive: &dyn Drive, h: f64) {
     state.t += h;
-    let mut u = std::mem::take(&mut data.scratch.u);
-    apply_prescribed(drive, state.t, state, &mut u);
-    data.scratch.u = u;
+    apply_prescribed(drive, state.t, state, &mut data.scratch.u);
 }
 
 fn euler_step(
@@ -318,17 +318,18 @@ fn euler_step(
     drive: &dyn Drive,
     h: f64,
 ) -> Result<(), DynamicsError> {
-    let mut qdd = std::mem::take(&mut data.scratch.rhs);
-    let r =
-        stage_accel(model, data, state.t, &mut state.q, &mut state.qd, drive, Armature::ImplicitDamping(h), &mut qdd);
-    if r.is_ok() {
-        for k in 0..model.nv() {
-            state.qd[k] += h * qdd[k];
-            state.q[k] += h * state.qd[k];
-        }
-    }
-    data.scratch.rhs = qdd;
-    r?;
+    data.lend(
+        |s| &mut s.rhs,
+        |data, qdd| {
+            let t = state.t;
+            stage_accel(model, data, t, &mut state.q, &mut state.qd, drive, Armature::ImplicitDamping(h), qdd)?;
+            for k in 0..model.nv() {
+                state.qd[k] += h * qdd[k];
+                state.q[k] += h * state.qd[k];
+            }
+            Ok::<(), DynamicsError>(())
+        },
+    )?;
     end_step(data, state, drive, h);
     Ok(())
 }
@@ -340,58 +341,51 @@ fn exponential_step(
     drive: &dyn Drive,
     h: f64,
 ) -> Result<(), DynamicsError> {
-    let mut work = std::mem::take(&mut data.scratch.exp);
     let t = state.t;
-    let r = exponential_update(&mut work, h, &mut state.q, &mut state.qd, |q, qd, s, out| {
-        stage_accel(model, data, t + s * h, q, qd, drive, Armature::None, out)
-    });
-    data.scratch.exp = work;
-    r?;
+    data.lend(
+        |s| &mut s.exp,
+        |data, modes| {
+            exponential_update(modes, h, &mut state.q, &mut state.qd, |q, qd, s, out| {
+                stage_accel(model, data, t + s * h, q, qd, drive, Armature::None, out)
+            })
+        },
+    )?;
     end_step(data, state, drive, h);
     Ok(())
 }
 
 fn rk4_step(model: &Model, data: &mut Data, state: &mut State, drive: &dyn Drive, h: f64) -> Result<(), DynamicsError> {
+    data.lend(|s| &mut s.rk4, |data, work| rk4_update(model, data, state, drive, h, work))?;
+    end_step(data, state, drive, h);
+    Ok(())
+}
+
+/// RK4's update of `state` over `h` (the time and the prescribed joints are `end_step`'s).
+fn rk4_update(
+    model: &Model,
+    data: &mut Data,
+    state: &mut State,
+    drive: &dyn Drive,
+    h: f64,
+    work: &mut Rk4Work,
+) -> Result<(), DynamicsError> {
     let n = model.nv();
-    let mut kq = std::mem::take(&mut data.scratch.k_q);
-    let mut kqd = std::mem::take(&mut data.scratch.k_qd);
-    let mut q = std::mem::take(&mut data.scratch.q);
-    let mut qd = std::mem::take(&mut data.scratch.qd);
+    let Rk4Work { k_q: kq, k_qd: kqd, q, qd } = work;
     let fractions = [0.0, 0.5, 0.5, 1.0];
-    let mut result = Ok(());
     for s in 0..4 {
         for k in 0..n {
             let (dq, dqd) = if s == 0 { (0.0, 0.0) } else { (kq[s - 1][k], kqd[s - 1][k]) };
             q[k] = state.q[k] + fractions[s] * h * dq;
             qd[k] = state.qd[k] + fractions[s] * h * dqd;
         }
-        result = stage_accel(
-            model,
-            data,
-            state.t + fractions[s] * h,
-            &mut q,
-            &mut qd,
-            drive,
-            Armature::StiffDamping(h),
-            &mut kqd[s],
-        );
-        if result.is_err() {
-            break;
-        }
-        kq[s].copy_from_slice(&qd);
+        let t = state.t + fractions[s] * h;
+        stage_accel(model, data, t, q, qd, drive, Armature::StiffDamping(h), &mut kqd[s])?;
+        kq[s].copy_from_slice(qd);
     }
-    if result.is_ok() {
-        for k in 0..n {
-            state.q[k] += h / 6.0 * (kq[0][k] + 2.0 * (kq[1][k] + kq[2][k]) + kq[3][k]);
-            state.qd[k] += h / 6.0 * (kqd[0][k] + 2.0 * (kqd[1][k] + kqd[2][k]) + kqd[3][k]);
-        }
+    for k in 0..n {
+        state.q[k] += h / 6.0 * (kq[0][k] + 2.0 * (kq[1][k] + kq[2][k]) + kq[3][k]);
+        state.qd[k] += h / 6.0 * (kqd[0][k] + 2.0 * (kqd[1][k] + kqd[2][k]) + kqd[3][k]);
     }
-    data.scratch.k_q = kq;
-    data.scratch.k_qd = kqd;
-    data.scratch.q = q;
-    data.scratch.qd = qd;
-    result?;
-    end_step(data, state, drive, h);
     Ok(())
 }
 
@@ -406,27 +400,25 @@ pub fn evaluate_state(
 ) -> Result<(), DynamicsError> {
     check_data(model, data)?;
     data.base = drive.base(state.t);
-    let mut u = std::mem::take(&mut data.scratch.u);
-    let mut passive = std::mem::take(&mut data.scratch.rhs);
-    crate::passive::passive_forces(model, &state.qd, &mut passive);
-    for k in 0..model.nv() {
-        u[k] = data.scratch.effort[k] + passive[k];
-    }
-    drive.prescribed(state.t, &mut state.q, &mut state.qd, &mut u);
-    let r = sweep_unchecked(
-        model,
-        data,
-        &state.q,
-        &state.qd,
-        &u,
-        Sweep { hybrid: true, bias: true, armature: Armature::None },
-    );
-    if r.is_ok() {
-        for k in 0..model.nv() {
-            data.tau[k] -= passive[k];
-        }
-    }
-    data.scratch.u = u;
-    data.scratch.rhs = passive;
-    r
+    data.lend(
+        |s| &mut s.rhs,
+        |data, passive| {
+            crate::passive::passive_forces(model, &state.qd, passive);
+            data.lend(
+                |s| &mut s.u,
+                |data, u| {
+                    for k in 0..model.nv() {
+                        u[k] = data.scratch.effort[k] + passive[k];
+                    }
+                    drive.prescribed(state.t, &mut state.q, &mut state.qd, u);
+                    let sweep = Sweep { hybrid: true, bias: true, armature: Armature::None };
+                    sweep_unchecked(model, data, &state.q, &state.qd, u, sweep)
+                },
+            )?;
+            for k in 0..model.nv() {
+                data.tau[k] -= passive[k];
+            }
+            Ok(())
+        },
+    )
 }

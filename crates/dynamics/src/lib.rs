@@ -6,6 +6,9 @@
 //! - [`Model`] is immutable; [`Data`] is the preallocated work space (one per thread).
 //! - Algorithms: [`forward_kinematics`], [`forward_accelerations`], [`rnea`], [`aba`], [`crba`],
 //!   [`hybrid_dynamics`], energies, the time stepper [`step`] and [`rollout`].
+//! - The one entry that steps a group of robots, choosing the SIMD lanes or the scalar engine and
+//!   owning the fallbacks: [`advance_group`], [`evaluate_group`] (what the environments and the
+//!   dataset generator call).
 //! - In actuator efforts, the joints' passive forces acting: [`actuated_forward`],
 //!   [`actuated_inverse`], [`actuated_hybrid`] (and [`actuated_forward_batch`] on SIMD lanes).
 //! - Identification: the [`regressor`] `Y(q, qd, qdd)` with `Y · π = rnea(q, qd, qdd)`, linear in
@@ -32,6 +35,7 @@ mod actuated;
 mod crba;
 mod data;
 mod energy;
+mod engine;
 mod error;
 pub mod exponential;
 mod impulses;
@@ -54,6 +58,7 @@ pub use actuated::{actuated_forward, actuated_forward_batch, actuated_hybrid, ac
 pub use crba::{cholesky_in_place, cholesky_solve, crba};
 pub use data::{BaseMotion, Data};
 pub use energy::{kinetic_energy, potential_energy};
+pub use engine::{GroupWork, advance_group, evaluate_group};
 pub use error::DynamicsError;
 pub use inertia::{BodyInertia, InertiaError, PARAMS_PER_BODY, SymMat6};
 pub use integrate::{

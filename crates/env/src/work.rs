@@ -3,30 +3,16 @@
 //! and the buffers the algorithms write during a step (~8 KiB for a 6-joint robot) stay in the
 //! thread's cache instead of one copy per environment.
 
-use aaria_dynamics::{Data, LANES, LaneData, Model};
+use aaria_dynamics::{Data, LANES, Model};
 use aaria_robot::MAX_DOF;
 use std::cell::RefCell;
 
-/// What a thread steps a group of environments with: a work space per lane (its robot's modal
-/// decomposition, friction, limits, evaluation) and the lane kernels' spaces for a group of
-/// [`LANES`] and for one environment alone, one per chain length (a sweep costs its rows, so a
-/// group's is its longest robot's, not [`MAX_DOF`]), all made with the thread's first group.
+/// What a thread steps a group of environments with, made with the thread's first group: a
+/// work space per lane (its robot's modal decomposition, friction, limits, evaluation) and the
+/// engine's lane spaces ([`aaria_dynamics::GroupWork`]).
 pub(crate) struct GroupWork {
     pub(crate) datas: [Data; LANES],
-    four: [LaneData<LANES>; MAX_DOF + 1],
-    one: [LaneData<1>; MAX_DOF + 1],
-}
-
-impl GroupWork {
-    /// The four-lane space for chains of `bodies` bodies (at most [`MAX_DOF`]).
-    pub(crate) fn four(&mut self, bodies: usize) -> (&mut LaneData<LANES>, &mut [Data; LANES]) {
-        (&mut self.four[bodies], &mut self.datas)
-    }
-
-    /// The one-lane space for a chain of `bodies` bodies (at most [`MAX_DOF`]).
-    pub(crate) fn one(&mut self, bodies: usize) -> (&mut LaneData<1>, &mut [Data; LANES]) {
-        (&mut self.one[bodies], &mut self.datas)
-    }
+    pub(crate) engine: aaria_dynamics::GroupWork,
 }
 
 /// A work space that serves every generated robot ([`MAX_DOF`] joints) without allocating:
@@ -48,8 +34,7 @@ pub(crate) fn with_group_work<T>(f: impl FnOnce(&mut GroupWork) -> T) -> T {
     GROUP.with_borrow_mut(|work| {
         let work = work.get_or_insert_with(|| GroupWork {
             datas: std::array::from_fn(|_| reserved()),
-            four: std::array::from_fn(LaneData::for_chains),
-            one: std::array::from_fn(LaneData::for_chains),
+            engine: aaria_dynamics::GroupWork::default(),
         });
         f(work)
     })

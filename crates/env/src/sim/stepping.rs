@@ -1,15 +1,12 @@
 //! A control step, alone or with up to [`LANES`] environments at once: the efforts and targets
-//! of the action, the integration (the exponential integrator on the SIMD lanes), then the
-//! evaluation, sensors, observation memory and reward. An environment's bits do not depend on
+//! of the action, the integration and evaluation by the dynamics' group entry, then the
+//! sensors, observation memory and reward. An environment's bits do not depend on
 //! which environments it is stepped with: the lanes give each robot the same bits alone and in
 //! any group.
 
 use super::{Sim, StepOutcome};
-use crate::work::{GroupWork, with_group_work, with_work};
-use aaria_dynamics::{
-    Data, DynamicsError, Integrator, LANES, LaneData, LaneResults, LaneRobot, Lanes, StepOptions, Width, advance,
-    advance_lanes, evaluate_lanes, evaluate_state,
-};
+use crate::work::{GroupWork, with_group_work};
+use aaria_dynamics::{Data, DynamicsError, LANES, LaneResults, LaneRobot, StepOptions, advance_group, evaluate_group};
 use aaria_robot::MAX_DOF;
 
 /// What the start of a step decided: the efforts (N·m or N, gravity compensation included) and
@@ -76,15 +73,6 @@ impl Sim {
             diverged,
         }
     }
-
-    /// One step by the scalar integrators (all but the exponential one).
-    fn step_scalar(&mut self, data: &mut Data, action: &[f32]) -> StepOutcome {
-        let pending = self.begin_step(data, action);
-        let (n, opts) = (self.model.nv(), self.step_options());
-        let advanced = advance(&self.model, data, &mut self.state, &pending.effort[..n], &self.targets, &opts);
-        let evaluated = advanced.and_then(|()| evaluate_state(&self.model, data, &mut self.state, &self.targets));
-        self.finish_step(data, action, &pending, evaluated)
-    }
 }
 
 /// One environment of a group and its step's action and outcome.
@@ -95,19 +83,16 @@ pub(crate) struct Member<'a> {
 }
 
 /// Steps the group's environments (at most [`LANES`] slots, `None` for one that does not step)
-/// under their actions, the exponential integrator's stages of all of them on the lanes at once
-/// (one lane when one steps alone).
+/// under their actions: the efforts and targets of each action, then the integration and the
+/// evaluation at the step's end by the dynamics' one group entry
+/// ([`aaria_dynamics::advance_group`], [`aaria_dynamics::evaluate_group`]: the exponential
+/// integrator's stages of all of them on the lanes at once, one lane when one steps alone; the
+/// scalar engine under the other integrators), then each environment's sensors, memory and
+/// reward.
 pub(crate) fn step_group(group: &mut [Option<Member<'_>>]) {
     debug_assert!(group.len() <= LANES);
-    let members = || group.iter().flatten();
-    if members().any(|m| m.sim.shared.config.simulation.integrator != Integrator::Exponential) {
-        for m in group.iter_mut().flatten() {
-            *m.outcome = with_work(&mut *m.sim, |sim| &sim.model, |sim, data| sim.step_scalar(data, m.action));
-        }
-        return;
-    }
-    let alone = members().count() == 1;
-    let bodies = members().map(|m| m.sim.model.n_bodies()).max().unwrap_or(0).min(MAX_DOF);
+    let Some(first) = group.iter().flatten().next() else { return };
+    let opts = first.sim.step_options();
     with_group_work(|work: &mut GroupWork| {
         let mut pending = [None; LANES];
         for (l, m) in group.iter_mut().enumerate() {
@@ -116,75 +101,27 @@ pub(crate) fn step_group(group: &mut [Option<Member<'_>>]) {
                 pending[l] = Some(m.sim.begin_step(&mut work.datas[l], m.action));
             }
         }
-        let results: LaneResults<LANES> = if alone {
-            let l = pending.iter().position(Option::is_some).expect("one member");
-            let (lanes, datas) = work.one(bodies);
-            let [r] = advance_group(lanes, &mut group[l..=l], &mut datas[l..=l], &pending[l..=l]);
-            let [r] = evaluate_group(lanes, &mut group[l..=l], &mut datas[l..=l], &pending[l..=l], [r]);
-            std::array::from_fn(|k| if k == l { r.clone() } else { Ok(()) })
-        } else {
-            let (lanes, datas) = work.four(bodies);
-            let advanced = advance_group(lanes, group, datas, &pending);
-            evaluate_group(lanes, group, datas, &pending, advanced)
-        };
-        let datas = &mut work.datas;
+        let ok = std::array::from_fn(|_| Ok(()));
+        let advanced = advance_group(&mut work.engine, &mut robots(group, &mut work.datas, &pending, &ok), &opts);
+        let mut evaluating = robots(group, &mut work.datas, &pending, &advanced);
+        let evaluated = evaluate_group(&mut work.engine, &mut evaluating, opts.integrator);
         for (l, m) in group.iter_mut().enumerate() {
             if let (Some(m), Some(p)) = (m, &pending[l]) {
-                *m.outcome = m.sim.finish_step(&mut datas[l], m.action, p, results[l].clone());
+                let result = advanced[l].clone().and(evaluated[l].clone());
+                *m.outcome = m.sim.finish_step(&mut work.datas[l], m.action, p, result);
             }
         }
     });
 }
 
-/// The integration of the group's members on `W` lanes (member `l` in lane `l`); a group error
-/// (which a valid env never meets: its robots are serial chains on a fixed base) fails every
-/// member.
-fn advance_group<const W: usize>(
-    lanes: &mut LaneData<W>,
-    group: &mut [Option<Member<'_>>],
-    datas: &mut [Data],
-    pending: &[Option<Pending>],
-) -> LaneResults<W>
-where
-    Lanes<W>: Width,
-{
-    let Some(opts) = group.iter().flatten().next().map(|m| m.sim.step_options()) else {
-        return std::array::from_fn(|_| Ok(()));
-    };
-    let mut lanes_of = lane_robots::<W>(group, datas, pending, &std::array::from_fn(|_| Ok(())));
-    match advance_lanes(lanes, &mut lanes_of, &opts) {
-        Ok(results) => results,
-        Err(e) => std::array::from_fn(|_| Err(e.clone())),
-    }
-}
-
-/// The evaluation at the end of the step of the members whose integration succeeded
-/// (`advanced`), on `W` lanes; per member its integration's error or its evaluation's result.
-fn evaluate_group<const W: usize>(
-    lanes: &mut LaneData<W>,
-    group: &mut [Option<Member<'_>>],
-    datas: &mut [Data],
-    pending: &[Option<Pending>],
-    advanced: LaneResults<W>,
-) -> LaneResults<W>
-where
-    Lanes<W>: Width,
-{
-    let evaluated = match evaluate_lanes(lanes, &mut lane_robots::<W>(group, datas, pending, &advanced)) {
-        Ok(results) => results,
-        Err(e) => std::array::from_fn(|_| Err(e.clone())),
-    };
-    std::array::from_fn(|l| advanced[l].clone().and(evaluated[l].clone()))
-}
-
-/// The group's members as lane robots (member `l` in lane `l`), those whose `results` entry is
-/// an error left out.
-fn lane_robots<'a, const W: usize>(
+/// The group's members as the engine's robots (member `l` in slot `l`), those whose `results`
+/// entry is an error left out.
+fn robots<'a>(
     group: &'a mut [Option<Member<'_>>],
     datas: &'a mut [Data],
     pending: &'a [Option<Pending>],
-    results: &LaneResults<W>,
-) -> [Option<LaneRobot<'a>>; W] {
+    results: &LaneResults<LANES>,
+) -> [Option<LaneRobot<'a>>; LANES] {
     let mut robots = group.iter_mut().zip(datas.iter_mut()).zip(pending).zip(results).map(|(((m, data), p), r)| {
         let (m, p, ()) = (m.as_mut()?, p.as_ref()?, r.as_ref().ok()?);
         let sim = &mut *m.sim;
