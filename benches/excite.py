@@ -15,7 +15,7 @@ Methods:
 
 For each: the final error (mean ± standard error over 256 robots, median, geometric mean), the mean
 squared action, the share of plain estimates that are physically consistent, and the error of the
-physically consistent estimate (aaria.excite.consistent_estimate) on the first ``--consistent``
+physically consistent estimate (aaria.leaderboards.excite.consistent_estimate) on the first ``--consistent``
 robots.
 
 Run: python benches/excite.py [--methods zero,random,bang,fourier,feedback,ppo] [--ppo-steps 1000000]
@@ -34,16 +34,16 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
 import ppo_excite  # noqa: E402
 
-import aaria.excite  # noqa: E402
+import aaria.leaderboards.excite  # noqa: E402
 import aaria.sb3  # noqa: E402
 
 
-def bang_policy(seed: int = 0) -> aaria.excite.Policy:
+def bang_policy(seed: int = 0) -> aaria.leaderboards.excite.Policy:
     rng = np.random.default_rng(seed)
     return lambda obs: np.sign(rng.uniform(-1.0, 1.0, (obs.shape[0], 6))).astype(np.float32)
 
 
-def feedback_policy(gain: float = 5.0) -> aaria.excite.Policy:
+def feedback_policy(gain: float = 5.0) -> aaria.leaderboards.excite.Policy:
     """Velocity feedback that pumps energy in: every effort ``clip(gain · q̇_k, ±1)`` (+1 at rest)."""
 
     def act(obs: np.ndarray) -> np.ndarray:
@@ -81,22 +81,22 @@ def main() -> None:
     print("| method | error mean ± se | median | geometric mean | mean a² | consistent share | diverged | consistent estimate | time |")
     print("|---|---|---|---|---|---|---|---|---|")
     fixed = {
-        "zero": aaria.excite.zero_policy,
-        "random": aaria.excite.random_policy(),
+        "zero": aaria.leaderboards.excite.zero_policy,
+        "random": aaria.leaderboards.excite.random_policy(),
         "bang": bang_policy(),
-        "fourier": aaria.excite.FourierExcitation(),
+        "fourier": aaria.leaderboards.excite.FourierExcitation(),
         "feedback": feedback_policy(),
     }
     for method in args.methods.split(","):
         if method in fixed:
             start = time.perf_counter()
-            result = aaria.excite.score(fixed[method], consistent=args.consistent)
+            result = aaria.leaderboards.excite.score(fixed[method], consistent=args.consistent)
             print(row(method, result, time.perf_counter() - start), flush=True)
         elif method == "ppo":
             for seed in args.seeds:
                 start = time.perf_counter()
                 model = ppo_excite.train(args.ppo_steps, seed)
-                result = aaria.excite.score(aaria.sb3.model_policy(model), consistent=args.consistent)
+                result = aaria.leaderboards.excite.score(aaria.sb3.model_policy(model), consistent=args.consistent)
                 print(row(f"PPO {args.ppo_steps:,} steps, seed {seed}", result, time.perf_counter() - start), flush=True)
         else:
             raise SystemExit(f"unknown method {method!r}")

@@ -32,10 +32,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
 import ppo_sysid as ppo_example  # noqa: E402
 
 import aaria  # noqa: E402
-import aaria.sysid  # noqa: E402
+import aaria.leaderboards.sysid  # noqa: E402
 
-HELD_OUT_SEED, HELD_OUT = aaria.sysid.HELD_OUT_SEED, aaria.sysid.HELD_OUT
-Policy = aaria.sysid.Policy
+HELD_OUT_SEED, HELD_OUT = aaria.leaderboards.sysid.HELD_OUT_SEED, aaria.leaderboards.sysid.HELD_OUT
+Policy = aaria.leaderboards.sysid.Policy
 
 
 def train_ppo(steps: int, seed: int, env_id: str = "Aaria-v1") -> Policy:
@@ -125,7 +125,7 @@ def supervised_runs(train_episodes: int, seeds: list[int]) -> list[dict[str, np.
     for seed in seeds:
         predict = train_supervised(train_x, target, train["parameters_mask"].astype(np.float32), seed)
         estimates = low + np.clip(predict(test_x), 0.0, 1.0) * (high - low)
-        runs.append(aaria.sysid.group_errors(estimates, test["parameters"], test["parameters_mask"].astype(float), low, high))
+        runs.append(aaria.leaderboards.sysid.group_errors(estimates, test["parameters"], test["parameters_mask"].astype(float), low, high))
     return runs
 
 
@@ -152,16 +152,16 @@ def main() -> None:
     for method in args.methods.split(","):
         start = time.perf_counter()
         if method == "prior":
-            runs, budget = [aaria.sysid.score(aaria.sysid.prior_middle, args.env)], "none"
+            runs, budget = [aaria.leaderboards.sysid.score(aaria.leaderboards.sysid.prior_middle, args.env)], "none"
         elif method == "random":
-            runs, budget = [aaria.sysid.score(aaria.sysid.random_policy(), args.env)], "none"
+            runs, budget = [aaria.leaderboards.sysid.score(aaria.leaderboards.sysid.random_policy(), args.env)], "none"
         elif method == "supervised":
             runs, budget = supervised_runs(args.train_episodes, args.seeds), f"{args.train_episodes} episodes × {len(args.seeds)} seeds"
         elif method == "ppo":
-            runs = [aaria.sysid.score(train_ppo(args.ppo_steps, s, args.env), args.env) for s in args.seeds]
+            runs = [aaria.leaderboards.sysid.score(train_ppo(args.ppo_steps, s, args.env), args.env) for s in args.seeds]
             budget = f"{args.ppo_steps:,} steps × {len(args.seeds)} seeds"
         elif method == "recurrent":
-            runs = [aaria.sysid.score(train_recurrent(args.recurrent_steps, s), "Aaria-v0") for s in args.seeds]
+            runs = [aaria.leaderboards.sysid.score(train_recurrent(args.recurrent_steps, s), "Aaria-v0") for s in args.seeds]
             budget = f"{args.recurrent_steps:,} steps × {len(args.seeds)} seeds"
         else:
             raise SystemExit(f"unknown method {method!r}")

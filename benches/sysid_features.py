@@ -22,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from sysid import train_supervised  # noqa: E402
 
 import aaria  # noqa: E402
-import aaria.sysid  # noqa: E402
+import aaria.leaderboards.sysid  # noqa: E402
 
 PARTS = ["q", "qd", "qdd", "effort", "mask", "tool", "imu", "imu_mask"]
 MOMENT_PARTS = ["q", "qd", "effort", "tool", "imu"]
@@ -88,16 +88,16 @@ def main() -> None:
     args = parser.parse_args()
     start = time.perf_counter()
     train_x, train = collect(args.train, 100_000)
-    test_x, test = collect(args.test, aaria.sysid.HELD_OUT_SEED)
+    test_x, test = collect(args.test, aaria.leaderboards.sysid.HELD_OUT_SEED)
     low, high = test["low"], test["high"]
     middle = np.broadcast_to((low + high) / 2, test["truth"].shape)
-    prior = aaria.sysid.group_errors(middle, test["truth"], test["mask"], low, high)["overall"].mean()
+    prior = aaria.leaderboards.sysid.group_errors(middle, test["truth"], test["mask"], low, high)["overall"].mean()
     print(f"{args.train} training / {args.test} test robots; prior's middle: {prior:.3f}")
     target = ((train["truth"] - low) / (high - low)).astype(np.float32)
     for name, x in train_x.items():
         predict = train_supervised(x, target, train["mask"].astype(np.float32), seed=0)
         estimates = low + np.clip(predict(test_x[name]), 0, 1) * (high - low)
-        errors = aaria.sysid.group_errors(estimates, test["truth"], test["mask"], low, high)
+        errors = aaria.leaderboards.sysid.group_errors(estimates, test["truth"], test["mask"], low, high)
         groups = ", ".join(f"{k} {v.mean():.3f}" for k, v in errors.items())
         print(f"{name}: {groups}")
     print(f"{time.perf_counter() - start:.0f} s")

@@ -28,9 +28,9 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 import aaria
 import aaria.active
+import aaria.leaderboards.sysid
 import aaria.learn
 import aaria.sb3
-import aaria.sysid
 
 #: The estimator's recipe: examples/learn_robots.py's in-context one (whole records, the
 #: second-moment branch, each drawn set trained on twice).
@@ -138,7 +138,7 @@ def main() -> None:
     print("| policy | payload | link masses | link lengths | overall | / prior | training | wall time |")
     print("|---|---|---|---|---|---|---|---|")
     slots = 6
-    held_out = aaria.active.record(episodes=aaria.sysid.HELD_OUT, seed=aaria.sysid.HELD_OUT_SEED)
+    held_out = aaria.active.record(episodes=aaria.leaderboards.sysid.HELD_OUT, seed=aaria.leaderboards.sysid.HELD_OUT_SEED)
     prior = aaria.active.prior_errors(held_out)
     print(row("prior's middle", {**prior, "prior": prior["overall"]}, ["none", "–"]), flush=True)
     print(row("random excitation (the estimator's training family)", aaria.active.record_errors(estimator, held_out), ["none", "–"]), flush=True)

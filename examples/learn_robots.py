@@ -3,7 +3,7 @@ reads one passive record of a random 1–6-joint robot (the shipped random-torqu
 at 100 Hz, efforts, joint states and 12 IMUs) with the robot's joint types as context, and states
 its payload mass, link masses and link lengths.
 
-Scored as the identification leaderboard scores (docs/envs.md, `aaria.sysid.group_errors`): the
+Scored as the identification leaderboard scores (docs/envs.md, `aaria.leaderboards.sysid.group_errors`): the
 mean |estimate − truth| / prior range per group and overall, on the held-out robots of the
 dataset seeded 50 000 (the leaderboard's robots are its first 256), beside the prior's middle.
 Trained once per training-set size (the first N episodes of the training dataset, seed 0), so the
@@ -34,13 +34,13 @@ import gymnasium as gym
 import numpy as np
 
 import aaria
+import aaria.leaderboards.sysid
 import aaria.learn
 import aaria.specs
-import aaria.sysid
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGETS = ["payload_mass", "mass", "length"]  # the columns of Aaria-v1's 13 estimates, in order
-TEST_SEED = aaria.sysid.HELD_OUT_SEED
+TEST_SEED = aaria.leaderboards.sysid.HELD_OUT_SEED
 #: The recipe of the in-context rows, chosen on validation robots of the training seeds (episodes
 #: 30 000-30 999 of the training data, never trained on), never on the held-out ones: whole records
 #: (random windows did worse), the second-moment branch and each drawn set trained on twice.
@@ -54,8 +54,8 @@ def prior_range() -> tuple[np.ndarray, np.ndarray]:
 
 
 def score(estimate: np.ndarray, truth: np.ndarray, mask: np.ndarray, low: np.ndarray, high: np.ndarray) -> dict[str, float]:
-    """Group errors (:func:`aaria.sysid.group_errors`), each with its standard error over robots."""
-    errors = aaria.sysid.group_errors(estimate, truth, mask.astype(float), low, high)
+    """Group errors (:func:`aaria.leaderboards.sysid.group_errors`), each with its standard error over robots."""
+    errors = aaria.leaderboards.sysid.group_errors(estimate, truth, mask.astype(float), low, high)
     return {k: (float(v.mean()), float(v.std(ddof=1) / np.sqrt(v.size))) for k, v in errors.items()}
 
 

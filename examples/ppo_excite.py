@@ -19,7 +19,7 @@ import numpy as np
 import ppo_sysid
 from stable_baselines3 import PPO
 
-import aaria.excite
+import aaria.leaderboards.excite
 import aaria.sb3
 
 ENV_ID = "AariaExcite-v0"
@@ -48,9 +48,9 @@ def main() -> None:
     start = time.perf_counter()
     model = train(args.timesteps, args.seed, args.log_std_init)
     print(f"PPO, {args.timesteps:,} steps, training seed {args.seed}: {time.perf_counter() - start:.0f} s")
-    print(describe("random", aaria.excite.score(aaria.excite.random_policy())))
-    print(describe("Fourier", aaria.excite.score(aaria.excite.FourierExcitation())))
-    print(describe("PPO", aaria.excite.score(aaria.sb3.model_policy(model))))
+    print(describe("random", aaria.leaderboards.excite.score(aaria.leaderboards.excite.random_policy())))
+    print(describe("Fourier", aaria.leaderboards.excite.score(aaria.leaderboards.excite.FourierExcitation())))
+    print(describe("PPO", aaria.leaderboards.excite.score(aaria.sb3.model_policy(model))))
 
 
 if __name__ == "__main__":

@@ -18,8 +18,8 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
+import aaria.leaderboards.sysid
 import aaria.sb3
-import aaria.sysid
 
 ENV_ID = "Aaria-v1"
 
@@ -58,8 +58,8 @@ def main() -> None:
     start = time.perf_counter()
     model = train(args.timesteps, args.seed)
     print(f"PPO, {args.timesteps:,} steps, training seed {args.seed}: {time.perf_counter() - start:.0f} s")
-    print(describe("prior middle", aaria.sysid.score(aaria.sysid.prior_middle, ENV_ID)))
-    print(describe("PPO", aaria.sysid.score(aaria.sb3.model_policy(model), ENV_ID)))
+    print(describe("prior middle", aaria.leaderboards.sysid.score(aaria.leaderboards.sysid.prior_middle, ENV_ID)))
+    print(describe("PPO", aaria.leaderboards.sysid.score(aaria.sb3.model_policy(model), ENV_ID)))
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 SHORTER = {
     ".learn(300_000)": ".learn(2_048)",
     ".learn(1_000_000)": ".learn(4_096)",
-    "aaria.sysid.score(policy)": "aaria.sysid.score(policy, episodes=16)",
+    "aaria.leaderboards.sysid.score(policy)": "aaria.leaderboards.sysid.score(policy, episodes=16)",
     'PPO("MlpPolicy", env).learn(100_000)': 'PPO("MlpPolicy", env, n_steps=32, batch_size=256).learn(2_048)',  # SB3's n_steps=2048 is one 131k-step rollout of 64 envs
 }
 

@@ -1,4 +1,4 @@
-"""AariaExcite-v0 and aaria.excite: the estimator's parameters are the robot's (checked through
+"""AariaExcite-v0 and aaria.leaderboards.excite: the estimator's parameters are the robot's (checked through
 ``Robot.regressor`` and ``Robot.inverse_dynamics``), its error is the documented measure,
 excitation matters, the baselines do what they say, and the physically consistent estimate is
 consistent."""
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import aaria
-import aaria.excite as ex
+import aaria.leaderboards.excite as ex
 
 
 def run(policy: ex.Policy, seed: int, steps: int) -> tuple[dict, dict]:

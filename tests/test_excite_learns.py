@@ -16,7 +16,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
 import ppo_excite  # noqa: E402
 
-import aaria.excite  # noqa: E402
+import aaria.leaderboards.excite  # noqa: E402
 import aaria.sb3  # noqa: E402
 
 TIMESTEPS = 150_000
@@ -28,9 +28,9 @@ def geometric_mean(errors: np.ndarray) -> float:
 
 def test_ppo_learns_to_excite() -> None:
     model = ppo_excite.train(TIMESTEPS, seed=0)
-    trained = aaria.excite.score(aaria.sb3.model_policy(model), episodes=64)
-    still = aaria.excite.score(aaria.excite.zero_policy, episodes=64)
-    random = aaria.excite.score(aaria.excite.random_policy(), episodes=64)
+    trained = aaria.leaderboards.excite.score(aaria.sb3.model_policy(model), episodes=64)
+    still = aaria.leaderboards.excite.score(aaria.leaderboards.excite.zero_policy, episodes=64)
+    random = aaria.leaderboards.excite.score(aaria.leaderboards.excite.random_policy(), episodes=64)
     gain = np.log(still["error"]) - np.log(trained["error"])
     stderr = gain.std(ddof=1) / np.sqrt(gain.size)
     message = f"geometric mean error: PPO {geometric_mean(trained['error']):.4f}, no effort {geometric_mean(still['error']):.4f}, random {geometric_mean(random['error']):.4f}"

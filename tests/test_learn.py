@@ -324,17 +324,17 @@ def test_the_in_context_model_learns_random_robots_beyond_the_prior(tmp_path: Pa
     scores on 300 robots never seen (the held-out seeds): at most 0.85 of the prior's middle's
     error overall and 0.65 on the link masses (measured: 0.77 and 0.54; the full runs are in
     docs/learn.md)."""
-    import aaria.sysid
+    import aaria.leaderboards.sysid
 
     train = aaria.datasets.load(aaria.datasets.generate("aaria-v0", 1000, tmp_path / "train", seed=0, progress=False))
-    test = aaria.datasets.load(aaria.datasets.generate("aaria-v0", 300, tmp_path / "test", seed=aaria.sysid.HELD_OUT_SEED, progress=False))
+    test = aaria.datasets.load(aaria.datasets.generate("aaria-v0", 300, tmp_path / "test", seed=aaria.leaderboards.sysid.HELD_OUT_SEED, progress=False))
     targets = ["payload_mass", "mass", "length"]
     est = aaria.learn.fit(train, targets, model="in-context", epochs=10, budget=None, seed=0, stride=4, fresh_noise=False, progress=False)
     episodes = np.flatnonzero(aaria.learn.records.usable(test, np.arange(len(test))))
     truth, mask = aaria.learn.records.read_targets(test, targets, episodes)
     _, info = gym.make("Aaria-v1").reset(seed=0)
     low, high = np.asarray(info["prior_low"]), np.asarray(info["prior_high"])
-    learned = aaria.sysid.group_errors(est.predict(test, episodes), truth, mask.astype(float), low, high)
-    prior = aaria.sysid.group_errors(np.broadcast_to((low + high) / 2, truth.shape), truth, mask.astype(float), low, high)
+    learned = aaria.leaderboards.sysid.group_errors(est.predict(test, episodes), truth, mask.astype(float), low, high)
+    prior = aaria.leaderboards.sysid.group_errors(np.broadcast_to((low + high) / 2, truth.shape), truth, mask.astype(float), low, high)
     ratio = {k: float(learned[k].mean() / prior[k].mean()) for k in ("overall", "link masses")}
     assert ratio["overall"] < 0.85 and ratio["link masses"] < 0.65, ratio

@@ -17,16 +17,16 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
 import ppo_sysid  # noqa: E402
 
+import aaria.leaderboards.sysid  # noqa: E402
 import aaria.sb3  # noqa: E402
-import aaria.sysid  # noqa: E402
 
 TIMESTEPS = 600_000
 
 
 def test_ppo_identifies_link_masses_better_than_the_prior_middle() -> None:
     model = ppo_sysid.train(TIMESTEPS, seed=0)
-    trained = aaria.sysid.score(aaria.sb3.model_policy(model), episodes=128)
-    prior = aaria.sysid.score(aaria.sysid.prior_middle, episodes=128)
+    trained = aaria.leaderboards.sysid.score(aaria.sb3.model_policy(model), episodes=128)
+    prior = aaria.leaderboards.sysid.score(aaria.leaderboards.sysid.prior_middle, episodes=128)
     gain = prior["link masses"] - trained["link masses"]
     stderr = gain.std(ddof=1) / np.sqrt(gain.size)
     message = f"link masses: PPO {trained['link masses'].mean():.3f} vs prior middle {prior['link masses'].mean():.3f}"
@@ -36,9 +36,9 @@ def test_ppo_identifies_link_masses_better_than_the_prior_middle() -> None:
 
 
 def test_the_score_of_the_prior_middle_is_the_documented_baseline() -> None:
-    prior = aaria.sysid.score(aaria.sysid.prior_middle)
+    prior = aaria.leaderboards.sysid.score(aaria.leaderboards.sysid.prior_middle)
     assert abs(prior["overall"].mean() - 0.269) < 0.001 and abs(prior["payload"].mean() - 0.263) < 0.001
-    random = aaria.sysid.score(aaria.sysid.random_policy(0), episodes=64)
+    random = aaria.leaderboards.sysid.score(aaria.leaderboards.sysid.random_policy(0), episodes=64)
     assert random["overall"].mean() > prior["overall"][:64].mean() + 0.05, "random estimates are worse than the middle"
 
 
@@ -51,10 +51,10 @@ def test_group_errors_count_only_the_quantities_a_robot_has() -> None:
     estimates = truth.copy()
     estimates[:, 1] = 2.0  # link mass 0 off by half the range
     estimates[:, 12] = 9.0  # a quantity neither robot has
-    errors = aaria.sysid.group_errors(estimates, truth, mask, low, high)
+    errors = aaria.leaderboards.sysid.group_errors(estimates, truth, mask, low, high)
     np.testing.assert_allclose(errors["link masses"], [0.5, 0.25])
     np.testing.assert_allclose(errors["payload"], [0.0, 0.0])
     np.testing.assert_allclose(errors["overall"], [0.5 / 3, 0.5 / 5])
     actions = np.zeros((1, 19))
     actions[0, 6:] = [-1.0, 1.0, 3.0] + [0.0] * 10
-    np.testing.assert_allclose(aaria.sysid.decode(actions, low, high)[0, :3], [0.0, 2.0, 2.0])
+    np.testing.assert_allclose(aaria.leaderboards.sysid.decode(actions, low, high)[0, :3], [0.0, 2.0, 2.0])

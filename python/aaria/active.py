@@ -8,7 +8,7 @@ how much better than the prior's middle it then identifies the robot.
 - :class:`ActiveReward`: a Gymnasium vector wrapper that keeps each sub-env's record and adds the
   estimator's reward on the step an episode ends.
 - :func:`make_vec_env`: the wrapped environments as an SB3 ``VecEnv``.
-- :func:`score`: a policy's errors on the leaderboard's held-out robots, as ``aaria.sysid.score``.
+- :func:`score`: a policy's errors on the leaderboard's held-out robots, as ``aaria.leaderboards.sysid.score``.
 
 A record is the 500 observations an episode's steps return (t = 0.01 … 5 s at 100 Hz), each
 sample the channels of :data:`RECORD_PARTS` in that order: the efforts the joints receive over
@@ -30,8 +30,8 @@ from aaria.datasets.generation import is_integer
 from aaria.datasets.loading import Dataset
 from aaria.envs import AariaVectorEnv
 from aaria.errors import ArgumentError
+from aaria.leaderboards.sysid import GROUPS, HELD_OUT, HELD_OUT_SEED, group_errors
 from aaria.specs import spec_text
-from aaria.sysid import GROUPS, HELD_OUT, HELD_OUT_SEED, group_errors
 
 ENV_ID, SPEC = "AariaActive-v0", "aaria-active-v0"
 #: The observation parts a record holds, in channel order.
@@ -180,7 +180,7 @@ def _last_observations(obs: np.ndarray, ended: np.ndarray, info: dict[str, Any])
 class ActiveReward(VectorWrapper):
     """Keeps each sub-env's record and, on the step its episode ends, adds ``e_prior − e`` to its
     reward (and sets ``info["reward_estimate"]``, 0 on every other step, to it): `e` is the
-    overall normalised error (``aaria.sysid.group_errors``) of `estimator`'s estimates from the
+    overall normalised error (``aaria.leaderboards.sysid.group_errors``) of `estimator`'s estimates from the
     record, ``e_prior`` that of the prior's middle for the same robot; ``info["estimate_error"]``
     and ``info["prior_error"]`` carry both for the envs whose episode ends. An episode cut short
     by a divergence is scored on the record it has (zero after). The environment must be an
@@ -282,7 +282,7 @@ def make_vec_env(estimator: Any, n_envs: int = 32, seed: int | None = None, moni
 
 
 def score(policy: Policy, estimator: Any, seed: int = HELD_OUT_SEED, episodes: int = HELD_OUT) -> dict[str, np.ndarray]:
-    """Per-robot group errors (``aaria.sysid.group_errors``) of `estimator` reading the record of
+    """Per-robot group errors (``aaria.leaderboards.sysid.group_errors``) of `estimator` reading the record of
     one episode of `policy` on each robot ``seed, seed + 1, …`` (the leaderboard's held-out robots
     by default); ``"prior"`` holds the prior's middle's overall error on the same robots."""
     return record_errors(estimator, record(SPEC, episodes, seed, policy=policy))

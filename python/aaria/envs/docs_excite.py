@@ -1,5 +1,5 @@
 """The Gymnasium-style docstring of ``AariaExcite-v0`` (``aaria.AariaExciteEnv``), checked against
-the code by ``tests/test_env_docs.py`` as the other ids' are."""
+the code by ``tests/test_env_docstrings.py`` as the other ids' are."""
 
 from __future__ import annotations
 
@@ -33,14 +33,15 @@ with Gaussian noise of standard deviation `task.effort_noise` = 0.025 of the act
 known kinematics with the spec's mean link density, payload and damping; standard deviation the
 nominal value plus a tenth of the body's largest value of the same kind): regularised least squares,
 defined from the first step. `env.unwrapped.estimator()` returns it with the truth, the prior mean,
-the information matrix and the validation Gram matrix; `aaria.excite.consistent_estimate` projects it
+the information matrix and the validation Gram matrix;
+`aaria.leaderboards.excite.consistent_estimate` projects it
 onto physically consistent parameters.
 
 **The error** `e` = ‖Φ(θ̂ − θ)‖ / ‖Φθ‖ over `task.validation_states` = 32 joint states drawn per
 episode (positions within the limits and ±π, velocities ±2 rad/s or ±0.5 m/s, accelerations
 ±10 rad/s² or ±2 m/s²), each row over its noise level: the relative error of the efforts the estimate
 predicts (1: nothing, 0: exact; the prior alone about 0.26). Parameters the efforts do not depend on
-do not count. `aaria.excite.score` runs the leaderboard (docs/envs.md, *Excitation leaderboard*).
+do not count. `aaria.leaderboards.excite.score` runs the leaderboard (docs/envs.md, *Excitation leaderboard*).
 
 ## Action Space
 The action space is a `Box(-1, 1, (6,), float32)`: the efforts, nothing else.
@@ -97,7 +98,7 @@ A step whose simulation diverges is truncated with `info["diverged"] = True` and
 state; no NaN is ever emitted.
 
 ## Baselines
-Final error on the 256 held-out robots (env seeds 50 000–50 255; `aaria.excite.score`,
+Final error on the 256 held-out robots (env seeds 50 000–50 255; `aaria.leaderboards.excite.score`,
 `python benches/excite.py`, docs/envs.md has the whole table):
 
 | Excitation | Error, mean | Error, geometric mean | Mean a² |

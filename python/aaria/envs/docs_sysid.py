@@ -1,5 +1,5 @@
 """The Gymnasium-style docstrings of the identification ids ``Aaria-v0`` (``aaria.AariaSysidEnv``)
-and ``Aaria-v1`` (``aaria.AariaSysidV1Env``), checked against the code by ``tests/test_env_docs.py``."""
+and ``Aaria-v1`` (``aaria.AariaSysidV1Env``), checked against the code by ``tests/test_env_docstrings.py``."""
 
 from __future__ import annotations
 
@@ -150,7 +150,8 @@ the accelerometers feel), which one instant does not show. They restart at every
 
 _V1_BASELINES = r"""
 ## Baselines
-Last-step normalised error on the 256 held-out robots (env seeds 50 000–50 255; `aaria.sysid.score`,
+Last-step normalised error on the 256 held-out robots (env seeds 50 000–50 255;
+`aaria.leaderboards.sysid.score`,
 `python benches/sysid.py`; docs/envs.md has every group and the wall times):
 
 | Method | Overall error |

@@ -103,11 +103,11 @@ impl TaskState {
         }
     }
 
-    /// The identification task's reward term: minus the normalised error of the estimate the
-    /// `estimates` part of the action (in [-1, 1], decoded over the `prior`) gives.
+    /// The identification task's reward term: minus [`sysid::estimate_error`] of the estimate
+    /// the `estimates` part of the action gives, which the task keeps.
     pub(crate) fn identification_reward(&mut self, prior: &Prior, estimates: &[f32]) -> f64 {
         let TaskState::Sysid { truth, error } = self else { return 0.0 };
-        *error = prior.normalised_error(&prior.decode(estimates), &truth.0, &truth.1);
+        *error = sysid::estimate_error(prior, truth, estimates);
         -*error
     }
 }

@@ -112,3 +112,14 @@ fn kind(k: usize, slots: usize) -> usize {
         _ => 2,
     }
 }
+
+/// The identification task's error: the normalised error of the estimate that the `estimates`
+/// part of an action (in [-1, 1], decoded over the `prior`) gives of the true values `truth`
+/// (which exist where its mask says). The reward term is its negative.
+pub(crate) fn estimate_error(
+    prior: &Prior,
+    truth: &([f64; N_ESTIMATES], [bool; N_ESTIMATES]),
+    estimates: &[f32],
+) -> f64 {
+    prior.normalised_error(&prior.decode(estimates), &truth.0, &truth.1)
+}

@@ -2,7 +2,7 @@
 leaderboard*): one episode on each held-out robot (env seeds 50 000–50 255), the estimates of the
 last step, the mean normalised error |estimate − truth| / (prior range) per group.
 
->>> errors = aaria.sysid.score(aaria.sysid.prior_middle)         # doctest: +SKIP
+>>> errors = aaria.leaderboards.sysid.score(aaria.leaderboards.sysid.prior_middle)         # doctest: +SKIP
 >>> errors["overall"].mean()                                      # doctest: +SKIP
 0.269...
 """

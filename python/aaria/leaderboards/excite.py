@@ -2,7 +2,7 @@
 *Excitation leaderboard*): one episode on each held-out robot (env seeds 50 000–50 255), the
 relative effort-prediction error of the environment's least-squares estimate at the episode's end.
 
->>> result = aaria.excite.score(aaria.excite.random_policy())      # doctest: +SKIP
+>>> result = aaria.leaderboards.excite.score(aaria.leaderboards.excite.random_policy())      # doctest: +SKIP
 >>> result["error"].mean()                                          # doctest: +SKIP
 
 Besides the plain (prior-regularised) least squares the environment runs, :func:`consistent_estimate`
@@ -109,7 +109,7 @@ def consistent_estimate(estimator: dict[str, Any], max_evaluations: int = 2000) 
     nominal robot), by Levenberg-Marquardt for at most `max_evaluations` evaluations (the problem is
     badly conditioned where the data leave directions to the prior: the result is consistent by
     construction, but not always the exact minimiser). Needs scipy (``pip install "aaria[identify]"``)."""
-    optimize = require("scipy.optimize", "aaria.excite.consistent_estimate")
+    optimize = require("scipy.optimize", "aaria.leaderboards.excite.consistent_estimate")
     nb, estimate = int(estimator["n_bodies"]), np.asarray(estimator["estimate"])
     root = np.linalg.cholesky(np.asarray(estimator["information"])).T
     lower = np.tril_indices(4)
