@@ -216,14 +216,15 @@ def test_step_one_is_step_of_a_batch_of_one() -> None:
         action = rng.uniform(-1, 1, one.action_dim).astype(np.float32)
         got = one.step_one(action, t % 2 == 0)
         want = twin.step(action[None, :], None, 0 if t % 2 == 0 else None)
-        np.testing.assert_array_equal(got["obs"], want["obs"][0])
-        assert got["obs"].shape == want["obs"][0].shape and got["obs"].dtype == np.float32
-        assert got.keys() == want.keys()
+        np.testing.assert_array_equal(got.obs, want["obs"][0])
+        assert got.obs.shape == want["obs"][0].shape and got.obs.dtype == np.float32
         for name in STEP_NAMES - {"obs"}:
-            assert type(got[name]) in (float, bool) and got[name] == want[name][0], name
+            assert type(getattr(got, name)) in (float, bool) and getattr(got, name) == want[name][0], name
         if t % 2 == 0:
-            assert "robot" not in got["labels"] and got["labels"].keys() | {"robot"} == want["labels"].keys()
-            assert got["labels"]["dof"] == want["labels"]["dof"]
+            assert "robot" not in got.labels and got.labels.keys() | {"robot"} == want["labels"].keys()
+            assert got.labels["dof"] == want["labels"]["dof"]
+        else:
+            assert got.labels is None and "labels" not in want
     pair = aaria._core.Batch(spec_text("aaria-v0"), 2, 5)
     with pytest.raises(aaria.ArgumentError, match="batch of one env"):
         pair.step_one(np.zeros(pair.action_dim, np.float32))
@@ -240,7 +241,8 @@ def test_the_native_step_names_what_it_returns() -> None:
     assert step["obs"].shape == batch.observations().shape and step["reward"].shape == (3,)
     assert set(batch.step(actions, labels_of=1)) == STEP_NAMES | {"labels"}
     one = aaria._core.Batch(spec_text("aaria-v1"), 1, 0)
-    assert set(one.step_one(actions[:1])) == STEP_NAMES and set(one.step_one(actions[:1], True)) == STEP_NAMES | {"labels"}
+    named = {name for name in dir(one.step_one(actions[:1])) if not name.startswith("_")}
+    assert named == STEP_NAMES | {"labels"}, "the single env's step carries the same names"
 
 
 def test_reset_many_resets_as_one_reset_per_env_does() -> None:

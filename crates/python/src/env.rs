@@ -14,6 +14,29 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::sync::{Mutex, PoisonError};
 
+/// What one step of a batch of one gave (`Batch.step_one`), by the names `Batch.step` uses.
+#[pyclass(name = "Step", module = "aaria._core", frozen, get_all)]
+pub(crate) struct PyStep {
+    /// The observation, `(obs_size,)` float32.
+    obs: Py<PyArray1<f32>>,
+    /// The reward: `reward_task + reward_ctrl`.
+    reward: f64,
+    /// The task reached a terminal state.
+    terminated: bool,
+    /// The episode was cut: time limit or divergence.
+    truncated: bool,
+    /// The simulation diverged (the state is the last finite one).
+    diverged: bool,
+    /// The task's reward term.
+    reward_task: f64,
+    /// The control cost term.
+    reward_ctrl: f64,
+    /// The normalised estimate error (0 for a task without an estimate).
+    estimate_error: f64,
+    /// The labels after the step (without the robot), when asked for.
+    labels: Option<Py<PyDict>>,
+}
+
 /// `num_envs` environments of one spec (JSON text), environment `i` seeded `seed + i`.
 #[pyclass(name = "Batch", module = "aaria._core", frozen)]
 pub(crate) struct PyBatch {
@@ -235,19 +258,14 @@ impl PyBatch {
     }
 
     /// Steps the one environment of a batch of one under `action` (its action row, float32), for
-    /// the single env: the names of [`step`](Self::step), `obs` `(obs_size,)` float32 and the
-    /// outcomes as Python scalars (one array per step where `step` makes eight), and with
-    /// `labels=True` `labels`, its labels after the step but the robot, which a step does not
-    /// change (as `labels(0, robot=False)`).
+    /// the single env: a [`PyStep`] whose fields are the names of [`step`](Self::step), `obs`
+    /// `(obs_size,)` float32 and the outcomes as Python scalars (one array per step where `step`
+    /// makes eight), and with `labels=True` `labels`, its labels after the step but the robot,
+    /// which a step does not change (as `labels(0, robot=False)`).
     #[pyo3(signature = (action, labels=false))]
-    fn step_one<'py>(
-        &self,
-        py: Python<'py>,
-        action: PyReadonlyArrayDyn<'_, f32>,
-        labels: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    fn step_one(&self, py: Python<'_>, action: PyReadonlyArrayDyn<'_, f32>, labels: bool) -> PyResult<PyStep> {
         let a = action.as_slice().map_err(|_| classes::ShapeError::new_err("action: must be C-contiguous float32"))?;
-        let (obs, o, error) = self.with(|b| {
+        let (obs, o, estimate_error) = self.with(|b| {
             if b.num_envs() != 1 {
                 let message = format!("step_one steps a batch of one env; this one has {}", b.num_envs());
                 return Err(classes::ArgumentError::new_err(message));
@@ -255,19 +273,18 @@ impl PyBatch {
             detached(py, || b.step(a, None))?.map_err(py_err)?;
             Ok((b.observations().to_vec(), b.outcomes()[0], b.sim(0).estimate_error()))
         })?;
-        let step = PyDict::new(py);
-        step.set_item(intern!(py, "obs"), Array1::from_vec(obs).into_pyarray(py))?;
-        step.set_item(intern!(py, "reward"), o.reward)?;
-        step.set_item(intern!(py, "terminated"), o.terminated)?;
-        step.set_item(intern!(py, "truncated"), o.truncated)?;
-        step.set_item(intern!(py, "diverged"), o.diverged)?;
-        step.set_item(intern!(py, "reward_task"), o.reward_task)?;
-        step.set_item(intern!(py, "reward_ctrl"), o.reward_ctrl)?;
-        step.set_item(intern!(py, "estimate_error"), error)?;
-        if labels {
-            step.set_item(intern!(py, "labels"), self.labels(py, 0, false)?)?;
-        }
-        Ok(step)
+        let labels = if labels { Some(self.labels(py, 0, false)?.unbind()) } else { None };
+        Ok(PyStep {
+            obs: Array1::from_vec(obs).into_pyarray(py).unbind(),
+            reward: o.reward,
+            terminated: o.terminated,
+            truncated: o.truncated,
+            diverged: o.diverged,
+            reward_task: o.reward_task,
+            reward_ctrl: o.reward_ctrl,
+            estimate_error,
+            labels,
+        })
     }
 
     /// A fresh copy of the observations, `(num_envs, obs_size)` float32.

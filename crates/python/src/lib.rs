@@ -50,6 +50,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<imu::PyImu>()?;
     m.add_class::<env::PyBatch>()?;
+    m.add_class::<env::PyStep>()?;
     m.add_class::<dataset::PyDatasetGenerator>()?;
     m.add_function(wrap_pyfunction!(check_spec, m)?)?;
     m.add_function(wrap_pyfunction!(sources::resolve_spec, m)?)?;

@@ -40,11 +40,12 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._spec_name = spec_name(spec)
         self._spec = spec_text(spec, observation, robot)
         self._batch = _core.Batch(self._spec, 1, 0)
-        self._reward_terms = tuple(self._batch.reward_term_names)
+        self._task_term, self._ctrl_term = self._batch.reward_term_names
         #: Whether `step`'s info holds the episode's labels too (they are in `reset`'s always).
         self.step_labels = checked_flag(step_labels, "step_labels")
         self._estimates = bool(self._batch.estimates)
         self.observation_space, self.action_space = spaces_of(self._batch)
+        self._action_shape = self.action_space.shape
         self.layout = self._batch.layout()
         self._needs_reset = True
         self._robot_json = ""  # the episode's robot (JSON text), from the reset's labels
@@ -106,16 +107,15 @@ class AariaEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._needs_reset:
             raise ArgumentError("step() before reset(): call reset() first (and again after close())")
-        a = checked_actions(action, self.action_space.shape, "action")
+        a = checked_actions(action, self._action_shape, "action")
         step = self._batch.step_one(a, self.step_labels)
-        if self.step_labels:
-            info = step["labels"]
+        if step.labels is not None:
+            info = step.labels
             info["robot"] = self._robot_json
         else:
-            info = {"estimate_error": step["estimate_error"]} if self._estimates else {}
-        info["diverged"] = step["diverged"]
-        for name, term in zip(self._reward_terms, (step["reward_task"], step["reward_ctrl"])):
-            info[name] = term
+            info = {"estimate_error": step.estimate_error} if self._estimates else {}
+        info["diverged"] = step.diverged
+        info[self._task_term], info[self._ctrl_term] = step.reward_task, step.reward_ctrl
         if self.render_mode == "human":
             self.render()
-        return step["obs"], step["reward"], step["terminated"], step["truncated"], info
+        return step.obs, step.reward, step.terminated, step.truncated, info
