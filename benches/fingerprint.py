@@ -107,6 +107,7 @@ def fingerprint(envs: int, steps: int, episodes: int) -> dict[str, str]:
         for name in ("aaria-v0", "aaria-reach-v0"):
             out[f"env:{name}:{integrator}"] = env_fingerprint(with_integrator(name, integrator), {}, envs, steps)
         out[f"dataset:aaria-v0:{integrator}"] = dataset_fingerprint(with_integrator("aaria-v0", integrator), episodes)
+        out[f"dataset:thesis-swing:{integrator}"] = dataset_fingerprint(with_integrator("thesis-swing", integrator), episodes)
     with tempfile.TemporaryDirectory() as folder:
         path = urdf_spec(Path(folder))
         out["env:sysid:urdf"] = env_fingerprint(str(path), {}, envs, steps)

@@ -208,18 +208,13 @@ def test_a_task_keeps_its_state_in_its_module() -> None:
     assert not fields & {"estimator", "truth", "kinematics", "estimate_error", "prior", "nominal"}, sorted(fields)
 
 
-#: Callers of the dynamics' steppers outside its group entry, and why: the dataset's lanes of one
-#: structure (semi-implicit Euler on `aba_lanes`, the one-joint closed form) for torque-only specs
-#: without IMUs, tool or gravity compensation.
-STEPPER_EXCEPTIONS = {"crates/dataset/src/lanes.rs": {"euler_step_lanes"}}
-
-
 def test_the_environments_and_the_generator_step_through_the_engine_entry() -> None:
-    """`aaria_dynamics::advance_group` / `evaluate_group` (crates/dynamics/src/engine.rs) are the
-    one step path of the environments and the dataset generator: neither calls a stepper of the
-    dynamics (`advance`, `step`, `advance_lanes`, `evaluate_lanes`, `euler_step_lanes`) itself,
-    but for the named exceptions."""
-    stepper = re.compile(r"\b(advance|step|advance_lanes|evaluate_lanes|euler_step_lanes)\s*\(")
+    """The dynamics' engine (crates/dynamics/src/engine/: `advance_group` / `evaluate_group`, and
+    `StructureGroup` for robots of one structure) is the one step path of the environments and
+    the dataset generator: neither calls a stepper of the dynamics (`advance`, `step`,
+    `advance_lanes`, `evaluate_lanes`, `euler_step_lanes`, `aba_lanes`) itself."""
+    names = r"advance|step|advance_lanes|evaluate_lanes|euler_step_lanes|aba_lanes"
+    stepper = re.compile(rf"\b({names})\s*\(")
     found = []
     for crate in ("env", "dataset"):
         for path in sorted((ROOT / "crates" / crate / "src").rglob("*.rs")):
@@ -230,6 +225,5 @@ def test_the_environments_and_the_generator_step_through_the_engine_entry() -> N
                 )
             )
             called = {m.group(1) for m in stepper.finditer(source) if m.group(1) in imported or f"aaria_dynamics::{m.group(1)}(" in source}
-            extra = called - STEPPER_EXCEPTIONS.get(str(path.relative_to(ROOT)), set())
-            found += [f"{path.relative_to(ROOT)}: {name}" for name in sorted(extra)]
+            found += [f"{path.relative_to(ROOT)}: {name}" for name in sorted(called)]
     assert not found, f"steps outside the engine entry: {found}"

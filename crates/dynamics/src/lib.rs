@@ -58,7 +58,7 @@ pub use actuated::{actuated_forward, actuated_forward_batch, actuated_hybrid, ac
 pub use crba::{cholesky_in_place, cholesky_solve, crba};
 pub use data::{BaseMotion, Data};
 pub use energy::{kinetic_energy, potential_energy};
-pub use engine::{GroupWork, advance_group, evaluate_group};
+pub use engine::{GroupWork, StructureGroup, advance_group, evaluate_group};
 pub use error::DynamicsError;
 pub use inertia::{BodyInertia, InertiaError, PARAMS_PER_BODY, SymMat6};
 pub use integrate::{

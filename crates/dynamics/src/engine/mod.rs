@@ -5,7 +5,11 @@
 //! scalar engine for every other robot and integrator — and owning the fallbacks: a robot that
 //! fails in the lanes is stepped again alone there ([`advance_lanes`]), a group the lanes refuse
 //! is stepped robot by robot by the scalar engine. The environments and the dataset generator
-//! step through here.
+//! step through here. Robots of one structure whose efforts are known functions of time (the
+//! dataset's torque-only episodes) can instead be stepped as a [`StructureGroup`].
+
+mod structure;
+pub use structure::StructureGroup;
 
 use crate::error::DynamicsError;
 use crate::exponential::MAX_DOF;
