@@ -90,7 +90,7 @@ impl Episode {
         let sensors =
             ctx.sensors.map(|s| SensorSuite::new(s, &robot, seed, rate_hz, ctx.channels.joints)).transpose()?;
         let noise_seed = match &sensors {
-            Some(s) => s.noise_seed,
+            Some(s) => s.noise_seed(),
             None => super::sensing::noise_seed(seed),
         };
         Ok(Self { robot, model, back_emf, profiles, sensors, noise_seed })

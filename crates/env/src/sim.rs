@@ -405,8 +405,8 @@ impl Sim {
             Part::Mask => dst[..n].fill(1.0),
             Part::Tool => dst.copy_from_slice(&self.tool.trans.to_array().map(|v| v as f32)),
             Part::Target => dst.copy_from_slice(&self.target.to_array().map(|v| v as f32)),
-            Part::Imu => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.readings)),
-            Part::ImuMask => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| &s.mask)),
+            Part::Imu => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| s.readings())),
+            Part::ImuMask => dst.copy_from_slice(self.sensors.as_ref().map_or(&[][..], |s| s.mask())),
             Part::Dh => {
                 if let TaskState::Excite { kinematics, .. } = &self.task {
                     dst.copy_from_slice(kinematics);

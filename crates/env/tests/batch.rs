@@ -86,13 +86,15 @@ fn sysid_rewards_the_true_parameters_most() {
     let truth = batch.sim(0).truth().0.to_vec();
     let encode = |v: &[f64]| -> Vec<f32> {
         let mut a = vec![0.0f32; SLOTS];
-        a.extend((0..v.len()).map(|k| (2.0 * (v[k] - prior.lo[k]) / (prior.hi[k] - prior.lo[k]) - 1.0) as f32));
+        a.extend(
+            (0..v.len()).map(|k| (2.0 * (v[k] - prior.low()[k]) / (prior.high()[k] - prior.low()[k]) - 1.0) as f32),
+        );
         a
     };
     batch.step(&encode(&truth), None).unwrap();
     let exact = batch.outcomes()[0].reward;
     assert!(exact.abs() < 1e-6, "true parameters score about 0: {exact}");
-    let off: Vec<f64> = truth.iter().zip(&prior.hi).map(|(t, h)| 0.5 * (t + h)).collect();
+    let off: Vec<f64> = truth.iter().zip(prior.high()).map(|(t, h)| 0.5 * (t + h)).collect();
     batch.step(&encode(&off), None).unwrap();
     assert!(batch.outcomes()[0].reward < exact - 0.01);
     assert!(matches!(batch.step(&[0.0; SLOTS], None), Err(BatchError::ActionShape { .. })));

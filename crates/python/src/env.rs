@@ -368,8 +368,9 @@ impl PyBatch {
         let reports_error = self.estimates();
         let (robot, dof, target, truth, error, prior, sensors) = self.with(|b| -> PyResult<_> {
             let s = b.sim(i);
-            let prior = b.prior().map(|p| (p.lo[..p.n_estimates()].to_vec(), p.hi[..p.n_estimates()].to_vec()));
-            let sensors = s.sensors().map(|x| (x.mounts().to_vec(), x.slots().to_vec(), x.mask.len(), x.noise_seed));
+            let prior = b.prior().map(|p| (p.low().to_vec(), p.high().to_vec()));
+            let sensors =
+                s.sensors().map(|x| (x.mounts().to_vec(), x.slots().to_vec(), x.mask().len(), x.noise_seed()));
             let error = s.estimate_error();
             let (values, valid) = s.truth();
             let truth = (values.to_vec(), valid.to_vec());

@@ -80,14 +80,29 @@ pub struct SensorSuite {
     /// Per mount: its slot (`body · per_link + index on the link`).
     slots: Vec<usize>,
     /// Per slot: gyro xyz (rad/s), accel xyz (m/s²) of the last reading.
-    pub readings: Vec<f32>,
+    readings: Vec<f32>,
     /// Per slot: 1 when a sensor is there.
-    pub mask: Vec<f32>,
+    mask: Vec<f32>,
     /// Master seed of the sensors' noise streams (sensor `k` reads stream index `k`).
-    pub noise_seed: u64,
+    noise_seed: u64,
 }
 
 impl SensorSuite {
+    /// Per slot: gyro xyz (rad/s), then accel xyz (m/s²) of the last reading (`6 × slots`).
+    pub fn readings(&self) -> &[f32] {
+        &self.readings
+    }
+
+    /// Per slot: 1 when a sensor is there, else 0.
+    pub fn mask(&self) -> &[f32] {
+        &self.mask
+    }
+
+    /// Master seed of the sensors' noise streams (sensor `k` reads stream index `k`).
+    pub fn noise_seed(&self) -> u64 {
+        self.noise_seed
+    }
+
     /// Mounts on `robot` and sensors reading at `rate_hz`, with noise and misalignment drawn
     /// from the noise stream of `seed`; the readings have `link_slots` link slots (at least the
     /// robot's bodies, at most [`MAX_DOF`]).

@@ -50,7 +50,7 @@ impl Sim {
     pub fn state(&self) -> SimState {
         let n = self.model.nv();
         let sensors =
-            self.sensors.as_ref().map(|s| SensorsState { progress: s.progress(), readings: s.readings.clone() });
+            self.sensors.as_ref().map(|s| SensorsState { progress: s.progress(), readings: s.readings().to_vec() });
         SimState {
             steps: self.steps,
             t: self.state.t,

@@ -46,14 +46,24 @@ pub(crate) fn truth(
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prior {
     /// Lowest value seen (the first [`Prior::n_estimates`] entries).
-    pub lo: [f64; N_ESTIMATES],
+    lo: [f64; N_ESTIMATES],
     /// Highest value seen (the first [`Prior::n_estimates`] entries).
-    pub hi: [f64; N_ESTIMATES],
+    hi: [f64; N_ESTIMATES],
     /// Joint slots of the spec.
     slots: usize,
 }
 
 impl Prior {
+    /// The lowest value of each of the [`Prior::n_estimates`] quantities (kg, m).
+    pub fn low(&self) -> &[f64] {
+        &self.lo[..self.n_estimates()]
+    }
+
+    /// The highest value of each of the [`Prior::n_estimates`] quantities (kg, m).
+    pub fn high(&self) -> &[f64] {
+        &self.hi[..self.n_estimates()]
+    }
+
     /// Draws [`PRIOR_DRAWS`] robots (structure seeds 0, 1, …) and takes each quantity's range,
     /// pooled over the links so every link slot has the same range; `slots` joint slots.
     pub fn from_robots(robots: &RobotSpec, slots: usize) -> Result<Self, SpecError> {
