@@ -3,6 +3,7 @@
 use crate::arrays::output;
 use crate::errors::{classes, py_err};
 use crate::guard::{detached, interruptible_if};
+use crate::results::{PyStep, estimate_errors_of, obs_array, obs_array_parts, outcome_arrays, reward_term_arrays};
 use aaria_env::InitialState;
 use aaria_env::OBS_BOUND;
 use aaria_env::{Batch, BatchError, EnvState};
@@ -13,29 +14,6 @@ use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::sync::{Mutex, PoisonError};
-
-/// What one step of a batch of one gave (`Batch.step_one`), by the names `Batch.step` uses.
-#[pyclass(name = "Step", module = "aaria._core", frozen, get_all)]
-pub(crate) struct PyStep {
-    /// The observation, `(obs_size,)` float32.
-    obs: Py<PyArray1<f32>>,
-    /// The reward: `reward_task + reward_ctrl`.
-    reward: f64,
-    /// The task reached a terminal state.
-    terminated: bool,
-    /// The episode was cut: time limit or divergence.
-    truncated: bool,
-    /// The simulation diverged (the state is the last finite one).
-    diverged: bool,
-    /// The task's reward term.
-    reward_task: f64,
-    /// The control cost term.
-    reward_ctrl: f64,
-    /// The normalised estimate error (0 for a task without an estimate).
-    estimate_error: f64,
-    /// The labels after the step (without the robot), when asked for.
-    labels: Option<Py<PyDict>>,
-}
 
 /// `num_envs` environments of one spec (JSON text), environment `i` seeded `seed + i`.
 #[pyclass(name = "Batch", module = "aaria._core", frozen)]
@@ -274,17 +252,7 @@ impl PyBatch {
             Ok((b.observations().to_vec(), b.outcomes()[0], b.sim(0).estimate_error()))
         })?;
         let labels = if labels { Some(self.labels(py, 0, false)?.unbind()) } else { None };
-        Ok(PyStep {
-            obs: Array1::from_vec(obs).into_pyarray(py).unbind(),
-            reward: o.reward,
-            terminated: o.terminated,
-            truncated: o.truncated,
-            diverged: o.diverged,
-            reward_task: o.reward_task,
-            reward_ctrl: o.reward_ctrl,
-            estimate_error,
-            labels,
-        })
+        Ok(PyStep::new(py, obs, o, estimate_error, labels))
     }
 
     /// A fresh copy of the observations, `(num_envs, obs_size)` float32.
@@ -447,41 +415,6 @@ impl PyBatch {
         let shapes = self.with(|b| scene_of(b, i, aaria_render::Extras::default())).map_err(py_err)?;
         Ok(aaria_render::scene::framing(&shapes).to_json())
     }
-}
-
-/// A copy of the observations with their shape `(num_envs, obs_size)`.
-fn obs_array_parts(b: &Batch) -> (Vec<f32>, [usize; 2]) {
-    (b.observations().to_vec(), [b.num_envs(), b.layout().size])
-}
-
-fn obs_array<'py>(py: Python<'py>, (obs, shape): (Vec<f32>, [usize; 2])) -> Bound<'py, PyArrayDyn<f32>> {
-    numpy::ndarray::ArrayD::from_shape_vec(numpy::ndarray::IxDyn(&shape), obs).expect("obs shape").into_pyarray(py)
-}
-
-/// Every environment's normalised estimate error (0 for tasks without one).
-fn estimate_errors_of(b: &Batch) -> Vec<f64> {
-    (0..b.num_envs()).map(|i| b.sim(i).estimate_error()).collect()
-}
-
-/// `(reward float64, terminated, truncated, diverged bool)` arrays of the step's outcomes.
-fn outcome_arrays<'py>(
-    py: Python<'py>,
-    outcomes: &[aaria_env::StepOutcome],
-) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>) {
-    let flags =
-        |f: fn(&aaria_env::StepOutcome) -> bool| Array1::from_iter(outcomes.iter().map(f)).into_pyarray(py).into_any();
-    let reward = output(py, outcomes.iter().map(|o| o.reward).collect(), None, &[outcomes.len()]);
-    (reward, flags(|o| o.terminated), flags(|o| o.truncated), flags(|o| o.diverged))
-}
-
-/// `(task, ctrl)` reward-term arrays of the step's outcomes.
-fn reward_term_arrays<'py>(
-    py: Python<'py>,
-    outcomes: &[aaria_env::StepOutcome],
-) -> (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>) {
-    let (task, ctrl): (Vec<f64>, Vec<f64>) = outcomes.iter().map(|o| (o.reward_task, o.reward_ctrl)).unzip();
-    let n = task.len();
-    (output(py, task, None, &[n]), output(py, ctrl, None, &[n]))
 }
 
 /// The shapes of environment `i`: its robot, and the reach task's target.

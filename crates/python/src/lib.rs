@@ -9,6 +9,7 @@ mod errors;
 mod guard;
 mod imu;
 mod kernels;
+mod results;
 mod robot;
 mod sensors;
 mod sources;
@@ -50,7 +51,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<imu::PyImu>()?;
     m.add_class::<env::PyBatch>()?;
-    m.add_class::<env::PyStep>()?;
+    m.add_class::<results::PyStep>()?;
     m.add_class::<dataset::PyDatasetGenerator>()?;
     m.add_function(wrap_pyfunction!(check_spec, m)?)?;
     m.add_function(wrap_pyfunction!(sources::resolve_spec, m)?)?;

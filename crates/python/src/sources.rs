@@ -93,25 +93,9 @@ fn as_path(value: &Bound<'_, PyAny>) -> Option<PathBuf> {
     }
 }
 
-/// The UTF-8 text of the file `path` (a byte-order mark dropped); errors are SpecErrors at
-/// `field` (`kind` names what a string that is not a path should have been).
+/// [`aaria_robot::read_text_file`] as a Python error.
 fn read_text(path: &Path, field: &str, kind: &str) -> PyResult<String> {
-    let shown = path.display().to_string();
-    if shown.contains('\0') {
-        let head: String = shown.chars().take(40).collect();
-        return Err(spec_error(field, format!("{head:?} is neither {kind} nor a file path")));
-    }
-    let bytes = std::fs::read(path).map_err(|e| spec_error(field, format!("cannot read {shown:?}: {}", reason(&e))))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        spec_error(field, format!("{shown:?} is not UTF-8 text at byte {}", e.utf8_error().valid_up_to()))
-    })?;
-    Ok(text.strip_prefix('\u{feff}').map(str::to_string).unwrap_or(text))
-}
-
-/// What the operating system said, without Rust's "(os error N)".
-fn reason(e: &std::io::Error) -> String {
-    let shown = e.to_string();
-    shown.find(" (os error").map_or(shown.clone(), |cut| shown[..cut].to_string())
+    aaria_robot::read_text_file(path, field, kind).map_err(py_err)
 }
 
 /// JSON text of a robot or section: JSON text (starting with `{`), a dict, or a path to a file.

@@ -129,27 +129,30 @@ fn nominal_section(robot: RobotDescription, rest: Map<String, Value>) -> Value {
 /// URDF text from `source`: XML text (its first character, after white space and a byte-order
 /// mark, is `<`) or the path of a file (relative to `folder` when given). Errors are at `urdf`.
 pub fn urdf_text(source: &str, folder: Option<&Path>) -> Result<String, SpecError> {
-    let trimmed = source.trim_start_matches([' ', '\t', '\r', '\n', '\u{feff}']);
+    let trimmed = source.trim_start_matches(['\u{20}', '\t', '\r', '\n', '\u{feff}']);
     if trimmed.starts_with('<') {
         return Ok(trimmed.to_string());
-    }
-    if source.contains('\0') {
-        let shown: String = source.chars().take(40).collect();
-        return Err(SpecError::invalid(
-            "urdf",
-            format!("{shown:?} is neither URDF text (which starts with '<') nor a file path"),
-        ));
     }
     let path = match folder {
         Some(folder) if Path::new(source).is_relative() => folder.join(source),
         _ => Path::new(source).to_path_buf(),
     };
-    let bytes = std::fs::read(&path).map_err(|e| {
-        SpecError::invalid("urdf", format!("cannot read {:?}: {}", path.display().to_string(), io_reason(&e)))
-    })?;
+    read_text_file(&path, "urdf", "URDF text (which starts with '<')")
+}
+
+/// The UTF-8 text of the file `path` (a byte-order mark some editors write dropped); errors are
+/// at `field`, and `kind` names what a string that is not a path should have been.
+pub fn read_text_file(path: &Path, field: &str, kind: &str) -> Result<String, SpecError> {
+    let shown = path.display().to_string();
+    if shown.contains('\0') {
+        let head: String = shown.chars().take(40).collect();
+        return Err(SpecError::invalid(field, format!("{head:?} is neither {kind} nor a file path")));
+    }
+    let bytes = std::fs::read(path)
+        .map_err(|e| SpecError::invalid(field, format!("cannot read {shown:?}: {}", io_reason(&e))))?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
-        SpecError::invalid("urdf", format!("{:?} is not UTF-8 text at byte {at}", path.display().to_string()))
+        SpecError::invalid(field, format!("{shown:?} is not UTF-8 text at byte {at}"))
     })?;
     Ok(text.strip_prefix('\u{feff}').map(str::to_string).unwrap_or(text))
 }
@@ -157,10 +160,7 @@ pub fn urdf_text(source: &str, folder: Option<&Path>) -> Result<String, SpecErro
 /// What the operating system said, without Rust's "(os error N)".
 fn io_reason(e: &std::io::Error) -> String {
     let shown = e.to_string();
-    match shown.find(" (os error") {
-        Some(cut) => shown[..cut].to_string(),
-        None => shown,
-    }
+    shown.find(" (os error").map_or(shown.clone(), |cut| shown[..cut].to_string())
 }
 
 /// The `imu` section of a spec put on a real arm: a placement at `distances` becomes one at as

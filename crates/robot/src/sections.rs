@@ -66,8 +66,7 @@ impl SpecFile {
     /// Reads and parses the spec file at `path`; a relative `urdf` path in it is relative to the
     /// file's folder. Errors that the file cannot be read are at the document (`.`).
     pub fn open(path: &std::path::Path) -> Result<Self, SpecError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| SpecError::invalid(".", format!("cannot read {:?}: {e}", path.display().to_string())))?;
+        let text = crate::read_text_file(path, ".", "JSON text (which starts with '{')")?;
         let resolved = crate::resolve_spec(&text, path.parent(), &crate::SpecOverrides::default())?;
         Self::parse(&resolved)
     }
