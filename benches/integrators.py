@@ -5,7 +5,7 @@
 For the lightest and the heaviest beam of envs/thesis-swing.json, each integrator and step: the
 worst error of q, qd and qdd over the three excitations (ramp, filtered step, sine; 10 s at
 100 Hz), as a fraction of each channel's range, against scipy's Radau at rtol 1e-10 with
-`Robot.forward_dynamics` as the right-hand side (the helpers of tests/test_trajectory_oracle.py).
+`Robot.forward_dynamics` as the right-hand side (the helpers of tests/physics/test_trajectory_oracle.py).
 Then the same for random 6-joint `aaria-v0` robots (limits and friction off, 5 s of random
 torques held over each 10 ms control step). Then the step the shipped env specs use, chosen by
 accuracy: the error of one 10 ms control step from the exact state under the envs' own efforts

@@ -1,6 +1,6 @@
 """Makes the README's pictures: a gallery of random Aaria-v0 robots at one scale and one episode's
 joint and IMU signals. Run: python scripts/make_pictures.py (writes docs/img/gallery.png,
-docs/img/episode.png); tests/test_pictures.py checks that the pictures in docs/img are current."""
+docs/img/episode.png); tests/docs/test_pictures.py checks that the pictures in docs/img are current."""
 
 from __future__ import annotations
 

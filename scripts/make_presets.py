@@ -7,7 +7,7 @@ and `robot`, the concrete robot as Aaria's MDH description (docs/spec.md). The t
 the sources' numbers as published; where a source is not a physical body (a link inertia that
 violates the triangle inequality) the change made is stated in the description. Robots given in
 standard DH (the PUMA 560) are written as a URDF of their DH frames and converted with
-`aaria.Robot.from_urdf`, whose MDH rows are exact (docs/urdf.md); tests/test_presets.py checks each
+`aaria.Robot.from_urdf`, whose MDH rows are exact (docs/urdf.md); tests/physics/test_presets.py checks each
 preset against an independent model (Pinocchio built from the source table, or from the URDF).
 """
 

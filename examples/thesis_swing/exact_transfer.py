@@ -6,7 +6,7 @@ integrates the test beams again without Aaria: I·q̈ = τ(t) − b·q̇ − m·
 Robot.forward_dynamics) by 3-stage Radau IIA (order 5, L-stable, so 1 ms steps are stable and
 accurate with b/I up to 1.3e4 /s), vectorised over beams, the linear part solved per beam exactly,
 gravity by fixed-point iteration; shows convergence (halving the step) and checks two beams
-against scipy's Radau (tests/test_trajectory_oracle.py). Then trains the CNN of experiment.py on
+against scipy's Radau (tests/physics/test_trajectory_oracle.py). Then trains the CNN of experiment.py on
 Aaria's records and scores it (and least squares) on Aaria's test records and the exact ones.
 
 Run: OMP_NUM_THREADS=1 python examples/thesis_swing/exact_transfer.py [--train 10000] [--test 1000] [--docs]

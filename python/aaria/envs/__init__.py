@@ -7,7 +7,7 @@
 | ``tasks`` | one class per registered id, each with its Gymnasium-style docstring |
 | ``options`` | the ``options`` of ``reset`` |
 | ``native`` | spaces, control rate and seeds, as the native batch gives them |
-| ``docs``, ``docs_sysid``, ``docs_excite`` | the docstrings (checked by ``tests/test_env_docstrings.py``) |
+| ``docs``, ``docs_sysid``, ``docs_excite`` | the docstrings (checked by ``tests/envs/test_env_docstrings.py``) |
 """
 
 from __future__ import annotations

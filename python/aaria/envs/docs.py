@@ -1,6 +1,6 @@
 """Gymnasium-style documentation of Aaria's environments, as Gymnasium's MuJoCo v5 environments
 document themselves: the docstrings of ``aaria.AariaEnv``, of ``AariaReach-v0``'s class and of
-``aaria.AariaVectorEnv``, and the sections the per-id docstrings share. ``tests/test_env_docstrings.py`` checks them
+``aaria.AariaVectorEnv``, and the sections the per-id docstrings share. ``tests/envs/test_env_docstrings.py`` checks them
 against the code (layouts, action sizes, arguments, info keys, episode lengths). The identification
 and excitation ids have theirs in ``aaria.envs.docs_sysid`` and ``aaria.envs.docs_excite``."""
 

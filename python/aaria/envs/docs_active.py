@@ -1,5 +1,5 @@
 """The Gymnasium-style docstring of ``AariaActive-v0`` (``aaria.AariaActiveEnv``), checked against
-the code by ``tests/test_env_docstrings.py`` as the other ids' are."""
+the code by ``tests/envs/test_env_docstrings.py`` as the other ids' are."""
 
 from __future__ import annotations
 

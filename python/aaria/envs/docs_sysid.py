@@ -1,5 +1,5 @@
 """The Gymnasium-style docstrings of the identification ids ``Aaria-v0`` (``aaria.AariaSysidEnv``)
-and ``Aaria-v1`` (``aaria.AariaSysidV1Env``), checked against the code by ``tests/test_env_docstrings.py``."""
+and ``Aaria-v1`` (``aaria.AariaSysidV1Env``), checked against the code by ``tests/envs/test_env_docstrings.py``."""
 
 from __future__ import annotations
 

@@ -15,7 +15,7 @@ import pytest
 import aaria
 from aaria import identify
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 PANDA_RANDOMISE = {"mass": 0.1, "inertia": 0.1, "com": 0.01, "payload": {"mass": {"uniform": [0.0, 3.0]}, "com": [0.0, 0.0, 0.05]}}
 
 

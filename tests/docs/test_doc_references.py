@@ -34,7 +34,7 @@ from pathlib import Path
 from aaria._optional import EXTRAS
 from aaria.errors import MissingDependencyError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")), *sorted((ROOT / "crates").glob("*/README.md"))]
 SOURCE_FOLDERS = ("python", "crates", "examples", "scripts", "benches", "tests", "docs", "envs", ".ci")
 #: Installed wherever the tests run: a name needing one of them never skips.

@@ -4,7 +4,7 @@ integers are meant, non-finite floats, text, bytes, numpy scalars and arrays, li
 property: the call works or raises an ``aaria.AariaError`` (a refused spec naming its field) —
 never a ``TypeError``, ``OverflowError``, ``KeyError``, a parser's own exception or a crash.
 
-Bounded for CI as tests/test_fuzz.py (``AARIA_FUZZ_EXAMPLES`` cases per entry point, derandomized);
+Bounded for CI as tests/robustness/test_fuzz.py (``AARIA_FUZZ_EXAMPLES`` cases per entry point, derandomized);
 ``AARIA_FUZZ_EXAMPLES=3000 AARIA_FUZZ_RANDOM=1`` runs the campaign docs/reliability.md reports.
 Calls whose valid values could start long work (dataset generation) draw only the arguments that
 cannot."""

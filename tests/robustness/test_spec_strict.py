@@ -15,7 +15,7 @@ import pytest
 
 import aaria
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = json.loads((ROOT / "docs" / "spec.schema.json").read_text())
 SHIPPED = aaria.spec_names()
 Path_ = tuple[str | int, ...]

@@ -9,7 +9,7 @@ import pytest
 
 import aaria
 
-DOC = (Path(__file__).resolve().parents[1] / "docs" / "envs.md").read_text(encoding="utf-8")
+DOC = (Path(__file__).resolve().parents[2] / "docs" / "envs.md").read_text(encoding="utf-8")
 
 
 def section(env_id: str) -> str:

@@ -16,7 +16,7 @@ import pytest
 import aaria
 from aaria.errors import SpecError
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SCHEMA = json.loads((REPO / "docs" / "spec.schema.json").read_text())
 ROBOTS = Path(str(distribution("example-robot-data").locate_file("cmeel.prefix/share/example-robot-data/robots")))
 RANDOMISE = {"mass": 0.1, "com": 0.005, "inertia": 0.05, "damping": 0.2, "payload": {"mass": {"uniform": [0.0, 3.0]}}}

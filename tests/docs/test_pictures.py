@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 #: A pixel differs when a channel moves by more than this (of 255); a picture is stale when more
 #: than `STALE` of its pixels differ.
 PIXEL, STALE = 48, 0.005

@@ -176,7 +176,7 @@ def test_joint_properties_come_from_the_urdf() -> None:
 
 
 def test_the_docs_example_runs() -> None:
-    text = (Path(__file__).resolve().parents[1] / "docs" / "urdf.md").read_text(encoding="utf-8")
+    text = (Path(__file__).resolve().parents[2] / "docs" / "urdf.md").read_text(encoding="utf-8")
     blocks = [part.split("```", 1)[0] for part in text.split("```python\n")[1:]]
     namespace: dict[str, object] = {}
     for block in blocks:

@@ -10,7 +10,7 @@ import pytest
 
 pytest.importorskip("torch")
 
-DOC = Path(__file__).resolve().parents[1] / "docs" / "learn.md"
+DOC = Path(__file__).resolve().parents[2] / "docs" / "learn.md"
 
 
 def blocks(language: str) -> list[str]:

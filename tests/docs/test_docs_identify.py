@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-DOC = Path(__file__).resolve().parents[1] / "docs" / "identify.md"
+DOC = Path(__file__).resolve().parents[2] / "docs" / "identify.md"
 
 
 def test_the_python_block_runs_and_identifies_the_robot(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -1,5 +1,5 @@
 """A short version of the thesis experiment: least squares on the regressor is nearly exact, and
-the realistic-sensing estimators work (the learned estimator's test is tests/test_learn.py)."""
+the realistic-sensing estimators work (the learned estimator's test is tests/learning/test_learn.py)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pytest
 import aaria
 
 pytest.importorskip("torch")
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples" / "thesis_swing"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples" / "thesis_swing"))
 import experiment as ex  # noqa: E402
 
 

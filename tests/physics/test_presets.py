@@ -20,7 +20,7 @@ import aaria
 import aaria.presets
 from aaria.errors import SpecError
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 ROBOTS = Path(str(distribution("example-robot-data").locate_file("cmeel.prefix/share/example-robot-data/robots")))
 TOL = 1e-9
 

@@ -4,7 +4,7 @@ long chains of fixed links. The property: ``Robot.from_urdf`` gives a robot whos
 finite, or raises an ``aaria.SpecError`` naming the URDF element — never another exception, a
 crash or a hang (nesting and size are bounded before the XML parser runs; the walks are linear).
 
-Bounded for CI as tests/test_fuzz.py (``AARIA_FUZZ_EXAMPLES``); the campaign of
+Bounded for CI as tests/robustness/test_fuzz.py (``AARIA_FUZZ_EXAMPLES``); the campaign of
 docs/reliability.md runs it longer."""
 
 from __future__ import annotations
