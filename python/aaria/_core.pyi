@@ -117,6 +117,9 @@ class Robot:
 
     def regressor(self, q: _Array, qd: _Array, qdd: _Array) -> _F64:
         """Joint-torque regressor ``(..., dof, 10·n_bodies)``: ``Y @ inertial_parameters()`` is the rigid-body torque."""
+    def inverse_dynamics_derivatives(self, q: _Array, qd: _Array, qdd: _Array) -> dict[str, npt.NDArray[np.float64]]:
+        """∂τ/∂q (``dq``), ∂τ/∂q̇ (``dqd``, damping included) and ∂τ/∂q̈ (``dqdd``, the mass
+        matrix) of ``inverse_dynamics``, each ``(..., n, n)``, row = effort."""
     def inertial_parameters(self) -> _F64:
         """``[m, m·c, Ixx, Ixy, Ixz, Iyy, Iyz, Izz]`` per body (about the body frame's origin)."""
     def hybrid_dynamics(self, q: _Array, qd: _Array, u: _Array) -> tuple[_F64, _F64]:

@@ -1,5 +1,5 @@
 """aaria.Robot against Pinocchio on random mixed revolute/prismatic MDH robots:
-qdd, tau, M and frame poses to 1e-9."""
+qdd, tau, M, frame poses and the derivatives of inverse dynamics to 1e-9."""
 
 from __future__ import annotations
 
@@ -77,6 +77,40 @@ def test_matches_pinocchio(seed: int) -> None:
     assert poses.shape == (n, 4, 4)
     for i in range(n):
         assert close(poses[i], data.oMi[i + 1].homogeneous)
+
+
+@pytest.mark.parametrize("seed", range(N_ROBOTS))
+def test_inverse_dynamics_derivatives_match_pinocchio(seed: int) -> None:
+    """∂τ/∂q, ∂τ/∂q̇ (Aaria's with the joints' damping on the diagonal) and ∂τ/∂q̈ against
+    Pinocchio's analytic computeRNEADerivatives."""
+    rng = np.random.default_rng(10_000 + seed)
+    desc = random_robot(rng)
+    robot = aaria.Robot.from_json(desc)
+    model = pinocchio_model(desc)
+    data = model.createData()
+    n = robot.dof
+    damping = np.array([j["damping"] for j in desc["joints"]])
+    q, qd, qdd = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-5, 5, n)
+    dq_pin, dqd_pin, dqdd_pin = (np.array(x) for x in pin.computeRNEADerivatives(model, data, q, qd, qdd))
+    dqdd_pin = np.triu(dqdd_pin) + np.triu(dqdd_pin, 1).T
+    ours = robot.inverse_dynamics_derivatives(q, qd, qdd)
+    assert set(ours) == {"dq", "dqd", "dqdd"} and all(v.shape == (n, n) for v in ours.values())
+    assert close(ours["dq"], dq_pin), np.max(np.abs(ours["dq"] - dq_pin))
+    assert close(ours["dqd"], dqd_pin + np.diag(damping)), np.max(np.abs(ours["dqd"] - dqd_pin - np.diag(damping)))
+    assert close(ours["dqdd"], dqdd_pin)
+
+
+def test_inverse_dynamics_derivatives_are_batched_like_the_other_methods() -> None:
+    rng = np.random.default_rng(5)
+    robot = aaria.Robot.from_json(random_robot(rng))
+    n = robot.dof
+    q, qd, qdd = (rng.uniform(-1, 1, (7, n)) for _ in range(3))
+    batch = robot.inverse_dynamics_derivatives(q, qd, qdd)
+    assert all(v.shape == (7, n, n) and v.flags.c_contiguous for v in batch.values())
+    for r in range(7):
+        row = robot.inverse_dynamics_derivatives(q[r], qd[r], qdd[r])
+        for name, value in row.items():
+            np.testing.assert_array_equal(batch[name][r], value)
 
 
 def test_batch_equals_rows() -> None:

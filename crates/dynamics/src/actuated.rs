@@ -112,3 +112,24 @@ pub fn actuated_forward_batch(
     }
     Ok(())
 }
+
+/// The partial derivatives of [`actuated_inverse`] at `(q, qd, qdd)`: those of
+/// [`crate::rnea_derivatives`] with the viscous damping on the diagonal of `dtau_dqd` (Coulomb
+/// friction `friction·sign(q̇)` is flat off `q̇ = 0` and jumps at it: its derivative is taken as
+/// 0 everywhere). Row-major `nv × nv` each (row: the effort; column: the variable).
+pub fn actuated_inverse_derivatives(
+    model: &Model,
+    data: &mut Data,
+    x: (&[f64], &[f64], &[f64]),
+    dtau_dq: &mut [f64],
+    dtau_dqd: &mut [f64],
+) -> Result<(), DynamicsError> {
+    crate::rnea_derivatives(model, data, x, dtau_dq, dtau_dqd)?;
+    let n = model.nv();
+    for (i, j) in model.joints.iter().enumerate() {
+        if let Some(k) = model.dof_of(i) {
+            dtau_dqd[k * n + k] += j.damping;
+        }
+    }
+    Ok(())
+}

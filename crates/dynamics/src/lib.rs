@@ -11,6 +11,7 @@
 //!   dataset generator call).
 //! - In actuator efforts, the joints' passive forces acting: [`actuated_forward`],
 //!   [`actuated_inverse`], [`actuated_hybrid`] (and [`actuated_forward_batch`] on SIMD lanes).
+//! - Derivatives: [`rnea_derivatives`], the analytic `∂τ/∂q` and `∂τ/∂q̇` of inverse dynamics.
 //! - Identification: the [`regressor`] `Y(q, qd, qdd)` with `Y · π = rnea(q, qd, qdd)`, linear in
 //!   the standard inertial parameters π of [`inertial_parameters`] ([`PARAMS_PER_BODY`] per body).
 //! - Frames and spatial conventions are documented once, in [`spatial`].
@@ -34,6 +35,7 @@ mod aba;
 mod actuated;
 mod crba;
 mod data;
+mod derivatives;
 mod energy;
 mod engine;
 mod error;
@@ -54,9 +56,13 @@ pub mod spatial;
 mod state;
 
 pub use aba::{aba, hybrid_dynamics};
-pub use actuated::{actuated_forward, actuated_forward_batch, actuated_hybrid, actuated_inverse, net_efforts};
+pub use actuated::{
+    actuated_forward, actuated_forward_batch, actuated_hybrid, actuated_inverse, actuated_inverse_derivatives,
+    net_efforts,
+};
 pub use crba::{cholesky_in_place, cholesky_solve, crba};
 pub use data::{BaseMotion, Data};
+pub use derivatives::rnea_derivatives;
 pub use energy::{kinetic_energy, potential_energy};
 pub use engine::{GroupWork, StructureGroup, advance_group, evaluate_group};
 pub use error::DynamicsError;

@@ -64,6 +64,17 @@ pub(crate) fn id_kernel(model: &Model, data: &mut Data, args: &[&[f64]], out: &m
     Ok(())
 }
 
+/// `[∂τ/∂q, ∂τ/∂q̇]` of the actuated inverse dynamics, `2 × n × n` per row.
+pub(crate) fn id_derivatives_kernel(
+    model: &Model,
+    data: &mut Data,
+    args: &[&[f64]],
+    out: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let (dq, dqd) = out.split_at_mut(out.len() / 2);
+    aaria_dynamics::actuated_inverse_derivatives(model, data, (args[0], args[1], args[2]), dq, dqd)
+}
+
 pub(crate) fn regressor_kernel(
     model: &Model,
     data: &mut Data,

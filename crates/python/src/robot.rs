@@ -4,8 +4,8 @@ use crate::arrays::{Input, common_batch, output};
 use crate::errors::{classes, py_err};
 use crate::guard::{abandonable, caught, interruptible_if};
 use crate::kernels::{
-    check_stop, crba_kernel, energy_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes, hybrid_kernel, id_kernel,
-    regressor_kernel, tool_kernel,
+    check_stop, crba_kernel, energy_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes, hybrid_kernel,
+    id_derivatives_kernel, id_kernel, regressor_kernel, tool_kernel,
 };
 use aaria_dynamics::{Data, DynamicsError, Integrator, Model, StepOptions};
 use aaria_imu::THESIS_FRACTIONS;
@@ -279,6 +279,29 @@ impl PyRobot {
         let [q, qd, qdd] = inputs(py, n, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
         let width = aaria_dynamics::PARAMS_PER_BODY * self.model.n_bodies();
         self.run(py, &[&q, &qd, &qdd], &[n, width], regressor_kernel)
+    }
+
+    /// The analytic partial derivatives of `inverse_dynamics` (damping included; Coulomb friction's
+    /// taken as 0) at `(q, qd, qdd)`: a dict of `dq` (∂τ/∂q), `dqd` (∂τ/∂q̇) and `dqdd` (∂τ/∂q̈,
+    /// the mass matrix), each `(..., n, n)` with the leading batch axis of the inputs; row `k`
+    /// is effort `k`, column `j` the variable `j`.
+    fn inverse_dynamics_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.model.nv();
+        let [q, qd, qdd] = inputs(py, n, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
+        let both = self.run(py, &[&q, &qd, &qdd], &[2, n, n], id_derivatives_kernel)?;
+        let out = PyDict::new(py);
+        for (k, name) in ["dq", "dqd"].into_iter().enumerate() {
+            let index = (py.Ellipsis(), k, PySlice::full(py), PySlice::full(py));
+            out.set_item(name, both.get_item(index)?.call_method0("copy")?)?;
+        }
+        out.set_item("dqdd", self.run(py, &[&q], &[n, n], crba_kernel)?)?;
+        Ok(out)
     }
 
     /// The standard inertial parameters, 10 per body `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Ixz, Iyy,

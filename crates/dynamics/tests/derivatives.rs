@@ -1,0 +1,80 @@
+//! The analytic derivatives of inverse dynamics ([`rnea_derivatives`]) equal central finite
+//! differences of [`rnea`] to their truncation error, on random chains of revolute, prismatic and
+//! fixed joints with a payload-free tool, and `∂τ/∂q̇` is linear in the velocities as it must be.
+
+mod common;
+
+use aaria_dynamics::{Data, JointKind, Model, rnea, rnea_derivatives};
+use common::Rng;
+
+fn chain(seed: u64) -> Model {
+    let mut rng = Rng(seed ^ 0xd1ff);
+    let n = 1 + (rng.next_u64() % 8) as usize;
+    common::chain_with(n, seed, |i, j| {
+        if i > 0 && rng.uniform(0.0, 1.0) < 0.15 {
+            j.kind = JointKind::Fixed;
+        }
+    })
+}
+
+/// Central differences of `rnea` in `q` (`by_q`) or `qd`, column by column, row-major `n × n`.
+fn finite_differences(model: &Model, x: [&[f64]; 3], by_q: bool) -> Vec<f64> {
+    let n = model.nv();
+    let mut data = Data::new(model);
+    let h = 1e-6;
+    let mut out = vec![0.0; n * n];
+    for j in 0..n {
+        let mut tau = [vec![], vec![]];
+        for (s, sign) in [1.0, -1.0].into_iter().enumerate() {
+            let (mut q, mut qd) = (x[0].to_vec(), x[1].to_vec());
+            if by_q {
+                q[j] += sign * h
+            } else {
+                qd[j] += sign * h
+            }
+            tau[s] = rnea(model, &mut data, &q, &qd, x[2]).unwrap().to_vec();
+        }
+        for k in 0..n {
+            out[k * n + j] = (tau[0][k] - tau[1][k]) / (2.0 * h);
+        }
+    }
+    out
+}
+
+#[test]
+fn derivatives_equal_finite_differences_of_rnea() {
+    for seed in 0..60 {
+        let model = chain(seed);
+        let n = model.nv();
+        if n == 0 {
+            continue;
+        }
+        let mut rng = Rng(seed + 1000);
+        let mut draw = || (0..n).map(|_| rng.uniform(-1.5, 1.5)).collect::<Vec<f64>>();
+        let (q, qd, qdd) = (draw(), draw(), draw());
+        let mut data = Data::new(&model);
+        let (mut dq, mut dqd) = (vec![0.0; n * n], vec![0.0; n * n]);
+        rnea_derivatives(&model, &mut data, (&q, &qd, &qdd), &mut dq, &mut dqd).unwrap();
+        for (name, analytic, by_q) in [("dq", &dq, true), ("dqd", &dqd, false)] {
+            let numeric = finite_differences(&model, [&q, &qd, &qdd], by_q);
+            let scale = numeric.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+            for (e, (a, f)) in analytic.iter().zip(&numeric).enumerate() {
+                assert!((a - f).abs() <= 1e-6 * scale, "seed {seed} {name}[{}][{}]: {a} vs {f}", e / n, e % n);
+            }
+        }
+        let tau = rnea(&model, &mut data, &q, &qd, &qdd).unwrap().to_vec();
+        assert_eq!(data.tau, tau, "rnea's results stay in data");
+    }
+}
+
+#[test]
+fn velocity_derivatives_vanish_at_rest() {
+    let model = chain(7);
+    let n = model.nv();
+    let zeros = vec![0.0; n];
+    let mut data = Data::new(&model);
+    let (mut dq, mut dqd) = (vec![0.0; n * n], vec![0.0; n * n]);
+    rnea_derivatives(&model, &mut data, (&vec![0.3; n], &zeros, &zeros), &mut dq, &mut dqd).unwrap();
+    assert!(dqd.iter().all(|v| v.abs() < 1e-12), "Coriolis terms are quadratic in qd: no slope at rest");
+    assert!(rnea_derivatives(&model, &mut data, (&zeros, &zeros, &zeros), &mut dq[..1], &mut dqd).is_err() || n == 1);
+}
