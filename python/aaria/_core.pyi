@@ -117,6 +117,9 @@ class Robot:
 
     def regressor(self, q: _Array, qd: _Array, qdd: _Array) -> _F64:
         """Joint-torque regressor ``(..., dof, 10·n_bodies)``: ``Y @ inertial_parameters()`` is the rigid-body torque."""
+    def forward_dynamics_derivatives(self, q: _Array, qd: _Array, tau: _Array) -> dict[str, npt.NDArray[np.float64]]:
+        """∂q̈/∂q (``dq``), ∂q̈/∂q̇ (``dqd``, damping included) and ∂q̈/∂τ (``dtau`` = M⁻¹) of
+        ``forward_dynamics``, each ``(..., n, n)``, row = acceleration."""
     def inverse_dynamics_derivatives(self, q: _Array, qd: _Array, qdd: _Array) -> dict[str, npt.NDArray[np.float64]]:
         """∂τ/∂q (``dq``), ∂τ/∂q̇ (``dqd``, damping included) and ∂τ/∂q̈ (``dqdd``, the mass
         matrix) of ``inverse_dynamics``, each ``(..., n, n)``, row = effort."""

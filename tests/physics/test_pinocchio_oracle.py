@@ -1,5 +1,5 @@
 """aaria.Robot against Pinocchio on random mixed revolute/prismatic MDH robots:
-qdd, tau, M, frame poses and the derivatives of inverse dynamics to 1e-9."""
+qdd, tau, M, frame poses and the derivatives of inverse and forward dynamics to 1e-9."""
 
 from __future__ import annotations
 
@@ -100,17 +100,38 @@ def test_inverse_dynamics_derivatives_match_pinocchio(seed: int) -> None:
     assert close(ours["dqdd"], dqdd_pin)
 
 
-def test_inverse_dynamics_derivatives_are_batched_like_the_other_methods() -> None:
+@pytest.mark.parametrize("seed", range(N_ROBOTS))
+def test_forward_dynamics_derivatives_match_pinocchio(seed: int) -> None:
+    """∂q̈/∂q, ∂q̈/∂q̇ and ∂q̈/∂τ against Pinocchio's analytic computeABADerivatives, which takes
+    the joint torque τ − D·q̇ (D the damping): ∂q̈/∂q̇ = ∂ABA/∂v − ∂ABA/∂τ·D."""
+    rng = np.random.default_rng(20_000 + seed)
+    desc = random_robot(rng)
+    robot = aaria.Robot.from_json(desc)
+    model = pinocchio_model(desc)
+    data = model.createData()
+    n = robot.dof
+    damping = np.diag([j["damping"] for j in desc["joints"]])
+    q, qd, tau = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-10, 10, n)
+    dq_pin, dv_pin, dtau_pin = (np.array(x) for x in pin.computeABADerivatives(model, data, q, qd, tau - damping @ qd))
+    ours = robot.forward_dynamics_derivatives(q, qd, tau)
+    assert set(ours) == {"dq", "dqd", "dtau"} and all(v.shape == (n, n) for v in ours.values())
+    assert close(ours["dq"], dq_pin), np.max(np.abs(ours["dq"] - dq_pin))
+    assert close(ours["dqd"], dv_pin - dtau_pin @ damping), np.max(np.abs(ours["dqd"] - dv_pin + dtau_pin @ damping))
+    assert close(ours["dtau"], dtau_pin)
+
+
+def test_the_derivatives_are_batched_like_the_other_methods() -> None:
     rng = np.random.default_rng(5)
     robot = aaria.Robot.from_json(random_robot(rng))
     n = robot.dof
     q, qd, qdd = (rng.uniform(-1, 1, (7, n)) for _ in range(3))
-    batch = robot.inverse_dynamics_derivatives(q, qd, qdd)
-    assert all(v.shape == (7, n, n) and v.flags.c_contiguous for v in batch.values())
-    for r in range(7):
-        row = robot.inverse_dynamics_derivatives(q[r], qd[r], qdd[r])
-        for name, value in row.items():
-            np.testing.assert_array_equal(batch[name][r], value)
+    for method in (robot.inverse_dynamics_derivatives, robot.forward_dynamics_derivatives):
+        batch = method(q, qd, qdd)
+        assert all(v.shape == (7, n, n) and v.flags.c_contiguous for v in batch.values())
+        for r in range(7):
+            row = method(q[r], qd[r], qdd[r])
+            for name, value in row.items():
+                np.testing.assert_array_equal(batch[name][r], value)
 
 
 def test_batch_equals_rows() -> None:

@@ -133,3 +133,38 @@ pub fn actuated_inverse_derivatives(
     }
     Ok(())
 }
+
+/// The partial derivatives of [`actuated_forward`] at `(q, qd, effort)`: `dqdd_dq`, `dqdd_dqd`
+/// and `dqdd_deffort` (= M⁻¹), row-major `nv × nv` each (row: the acceleration; column: the
+/// variable). From the inverse dynamics at the accelerations `qdd` the efforts give,
+/// `∂q̈/∂x = −M⁻¹ ∂τ/∂x` for `x` = `q`, `q̇` ([`actuated_inverse_derivatives`]: damping included,
+/// Coulomb friction's derivative taken as 0), as Pinocchio's `computeABADerivatives` does.
+/// Leaves the accelerations in `data.qdd`.
+pub fn actuated_forward_derivatives(
+    model: &Model,
+    data: &mut Data,
+    (q, qd, effort): (&[f64], &[f64], &[f64]),
+    [dqdd_dq, dqdd_dqd, dqdd_deffort]: [&mut [f64]; 3],
+) -> Result<(), DynamicsError> {
+    let n = model.nv();
+    check_len("dqdd_deffort", dqdd_deffort, n * n)?;
+    let mut qdd = [0.0; MAX_BODIES];
+    qdd[..n].copy_from_slice(actuated_forward(model, data, q, qd, effort)?);
+    actuated_inverse_derivatives(model, data, (q, qd, &qdd[..n]), dqdd_dq, dqdd_dqd)?;
+    crate::crba(model, data, q)?;
+    crate::cholesky_in_place(&mut data.mass_matrix, n)?;
+    let mut column = [0.0; MAX_BODIES];
+    for j in 0..n {
+        for (target, negate) in [(&mut *dqdd_dq, true), (&mut *dqdd_dqd, true), (&mut *dqdd_deffort, false)] {
+            for k in 0..n {
+                column[k] = if !negate { f64::from(u8::from(k == j)) } else { -target[k * n + j] };
+            }
+            crate::cholesky_solve(&data.mass_matrix, n, &mut column[..n]);
+            for k in 0..n {
+                target[k * n + j] = column[k];
+            }
+        }
+    }
+    data.qdd.copy_from_slice(&qdd[..n]);
+    Ok(())
+}

@@ -11,7 +11,8 @@
 //!   dataset generator call).
 //! - In actuator efforts, the joints' passive forces acting: [`actuated_forward`],
 //!   [`actuated_inverse`], [`actuated_hybrid`] (and [`actuated_forward_batch`] on SIMD lanes).
-//! - Derivatives: [`rnea_derivatives`], the analytic `∂τ/∂q` and `∂τ/∂q̇` of inverse dynamics.
+//! - Derivatives: [`rnea_derivatives`], the analytic `∂τ/∂q` and `∂τ/∂q̇` of inverse dynamics;
+//!   [`actuated_inverse_derivatives`] and [`actuated_forward_derivatives`] in actuator efforts.
 //! - Identification: the [`regressor`] `Y(q, qd, qdd)` with `Y · π = rnea(q, qd, qdd)`, linear in
 //!   the standard inertial parameters π of [`inertial_parameters`] ([`PARAMS_PER_BODY`] per body).
 //! - Frames and spatial conventions are documented once, in [`spatial`].
@@ -57,8 +58,8 @@ mod state;
 
 pub use aba::{aba, hybrid_dynamics};
 pub use actuated::{
-    actuated_forward, actuated_forward_batch, actuated_hybrid, actuated_inverse, actuated_inverse_derivatives,
-    net_efforts,
+    actuated_forward, actuated_forward_batch, actuated_forward_derivatives, actuated_hybrid, actuated_inverse,
+    actuated_inverse_derivatives, net_efforts,
 };
 pub use crba::{cholesky_in_place, cholesky_solve, crba};
 pub use data::{BaseMotion, Data};

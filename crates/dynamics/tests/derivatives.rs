@@ -4,7 +4,7 @@
 
 mod common;
 
-use aaria_dynamics::{Data, JointKind, Model, rnea, rnea_derivatives};
+use aaria_dynamics::{Data, JointKind, Model, actuated_forward, actuated_forward_derivatives, rnea, rnea_derivatives};
 use common::Rng;
 
 fn chain(seed: u64) -> Model {
@@ -77,4 +77,58 @@ fn velocity_derivatives_vanish_at_rest() {
     rnea_derivatives(&model, &mut data, (&vec![0.3; n], &zeros, &zeros), &mut dq, &mut dqd).unwrap();
     assert!(dqd.iter().all(|v| v.abs() < 1e-12), "Coriolis terms are quadratic in qd: no slope at rest");
     assert!(rnea_derivatives(&model, &mut data, (&zeros, &zeros, &zeros), &mut dq[..1], &mut dqd).is_err() || n == 1);
+}
+
+/// Central differences of `actuated_forward` in argument `which` (0: q, 1: qd, 2: effort).
+fn forward_differences(model: &Model, x: [&[f64]; 3], which: usize) -> Vec<f64> {
+    let n = model.nv();
+    let mut data = Data::new(model);
+    let h = 1e-6;
+    let mut out = vec![0.0; n * n];
+    for j in 0..n {
+        let mut qdd = [vec![], vec![]];
+        for (s, sign) in [1.0, -1.0].into_iter().enumerate() {
+            let mut args = [x[0].to_vec(), x[1].to_vec(), x[2].to_vec()];
+            args[which][j] += sign * h;
+            qdd[s] = actuated_forward(model, &mut data, &args[0], &args[1], &args[2]).unwrap().to_vec();
+        }
+        for k in 0..n {
+            out[k * n + j] = (qdd[0][k] - qdd[1][k]) / (2.0 * h);
+        }
+    }
+    out
+}
+
+#[test]
+fn forward_dynamics_derivatives_equal_finite_differences() {
+    for seed in 0..40 {
+        let mut rng = Rng(seed + 77);
+        let base = chain(seed);
+        let n = base.nv();
+        let model = {
+            let mut edit = Rng(seed + 5);
+            common::chain_with(base.n_bodies(), seed, |i, j| {
+                if i > 0 && base.joints()[i].kind == JointKind::Fixed {
+                    j.kind = JointKind::Fixed;
+                }
+                j.damping = edit.uniform(0.0, 3.0);
+                j.friction = edit.uniform(0.0, 0.5);
+            })
+        };
+        assert_eq!(model.nv(), n);
+        let mut draw = || (0..n).map(|_| rng.uniform(-1.5, 1.5)).collect::<Vec<f64>>();
+        let (q, qd, effort) = (draw(), draw(), draw());
+        let mut data = Data::new(&model);
+        let (mut dq, mut dqd, mut de) = (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
+        actuated_forward_derivatives(&model, &mut data, (&q, &qd, &effort), [&mut dq, &mut dqd, &mut de]).unwrap();
+        let qdd = actuated_forward(&model, &mut Data::new(&model), &q, &qd, &effort).unwrap().to_vec();
+        assert_eq!(data.qdd, qdd, "the accelerations stay in data");
+        for (which, analytic) in [&dq, &dqd, &de].into_iter().enumerate() {
+            let numeric = forward_differences(&model, [&q, &qd, &effort], which);
+            let scale = numeric.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+            for (e, (a, f)) in analytic.iter().zip(&numeric).enumerate() {
+                assert!((a - f).abs() <= 1e-5 * scale, "seed {seed} arg {which} [{}][{}]: {a} vs {f}", e / n, e % n);
+            }
+        }
+    }
 }

@@ -75,6 +75,19 @@ pub(crate) fn id_derivatives_kernel(
     aaria_dynamics::actuated_inverse_derivatives(model, data, (args[0], args[1], args[2]), dq, dqd)
 }
 
+/// `[∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ]` of the actuated forward dynamics, `3 × n × n` per row.
+pub(crate) fn fd_derivatives_kernel(
+    model: &Model,
+    data: &mut Data,
+    args: &[&[f64]],
+    out: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let size = out.len() / 3;
+    let (dq, rest) = out.split_at_mut(size);
+    let (dqd, dtau) = rest.split_at_mut(size);
+    aaria_dynamics::actuated_forward_derivatives(model, data, (args[0], args[1], args[2]), [dq, dqd, dtau])
+}
+
 pub(crate) fn regressor_kernel(
     model: &Model,
     data: &mut Data,

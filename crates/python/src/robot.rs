@@ -1,11 +1,11 @@
 //! `aaria.Robot`: a concrete robot and its dynamics, batched over a leading axis.
 
-use crate::arrays::{Input, common_batch, output};
+use crate::arrays::{Input, common_batch, output, split_dict};
 use crate::errors::{classes, py_err};
 use crate::guard::{abandonable, caught, interruptible_if};
 use crate::kernels::{
-    check_stop, crba_kernel, energy_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes, hybrid_kernel,
-    id_derivatives_kernel, id_kernel, regressor_kernel, tool_kernel,
+    check_stop, crba_kernel, energy_kernel, fd_derivatives_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes,
+    hybrid_kernel, id_derivatives_kernel, id_kernel, regressor_kernel, tool_kernel,
 };
 use aaria_dynamics::{Data, DynamicsError, Integrator, Model, StepOptions};
 use aaria_imu::THESIS_FRACTIONS;
@@ -281,6 +281,23 @@ impl PyRobot {
         self.run(py, &[&q, &qd, &qdd], &[n, width], regressor_kernel)
     }
 
+    /// The analytic partial derivatives of `forward_dynamics` (damping included; Coulomb
+    /// friction's taken as 0) at `(q, qd, tau)`: a dict of `dq` (∂q̈/∂q), `dqd` (∂q̈/∂q̇) and
+    /// `dtau` (∂q̈/∂τ = M⁻¹), each `(..., n, n)` with the leading batch axis of the inputs; row
+    /// `k` is acceleration `k`, column `j` the variable `j`.
+    fn forward_dynamics_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.model.nv();
+        let [q, qd, tau] = inputs(py, n, [(q, "q"), (qd, "qd"), (tau, "tau")])?;
+        let all = self.run(py, &[&q, &qd, &tau], &[3, n, n], fd_derivatives_kernel)?;
+        split_dict(py, &all, &["dq", "dqd", "dtau"])
+    }
+
     /// The analytic partial derivatives of `inverse_dynamics` (damping included; Coulomb friction's
     /// taken as 0) at `(q, qd, qdd)`: a dict of `dq` (∂τ/∂q), `dqd` (∂τ/∂q̇) and `dqdd` (∂τ/∂q̈,
     /// the mass matrix), each `(..., n, n)` with the leading batch axis of the inputs; row `k`
@@ -295,11 +312,7 @@ impl PyRobot {
         let n = self.model.nv();
         let [q, qd, qdd] = inputs(py, n, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
         let both = self.run(py, &[&q, &qd, &qdd], &[2, n, n], id_derivatives_kernel)?;
-        let out = PyDict::new(py);
-        for (k, name) in ["dq", "dqd"].into_iter().enumerate() {
-            let index = (py.Ellipsis(), k, PySlice::full(py), PySlice::full(py));
-            out.set_item(name, both.get_item(index)?.call_method0("copy")?)?;
-        }
+        let out = split_dict(py, &both, &["dq", "dqd"])?;
         out.set_item("dqdd", self.run(py, &[&q], &[n, n], crba_kernel)?)?;
         Ok(out)
     }
