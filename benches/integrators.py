@@ -24,7 +24,7 @@ import numpy as np
 
 import aaria
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "physics"))
 from test_trajectory_oracle import channel_errors, piecewise_radau, radau, thesis_torque  # noqa: E402
 
 BEAMS = [("lightest (I = 0.0043 kg·m²)", 1000.0, 0.2), ("heaviest (I = 4.27 kg·m²)", 8000.0, 1.0)]

@@ -29,7 +29,7 @@ import numpy.typing as npt
 import torch
 
 HERE = Path(__file__).resolve().parent
-sys.path[:0] = [str(HERE), str(HERE.parents[1] / "tests")]
+sys.path[:0] = [str(HERE), str(HERE.parents[1] / "tests" / "physics")]
 import experiment as ex  # noqa: E402
 from test_trajectory_oracle import radau, thesis_torque  # noqa: E402
 
