@@ -153,11 +153,16 @@ pub fn actuated_forward_derivatives(
     actuated_inverse_derivatives(model, data, (q, qd, &qdd[..n]), dqdd_dq, dqdd_dqd)?;
     crate::crba(model, data, q)?;
     crate::cholesky_in_place(&mut data.mass_matrix, n)?;
-    let mut column = [0.0; MAX_BODIES];
+    // Column j of each: M⁻¹ times −∂τ/∂q_j, −∂τ/∂q̇_j and the unit vector e_j.
+    dqdd_deffort.fill(0.0);
     for j in 0..n {
-        for (target, negate) in [(&mut *dqdd_dq, true), (&mut *dqdd_dqd, true), (&mut *dqdd_deffort, false)] {
+        dqdd_deffort[j * n + j] = 1.0;
+    }
+    let mut column = [0.0; MAX_BODIES];
+    for (target, sign) in [(dqdd_dq, -1.0), (dqdd_dqd, -1.0), (dqdd_deffort, 1.0)] {
+        for j in 0..n {
             for k in 0..n {
-                column[k] = if !negate { f64::from(u8::from(k == j)) } else { -target[k * n + j] };
+                column[k] = sign * target[k * n + j];
             }
             crate::cholesky_solve(&data.mass_matrix, n, &mut column[..n]);
             for k in 0..n {

@@ -40,9 +40,6 @@ pub fn rnea_derivatives(
     rnea(model, data, q, qd, qdd)?;
     check_len("dtau_dq", dtau_dq, n * n)?;
     check_len("dtau_dqd", dtau_dqd, n * n)?;
-    if model.n_bodies() > MAX_BODIES {
-        return Err(DynamicsError::BadOption("rnea_derivatives: at most 64 bodies"));
-    }
     let mut tangents = Tangents {
         dv: [Motion::ZERO; MAX_BODIES],
         da: [Motion::ZERO; MAX_BODIES],
@@ -56,9 +53,9 @@ pub fn rnea_derivatives(
     Ok(())
 }
 
-/// The tangents of one column, per body (the first `n_bodies` entries are used): velocity,
-/// acceleration, force (summed over the subtree in the backward pass), and whether the body
-/// moves with the variable.
+/// The tangents of one column, per body (the first `n_bodies` entries are used: `Model::new`
+/// bounds a model at [`MAX_BODIES`] bodies): velocity, acceleration, force (summed over the
+/// subtree in the backward pass), and whether the body moves with the variable.
 struct Tangents {
     dv: [Motion; MAX_BODIES],
     da: [Motion; MAX_BODIES],

@@ -49,7 +49,7 @@ pub(crate) fn link_name(value: Option<&Bound<'_, PyAny>>, name: &str) -> PyResul
 }
 
 /// The type name of `value`, for messages.
-fn kind_of(value: &Bound<'_, PyAny>) -> String {
+pub(crate) fn kind_of(value: &Bound<'_, PyAny>) -> String {
     value.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string())
 }
 

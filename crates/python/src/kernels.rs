@@ -64,15 +64,19 @@ pub(crate) fn id_kernel(model: &Model, data: &mut Data, args: &[&[f64]], out: &m
     Ok(())
 }
 
-/// `[∂τ/∂q, ∂τ/∂q̇]` of the actuated inverse dynamics, `2 × n × n` per row.
+/// `[∂τ/∂q, ∂τ/∂q̇, ∂τ/∂q̈ = M]` of the actuated inverse dynamics, `3 × n × n` per row.
 pub(crate) fn id_derivatives_kernel(
     model: &Model,
     data: &mut Data,
     args: &[&[f64]],
     out: &mut [f64],
 ) -> Result<(), DynamicsError> {
-    let (dq, dqd) = out.split_at_mut(out.len() / 2);
-    aaria_dynamics::actuated_inverse_derivatives(model, data, (args[0], args[1], args[2]), dq, dqd)
+    let size = out.len() / 3;
+    let (dq, rest) = out.split_at_mut(size);
+    let (dqd, mass) = rest.split_at_mut(size);
+    aaria_dynamics::actuated_inverse_derivatives(model, data, (args[0], args[1], args[2]), dq, dqd)?;
+    mass.copy_from_slice(aaria_dynamics::crba(model, data, args[0])?);
+    Ok(())
 }
 
 /// `[∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ]` of the actuated forward dynamics, `3 × n × n` per row.

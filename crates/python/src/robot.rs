@@ -311,10 +311,8 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = self.model.nv();
         let [q, qd, qdd] = inputs(py, n, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
-        let both = self.run(py, &[&q, &qd, &qdd], &[2, n, n], id_derivatives_kernel)?;
-        let out = split_dict(py, &both, &["dq", "dqd"])?;
-        out.set_item("dqdd", self.run(py, &[&q], &[n, n], crba_kernel)?)?;
-        Ok(out)
+        let all = self.run(py, &[&q, &qd, &qdd], &[3, n, n], id_derivatives_kernel)?;
+        split_dict(py, &all, &["dq", "dqd", "dqdd"])
     }
 
     /// The standard inertial parameters, 10 per body `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Ixz, Iyy,

@@ -65,7 +65,7 @@ fn float_array<'py>(py: Python<'py>, dict: &Bound<'py, PyAny>, key: &str, shape:
 /// Reads and validates mounts (body index below `n_bodies`, finite position, proper rotation).
 pub(crate) fn mounts_from_dict(py: Python<'_>, dict: &Bound<'_, PyAny>, n_bodies: usize) -> PyResult<Vec<Mount>> {
     if !dict.is_instance_of::<pyo3::types::PyDict>() {
-        let kind = dict.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+        let kind = crate::args::kind_of(dict);
         return Err(classes::ArgumentError::new_err(format!(
             "mounts: expected a dict with body, position and rotation (as imu_mounts returns), got {kind}"
         )));

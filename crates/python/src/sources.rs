@@ -3,8 +3,9 @@
 //! `os.PathLike`), or — for a spec — the name of a spec the package ships (`aaria/specs/*.json`
 //! beside this module). The spec's robot is resolved by `aaria_robot::resolve_spec`.
 
+use crate::args::kind_of;
 use crate::errors::{classes, py_err};
-use aaria_robot::{SpecError, SpecOverrides};
+use aaria_robot::{LEADING_BLANK, SpecError, SpecOverrides};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde_json::{Map, Number, Value};
@@ -22,9 +23,6 @@ pub(crate) fn locate_shipped_specs(module: &Bound<'_, PyModule>) {
         let _ = SHIPPED_SPECS.set(folder.join("specs"));
     }
 }
-
-/// What may come before a text's first character: white space and a byte-order mark.
-const BLANK: [char; 5] = [' ', '\t', '\r', '\n', '\u{feff}'];
 
 /// A SpecError at `path`.
 fn spec_error(path: &str, message: impl Into<String>) -> PyErr {
@@ -74,7 +72,7 @@ pub(crate) fn to_json(value: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
     if is_numpy(value) {
         return to_json(&value.call_method0("tolist")?, path);
     }
-    let kind = value.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+    let kind = kind_of(value);
     Err(spec_error(&here(), format!("cannot be JSON ({kind})")))
 }
 
@@ -98,14 +96,17 @@ fn read_text(path: &Path, field: &str, kind: &str) -> PyResult<String> {
     aaria_robot::read_text_file(path, field, kind).map_err(py_err)
 }
 
+/// `source` as JSON object text (a string whose first character, after white space and a
+/// byte-order mark, is `{`), if it is one.
+fn inline_json(source: &Bound<'_, PyAny>) -> Option<String> {
+    let text = source.cast::<PyString>().ok()?.to_str().ok()?.trim_start_matches(LEADING_BLANK);
+    text.starts_with('{').then(|| text.to_string())
+}
+
 /// JSON text of a robot or section: JSON text (starting with `{`), a dict, or a path to a file.
 pub(crate) fn json_text(source: &Bound<'_, PyAny>) -> PyResult<String> {
-    if let Ok(text) = source.cast::<PyString>() {
-        let text = text.to_str()?;
-        let trimmed = text.trim_start_matches(BLANK);
-        if trimmed.starts_with('{') {
-            return Ok(trimmed.to_string());
-        }
+    if let Some(text) = inline_json(source) {
+        return Ok(text);
     }
     if source.is_instance_of::<PyDict>() {
         return Ok(to_json(source, "")?.to_string());
@@ -113,7 +114,7 @@ pub(crate) fn json_text(source: &Bound<'_, PyAny>) -> PyResult<String> {
     match as_path(source) {
         Some(path) => read_text(&path, ".", "JSON text (which starts with '{')"),
         None => {
-            let kind = source.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+            let kind = kind_of(source);
             Err(spec_error(".", format!("expected JSON text, a dict or a path, got {kind}")))
         }
     }
@@ -135,13 +136,14 @@ fn shipped_names() -> Vec<String> {
 /// A spec argument as JSON text and the folder of its file (for relative `urdf` paths): JSON
 /// text, a dict, a path, or a shipped spec's name.
 pub(crate) fn spec_source(source: &Bound<'_, PyAny>) -> PyResult<(String, Option<PathBuf>)> {
-    let is_text =
-        source.cast::<PyString>().is_ok_and(|t| t.to_str().is_ok_and(|t| t.trim_start_matches(BLANK).starts_with('{')));
-    if is_text || source.is_instance_of::<PyDict>() {
-        return Ok((json_text(source)?, None));
+    if let Some(text) = inline_json(source) {
+        return Ok((text, None));
+    }
+    if source.is_instance_of::<PyDict>() {
+        return Ok((to_json(source, "")?.to_string(), None));
     }
     let Some(path) = as_path(source) else {
-        let kind = source.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+        let kind = kind_of(source);
         return Err(classes::ArgumentError::new_err(format!(
             "spec: expected a shipped spec name, a path, JSON text or a dict, got {kind}"
         )));
@@ -185,7 +187,7 @@ pub(crate) fn urdf_source(source: &Bound<'_, PyAny>) -> PyResult<String> {
     match as_path(source) {
         Some(path) => read_text(&path, "urdf", "URDF text (which starts with '<')"),
         None => {
-            let kind = source.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+            let kind = kind_of(source);
             Err(spec_error("urdf", format!("expected URDF text or a path, got {kind}")))
         }
     }

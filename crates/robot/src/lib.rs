@@ -58,8 +58,8 @@ pub use mounts::{
     DEFAULT_SECTION, Placement, body_motion, default_mounts, each_ideal_reading, ideal_readings, link_box,
 };
 pub use resolve::{
-    SpecOverrides, preset_names, preset_robot, preset_text, read_text_file, real_robot_imu, resolve_spec,
-    robot_section, urdf_text,
+    LEADING_BLANK, SpecOverrides, preset_names, preset_robot, preset_text, read_text_file, real_robot_imu,
+    resolve_spec, robot_section, urdf_text,
 };
 pub use sections::{SPEC_SECTIONS, SpecFile, check_sections};
 pub use setup::{ActionConfig, MAX_EPISODE_STEPS, MotionTargets, Setup, SimulationConfig};

@@ -126,10 +126,14 @@ fn nominal_section(robot: RobotDescription, rest: Map<String, Value>) -> Value {
     Value::Object(section)
 }
 
+/// What may come before the first character of a text given inline (JSON, URDF): white space and
+/// a byte-order mark.
+pub const LEADING_BLANK: [char; 5] = [' ', '\t', '\r', '\n', '\u{feff}'];
+
 /// URDF text from `source`: XML text (its first character, after white space and a byte-order
 /// mark, is `<`) or the path of a file (relative to `folder` when given). Errors are at `urdf`.
 pub fn urdf_text(source: &str, folder: Option<&Path>) -> Result<String, SpecError> {
-    let trimmed = source.trim_start_matches(['\u{20}', '\t', '\r', '\n', '\u{feff}']);
+    let trimmed = source.trim_start_matches(LEADING_BLANK);
     if trimmed.starts_with('<') {
         return Ok(trimmed.to_string());
     }
