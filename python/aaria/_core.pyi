@@ -125,6 +125,30 @@ class Robot:
         matrix) of ``inverse_dynamics``, each ``(..., n, n)``, row = effort."""
     def inertial_parameters(self) -> _F64:
         """``[m, m·c, Ixx, Ixy, Ixz, Iyy, Iyz, Izz]`` per body (about the body frame's origin)."""
+    def step_jacobian(
+        self,
+        q: _Array,
+        qd: _Array,
+        tau: _Array,
+        dt: float = 1e-3,
+        substeps: int | None = None,
+        integrator: Literal["rk4", "euler"] = "rk4",
+    ) -> dict[str, Any]:
+        """One control step and its Jacobian: ``q``, ``qd`` after it, ``dq``, ``dqd``, ``dtau``
+        ``(..., 2n, n)``, ``dparameters`` ``(..., 2n, 10·n_bodies)``, ``ddamping`` ``(..., 2n, n)``
+        (rows: positions then velocities after the step) and ``event`` (friction or a limit acted)."""
+    def simulate_sensitivities(
+        self,
+        q0: _Array,
+        qd0: _Array,
+        tau: _Array,
+        steps: int,
+        dt: float = 1e-3,
+        substeps: int | None = None,
+        integrator: Literal["rk4", "euler"] = "rk4",
+    ) -> dict[str, npt.NDArray[Any]]:
+        """``simulate``'s dict and the sensitivities of every row: ``dq0``, ``dqd0``, ``ddamping``
+        ``(steps+1, 2n, n)``, ``dparameters`` ``(steps+1, 2n, 10·n_bodies)``, ``events`` ``(steps+1,)``."""
     def hybrid_dynamics(self, q: _Array, qd: _Array, u: _Array) -> tuple[_F64, _F64]:
         """``(qdd, tau)``: ``u`` is the effort of torque joints and the acceleration of motion joints."""
 

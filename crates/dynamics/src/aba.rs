@@ -37,7 +37,7 @@ pub(crate) const RK4_DAMPING_LIMIT: f64 = 2.0;
 
 impl Armature {
     #[inline]
-    fn value(&self, model: &Model, i: usize, d: f64) -> f64 {
+    pub(crate) fn value(&self, model: &Model, i: usize, d: f64) -> f64 {
         match *self {
             Armature::None => 0.0,
             Armature::ImplicitDamping(h) => h * model.joints[i].damping,

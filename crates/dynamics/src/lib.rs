@@ -12,7 +12,9 @@
 //! - In actuator efforts, the joints' passive forces acting: [`actuated_forward`],
 //!   [`actuated_inverse`], [`actuated_hybrid`] (and [`actuated_forward_batch`] on SIMD lanes).
 //! - Derivatives: [`rnea_derivatives`], the analytic `∂τ/∂q` and `∂τ/∂q̇` of inverse dynamics;
-//!   [`actuated_inverse_derivatives`] and [`actuated_forward_derivatives`] in actuator efforts.
+//!   [`actuated_inverse_derivatives`] and [`actuated_forward_derivatives`] in actuator efforts;
+//!   of the step: [`step_jacobian`], [`advance_with_tangents`] and the forward sensitivities of a
+//!   rollout, [`rollout_sensitivities`] (state, efforts, inertial parameters, damping).
 //! - Identification: the [`regressor`] `Y(q, qd, qdd)` with `Y · π = rnea(q, qd, qdd)`, linear in
 //!   the standard inertial parameters π of [`inertial_parameters`] ([`PARAMS_PER_BODY`] per body).
 //! - Frames and spatial conventions are documented once, in [`spatial`].
@@ -52,6 +54,7 @@ mod passive;
 mod regressor;
 mod rnea;
 mod rollout;
+mod sensitivity;
 mod single_joint;
 pub mod spatial;
 mod state;
@@ -83,6 +86,9 @@ pub use passive::passive_forces;
 pub use regressor::{inertial_parameters, regressor};
 pub use rnea::rnea;
 pub use rollout::{Trajectory, rollout, rollout_until};
+pub use sensitivity::{
+    Columns, Sensitivities, SensitivityWork, Tangents, advance_with_tangents, rollout_sensitivities, step_jacobian,
+};
 pub use single_joint::SingleJoint;
 pub use spatial::{Force, Motion, Transform};
 

@@ -23,7 +23,7 @@ pub struct Trajectory {
 
 impl Trajectory {
     /// Room for `rows` rows of `n` joints, or an error when that much memory cannot be had.
-    fn with_rows(rows: usize, n: usize) -> Result<Self, DynamicsError> {
+    pub(crate) fn with_rows(rows: usize, n: usize) -> Result<Self, DynamicsError> {
         let too_long = || DynamicsError::BadOption("steps: the trajectory is too long to hold in memory");
         let values = rows.checked_mul(n).ok_or_else(too_long)?;
         let mut traj = Self::default();
@@ -34,7 +34,7 @@ impl Trajectory {
         Ok(traj)
     }
 
-    fn record(&mut self, state: &State, data: &Data) {
+    pub(crate) fn record(&mut self, state: &State, data: &Data) {
         self.t.push(state.t);
         self.q.extend_from_slice(&state.q);
         self.qd.extend_from_slice(&state.qd);

@@ -13,6 +13,7 @@ mod results;
 mod robot;
 mod sensors;
 mod sources;
+mod stepping;
 
 use pyo3::prelude::*;
 

@@ -7,20 +7,14 @@ use crate::kernels::{
     check_stop, crba_kernel, energy_kernel, fd_derivatives_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes,
     hybrid_kernel, id_derivatives_kernel, id_kernel, regressor_kernel, tool_kernel,
 };
-use aaria_dynamics::{Data, DynamicsError, Integrator, Model, StepOptions};
-use aaria_imu::THESIS_FRACTIONS;
-use aaria_robot::{Placement, default_mounts, ideal_readings};
+use aaria_dynamics::{Data, DynamicsError, Model};
 use aaria_robot::{RobotDescription, sample_robot};
+use aaria_robot::{default_mounts, ideal_readings};
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySlice};
 use rayon::prelude::*;
 use std::sync::Mutex;
-use std::sync::atomic::AtomicBool;
-
-/// Below this many integration steps `simulate` runs in place (milliseconds at most); above, on
-/// a thread of its own so that Ctrl-C can stop it.
-const INLINE_STEPS: usize = 100_000;
 
 /// Above this many output values a batched call runs on a thread of its own, so that Ctrl-C can
 /// stop it (about a tenth of a second of work).
@@ -49,9 +43,14 @@ impl PyRobot {
         Ok(Self { description, model, data })
     }
 
+    /// The robot's dynamics model.
+    pub(crate) fn model(&self) -> &Model {
+        &self.model
+    }
+
     /// Runs `kernel` on every row of `inputs` (each of length `nv` per row), in parallel without
     /// the GIL when there is a batch axis.
-    fn run<'py>(
+    pub(crate) fn run<'py>(
         &self,
         py: Python<'py>,
         inputs: &[&Input<'py>],
@@ -380,31 +379,57 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::named::integrator)] integrator: String,
     ) -> PyResult<Bound<'py, PyDict>> {
         let steps = crate::args::count(steps, "steps", usize::MAX)?;
-        let substeps = crate::args::integer_or(substeps, "substeps", usize::MAX as u64, 1)? as usize;
-        let n = self.model.nv();
-        let (q0, qd0, tau) =
-            (Input::new(py, q0, "q0", n)?, Input::new(py, qd0, "qd0", n)?, Input::new(py, tau, "tau", n)?);
-        if q0.batch.is_some() || qd0.batch.is_some() || tau.batch.is_some_and(|b| b != steps) {
-            return Err(classes::ShapeError::new_err(format!(
-                "q0, qd0 need shape ({n},) and tau ({n},) or ({steps}, {n})"
-            )));
-        }
-        let integrator = integrator
-            .parse::<Integrator>()
-            .map_err(|e| classes::ArgumentError::new_err(format!("integrator: {e}")))?;
-        let opts = StepOptions { dt, substeps, integrator };
-        let per_step = tau.batch.is_some();
-        let model = &self.model;
-        let (q0, qd0, tau) = (q0.values(), qd0.values(), tau.values());
-        // On its own thread when long, so that Ctrl-C stops it (it looks every 256 substeps).
-        let run = |stop: &AtomicBool| aaria_dynamics::rollout_until(model, q0, qd0, tau, per_step, steps, &opts, stop);
-        let traj = interruptible_if(py, steps.saturating_mul(substeps) >= INLINE_STEPS, run)?.map_err(py_err)?;
-        let dict = PyDict::new(py);
-        dict.set_item("t", output(py, traj.t, None, &[steps + 1]))?;
-        for (name, v) in [("q", traj.q), ("qd", traj.qd), ("qdd", traj.qdd), ("tau", traj.tau)] {
-            dict.set_item(name, output(py, v, None, &[steps + 1, n]))?;
-        }
-        Ok(dict)
+        let opts = crate::stepping::step_options(dt, substeps, &integrator)?;
+        crate::stepping::simulate(py, &self.model, (q0, qd0, tau), steps, opts)
+    }
+
+    /// `simulate` with the forward sensitivities of every recorded state, exact for the
+    /// integrator's discrete map (`rk4` or `euler`): the dict of `simulate` and `dq0`, `dqd0`
+    /// (`(steps+1, 2n, n)`: rows the positions then the velocities, columns the initial
+    /// positions or velocities), `dparameters` (`(steps+1, 2n, 10·n_bodies)`, the standard
+    /// inertial parameters of `inertial_parameters`), `ddamping` (`(steps+1, 2n, n)`) and
+    /// `events` (`(steps+1,)` bool: a step in which friction or a position limit changed the
+    /// state; its sensitivities are those of the smooth dynamics).
+    #[pyo3(signature = (q0, qd0, tau, steps, dt=1e-3, substeps=None, integrator="rk4".to_string()),
+        text_signature = "($self, q0, qd0, tau, steps, dt=1e-3, substeps=None, integrator='rk4')")]
+    #[allow(clippy::too_many_arguments)]
+    fn simulate_sensitivities<'py>(
+        &self,
+        py: Python<'py>,
+        q0: &Bound<'py, PyAny>,
+        qd0: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        steps: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::args::named::dt)] dt: f64,
+        substeps: Option<&Bound<'py, PyAny>>,
+        #[pyo3(from_py_with = crate::args::named::integrator)] integrator: String,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let steps = crate::args::count(steps, "steps", usize::MAX)?;
+        let opts = crate::stepping::step_options(dt, substeps, &integrator)?;
+        crate::stepping::simulate_sensitivities(py, &self.model, (q0, qd0, tau), steps, opts)
+    }
+
+    /// One control step (`substeps` physics steps of `dt` under the efforts `tau` held) from
+    /// `(q, qd)` and its Jacobian, exact for the integrator's discrete map (`rk4` or `euler`),
+    /// batched over a leading axis: a dict of the state after the step `q`, `qd` (`(..., n)`),
+    /// `dq`, `dqd`, `dtau` (`(..., 2n, n)`: rows the positions then the velocities after the
+    /// step, columns the variable), `dparameters` (`(..., 2n, 10·n_bodies)`), `ddamping`
+    /// (`(..., 2n, n)`) and `event` (bool, `(...,)`: friction or a limit acted).
+    #[pyo3(signature = (q, qd, tau, dt=1e-3, substeps=None, integrator="rk4".to_string()),
+        text_signature = "($self, q, qd, tau, dt=1e-3, substeps=None, integrator='rk4')")]
+    fn step_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::args::named::dt)] dt: f64,
+        substeps: Option<&Bound<'py, PyAny>>,
+        #[pyo3(from_py_with = crate::args::named::integrator)] integrator: String,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let opts = crate::stepping::step_options(dt, substeps, &integrator)?;
+        let all = inputs(py, self.model.nv(), [(q, "q"), (qd, "qd"), (tau, "tau")])?;
+        crate::stepping::step_jacobian(py, self, all, opts)
     }
 
     /// Sensor mounts on every link with a rod: `placement="fractions"` puts them at `values` of the
@@ -423,16 +448,7 @@ impl PyRobot {
         seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let seed = crate::args::integer_or(seed, "seed", crate::args::MAX_SEED, 0)?;
-        let placement = match (placement.as_str(), values) {
-            ("fractions", v) => Placement::Fractions(v.unwrap_or_else(|| THESIS_FRACTIONS.to_vec())),
-            ("distances", Some(v)) => Placement::Distances(v),
-            ("distances", None) => return Err(classes::ArgumentError::new_err("values: distances need values (m)")),
-            (other, _) => {
-                return Err(classes::ArgumentError::new_err(format!(
-                    "placement: unknown {other:?}, expected 'fractions' or 'distances'"
-                )));
-            }
-        };
+        let placement = crate::sensors::placement(&placement, values)?;
         let mounts = default_mounts(&self.description, &placement, misalignment_sigma, seed).map_err(py_err)?;
         crate::sensors::mounts_to_dict(py, &mounts)
     }

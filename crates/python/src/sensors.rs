@@ -2,7 +2,8 @@
 
 use crate::errors::classes;
 use aaria_dynamics::glam::{DMat3, DVec3};
-use aaria_imu::Mount;
+use aaria_imu::{Mount, THESIS_FRACTIONS};
+use aaria_robot::Placement;
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -97,4 +98,17 @@ pub(crate) fn mounts_from_dict(py: Python<'_>, dict: &Bound<'_, PyAny>, n_bodies
         mounts.push(mount);
     }
     Ok(mounts)
+}
+
+/// The IMU placement of `imu_mounts`' arguments: `"fractions"` of each link's length (default
+/// the thesis's) or `"distances"` (m, `values` needed).
+pub(crate) fn placement(placement: &str, values: Option<Vec<f64>>) -> PyResult<Placement> {
+    match (placement, values) {
+        ("fractions", v) => Ok(Placement::Fractions(v.unwrap_or_else(|| THESIS_FRACTIONS.to_vec()))),
+        ("distances", Some(v)) => Ok(Placement::Distances(v)),
+        ("distances", None) => Err(classes::ArgumentError::new_err("values: distances need values (m)")),
+        (other, _) => Err(classes::ArgumentError::new_err(format!(
+            "placement: unknown {other:?}, expected 'fractions' or 'distances'"
+        ))),
+    }
 }

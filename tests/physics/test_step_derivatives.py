@@ -1,0 +1,172 @@
+"""The derivatives of the step (`Robot.step_jacobian`) and of a simulation
+(`Robot.simulate_sensitivities`): against an RK4 step and its chain rule assembled here from
+Pinocchio's analytic ABA derivatives and regressor (every column: state, effort, inertial
+parameters, damping), against central differences of `Robot.simulate` under RK4 and Euler, and
+the simulated states themselves bit for bit."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import random_robot
+from test_pinocchio_oracle import pinocchio_model
+
+import aaria
+
+#: Pinocchio's order of a body's ten parameters in Aaria's ([m, m·c, Ixx, Ixy, Ixz, Iyy, Iyz, Izz]).
+PINOCCHIO_ORDER = [0, 1, 2, 3, 4, 5, 7, 6, 8, 9]
+
+
+def pinocchio_rk4(desc: dict, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, h: float, substeps: int) -> tuple[np.ndarray, np.ndarray]:
+    """The state after `substeps` RK4 steps of `h` and the Jacobian ``(2n, 14n)`` of the
+    step in [q, qd, tau, parameters (Aaria's order), damping], from Pinocchio's ABA, its
+    derivatives and its regressor (the chain rule of RK4's stages on the augmented state)."""
+    model = pinocchio_model(desc)
+    data = model.createData()
+    n = model.nv
+    b = np.array([j["damping"] for j in desc["joints"]])
+    width = 14 * n
+
+    def slope(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        qx, vx = x[:n], x[n:]
+        net = tau - b * vx
+        a = pin.aba(model, data, qx, vx, net)
+        dq, dv, minv = (np.array(m) for m in pin.computeABADerivatives(model, data, qx, vx, net))
+        y = np.array(pin.computeJointTorqueRegressor(model, data, qx, vx, a))
+        y = y.reshape(n, n, 10)[:, :, np.argsort(PINOCCHIO_ORDER)].reshape(n, 10 * n)
+        jac = np.zeros((2 * n, width))
+        jac[:n, n : 2 * n] = np.eye(n)
+        jac[n:, :n] = dq
+        jac[n:, n : 2 * n] = dv - minv @ np.diag(b)
+        jac[n:, 2 * n : 3 * n] = minv
+        jac[n:, 3 * n : 13 * n] = -minv @ y
+        jac[n:, 13 * n :] = -minv @ np.diag(vx)
+        return np.concatenate([vx, a]), jac
+
+    def lift(tangent: np.ndarray) -> np.ndarray:
+        """The tangents of the whole augmented state: the state's, then the inputs' (constant)."""
+        return np.vstack([tangent, np.eye(width)[2 * n :]])
+
+    x = np.concatenate([q, qd])
+    s = np.eye(2 * n, width)
+    for _ in range(substeps):
+        # The stages' tangents: G_i = J_i · (S + c_i·h·G_(i-1)), as the stages' states.
+        k1, j1 = slope(x)
+        k2, j2 = slope(x + h / 2 * k1)
+        g1 = j1 @ lift(s)
+        g2 = j2 @ lift(s + h / 2 * g1)
+        k3, j3 = slope(x + h / 2 * k2)
+        g3 = j3 @ lift(s + h / 2 * g2)
+        k4, j4 = slope(x + h * k3)
+        g4 = j4 @ lift(s + h * g3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        s = s + h / 6 * (g1 + 2 * g2 + 2 * g3 + g4)
+    return x, s
+
+
+def stacked(jac: dict) -> np.ndarray:
+    return np.concatenate([jac[k] for k in ("dq", "dqd", "dtau", "dparameters", "ddamping")], axis=-1)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_the_rk4_step_jacobian_matches_one_assembled_from_pinocchio(seed: int) -> None:
+    rng = np.random.default_rng(30_000 + seed)
+    desc = random_robot(rng)
+    robot = aaria.Robot.from_json(desc)
+    n = robot.dof
+    q, qd, tau = rng.uniform(-1.5, 1.5, n), rng.uniform(-1.5, 1.5, n), rng.uniform(-5, 5, n)
+    ours = robot.step_jacobian(q, qd, tau, dt=2e-3, substeps=3)
+    x, jac = pinocchio_rk4(desc, q, qd, tau, 2e-3, 3)
+    assert np.allclose(np.concatenate([ours["q"], ours["qd"]]), x, rtol=0, atol=1e-12)
+    assert not ours["event"]
+    got = stacked(ours)
+    assert got.shape == jac.shape == (2 * n, 14 * n)
+    assert np.all(np.abs(got - jac) <= 1e-9 * (1 + np.abs(jac))), np.max(np.abs(got - jac))
+
+
+def advanced(desc: dict, q, qd, tau, integrator: str) -> np.ndarray:
+    out = aaria.Robot.from_json(desc).simulate(q, qd, tau, 1, dt=2e-3, substeps=3, integrator=integrator)
+    return np.concatenate([out["q"][-1], out["qd"][-1]])
+
+
+def mass_direction(desc: dict, body: int) -> np.ndarray:
+    """How the ten standard parameters of `body` move per kg of its mass, COM and inertia about
+    the COM held (``[1, c, |c|²·1 − c·cᵀ]`` in Aaria's order)."""
+    c = np.array(desc["joints"][body]["com"])
+    shift = c @ c * np.eye(3) - np.outer(c, c)
+    return np.concatenate([[1.0], c, shift[[0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]]])
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "euler"])
+@pytest.mark.parametrize("seed", range(6))
+def test_the_step_jacobian_equals_central_differences_of_simulate(seed: int, integrator: str) -> None:
+    rng = np.random.default_rng(40_000 + seed)
+    desc = random_robot(rng)
+    n = len(desc["joints"])
+    q, qd, tau = rng.uniform(-1.5, 1.5, n), rng.uniform(-1.5, 1.5, n), rng.uniform(-5, 5, n)
+    ours = aaria.Robot.from_json(desc).step_jacobian(q, qd, tau, dt=2e-3, substeps=3, integrator=integrator)
+    e = 1e-6
+    for name, x in (("dq", q), ("dqd", qd), ("dtau", tau)):
+        for j in range(n):
+            step = np.eye(n)[j] * e
+            args = {"dq": (q, qd, tau), "dqd": (q, qd, tau), "dtau": (q, qd, tau)}[name]
+            plus, minus = list(args), list(args)
+            index = ["dq", "dqd", "dtau"].index(name)
+            plus[index], minus[index] = x + step, x - step
+            numeric = (advanced(desc, *plus, integrator) - advanced(desc, *minus, integrator)) / (2 * e)
+            assert np.allclose(ours[name][:, j], numeric, rtol=1e-6, atol=1e-6), (name, j)
+    body = int(rng.integers(n))
+    for what in ("mass", "damping"):
+        moved = [copy.deepcopy(desc), copy.deepcopy(desc)]
+        for sign, d in zip((1, -1), moved):
+            d["joints"][body][what] += sign * e
+        numeric = (advanced(moved[0], q, qd, tau, integrator) - advanced(moved[1], q, qd, tau, integrator)) / (2 * e)
+        if what == "mass":
+            analytic = ours["dparameters"][:, 10 * body : 10 * body + 10] @ mass_direction(desc, body)
+        else:
+            analytic = ours["ddamping"][:, body]
+        assert np.allclose(analytic, numeric, rtol=1e-6, atol=1e-6), what
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "euler"])
+def test_simulate_sensitivities_follow_simulate_and_its_central_differences(integrator: str) -> None:
+    rng = np.random.default_rng(7)
+    desc = random_robot(rng, dof=4)
+    robot = aaria.Robot.from_json(desc)
+    q0, qd0 = rng.uniform(-1, 1, 4), rng.uniform(-1, 1, 4)
+    tau = rng.uniform(-3, 3, (200, 4))
+    out = robot.simulate_sensitivities(q0, qd0, tau, 200, dt=1e-3, substeps=2, integrator=integrator)
+    plain = robot.simulate(q0, qd0, tau, 200, dt=1e-3, substeps=2, integrator=integrator)
+    for key, value in plain.items():
+        assert np.array_equal(out[key], value), key
+    assert out["dq0"].shape == (201, 8, 4) and out["dparameters"].shape == (201, 8, 40) and not out["events"].any()
+    assert np.array_equal(out["dq0"][0], np.eye(8, 4)) and np.array_equal(out["dqd0"][0], np.eye(8, 4, -4))
+    e = 1e-6
+    for j in range(4):
+        for key, moved in (("dq0", "q0"), ("dqd0", "qd0")):
+            start = {"q0": q0, "qd0": qd0}
+            plus = {**start, moved: start[moved] + e * np.eye(4)[j]}
+            minus = {**start, moved: start[moved] - e * np.eye(4)[j]}
+            ends = [robot.simulate(s["q0"], s["qd0"], tau, 200, dt=1e-3, substeps=2, integrator=integrator) for s in (plus, minus)]
+            numeric = np.concatenate([(ends[0][k][-1] - ends[1][k][-1]) / (2 * e) for k in ("q", "qd")])
+            assert np.allclose(out[key][-1][:, j], numeric, rtol=1e-5, atol=1e-6), (key, j)
+
+
+def test_events_and_refusals() -> None:
+    desc = random_robot(np.random.default_rng(3), dof=2)
+    desc["joints"][0]["limits"] = [-0.1, 0.1]
+    desc["joints"][0]["type"] = "revolute"
+    robot = aaria.Robot.from_json(desc)
+    out = robot.simulate_sensitivities([0.09, 0.0], [8.0, 0.0], [0.0, 0.0], 20)
+    assert out["events"].any() and not out["events"][0], "the limit's impulse is reported"
+    with pytest.raises(aaria.ArgumentError, match="exponential"):
+        robot.step_jacobian([0.0, 0.0], [0.0, 0.0], [0.0, 0.0], integrator="exponential")
+    with pytest.raises(aaria.ShapeError):
+        robot.step_jacobian(np.zeros((3, 2)), np.zeros((2, 2)), np.zeros((3, 2)))
+    batch = robot.step_jacobian(np.zeros((3, 2)), np.ones((3, 2)), np.ones((3, 2)))
+    single = robot.step_jacobian(np.zeros(2), np.ones(2), np.ones(2))
+    assert batch["dparameters"].shape == (3, 4, 20) and batch["event"].shape == (3,)
+    assert all(np.array_equal(batch[k][1], single[k]) for k in ("q", "qd", "dq", "dqd", "dtau", "dparameters", "ddamping"))
