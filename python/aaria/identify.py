@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from aaria import _core
-from aaria.errors import ArgumentError
+from aaria.errors import ArgumentError, SimulationDiverged, SingularError
 
 F64 = npt.NDArray[np.float64]
 
@@ -299,3 +299,108 @@ def geometric_least_squares(
     x, *_ = np.linalg.lstsq(columns[used], measured[used], rcond=None)
     residual = np.where(used, measured - columns @ x, 0.0).reshape(qd_.shape)
     return {"density": x[: len(unit)], "payload_mass": float(x[len(unit)]), "damping": x[len(unit) + 1 :], "residual": residual}
+
+
+@dataclass(frozen=True)
+class OutputErrorFit:
+    """What :func:`output_error_fit` finds: `description` (the robot JSON with the fitted link
+    densities, payload mass and joint damping), the RMS position misfit `residual` (rad or m,
+    over the equations used), the solver's evaluations of the misfit (`evaluations`) and of its
+    Jacobian (`jacobians`)."""
+
+    description: dict[str, Any]
+    residual: float
+    evaluations: int
+    jacobians: int
+
+
+def _geometric_robot(description: dict[str, Any], theta: F64) -> _core.Robot:
+    """The robot of `description` with link densities, payload mass and damping `theta`."""
+    robot = copy.deepcopy(description)
+    n = len(robot["joints"])
+    for k, joint in enumerate(robot["joints"]):
+        joint["link"]["density"] = float(theta[k])
+        joint["damping"] = float(theta[n + 1 + k])
+    robot["payload"] = {**(robot.get("payload") or {}), "mass": float(theta[n])}
+    return _core.Robot.from_json(robot)
+
+
+def output_error_fit(
+    description: dict[str, Any],
+    q: npt.ArrayLike,
+    tau: npt.ArrayLike,
+    *,
+    dt: float,
+    substeps: int = 1,
+    integrator: str = "rk4",
+    window: int = 50,
+    jacobian: str = "analytic",
+) -> OutputErrorFit:
+    """Output-error identification of a robot of known kinematics and link sections
+    (`description`, the robot JSON; its link densities, payload mass and damping are the
+    starting point): the values that make its *simulated* joint positions follow the measured
+    ones `q` ``(T + 1, n)`` (rad or m, one row per control step of ``dt·substeps`` s) under the
+    efforts `tau` ``(T, n)`` held over each step — no differentiated signal is used, so noise
+    and quantisation of the positions do not bias the fit as they bias least squares on
+    differentiated accelerations. Multiple shooting: the record is cut into windows of `window`
+    steps, each simulated from its measured first position with its initial velocity an unknown
+    too (started from central differences); Levenberg–Marquardt-type trust-region least squares
+    (scipy) on the positions' misfit, with the Jacobian from :meth:`aaria.Robot.simulate_sensitivities`
+    (``jacobian="analytic"``) or scipy's finite differences (``"finite-differences"``). Steps in
+    which a position limit acted, at the starting values, are left out of the misfit."""
+    from scipy.optimize import least_squares
+
+    if jacobian not in ("analytic", "finite-differences"):
+        raise ArgumentError(f"jacobian: expected 'analytic' or 'finite-differences', got {jacobian!r}")
+    q_, tau_ = np.asarray(q, np.float64), np.asarray(tau, np.float64)
+    if q_.ndim != 2 or tau_.shape != (len(q_) - 1, q_.shape[1]) or window < 1:
+        raise ArgumentError(f"q (T + 1, n) and tau (T, n) with window >= 1; got {q_.shape}, {tau_.shape}, {window}")
+    n = q_.shape[1]
+    starts = list(range(0, len(tau_) - window + 1, window))
+    if not starts:
+        raise ArgumentError(f"window: {window} steps is longer than the record ({len(tau_)})")
+    unit, payload = geometric_columns(description)
+    dpi = np.concatenate([unit.T, payload[:, None]], axis=1)  # (p, n + 1): per density, per kg of payload
+    h = dt * substeps
+    velocities = np.array([(q_[min(s + 1, len(q_) - 1)] - q_[max(s - 1, 0)]) / (h * (min(s + 1, len(q_) - 1) - max(s - 1, 0))) for s in starts])
+    theta0 = np.array(
+        [j["link"]["density"] for j in description["joints"]]
+        + [description.get("payload", {}).get("mass", 0.0)]
+        + [j.get("damping", 0.0) for j in description["joints"]]
+    )
+    x0 = np.concatenate([theta0, velocities.ravel()])
+
+    def simulate(x: F64, sensitivities: bool) -> list[dict[str, Any]]:
+        robot = _geometric_robot(description, x[: 2 * n + 1])
+        run = robot.simulate_sensitivities if sensitivities else robot.simulate
+        v0 = x[2 * n + 1 :].reshape(len(starts), n)
+        return [run(q_[s], v0[w], tau_[s : s + window], window, dt=dt, substeps=substeps, integrator=integrator) for w, s in enumerate(starts)]
+
+    first = simulate(x0, True)
+    used = np.concatenate([~np.logical_or.accumulate(out["events"][1:])[:, None].repeat(n, 1) for out in first]).ravel()
+
+    def misfit(x: F64) -> F64:
+        try:
+            rows = [out["q"][1:] - q_[s + 1 : s + window + 1] for out, s in zip(simulate(x, False), starts)]
+        except (SimulationDiverged, SingularError):
+            # A trial point whose robot cannot be simulated: a misfit the solver rejects, so it
+            # shrinks its step (1 rad or m in every equation, far above any fitted misfit).
+            return np.where(used, 1.0, 0.0)
+        return np.where(used, np.concatenate(rows).ravel(), 0.0)
+
+    def derivative(x: F64) -> F64:
+        jac = np.zeros((len(starts) * window * n, len(x)))
+        for w, out in enumerate(simulate(x, True)):
+            rows = slice(w * window * n, (w + 1) * window * n)
+            dq = out["dparameters"][1:, :n] @ dpi  # (window, n, n + 1)
+            jac[rows, : n + 1] = dq.reshape(-1, n + 1)
+            jac[rows, n + 1 : 2 * n + 1] = out["ddamping"][1:, :n].reshape(-1, n)
+            jac[rows, 2 * n + 1 + w * n : 2 * n + 1 + (w + 1) * n] = out["dqd0"][1:, :n].reshape(-1, n)
+        return jac * used[:, None]
+
+    # Densities above a hundredth of their start (a massless link is singular), the rest free of sign limits.
+    low = np.concatenate([0.01 * theta0[:n], np.zeros(n + 1), np.full(len(x0) - 2 * n - 1, -np.inf)])
+    fit = least_squares(misfit, x0, jac=derivative if jacobian == "analytic" else "2-point", bounds=(low, np.inf), x_scale="jac", method="trf")
+    fitted = json.loads(_geometric_robot(description, fit.x[: 2 * n + 1]).to_json())
+    residual = float(np.sqrt(np.mean(fit.fun[used] ** 2)))
+    return OutputErrorFit(fitted, residual, int(fit.nfev), int(fit.njev or 0))

@@ -170,3 +170,30 @@ def test_events_and_refusals() -> None:
     single = robot.step_jacobian(np.zeros(2), np.ones(2), np.ones(2))
     assert batch["dparameters"].shape == (3, 4, 20) and batch["event"].shape == (3,)
     assert all(np.array_equal(batch[k][1], single[k]) for k in ("q", "qd", "dq", "dqd", "dtau", "dparameters", "ddamping"))
+
+
+def test_output_error_recovers_the_values_from_positions_alone_with_either_jacobian() -> None:
+    """`aaria.identify.output_error_fit` on noise-free positions of a random aaria-v0 robot, from
+    the middle of the spec's ranges: the densities, payload and damping come back, and the
+    analytic Jacobian and finite differences reach the same fit."""
+    import json
+
+    import aaria.identify
+
+    robot = aaria.Robot.sample("aaria-v0", seed=1)
+    truth = json.loads(robot.to_json())
+    tau = np.repeat(np.random.default_rng(1).uniform(-3, 3, (12, robot.dof)), 10, axis=0)
+    q = robot.simulate(np.zeros(robot.dof), np.zeros(robot.dof), tau, 120, dt=1e-3, substeps=10)["q"]
+    start = copy.deepcopy(truth)
+    for joint in start["joints"]:
+        joint["link"]["density"], joint["damping"] = 4500.0, 0.5
+    start["payload"]["mass"] = 1.0
+    fits = [aaria.identify.output_error_fit(start, q, tau, dt=1e-3, substeps=10, window=20, jacobian=j) for j in ("analytic", "finite-differences")]
+    for fit in fits:
+        for got, want in zip(fit.description["joints"], truth["joints"]):
+            assert got["link"]["density"] == pytest.approx(want["link"]["density"], rel=1e-4)
+            assert got.get("damping", 0.0) == pytest.approx(want.get("damping", 0.0), abs=1e-4)
+        assert fit.description["payload"]["mass"] == pytest.approx(truth["payload"]["mass"], abs=1e-4)
+        assert fit.residual < 1e-8
+    with pytest.raises(aaria.ArgumentError, match="jacobian"):
+        aaria.identify.output_error_fit(start, q, tau, dt=1e-3, jacobian="numeric")

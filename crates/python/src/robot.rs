@@ -43,14 +43,9 @@ impl PyRobot {
         Ok(Self { description, model, data })
     }
 
-    /// The robot's dynamics model.
-    pub(crate) fn model(&self) -> &Model {
-        &self.model
-    }
-
     /// Runs `kernel` on every row of `inputs` (each of length `nv` per row), in parallel without
     /// the GIL when there is a batch axis.
-    pub(crate) fn run<'py>(
+    fn run<'py>(
         &self,
         py: Python<'py>,
         inputs: &[&Input<'py>],
@@ -428,8 +423,10 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::named::integrator)] integrator: String,
     ) -> PyResult<Bound<'py, PyDict>> {
         let opts = crate::stepping::step_options(dt, substeps, &integrator)?;
-        let all = inputs(py, self.model.nv(), [(q, "q"), (qd, "qd"), (tau, "tau")])?;
-        crate::stepping::step_jacobian(py, self, all, opts)
+        let [q, qd, tau] = inputs(py, self.model.nv(), [(q, "q"), (qd, "qd"), (tau, "tau")])?;
+        let row = crate::stepping::jacobian_row(&self.model);
+        let all = self.run(py, &[&q, &qd, &tau], &[row], crate::stepping::jacobian_kernel(opts))?;
+        crate::stepping::jacobian_dict(py, &self.model, &all, q.batch)
     }
 
     /// Sensor mounts on every link with a rod: `placement="fractions"` puts them at `values` of the

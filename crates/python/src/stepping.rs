@@ -4,10 +4,9 @@
 use crate::arrays::{Input, output};
 use crate::errors::{classes, py_err};
 use crate::guard::interruptible_if;
-use crate::robot::PyRobot;
-use aaria_dynamics::{Columns, Data, Integrator, Model, State, StepOptions, Trajectory};
+use aaria_dynamics::{Columns, Data, DynamicsError, Integrator, Model, State, StepOptions, Trajectory};
 use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{IntoPyArray, PyArrayMethods};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::ops::Range;
@@ -142,35 +141,43 @@ pub(crate) fn simulate_sensitivities<'py>(
     Ok(dict)
 }
 
-/// `Robot.step_jacobian`: one control step from each row's `(q, qd)` under its `tau`, and the
-/// step's Jacobian.
-pub(crate) fn step_jacobian<'py>(
-    py: Python<'py>,
-    robot: &PyRobot,
-    inputs: [Input<'py>; 3],
-    opts: StepOptions,
-) -> PyResult<Bound<'py, PyDict>> {
-    let model = robot.model();
+/// Values per row of `Robot.step_jacobian`'s kernel: the state after the step (2n), the
+/// Jacobian (2n × columns), the event flag.
+pub(crate) fn jacobian_row(model: &Model) -> usize {
     let n = model.nv();
-    let columns = Columns::new(model, true);
-    let m = columns.len();
-    // Per row: the state after the step (2n), the Jacobian (2n × m), the event flag.
-    let per_row = 2 * n + 2 * n * m + 1;
-    let kernel = |model: &Model, data: &mut Data, args: &[&[f64]], out: &mut [f64]| {
+    2 * n + 2 * n * Columns::new(model, true).len() + 1
+}
+
+/// `Robot.step_jacobian`'s per-row kernel: one control step from `(q, qd)` under `tau` and its
+/// Jacobian, laid out as [`jacobian_row`] says.
+pub(crate) fn jacobian_kernel(
+    opts: StepOptions,
+) -> impl Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> Result<(), DynamicsError> + Sync {
+    move |model, data, args, out| {
+        let n = model.nv();
         let mut state = State { t: 0.0, q: args[0].to_vec(), qd: args[1].to_vec() };
         let (next, rest) = out.split_at_mut(2 * n);
-        let (jacobian, flag) = rest.split_at_mut(2 * n * m);
+        let (jacobian, flag) = rest.split_at_mut(rest.len() - 1);
         let event = aaria_dynamics::step_jacobian(model, data, &mut state, args[2], &opts, jacobian)?;
         next[..n].copy_from_slice(&state.q);
         next[n..].copy_from_slice(&state.qd);
         flag[0] = f64::from(u8::from(event));
         Ok(())
-    };
-    let batch = inputs[0].batch;
-    let all = robot.run(py, &[&inputs[0], &inputs[1], &inputs[2]], &[per_row], kernel)?;
+    }
+}
+
+/// `Robot.step_jacobian`'s dict from its kernel's rows `all` (`(batch..., jacobian_row)`).
+pub(crate) fn jacobian_dict<'py>(
+    py: Python<'py>,
+    model: &Model,
+    all: &Bound<'py, PyArrayDyn<f64>>,
+    batch: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let n = model.nv();
+    let columns = Columns::new(model, true);
+    let per_row = jacobian_row(model);
     let all = all.readonly();
     let values = all.as_slice()?;
-    let count = batch.unwrap_or(1);
     let dict = PyDict::new(py);
     let (mut q, mut qd, mut jacobians, mut events) = (vec![], vec![], vec![], vec![]);
     for row in values.chunks_exact(per_row) {
@@ -181,7 +188,7 @@ pub(crate) fn step_jacobian<'py>(
     }
     dict.set_item("q", output(py, q, batch, &[n]))?;
     dict.set_item("qd", output(py, qd, batch, &[n]))?;
-    set_blocks(py, &dict, (&jacobians, count, batch), n, &columns, false)?;
+    set_blocks(py, &dict, (&jacobians, batch.unwrap_or(1), batch), n, &columns, false)?;
     match batch {
         Some(rows) => dict.set_item("event", bools(py, events, &[rows]))?,
         None => dict.set_item("event", events[0])?,
