@@ -117,12 +117,14 @@ class Robot:
 
     def regressor(self, q: _Array, qd: _Array, qdd: _Array) -> _F64:
         """Joint-torque regressor ``(..., dof, 10·n_bodies)``: ``Y @ inertial_parameters()`` is the rigid-body torque."""
-    def forward_dynamics_derivatives(self, q: _Array, qd: _Array, tau: _Array) -> dict[str, npt.NDArray[np.float64]]:
+    def forward_dynamics_derivatives(self, q: _Array, qd: _Array, tau: _Array, parameters: bool = False) -> dict[str, npt.NDArray[np.float64]]:
         """∂q̈/∂q (``dq``), ∂q̈/∂q̇ (``dqd``, damping included) and ∂q̈/∂τ (``dtau`` = M⁻¹) of
-        ``forward_dynamics``, each ``(..., n, n)``, row = acceleration."""
-    def inverse_dynamics_derivatives(self, q: _Array, qd: _Array, qdd: _Array) -> dict[str, npt.NDArray[np.float64]]:
+        ``forward_dynamics``, each ``(..., n, n)``, row = acceleration; with `parameters` also
+        ``dparameters`` (−M⁻¹·Y, ``(..., n, 10·n_bodies)``) and ``ddamping`` ``(..., n, n)``."""
+    def inverse_dynamics_derivatives(self, q: _Array, qd: _Array, qdd: _Array, parameters: bool = False) -> dict[str, npt.NDArray[np.float64]]:
         """∂τ/∂q (``dq``), ∂τ/∂q̇ (``dqd``, damping included) and ∂τ/∂q̈ (``dqdd``, the mass
-        matrix) of ``inverse_dynamics``, each ``(..., n, n)``, row = effort."""
+        matrix) of ``inverse_dynamics``, each ``(..., n, n)``, row = effort; with `parameters`
+        also ``dparameters`` (the regressor) and ``ddamping`` (``diag(q̇)``)."""
     def inertial_parameters(self) -> _F64:
         """``[m, m·c, Ixx, Ixy, Ixz, Iyy, Iyz, Izz]`` per body (about the body frame's origin)."""
     def step_jacobian(

@@ -197,3 +197,30 @@ def test_output_error_recovers_the_values_from_positions_alone_with_either_jacob
         assert fit.residual < 1e-8
     with pytest.raises(aaria.ArgumentError, match="jacobian"):
         aaria.identify.output_error_fit(start, q, tau, dt=1e-3, jacobian="numeric")
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_parameter_derivatives_of_the_dynamics_match_pinocchio(seed: int) -> None:
+    """`dparameters` of inverse dynamics is Pinocchio's joint-torque regressor (its parameter
+    order mapped), of forward dynamics −M⁻¹·Y at the accelerations the efforts give; `ddamping`
+    is diag(q̇) and −M⁻¹·diag(q̇)."""
+    rng = np.random.default_rng(50_000 + seed)
+    desc = random_robot(rng)
+    robot = aaria.Robot.from_json(desc)
+    model = pinocchio_model(desc)
+    data = model.createData()
+    n = robot.dof
+    q, qd, tau = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-10, 10, n)
+    qdd = robot.forward_dynamics(q, qd, tau)
+    y = np.array(pin.computeJointTorqueRegressor(model, data, q, qd, qdd))
+    y = y.reshape(n, n, 10)[:, :, np.argsort(PINOCCHIO_ORDER)].reshape(n, 10 * n)
+    inverse = robot.inverse_dynamics_derivatives(q, qd, qdd, parameters=True)
+    assert np.all(np.abs(inverse["dparameters"] - y) <= 1e-9 * (1 + np.abs(y)))
+    assert np.array_equal(inverse["ddamping"], np.diag(qd))
+    forward = robot.forward_dynamics_derivatives(q, qd, tau, parameters=True)
+    minv = np.linalg.inv(robot.mass_matrix(q))
+    assert np.allclose(forward["dparameters"], -minv @ y, rtol=1e-9, atol=1e-9)
+    assert np.allclose(forward["ddamping"], -minv @ np.diag(qd), rtol=1e-9, atol=1e-9)
+    assert set(robot.forward_dynamics_derivatives(q, qd, tau)) == {"dq", "dqd", "dtau"}, "parameters are asked for"
+    batch = robot.forward_dynamics_derivatives(np.tile(q, (3, 1)), np.tile(qd, (3, 1)), np.tile(tau, (3, 1)), parameters=True)
+    assert batch["dparameters"].shape == (3, n, 10 * n) and np.array_equal(batch["dparameters"][2], forward["dparameters"])

@@ -173,3 +173,59 @@ pub fn actuated_forward_derivatives(
     data.qdd.copy_from_slice(&qdd[..n]);
     Ok(())
 }
+
+/// The derivatives of [`actuated_inverse`] at `(q, qd, qdd)` with respect to the standard
+/// inertial parameters ([`crate::inertial_parameters`]) and the joints' viscous damping:
+/// `dtau_dparameters`, row-major `nv × 10·n_bodies` (the [`crate::regressor`]: the efforts are
+/// linear in the parameters), and `dtau_ddamping`, `nv × nv` (`diag(q̇)`, by degree of freedom).
+pub fn actuated_inverse_parameter_derivatives(
+    model: &Model,
+    data: &mut Data,
+    (q, qd, qdd): (&[f64], &[f64], &[f64]),
+    dtau_dparameters: &mut [f64],
+    dtau_ddamping: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let n = model.nv();
+    check_len("dtau_dparameters", dtau_dparameters, n * crate::PARAMS_PER_BODY * model.n_bodies())?;
+    check_len("dtau_ddamping", dtau_ddamping, n * n)?;
+    dtau_dparameters.copy_from_slice(crate::regressor(model, data, q, qd, qdd)?);
+    dtau_ddamping.fill(0.0);
+    for k in 0..n {
+        dtau_ddamping[k * n + k] = qd[k];
+    }
+    Ok(())
+}
+
+/// The derivatives of [`actuated_forward`] at `(q, qd, effort)` with respect to the standard
+/// inertial parameters and the joints' damping: `dqdd_dparameters = −M⁻¹·Y(q, q̇, q̈)`
+/// (row-major `nv × 10·n_bodies`) and `dqdd_ddamping = −M⁻¹·diag(q̇)` (`nv × nv`), at the
+/// accelerations `q̈` the efforts give (left in `data.qdd`).
+pub fn actuated_forward_parameter_derivatives(
+    model: &Model,
+    data: &mut Data,
+    (q, qd, effort): (&[f64], &[f64], &[f64]),
+    dqdd_dparameters: &mut [f64],
+    dqdd_ddamping: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let n = model.nv();
+    let mut qdd = [0.0; MAX_BODIES];
+    qdd[..n].copy_from_slice(actuated_forward(model, data, q, qd, effort)?);
+    actuated_inverse_parameter_derivatives(model, data, (q, qd, &qdd[..n]), dqdd_dparameters, dqdd_ddamping)?;
+    crate::crba(model, data, q)?;
+    crate::cholesky_in_place(&mut data.mass_matrix, n)?;
+    let mut column = [0.0; MAX_BODIES];
+    for target in [dqdd_dparameters, dqdd_ddamping] {
+        let width = target.len() / n.max(1);
+        for j in 0..width {
+            for k in 0..n {
+                column[k] = -target[k * width + j];
+            }
+            crate::cholesky_solve(&data.mass_matrix, n, &mut column[..n]);
+            for k in 0..n {
+                target[k * width + j] = column[k];
+            }
+        }
+    }
+    data.qdd.copy_from_slice(&qdd[..n]);
+    Ok(())
+}

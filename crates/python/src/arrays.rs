@@ -103,3 +103,19 @@ pub(crate) fn split_dict<'py>(
     }
     Ok(out)
 }
+
+/// Adds the column blocks of `all` (`(..., n, width)`) to `dict`: `names[0]` the first `first`
+/// columns, `names[1]` the rest (contiguous copies).
+pub(crate) fn split_columns<'py>(
+    py: Python<'py>,
+    dict: &Bound<'py, PyDict>,
+    all: &Bound<'py, PyArrayDyn<f64>>,
+    names: [&str; 2],
+    first: usize,
+) -> PyResult<()> {
+    let (head, tail) = (PySlice::new(py, 0, first as isize, 1), PySlice::new(py, first as isize, isize::MAX, 1));
+    for (name, columns) in names.into_iter().zip([head, tail]) {
+        dict.set_item(name, all.get_item((py.Ellipsis(), columns))?.call_method0("copy")?)?;
+    }
+    Ok(())
+}

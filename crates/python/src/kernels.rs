@@ -92,6 +92,47 @@ pub(crate) fn fd_derivatives_kernel(
     aaria_dynamics::actuated_forward_derivatives(model, data, (args[0], args[1], args[2]), [dq, dqd, dtau])
 }
 
+/// `[∂τ/∂π | ∂τ/∂b]` of the actuated inverse dynamics, `n × (10·n_bodies + n)` per row.
+pub(crate) fn id_parameter_kernel(
+    model: &Model,
+    data: &mut Data,
+    args: &[&[f64]],
+    out: &mut [f64],
+) -> Result<(), DynamicsError> {
+    parameter_columns(model, out, |dp, db| {
+        aaria_dynamics::actuated_inverse_parameter_derivatives(model, data, (args[0], args[1], args[2]), dp, db)
+    })
+}
+
+/// `[∂q̈/∂π | ∂q̈/∂b]` of the actuated forward dynamics, `n × (10·n_bodies + n)` per row.
+pub(crate) fn fd_parameter_kernel(
+    model: &Model,
+    data: &mut Data,
+    args: &[&[f64]],
+    out: &mut [f64],
+) -> Result<(), DynamicsError> {
+    parameter_columns(model, out, |dp, db| {
+        aaria_dynamics::actuated_forward_parameter_derivatives(model, data, (args[0], args[1], args[2]), dp, db)
+    })
+}
+
+/// Runs `derivatives` into a parameter block (`n × 10·n_bodies`) and a damping block (`n × n`)
+/// and lays them side by side in `out` (`n × (10·n_bodies + n)`).
+fn parameter_columns(
+    model: &Model,
+    out: &mut [f64],
+    derivatives: impl FnOnce(&mut [f64], &mut [f64]) -> Result<(), DynamicsError>,
+) -> Result<(), DynamicsError> {
+    let (n, p) = (model.nv(), aaria_dynamics::PARAMS_PER_BODY * model.n_bodies());
+    let (mut dp, mut db) = (vec![0.0; n * p], vec![0.0; n * n]);
+    derivatives(&mut dp, &mut db)?;
+    for (row, (a, b)) in out.chunks_exact_mut(p + n).zip(dp.chunks_exact(p.max(1)).zip(db.chunks_exact(n.max(1)))) {
+        row[..p].copy_from_slice(a);
+        row[p..].copy_from_slice(b);
+    }
+    Ok(())
+}
+
 pub(crate) fn regressor_kernel(
     model: &Model,
     data: &mut Data,

@@ -3,6 +3,7 @@
 
 mod args;
 mod arrays;
+mod batched;
 mod dataset;
 mod env;
 mod errors;
@@ -49,7 +50,7 @@ fn load_numpy_api(py: Python<'_>) -> PyResult<()> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     load_numpy_api(m.py())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add_class::<robot::PyRobot>()?;
+    m.add_class::<batched::PyRobot>()?;
     m.add_class::<imu::PyImu>()?;
     m.add_class::<env::PyBatch>()?;
     m.add_class::<results::PyStep>()?;

@@ -1,112 +1,20 @@
 //! `aaria.Robot`: a concrete robot and its dynamics, batched over a leading axis.
 
 use crate::arrays::{Input, common_batch, output, split_dict};
+use crate::batched::{INLINE_VALUES, PyRobot, check_finite_result, inputs};
 use crate::errors::{classes, py_err};
-use crate::guard::{abandonable, caught, interruptible_if};
+use crate::guard::{abandonable, interruptible_if};
 use crate::kernels::{
-    check_stop, crba_kernel, energy_kernel, fd_derivatives_kernel, fd_kernel, fk_kernel, forward_dynamics_lanes,
-    hybrid_kernel, id_derivatives_kernel, id_kernel, regressor_kernel, tool_kernel,
+    crba_kernel, energy_kernel, fd_derivatives_kernel, fd_kernel, fd_parameter_kernel, fk_kernel,
+    forward_dynamics_lanes, hybrid_kernel, id_derivatives_kernel, id_kernel, id_parameter_kernel, regressor_kernel,
+    tool_kernel,
 };
-use aaria_dynamics::{Data, DynamicsError, Model};
+use aaria_dynamics::{Data, Model};
 use aaria_robot::{RobotDescription, sample_robot};
 use aaria_robot::{default_mounts, ideal_readings};
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySlice};
-use rayon::prelude::*;
-use std::sync::Mutex;
-
-/// Above this many output values a batched call runs on a thread of its own, so that Ctrl-C can
-/// stop it (about a tenth of a second of work).
-const INLINE_VALUES: usize = 1 << 22;
-
-/// Per-row computation: `(model, data, inputs of one row, output of one row)`.
-pub(crate) trait Kernel:
-    Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> Result<(), DynamicsError> + Sync
-{
-}
-impl<F: Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> Result<(), DynamicsError> + Sync> Kernel for F {}
-
-/// A robot built from a concrete description (see `aaria.Robot.from_json`).
-#[pyclass(name = "Robot", module = "aaria._core", frozen)]
-pub(crate) struct PyRobot {
-    description: RobotDescription,
-    model: Model,
-    /// Work space for single (unbatched) calls; batches make one per worker thread.
-    data: Mutex<Data>,
-}
-
-impl PyRobot {
-    fn build(description: RobotDescription) -> PyResult<Self> {
-        let model = description.to_model().map_err(py_err)?;
-        let data = Mutex::new(Data::new(&model));
-        Ok(Self { description, model, data })
-    }
-
-    /// Runs `kernel` on every row of `inputs` (each of length `nv` per row), in parallel without
-    /// the GIL when there is a batch axis.
-    fn run<'py>(
-        &self,
-        py: Python<'py>,
-        inputs: &[&Input<'py>],
-        out_shape: &[usize],
-        kernel: impl Kernel,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let batch = common_batch(inputs)?;
-        let n = self.model.nv();
-        let per_row: usize = out_shape.iter().product();
-        let slices: Vec<&[f64]> = inputs.iter().map(|i| i.values()).collect();
-        let mut out = vec![0.0; batch.unwrap_or(1) * per_row];
-        let result = match batch {
-            None => caught(|| {
-                Ok(match self.data.try_lock() {
-                    Ok(mut data) => kernel(&self.model, &mut data, &slices, &mut out),
-                    Err(_) => kernel(&self.model, &mut Data::new(&self.model), &slices, &mut out),
-                })
-            })?,
-            Some(_) => interruptible_if(py, out.len() >= INLINE_VALUES, |stop| {
-                out.par_chunks_mut(per_row.max(1)).enumerate().try_for_each_init(
-                    || Data::new(&self.model),
-                    |data, (r, o)| {
-                        check_stop(stop)?;
-                        let mut rows: [&[f64]; 3] = [&[]; 3];
-                        for (dst, s) in rows.iter_mut().zip(&slices) {
-                            *dst = &s[r * n..(r + 1) * n];
-                        }
-                        kernel(&self.model, data, &rows[..slices.len()], o)
-                    },
-                )
-            })?,
-        };
-        result.map_err(py_err)?;
-        check_finite_result(&out)?;
-        Ok(output(py, out, batch, out_shape))
-    }
-}
-
-/// Finite inputs so large that float64 overflows give a non-finite result: a `NonFiniteError`
-/// rather than NaN or inf handed back as if it were an answer.
-fn check_finite_result(out: &[f64]) -> PyResult<()> {
-    match out.iter().position(|v| !v.is_finite()) {
-        None => Ok(()),
-        Some(i) => Err(classes::NonFiniteError::new_err(format!(
-            "the result is not finite (value {i}): the inputs are too large for float64 arithmetic"
-        ))),
-    }
-}
-
-/// Converts several arguments of `n` values per row (see [`Input::new`]).
-fn inputs<'py, const K: usize>(
-    py: Python<'py>,
-    n: usize,
-    args: [(&Bound<'py, PyAny>, &str); K],
-) -> PyResult<[Input<'py>; K]> {
-    let mut out = Vec::with_capacity(K);
-    for (obj, name) in args {
-        out.push(Input::new(py, obj, name, n)?);
-    }
-    Ok(out.try_into().unwrap_or_else(|_| unreachable!("K inputs were pushed")))
-}
 
 #[pymethods]
 impl PyRobot {
@@ -278,35 +186,49 @@ impl PyRobot {
     /// The analytic partial derivatives of `forward_dynamics` (damping included; Coulomb
     /// friction's taken as 0) at `(q, qd, tau)`: a dict of `dq` (∂q̈/∂q), `dqd` (∂q̈/∂q̇) and
     /// `dtau` (∂q̈/∂τ = M⁻¹), each `(..., n, n)` with the leading batch axis of the inputs; row
-    /// `k` is acceleration `k`, column `j` the variable `j`.
+    /// `k` is acceleration `k`, column `j` the variable `j`. With `parameters`, also
+    /// `dparameters` (∂q̈/∂π = −M⁻¹·Y, `(..., n, 10·n_bodies)`) and `ddamping` (`(..., n, n)`).
+    #[pyo3(signature = (q, qd, tau, parameters=false))]
     fn forward_dynamics_derivatives<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
+        parameters: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = self.model.nv();
         let [q, qd, tau] = inputs(py, n, [(q, "q"), (qd, "qd"), (tau, "tau")])?;
-        let all = self.run(py, &[&q, &qd, &tau], &[3, n, n], fd_derivatives_kernel)?;
-        split_dict(py, &all, &["dq", "dqd", "dtau"])
+        let dict = split_dict(
+            py,
+            &self.run(py, &[&q, &qd, &tau], &[3, n, n], fd_derivatives_kernel)?,
+            &["dq", "dqd", "dtau"],
+        )?;
+        self.with_parameters(py, dict, parameters, &[&q, &qd, &tau], fd_parameter_kernel)
     }
 
     /// The analytic partial derivatives of `inverse_dynamics` (damping included; Coulomb friction's
     /// taken as 0) at `(q, qd, qdd)`: a dict of `dq` (∂τ/∂q), `dqd` (∂τ/∂q̇) and `dqdd` (∂τ/∂q̈,
     /// the mass matrix), each `(..., n, n)` with the leading batch axis of the inputs; row `k`
-    /// is effort `k`, column `j` the variable `j`.
+    /// is effort `k`, column `j` the variable `j`. With `parameters`, also `dparameters`
+    /// (∂τ/∂π, the regressor, `(..., n, 10·n_bodies)`) and `ddamping` (`diag(q̇)`, `(..., n, n)`).
+    #[pyo3(signature = (q, qd, qdd, parameters=false))]
     fn inverse_dynamics_derivatives<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
+        parameters: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = self.model.nv();
         let [q, qd, qdd] = inputs(py, n, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
-        let all = self.run(py, &[&q, &qd, &qdd], &[3, n, n], id_derivatives_kernel)?;
-        split_dict(py, &all, &["dq", "dqd", "dqdd"])
+        let dict = split_dict(
+            py,
+            &self.run(py, &[&q, &qd, &qdd], &[3, n, n], id_derivatives_kernel)?,
+            &["dq", "dqd", "dqdd"],
+        )?;
+        self.with_parameters(py, dict, parameters, &[&q, &qd, &qdd], id_parameter_kernel)
     }
 
     /// The standard inertial parameters, 10 per body `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Ixz, Iyy,
