@@ -4,7 +4,6 @@ use crate::errors::classes;
 use numpy::ndarray::{ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PySlice};
 
 /// `obj` (any array-like of real numbers: bool, integer or float) as a C-contiguous float64
 /// array; complex numbers, strings and objects are a `ShapeError` naming the argument `name`
@@ -87,35 +86,4 @@ pub(crate) fn output<'py>(
     let mut dims: Vec<usize> = batch.into_iter().collect();
     dims.extend_from_slice(shape);
     ArrayD::from_shape_vec(IxDyn(&dims), values).expect("output size matches its shape").into_pyarray(py)
-}
-
-/// The `(..., k, n, n)` array `all` as a dict of its `k` matrices `(..., n, n)` (contiguous
-/// copies), under `names`.
-pub(crate) fn split_dict<'py>(
-    py: Python<'py>,
-    all: &Bound<'py, PyArrayDyn<f64>>,
-    names: &[&str],
-) -> PyResult<Bound<'py, PyDict>> {
-    let out = PyDict::new(py);
-    for (k, name) in names.iter().enumerate() {
-        let index = (py.Ellipsis(), k, PySlice::full(py), PySlice::full(py));
-        out.set_item(*name, all.get_item(index)?.call_method0("copy")?)?;
-    }
-    Ok(out)
-}
-
-/// Adds the column blocks of `all` (`(..., n, width)`) to `dict`: `names[0]` the first `first`
-/// columns, `names[1]` the rest (contiguous copies).
-pub(crate) fn split_columns<'py>(
-    py: Python<'py>,
-    dict: &Bound<'py, PyDict>,
-    all: &Bound<'py, PyArrayDyn<f64>>,
-    names: [&str; 2],
-    first: usize,
-) -> PyResult<()> {
-    let (head, tail) = (PySlice::new(py, 0, first as isize, 1), PySlice::new(py, first as isize, isize::MAX, 1));
-    for (name, columns) in names.into_iter().zip([head, tail]) {
-        dict.set_item(name, all.get_item((py.Ellipsis(), columns))?.call_method0("copy")?)?;
-    }
-    Ok(())
 }

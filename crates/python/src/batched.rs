@@ -2,10 +2,10 @@
 //! the parallel run without the GIL, and the argument and result checks its methods share (the
 //! methods themselves are in `robot.rs`).
 
-use crate::arrays::{Input, common_batch, output, split_columns};
+use crate::arrays::{Input, common_batch, output};
 use crate::errors::{classes, py_err};
 use crate::guard::{caught, interruptible_if};
-use crate::kernels::check_stop;
+use crate::kernels::{ROWS_PER_TASK, check_stop};
 use aaria_dynamics::{Data, DynamicsError, Model};
 use aaria_robot::RobotDescription;
 use numpy::PyArrayDyn;
@@ -42,7 +42,7 @@ impl PyRobot {
     }
 
     /// Runs `kernel` on every row of `inputs` (each of length `nv` per row), in parallel without
-    /// the GIL when there is a batch axis.
+    /// the GIL when there is a batch axis: an array of `out_shape` per row.
     pub(crate) fn run<'py>(
         &self,
         py: Python<'py>,
@@ -50,9 +50,47 @@ impl PyRobot {
         out_shape: &[usize],
         kernel: impl Kernel,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (out, batch) = self.run_values(py, inputs, out_shape.iter().product(), kernel)?;
+        Ok(output(py, out, batch, out_shape))
+    }
+
+    /// [`PyRobot::run`] for a kernel that writes several results one after the other in each
+    /// row: a dict of one array per `(name, shape)` of `blocks`, each with the batch axis.
+    pub(crate) fn run_blocks<'py>(
+        &self,
+        py: Python<'py>,
+        inputs: &[&Input<'py>],
+        blocks: &[(&str, &[usize])],
+        kernel: impl Kernel,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let sizes: Vec<usize> = blocks.iter().map(|(_, shape)| shape.iter().product()).collect();
+        let per_row: usize = sizes.iter().sum();
+        let (out, batch) = self.run_values(py, inputs, per_row, kernel)?;
+        let rows = batch.unwrap_or(1);
+        let dict = PyDict::new(py);
+        let mut offset = 0;
+        for ((name, shape), size) in blocks.iter().zip(&sizes) {
+            let mut values = Vec::with_capacity(rows * size);
+            for row in out.chunks_exact(per_row.max(1)).take(rows) {
+                values.extend_from_slice(&row[offset..offset + size]);
+            }
+            dict.set_item(*name, output(py, values, batch, shape))?;
+            offset += size;
+        }
+        Ok(dict)
+    }
+
+    /// The values of [`PyRobot::run`], `per_row` per row, and the batch size if any. A batch is
+    /// cut into tasks of [`ROWS_PER_TASK`] rows, each with its own work space.
+    fn run_values(
+        &self,
+        py: Python<'_>,
+        inputs: &[&Input<'_>],
+        per_row: usize,
+        kernel: impl Kernel,
+    ) -> PyResult<(Vec<f64>, Option<usize>)> {
         let batch = common_batch(inputs)?;
         let n = self.model.nv();
-        let per_row: usize = out_shape.iter().product();
         let slices: Vec<&[f64]> = inputs.iter().map(|i| i.values()).collect();
         let mut out = vec![0.0; batch.unwrap_or(1) * per_row];
         let result = match batch {
@@ -63,26 +101,29 @@ impl PyRobot {
                 })
             })?,
             Some(_) => interruptible_if(py, out.len() >= INLINE_VALUES, |stop| {
-                out.par_chunks_mut(per_row.max(1)).enumerate().try_for_each_init(
-                    || Data::new(&self.model),
-                    |data, (r, o)| {
-                        check_stop(stop)?;
+                let task = per_row.max(1) * ROWS_PER_TASK;
+                out.par_chunks_mut(task).enumerate().try_for_each(|(t, chunk)| {
+                    check_stop(stop)?;
+                    let mut data = Data::new(&self.model);
+                    for (k, o) in chunk.chunks_mut(per_row.max(1)).enumerate() {
+                        let r = t * ROWS_PER_TASK + k;
                         let mut rows: [&[f64]; 3] = [&[]; 3];
                         for (dst, s) in rows.iter_mut().zip(&slices) {
                             *dst = &s[r * n..(r + 1) * n];
                         }
-                        kernel(&self.model, data, &rows[..slices.len()], o)
-                    },
-                )
+                        kernel(&self.model, &mut data, &rows[..slices.len()], o)?;
+                    }
+                    Ok(())
+                })
             })?,
         };
         result.map_err(py_err)?;
         check_finite_result(&out)?;
-        Ok(output(py, out, batch, out_shape))
+        Ok((out, batch))
     }
 
-    /// `dict` with, when `parameters`, the blocks `dparameters` and `ddamping` of `kernel`
-    /// (`n × (10·n_bodies + n)` per row of `inputs`).
+    /// `dict` with, when `parameters`, the blocks `dparameters` (`n × 10·n_bodies`) and
+    /// `ddamping` (`n × n`) that `kernel` writes one after the other per row of `inputs`.
     pub(crate) fn with_parameters<'py>(
         &self,
         py: Python<'py>,
@@ -93,8 +134,8 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyDict>> {
         if parameters {
             let (n, p) = (self.model.nv(), aaria_dynamics::PARAMS_PER_BODY * self.model.n_bodies());
-            let all = self.run(py, inputs, &[n, p + n], kernel)?;
-            split_columns(py, &dict, &all, ["dparameters", "ddamping"], p)?;
+            let blocks = self.run_blocks(py, inputs, &[("dparameters", &[n, p]), ("ddamping", &[n, n])], kernel)?;
+            dict.update(blocks.as_mapping())?;
         }
         Ok(dict)
     }

@@ -34,8 +34,8 @@ pub(crate) fn fd_kernel(model: &Model, data: &mut Data, args: &[&[f64]], out: &m
     Ok(())
 }
 
-/// Rows per parallel task of the lane path.
-const ROWS_PER_TASK: usize = 64;
+/// Rows per parallel task of a batch (the lane path, and every batched kernel).
+pub(crate) const ROWS_PER_TASK: usize = 64;
 
 /// [`aaria_dynamics::actuated_forward_batch`] over tasks of [`ROWS_PER_TASK`] rows spread over
 /// the rayon pool; each task first looks at `stop`.
@@ -92,7 +92,7 @@ pub(crate) fn fd_derivatives_kernel(
     aaria_dynamics::actuated_forward_derivatives(model, data, (args[0], args[1], args[2]), [dq, dqd, dtau])
 }
 
-/// `[∂τ/∂π | ∂τ/∂b]` of the actuated inverse dynamics, `n × (10·n_bodies + n)` per row.
+/// `∂τ/∂π` (`n × 10·n_bodies`) then `∂τ/∂b` (`n × n`) of the actuated inverse dynamics, per row.
 pub(crate) fn id_parameter_kernel(
     model: &Model,
     data: &mut Data,
@@ -104,7 +104,7 @@ pub(crate) fn id_parameter_kernel(
     })
 }
 
-/// `[∂q̈/∂π | ∂q̈/∂b]` of the actuated forward dynamics, `n × (10·n_bodies + n)` per row.
+/// `∂q̈/∂π` (`n × 10·n_bodies`) then `∂q̈/∂b` (`n × n`) of the actuated forward dynamics, per row.
 pub(crate) fn fd_parameter_kernel(
     model: &Model,
     data: &mut Data,
@@ -116,21 +116,15 @@ pub(crate) fn fd_parameter_kernel(
     })
 }
 
-/// Runs `derivatives` into a parameter block (`n × 10·n_bodies`) and a damping block (`n × n`)
-/// and lays them side by side in `out` (`n × (10·n_bodies + n)`).
+/// Runs `derivatives` into the parameter block (`n × 10·n_bodies`) and the damping block
+/// (`n × n`) of `out`, one after the other.
 fn parameter_columns(
     model: &Model,
     out: &mut [f64],
     derivatives: impl FnOnce(&mut [f64], &mut [f64]) -> Result<(), DynamicsError>,
 ) -> Result<(), DynamicsError> {
-    let (n, p) = (model.nv(), aaria_dynamics::PARAMS_PER_BODY * model.n_bodies());
-    let (mut dp, mut db) = (vec![0.0; n * p], vec![0.0; n * n]);
-    derivatives(&mut dp, &mut db)?;
-    for (row, (a, b)) in out.chunks_exact_mut(p + n).zip(dp.chunks_exact(p.max(1)).zip(db.chunks_exact(n.max(1)))) {
-        row[..p].copy_from_slice(a);
-        row[p..].copy_from_slice(b);
-    }
-    Ok(())
+    let (dp, db) = out.split_at_mut(model.nv() * aaria_dynamics::PARAMS_PER_BODY * model.n_bodies());
+    derivatives(dp, db)
 }
 
 pub(crate) fn regressor_kernel(

@@ -1,6 +1,6 @@
 //! `aaria.Robot`: a concrete robot and its dynamics, batched over a leading axis.
 
-use crate::arrays::{Input, common_batch, output, split_dict};
+use crate::arrays::{Input, common_batch, output};
 use crate::batched::{INLINE_VALUES, PyRobot, check_finite_result, inputs};
 use crate::errors::{classes, py_err};
 use crate::guard::{abandonable, interruptible_if};
@@ -199,11 +199,8 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = self.model.nv();
         let [q, qd, tau] = inputs(py, n, [(q, "q"), (qd, "qd"), (tau, "tau")])?;
-        let dict = split_dict(
-            py,
-            &self.run(py, &[&q, &qd, &tau], &[3, n, n], fd_derivatives_kernel)?,
-            &["dq", "dqd", "dtau"],
-        )?;
+        let blocks: [(&str, &[usize]); 3] = [("dq", &[n, n]), ("dqd", &[n, n]), ("dtau", &[n, n])];
+        let dict = self.run_blocks(py, &[&q, &qd, &tau], &blocks, fd_derivatives_kernel)?;
         self.with_parameters(py, dict, parameters, &[&q, &qd, &tau], fd_parameter_kernel)
     }
 
@@ -223,11 +220,8 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = self.model.nv();
         let [q, qd, qdd] = inputs(py, n, [(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
-        let dict = split_dict(
-            py,
-            &self.run(py, &[&q, &qd, &qdd], &[3, n, n], id_derivatives_kernel)?,
-            &["dq", "dqd", "dqdd"],
-        )?;
+        let blocks: [(&str, &[usize]); 3] = [("dq", &[n, n]), ("dqd", &[n, n]), ("dqdd", &[n, n])];
+        let dict = self.run_blocks(py, &[&q, &qd, &qdd], &blocks, id_derivatives_kernel)?;
         self.with_parameters(py, dict, parameters, &[&q, &qd, &qdd], id_parameter_kernel)
     }
 
