@@ -153,6 +153,9 @@ class Robot:
         ``(steps+1, 2n, n)``, ``dparameters`` ``(steps+1, 2n, 10·n_bodies)``, ``events`` ``(steps+1,)``."""
     def hybrid_dynamics(self, q: _Array, qd: _Array, u: _Array) -> tuple[_F64, _F64]:
         """``(qdd, tau)``: ``u`` is the effort of torque joints and the acceleration of motion joints."""
+    def hybrid_dynamics_derivatives(self, q: _Array, qd: _Array, u: _Array) -> dict[str, npt.NDArray[np.float64]]:
+        """``dqdd_dq``, ``dqdd_dqd``, ``dqdd_du``, ``dtau_dq``, ``dtau_dqd``, ``dtau_du`` of
+        ``hybrid_dynamics``, each ``(..., n, n)``."""
 
     def energy(self, q: _Array, qd: _Array) -> tuple[Any, Any]:
         """``(kinetic, potential)`` in J: floats, or arrays ``(batch,)``."""

@@ -229,3 +229,83 @@ pub fn actuated_forward_parameter_derivatives(
     data.qdd.copy_from_slice(&qdd[..n]);
     Ok(())
 }
+
+/// The partial derivatives of [`actuated_hybrid`] at `(q, qd, u)` (`u`: the actuator effort of
+/// each effort-controlled joint, the prescribed acceleration of each motion-controlled one), in
+/// `out`: `[dqdd_dq, dqdd_dqd, dqdd_du, dtau_dq, dtau_dqd, dtau_du]`, each row-major `nv × nv`
+/// (row: the output of a degree of freedom, column: the variable). For the free joints `f` and
+/// the prescribed `p`, with `A_x` the derivatives of [`actuated_inverse`] at the accelerations
+/// the hybrid dynamics give: `∂q̈_f/∂x = −M_ff⁻¹ A_x,f` (`x` = `q`, `q̇`), `∂q̈_f/∂u_f = M_ff⁻¹`,
+/// `∂q̈_f/∂u_p = −M_ff⁻¹ M_fp`, `∂q̈_p/∂u_p = 1`; `τ_f = u_f`; `∂τ_p = A_x,p + M_pf ∂q̈_f` (and
+/// `+ M_pp` in `u_p`). Coulomb friction's derivative is taken as 0. Allocates its work space.
+pub fn actuated_hybrid_derivatives(
+    model: &Model,
+    data: &mut Data,
+    (q, qd, u): (&[f64], &[f64], &[f64]),
+    out: [&mut [f64]; 6],
+) -> Result<(), DynamicsError> {
+    let n = model.nv();
+    for (name, m) in ["dqdd_dq", "dqdd_dqd", "dqdd_du", "dtau_dq", "dtau_dqd", "dtau_du"].iter().zip(&out) {
+        check_len(name, m, n * n)?;
+    }
+    actuated_hybrid(model, data, q, qd, u)?;
+    let (qdd, tau) = (data.qdd.clone(), data.tau.clone());
+    let [dqdd_dq, dqdd_dqd, dqdd_du, dtau_dq, dtau_dqd, dtau_du] = out;
+    actuated_inverse_derivatives(model, data, (q, qd, &qdd), dtau_dq, dtau_dqd)?;
+    let mass = crate::crba(model, data, q)?.to_vec();
+    let free: Vec<usize> = (0..n).filter(|&k| model.joint_of_dof(k).actuation == Actuation::Effort).collect();
+    let mut factor: Vec<f64> =
+        free.iter().flat_map(|&a| free.iter().map(move |&b| (a, b))).map(|(a, b)| mass[a * n + b]).collect();
+    crate::cholesky_in_place(&mut factor, free.len())?;
+    // The right-hand sides of the free rows, column by column: −A_x,f and the input's columns.
+    let solve = |rhs: &mut dyn FnMut(usize) -> f64, target: &mut [f64]| {
+        let mut column = vec![0.0; free.len()];
+        for (r, &k) in free.iter().enumerate() {
+            column[r] = rhs(k);
+        }
+        crate::cholesky_solve(&factor, free.len(), &mut column);
+        for (r, &k) in free.iter().enumerate() {
+            target[k] = column[r];
+        }
+    };
+    let is_free = |k: usize| model.joint_of_dof(k).actuation == Actuation::Effort;
+    for j in 0..n {
+        let mut col = vec![0.0; n];
+        for (source, target) in [(&*dtau_dq, &mut *dqdd_dq), (&*dtau_dqd, &mut *dqdd_dqd)] {
+            col.fill(0.0);
+            solve(&mut |k| -source[k * n + j], &mut col);
+            for k in 0..n {
+                target[k * n + j] = col[k];
+            }
+        }
+        col.fill(0.0);
+        if is_free(j) {
+            solve(&mut |k| if k == j { 1.0 } else { 0.0 }, &mut col);
+        } else {
+            solve(&mut |k| -mass[k * n + j], &mut col);
+            col[j] = 1.0;
+        }
+        for k in 0..n {
+            dqdd_du[k * n + j] = col[k];
+        }
+    }
+    // τ: the given efforts of the free joints; A_x,p + M_p· ∂q̈/∂x for the prescribed ones.
+    for k in 0..n {
+        for j in 0..n {
+            let coupled =
+                |d: &[f64]| (0..n).filter(|&m| is_free(m)).map(|m| mass[k * n + m] * d[m * n + j]).sum::<f64>();
+            if is_free(k) {
+                dtau_dq[k * n + j] = 0.0;
+                dtau_dqd[k * n + j] = 0.0;
+                dtau_du[k * n + j] = if k == j { 1.0 } else { 0.0 };
+            } else {
+                dtau_dq[k * n + j] += coupled(dqdd_dq);
+                dtau_dqd[k * n + j] += coupled(dqdd_dqd);
+                dtau_du[k * n + j] = coupled(dqdd_du) + if is_free(j) { 0.0 } else { mass[k * n + j] };
+            }
+        }
+    }
+    data.qdd.copy_from_slice(&qdd);
+    data.tau.copy_from_slice(&tau);
+    Ok(())
+}

@@ -62,8 +62,8 @@ mod state;
 pub use aba::{aba, hybrid_dynamics};
 pub use actuated::{
     actuated_forward, actuated_forward_batch, actuated_forward_derivatives, actuated_forward_parameter_derivatives,
-    actuated_hybrid, actuated_inverse, actuated_inverse_derivatives, actuated_inverse_parameter_derivatives,
-    net_efforts,
+    actuated_hybrid, actuated_hybrid_derivatives, actuated_inverse, actuated_inverse_derivatives,
+    actuated_inverse_parameter_derivatives, net_efforts,
 };
 pub use crba::{cholesky_in_place, cholesky_solve, crba};
 pub use data::{BaseMotion, Data};

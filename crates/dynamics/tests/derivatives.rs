@@ -4,7 +4,10 @@
 
 mod common;
 
-use aaria_dynamics::{Data, JointKind, Model, actuated_forward, actuated_forward_derivatives, rnea, rnea_derivatives};
+use aaria_dynamics::{
+    Actuation, Data, JointKind, Model, actuated_forward, actuated_forward_derivatives, actuated_hybrid,
+    actuated_hybrid_derivatives, rnea, rnea_derivatives,
+};
 use common::Rng;
 
 fn chain(seed: u64) -> Model {
@@ -128,6 +131,63 @@ fn forward_dynamics_derivatives_equal_finite_differences() {
             let scale = numeric.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
             for (e, (a, f)) in analytic.iter().zip(&numeric).enumerate() {
                 assert!((a - f).abs() <= 1e-5 * scale, "seed {seed} arg {which} [{}][{}]: {a} vs {f}", e / n, e % n);
+            }
+        }
+    }
+}
+
+/// Central differences of `actuated_hybrid`'s accelerations and efforts in `q`, `qd` or `u`
+/// (`by` 0, 1, 2): `(dqdd, dtau)`, row-major `n × n`.
+fn hybrid_differences(model: &Model, x: [&[f64]; 3], by: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = model.nv();
+    let mut data = Data::new(model);
+    let h = 1e-6;
+    let (mut dqdd, mut dtau) = (vec![0.0; n * n], vec![0.0; n * n]);
+    for j in 0..n {
+        let mut ends = vec![];
+        for sign in [1.0, -1.0] {
+            let mut args = [x[0].to_vec(), x[1].to_vec(), x[2].to_vec()];
+            args[by][j] += sign * h;
+            actuated_hybrid(model, &mut data, &args[0], &args[1], &args[2]).unwrap();
+            ends.push((data.qdd.clone(), data.tau.clone()));
+        }
+        for k in 0..n {
+            dqdd[k * n + j] = (ends[0].0[k] - ends[1].0[k]) / (2.0 * h);
+            dtau[k * n + j] = (ends[0].1[k] - ends[1].1[k]) / (2.0 * h);
+        }
+    }
+    (dqdd, dtau)
+}
+
+#[test]
+fn hybrid_derivatives_equal_finite_differences_with_motion_controlled_joints() {
+    for seed in 0..40 {
+        let mut rng = Rng(seed ^ 0xa1b2);
+        let model = common::chain_with(1 + (seed % 6) as usize, seed, |_, j| {
+            j.damping = rng.uniform(0.0, 1.0);
+            if rng.uniform(0.0, 1.0) < 0.4 {
+                j.actuation = Actuation::Motion;
+            }
+        });
+        let n = model.nv();
+        let mut draw = || (0..n).map(|_| rng.uniform(-1.5, 1.5)).collect::<Vec<f64>>();
+        let (q, qd, u) = (draw(), draw(), draw());
+        let mut out: Vec<Vec<f64>> = (0..6).map(|_| vec![0.0; n * n]).collect();
+        let mut data = Data::new(&model);
+        let [a, b, c, d, e, f] = &mut out[..] else { unreachable!() };
+        actuated_hybrid_derivatives(&model, &mut data, (&q, &qd, &u), [a, b, c, d, e, f]).unwrap();
+        for by in 0..3 {
+            let (dqdd, dtau) = hybrid_differences(&model, [&q, &qd, &u], by);
+            for (name, analytic, numeric) in [("qdd", &out[by], &dqdd), ("tau", &out[3 + by], &dtau)] {
+                let scale = numeric.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+                for (i, (x, y)) in analytic.iter().zip(numeric).enumerate() {
+                    assert!(
+                        (x - y).abs() <= 1e-6 * scale,
+                        "seed {seed} d{name}/d{by}[{}][{}]: {x} vs {y}",
+                        i / n,
+                        i % n
+                    );
+                }
             }
         }
     }

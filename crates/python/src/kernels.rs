@@ -127,6 +127,21 @@ fn parameter_columns(
     derivatives(dp, db)
 }
 
+/// `[∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂u, ∂τ/∂q, ∂τ/∂q̇, ∂τ/∂u]` of the actuated hybrid dynamics, `6 × n × n`
+/// per row.
+pub(crate) fn hybrid_derivatives_kernel(
+    model: &Model,
+    data: &mut Data,
+    args: &[&[f64]],
+    out: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let size = out.len() / 6;
+    let mut blocks = out.chunks_exact_mut(size.max(1));
+    let mut next = || blocks.next().unwrap_or_default();
+    let blocks = [next(), next(), next(), next(), next(), next()];
+    aaria_dynamics::actuated_hybrid_derivatives(model, data, (args[0], args[1], args[2]), blocks)
+}
+
 pub(crate) fn regressor_kernel(
     model: &Model,
     data: &mut Data,

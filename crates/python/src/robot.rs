@@ -6,8 +6,8 @@ use crate::errors::{classes, py_err};
 use crate::guard::{abandonable, interruptible_if};
 use crate::kernels::{
     crba_kernel, energy_kernel, fd_derivatives_kernel, fd_kernel, fd_parameter_kernel, fk_kernel,
-    forward_dynamics_lanes, hybrid_kernel, id_derivatives_kernel, id_kernel, id_parameter_kernel, regressor_kernel,
-    tool_kernel,
+    forward_dynamics_lanes, hybrid_derivatives_kernel, hybrid_kernel, id_derivatives_kernel, id_kernel,
+    id_parameter_kernel, regressor_kernel, tool_kernel,
 };
 use aaria_dynamics::{Data, Model};
 use aaria_robot::{RobotDescription, sample_robot};
@@ -250,6 +250,26 @@ impl PyRobot {
         let both = self.run(py, &[&q, &qd, &u], &[2, n], hybrid_kernel)?;
         let (all, both) = (PySlice::full(py), both.into_any());
         Ok((both.get_item((py.Ellipsis(), 0, &all))?, both.get_item((py.Ellipsis(), 1, &all))?))
+    }
+
+    /// The analytic partial derivatives of `hybrid_dynamics` at `(q, qd, u)` (damping included,
+    /// Coulomb friction's taken as 0): a dict of `dqdd_dq`, `dqdd_dqd`, `dqdd_du`, `dtau_dq`,
+    /// `dtau_dqd`, `dtau_du`, each `(..., n, n)` (row: a joint's acceleration or actuator effort,
+    /// column: the variable; `u` the effort of torque-controlled joints and the acceleration of
+    /// motion-controlled ones).
+    fn hybrid_dynamics_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.model.nv();
+        let [q, qd, u] = inputs(py, n, [(q, "q"), (qd, "qd"), (u, "u")])?;
+        let names = ["dqdd_dq", "dqdd_dqd", "dqdd_du", "dtau_dq", "dtau_dqd", "dtau_du"];
+        let shape = [n, n];
+        let blocks: Vec<(&str, &[usize])> = names.iter().map(|&name| (name, &shape[..])).collect();
+        self.run_blocks(py, &[&q, &qd, &u], &blocks, hybrid_derivatives_kernel)
     }
 
     /// Mechanical energy at `(q, qd)`: `(kinetic, potential)` in J, potential zero at the base
