@@ -4,7 +4,9 @@ finite differences and least squares on differentiated signals, on random `aaria
 Each robot (kinematics and link sections known: the link densities, payload mass and joint
 damping unknown, started at the middle of the spec's ranges) is driven for `--steps` control
 steps of 10 ms by random efforts (uniform in ±3, a new one every 100 ms); its joint positions are read by 16-bit
-encoders (2π/65 536 rad, 1/65 536 of the prismatic range). Methods, on the same record:
+encoders (2π/65 536 rad, 1/65 536 of the prismatic range) and, with `--torque-noise σ`, the
+efforts by a torque sensor with white noise σ (the fits see the measured efforts; the robot
+moved under the true ones). Methods, on the same record:
 
 - least squares on the regressor (`aaria.identify.geometric_least_squares`) with velocities and
   accelerations by Savitzky–Golay differentiation of the positions (scipy, 7 samples, cubic)
@@ -15,7 +17,7 @@ encoders (2π/65 536 rad, 1/65 536 of the prismatic range). Methods, on the same
 Prints one markdown row per method: mean relative error of the densities, payload error (kg),
 mean damping error (N·m·s/rad or N·s/m), solver evaluations, wall time.
 
-Run: python examples/output_error_id.py [--robots 3] [--steps 400] [--window 20]
+Run: python examples/output_error_id.py [--robots 3] [--steps 400] [--window 20] [--torque-noise 0.5]
 """
 
 from __future__ import annotations
@@ -33,8 +35,9 @@ import aaria.identify
 DT, SUBSTEPS, HOLD = 1e-3, 10, 10
 
 
-def record(seed: int, steps: int) -> tuple[dict, np.ndarray, np.ndarray]:
-    """A random aaria-v0 robot, its encoder positions ``(steps + 1, n)`` and held efforts ``(steps, n)``."""
+def record(seed: int, steps: int, torque_noise: float = 0.0) -> tuple[dict, np.ndarray, np.ndarray]:
+    """A random aaria-v0 robot, its encoder positions ``(steps + 1, n)`` and the held efforts
+    ``(steps, n)`` as a torque sensor with white noise of `torque_noise` (N·m or N) reads them."""
     robot = aaria.Robot.sample("aaria-v0", seed=seed)
     truth = json.loads(robot.to_json())
     # A new random effort every HOLD steps (100 ms): an excitation a differentiating filter can follow.
@@ -42,7 +45,8 @@ def record(seed: int, steps: int) -> tuple[dict, np.ndarray, np.ndarray]:
     q = robot.simulate(np.zeros(robot.dof), np.zeros(robot.dof), tau, steps, dt=DT, substeps=SUBSTEPS)["q"]
     span = np.array([2 * np.pi if j["type"] == "revolute" else 0.6 for j in truth["joints"]])
     resolution = span / 65_536
-    return truth, np.round(q / resolution) * resolution, tau
+    measured = tau + np.random.default_rng(10_000 + seed).normal(0.0, torque_noise, tau.shape)
+    return truth, np.round(q / resolution) * resolution, measured
 
 
 def start_of(truth: dict) -> dict:
@@ -88,11 +92,12 @@ def main() -> None:
     parser.add_argument("--robots", type=int, default=3, help="robots (aaria-v0 seeds 0, 1, ...)")
     parser.add_argument("--steps", type=int, default=400, help="control steps of 10 ms per record")
     parser.add_argument("--window", type=int, default=20, help="steps per output-error window")
+    parser.add_argument("--torque-noise", type=float, default=0.0, help="white noise of the measured efforts, N·m or N (1σ)")
     args = parser.parse_args()
     print("| robot | method | density error | payload error (kg) | damping error | evaluations (misfit / Jacobian) | time |")
     print("|---|---|---|---|---|---|---|")
     for seed in range(args.robots):
-        truth, q, tau = record(seed, args.steps)
+        truth, q, tau = record(seed, args.steps, args.torque_noise)
         start = start_of(truth)
         name = f"seed {seed} ({aaria.Robot.from_json(truth)!r})"
         t = time.perf_counter()
