@@ -116,7 +116,8 @@ pub fn actuated_forward_batch(
 /// The partial derivatives of [`actuated_inverse`] at `(q, qd, qdd)`: those of
 /// [`crate::rnea_derivatives`] with the viscous damping on the diagonal of `dtau_dqd` (Coulomb
 /// friction `friction·sign(q̇)` is flat off `q̇ = 0` and jumps at it: its derivative is taken as
-/// 0 everywhere). Row-major `nv × nv` each (row: the effort; column: the variable).
+/// 0 everywhere). Row-major `nv × nv` each (row: the effort; column: the variable). Leaves the
+/// mass matrix (`∂τ/∂q̈`) in `data.mass_matrix`.
 pub fn actuated_inverse_derivatives(
     model: &Model,
     data: &mut Data,
@@ -150,8 +151,8 @@ pub fn actuated_forward_derivatives(
     check_len("dqdd_deffort", dqdd_deffort, n * n)?;
     let mut qdd = [0.0; MAX_BODIES];
     qdd[..n].copy_from_slice(actuated_forward(model, data, q, qd, effort)?);
+    // The inverse derivatives leave the mass matrix in data.mass_matrix.
     actuated_inverse_derivatives(model, data, (q, qd, &qdd[..n]), dqdd_dq, dqdd_dqd)?;
-    crate::crba(model, data, q)?;
     crate::cholesky_in_place(&mut data.mass_matrix, n)?;
     // Column j of each: M⁻¹ times −∂τ/∂q_j, −∂τ/∂q̇_j and the unit vector e_j.
     dqdd_deffort.fill(0.0);
@@ -252,7 +253,7 @@ pub fn actuated_hybrid_derivatives(
     let (qdd, tau) = (data.qdd.clone(), data.tau.clone());
     let [dqdd_dq, dqdd_dqd, dqdd_du, dtau_dq, dtau_dqd, dtau_du] = out;
     actuated_inverse_derivatives(model, data, (q, qd, &qdd), dtau_dq, dtau_dqd)?;
-    let mass = crate::crba(model, data, q)?.to_vec();
+    let mass = data.mass_matrix.clone();
     let free: Vec<usize> = (0..n).filter(|&k| model.joint_of_dof(k).actuation == Actuation::Effort).collect();
     let mut factor: Vec<f64> =
         free.iter().flat_map(|&a| free.iter().map(move |&b| (a, b))).map(|(a, b)| mass[a * n + b]).collect();

@@ -24,13 +24,16 @@ use crate::error::{DynamicsError, check_len};
 use crate::inertia::SymMat6;
 use crate::model::{JointKind, MAX_BODIES, Model};
 use crate::rnea::rnea;
-use crate::spatial::{Force, Motion, skew};
+use crate::spatial::{Force, Motion};
+use glam::{DMat3, DVec3};
 
 /// The partial derivatives of [`rnea`] at `(q, qd, qdd)` (base motion and gravity as `rnea` has
 /// them; passive forces not included): `dtau_dq` and `dtau_dqd`, each row-major `nv × nv` (row:
 /// the effort, N·m or N; column: the variable, per rad or m, and per rad/s or m/s). Leaves
-/// `rnea`'s results (`data.tau`, velocities, accelerations, subtree forces) in `data`; the
-/// articulated-body work arrays of `data` are overwritten.
+/// `rnea`'s results (`data.tau`, velocities, accelerations, subtree forces) in `data`, and the
+/// mass matrix (`∂τ/∂q̈`, as [`crate::crba`] gives it) in `data.mass_matrix`, from the same
+/// composite inertias (`M_ij = S_i · I_c,j S_j` for `i` at or above `j`); the articulated-body
+/// work arrays of `data` are overwritten.
 pub fn rnea_derivatives(
     model: &Model,
     data: &mut Data,
@@ -52,6 +55,9 @@ pub fn rnea_derivatives(
             let bj = model.dof_body[j];
             let (dq, dqd) = if ancestors[bj] & (1 << bi) != 0 {
                 // i at or above j: the whole change of j's subtree force.
+                let m = s_i.dot(joints.kappa[j]);
+                data.mass_matrix[i * n + j] = m;
+                data.mass_matrix[j * n + i] = m;
                 (s_i.dot(joints.phi[j]), s_i.dot(joints.psi[j]))
             } else if ancestors[bi] & (1 << bj) != 0 {
                 // i below j: its own subtree's change, its axis turning with it.
@@ -61,6 +67,8 @@ pub fn rnea_derivatives(
                     -s_j.dot(joints.rho[i] + joints.w[i]) - 2.0 * u.dot(joints.kappa[i]),
                 )
             } else {
+                // Neither above the other (branches of a tree): no coupling at all.
+                data.mass_matrix[i * n + j] = 0.0;
                 (0.0, 0.0)
             };
             dtau_dq[i * n + j] = dq;
@@ -111,10 +119,25 @@ fn composites(model: &Model, data: &mut Data, variation: &mut [SymMat6; MAX_BODI
 /// `I [v×] + [v×]ᵀ I` for a spatial inertia `I` (blocks `A`, `B`, `C`) and motion `v = (ω, v)`:
 /// `[[Aω̂ − ω̂A + Bv̂ − v̂Bᵀ, Bω̂ − ω̂B − v̂C], [·, Cω̂ − ω̂C]]`.
 fn velocity_variation(i: &SymMat6, v: Motion) -> SymMat6 {
-    let (w, l) = (skew(v.ang), skew(v.lin));
+    let (w, l) = (v.ang, v.lin);
     let (a, b, c) = (i.aa, i.al, i.ll);
-    let bl = b * l;
-    SymMat6 { aa: a * w - w * a + bl + bl.transpose(), al: b * w - w * b - l * c, ll: c * w - w * c }
+    // A symmetric: ω̂A = −(Aω̂)ᵀ, so Aω̂ − ω̂A = Aω̂ + (Aω̂)ᵀ; likewise for C and for Bv̂ − v̂Bᵀ.
+    let (aw, bl, cw) = (times_skew(a, w), times_skew(b, l), times_skew(c, w));
+    let al = times_skew(b, w) - skew_times(w, b) - skew_times(l, c);
+    SymMat6 { aa: aw + aw.transpose() + bl + bl.transpose(), al, ll: cw + cw.transpose() }
+}
+
+/// `m · [v×]`: row `r` of the product is row `r` of `m` crossed with `v`.
+#[inline]
+fn times_skew(m: DMat3, v: DVec3) -> DMat3 {
+    let t = m.transpose();
+    DMat3::from_cols(t.x_axis.cross(v), t.y_axis.cross(v), t.z_axis.cross(v)).transpose()
+}
+
+/// `[v×] · m`: column `c` of the product is `v` crossed with column `c` of `m`.
+#[inline]
+fn skew_times(v: DVec3, m: DMat3) -> DMat3 {
+    DMat3::from_cols(v.cross(m.x_axis), v.cross(m.y_axis), v.cross(m.z_axis))
 }
 
 /// The per-joint vectors of the derivatives (indexed by degree of freedom; see the module

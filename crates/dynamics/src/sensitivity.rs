@@ -24,7 +24,7 @@ use crate::integrate::{Integrator, StepOptions, end_step, finish_substep, prepar
 use crate::integrate::{NoDrive, State, evaluate_state, set_effort};
 use crate::model::{Actuation, JointKind, Model};
 use crate::rollout::Trajectory;
-use crate::{cholesky_in_place, cholesky_solve, crba, regressor, rnea_derivatives};
+use crate::{cholesky_in_place, cholesky_solve, regressor, rnea_derivatives};
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -302,8 +302,8 @@ fn stage_tangents(
             work.dr_dqd[k * n + k] += j.damping;
         }
     }
+    // rnea_derivatives left the mass matrix in data.mass_matrix; the regressor does not touch it.
     regressor(model, data, &work.q, &work.qd, &work.qdd)?;
-    crba(model, data, &work.q)?;
     for k in 0..n {
         data.mass_matrix[k * n + k] += work.armature[k];
     }

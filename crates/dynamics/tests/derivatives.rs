@@ -65,6 +65,11 @@ fn derivatives_equal_finite_differences_of_rnea() {
                 assert!((a - f).abs() <= 1e-6 * scale, "seed {seed} {name}[{}][{}]: {a} vs {f}", e / n, e % n);
             }
         }
+        let mass = data.mass_matrix.clone();
+        let crba = aaria_dynamics::crba(&model, &mut Data::new(&model), &q).unwrap().to_vec();
+        for (a, b) in mass.iter().zip(&crba) {
+            assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "seed {seed}: the mass matrix left in data is crba's");
+        }
         let tau = rnea(&model, &mut data, &q, &qd, &qdd).unwrap().to_vec();
         assert_eq!(data.tau, tau, "rnea's results stay in data");
     }

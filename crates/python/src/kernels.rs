@@ -75,7 +75,7 @@ pub(crate) fn id_derivatives_kernel(
     let (dq, rest) = out.split_at_mut(size);
     let (dqd, mass) = rest.split_at_mut(size);
     aaria_dynamics::actuated_inverse_derivatives(model, data, (args[0], args[1], args[2]), dq, dqd)?;
-    mass.copy_from_slice(aaria_dynamics::crba(model, data, args[0])?);
+    mass.copy_from_slice(&data.mass_matrix);
     Ok(())
 }
 
