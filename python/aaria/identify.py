@@ -352,55 +352,71 @@ def output_error_fit(
 
     if jacobian not in ("analytic", "finite-differences"):
         raise ArgumentError(f"jacobian: expected 'analytic' or 'finite-differences', got {jacobian!r}")
-    q_, tau_ = np.asarray(q, np.float64), np.asarray(tau, np.float64)
-    if q_.ndim != 2 or tau_.shape != (len(q_) - 1, q_.shape[1]) or window < 1:
-        raise ArgumentError(f"q (T + 1, n) and tau (T, n) with window >= 1; got {q_.shape}, {tau_.shape}, {window}")
-    n = q_.shape[1]
-    starts = list(range(0, len(tau_) - window + 1, window))
-    if not starts:
-        raise ArgumentError(f"window: {window} steps is longer than the record ({len(tau_)})")
-    unit, payload = geometric_columns(description)
-    dpi = np.concatenate([unit.T, payload[:, None]], axis=1)  # (p, n + 1): per density, per kg of payload
-    h = dt * substeps
-    velocities = np.array([(q_[min(s + 1, len(q_) - 1)] - q_[max(s - 1, 0)]) / (h * (min(s + 1, len(q_) - 1) - max(s - 1, 0))) for s in starts])
-    theta0 = np.array(
-        [j["link"]["density"] for j in description["joints"]]
-        + [description.get("payload", {}).get("mass", 0.0)]
-        + [j.get("damping", 0.0) for j in description["joints"]]
-    )
-    x0 = np.concatenate([theta0, velocities.ravel()])
+    problem = _Shooting(description, np.asarray(q, np.float64), np.asarray(tau, np.float64), window, (dt, substeps, integrator))
+    x0, n = problem.start(), problem.n
+    # Densities above a hundredth of their start (a massless link is singular), the rest free of sign limits.
+    low = np.concatenate([0.01 * x0[:n], np.zeros(n + 1), np.full(len(x0) - 2 * n - 1, -np.inf)])
+    fit = least_squares(problem.misfit, x0, jac=problem.jacobian if jacobian == "analytic" else "2-point", bounds=(low, np.inf), x_scale="jac", method="trf")
+    fitted = json.loads(_geometric_robot(description, fit.x[: 2 * n + 1]).to_json())
+    residual = float(np.sqrt(np.mean(fit.fun[problem.used] ** 2)))
+    return OutputErrorFit(fitted, residual, int(fit.nfev), int(fit.njev or 0))
 
-    def simulate(x: F64, sensitivities: bool) -> list[dict[str, Any]]:
-        robot = _geometric_robot(description, x[: 2 * n + 1])
+
+class _Shooting:
+    """The multiple-shooting problem of :func:`output_error_fit`: unknowns ``x`` = the link
+    densities, the payload mass, the damping (``2n + 1``) and each window's initial velocity."""
+
+    def __init__(self, description: dict[str, Any], q: F64, tau: F64, window: int, stepping: tuple[float, int, str]) -> None:
+        if q.ndim != 2 or tau.shape != (len(q) - 1, q.shape[1]) or window < 1:
+            raise ArgumentError(f"q (T + 1, n) and tau (T, n) with window >= 1; got {q.shape}, {tau.shape}, {window}")
+        self.description, self.q, self.tau, self.window, self.stepping = description, q, tau, window, stepping
+        self.n = q.shape[1]
+        self.starts = list(range(0, len(tau) - window + 1, window))
+        if not self.starts:
+            raise ArgumentError(f"window: {window} steps is longer than the record ({len(tau)})")
+        unit, payload = geometric_columns(description)
+        self.dpi = np.concatenate([unit.T, payload[:, None]], axis=1)  # (p, n + 1): per density, per kg of payload
+        # The equations used: those before a limit acted in their window, at the start values.
+        first = self.simulate(self.start(), True)
+        self.used = np.concatenate([~np.logical_or.accumulate(out["events"][1:])[:, None].repeat(self.n, 1) for out in first]).ravel()
+
+    def start(self) -> F64:
+        """The description's values and each window's velocity by central differences."""
+        joints, (dt, substeps, _) = self.description["joints"], self.stepping
+        last = len(self.q) - 1
+        velocities = [(self.q[min(s + 1, last)] - self.q[max(s - 1, 0)]) / (dt * substeps * (min(s + 1, last) - max(s - 1, 0))) for s in self.starts]
+        theta = [j["link"]["density"] for j in joints] + [self.description.get("payload", {}).get("mass", 0.0)] + [j.get("damping", 0.0) for j in joints]
+        return np.concatenate([theta, np.ravel(velocities)])
+
+    def simulate(self, x: F64, sensitivities: bool) -> list[dict[str, Any]]:
+        """Each window simulated from its measured first position at the values `x`."""
+        robot = _geometric_robot(self.description, x[: 2 * self.n + 1])
         run = robot.simulate_sensitivities if sensitivities else robot.simulate
-        v0 = x[2 * n + 1 :].reshape(len(starts), n)
-        return [run(q_[s], v0[w], tau_[s : s + window], window, dt=dt, substeps=substeps, integrator=integrator) for w, s in enumerate(starts)]
+        v0 = x[2 * self.n + 1 :].reshape(len(self.starts), self.n)
+        dt, substeps, integrator = self.stepping
+        return [
+            run(self.q[s], v0[w], self.tau[s : s + self.window], self.window, dt=dt, substeps=substeps, integrator=integrator)
+            for w, s in enumerate(self.starts)
+        ]
 
-    first = simulate(x0, True)
-    used = np.concatenate([~np.logical_or.accumulate(out["events"][1:])[:, None].repeat(n, 1) for out in first]).ravel()
-
-    def misfit(x: F64) -> F64:
+    def misfit(self, x: F64) -> F64:
+        """Simulated minus measured positions over the windows, 0 in the equations left out."""
         try:
-            rows = [out["q"][1:] - q_[s + 1 : s + window + 1] for out, s in zip(simulate(x, False), starts)]
+            rows = [out["q"][1:] - self.q[s + 1 : s + self.window + 1] for out, s in zip(self.simulate(x, False), self.starts)]
         except (SimulationDiverged, SingularError):
             # A trial point whose robot cannot be simulated: a misfit the solver rejects, so it
             # shrinks its step (1 rad or m in every equation, far above any fitted misfit).
-            return np.where(used, 1.0, 0.0)
-        return np.where(used, np.concatenate(rows).ravel(), 0.0)
+            return np.where(self.used, 1.0, 0.0)
+        return np.where(self.used, np.concatenate(rows).ravel(), 0.0)
 
-    def derivative(x: F64) -> F64:
-        jac = np.zeros((len(starts) * window * n, len(x)))
-        for w, out in enumerate(simulate(x, True)):
-            rows = slice(w * window * n, (w + 1) * window * n)
-            dq = out["dparameters"][1:, :n] @ dpi  # (window, n, n + 1)
-            jac[rows, : n + 1] = dq.reshape(-1, n + 1)
+    def jacobian(self, x: F64) -> F64:
+        """The misfit's Jacobian from the windows' sensitivities (densities and payload through
+        the standard parameters they set, damping, each window's initial velocity)."""
+        n, w_rows = self.n, self.window * self.n
+        jac = np.zeros((len(self.starts) * w_rows, len(x)))
+        for w, out in enumerate(self.simulate(x, True)):
+            rows = slice(w * w_rows, (w + 1) * w_rows)
+            jac[rows, : n + 1] = (out["dparameters"][1:, :n] @ self.dpi).reshape(-1, n + 1)
             jac[rows, n + 1 : 2 * n + 1] = out["ddamping"][1:, :n].reshape(-1, n)
             jac[rows, 2 * n + 1 + w * n : 2 * n + 1 + (w + 1) * n] = out["dqd0"][1:, :n].reshape(-1, n)
-        return jac * used[:, None]
-
-    # Densities above a hundredth of their start (a massless link is singular), the rest free of sign limits.
-    low = np.concatenate([0.01 * theta0[:n], np.zeros(n + 1), np.full(len(x0) - 2 * n - 1, -np.inf)])
-    fit = least_squares(misfit, x0, jac=derivative if jacobian == "analytic" else "2-point", bounds=(low, np.inf), x_scale="jac", method="trf")
-    fitted = json.loads(_geometric_robot(description, fit.x[: 2 * n + 1]).to_json())
-    residual = float(np.sqrt(np.mean(fit.fun[used] ** 2)))
-    return OutputErrorFit(fitted, residual, int(fit.nfev), int(fit.njev or 0))
+        return jac * self.used[:, None]

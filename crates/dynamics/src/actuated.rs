@@ -252,61 +252,85 @@ pub fn actuated_hybrid_derivatives(
     actuated_hybrid(model, data, q, qd, u)?;
     let (qdd, tau) = (data.qdd.clone(), data.tau.clone());
     let [dqdd_dq, dqdd_dqd, dqdd_du, dtau_dq, dtau_dqd, dtau_du] = out;
+    // A_q and A_qd into the efforts' blocks; the mass matrix is left in data.mass_matrix.
     actuated_inverse_derivatives(model, data, (q, qd, &qdd), dtau_dq, dtau_dqd)?;
-    let mass = data.mass_matrix.clone();
-    let free: Vec<usize> = (0..n).filter(|&k| model.joint_of_dof(k).actuation == Actuation::Effort).collect();
-    let mut factor: Vec<f64> =
-        free.iter().flat_map(|&a| free.iter().map(move |&b| (a, b))).map(|(a, b)| mass[a * n + b]).collect();
-    crate::cholesky_in_place(&mut factor, free.len())?;
-    // The right-hand sides of the free rows, column by column: −A_x,f and the input's columns.
-    let solve = |rhs: &mut dyn FnMut(usize) -> f64, target: &mut [f64]| {
-        let mut column = vec![0.0; free.len()];
-        for (r, &k) in free.iter().enumerate() {
-            column[r] = rhs(k);
-        }
-        crate::cholesky_solve(&factor, free.len(), &mut column);
-        for (r, &k) in free.iter().enumerate() {
-            target[k] = column[r];
-        }
-    };
-    let is_free = |k: usize| model.joint_of_dof(k).actuation == Actuation::Effort;
-    for j in 0..n {
-        let mut col = vec![0.0; n];
-        for (source, target) in [(&*dtau_dq, &mut *dqdd_dq), (&*dtau_dqd, &mut *dqdd_dqd)] {
-            col.fill(0.0);
-            solve(&mut |k| -source[k * n + j], &mut col);
-            for k in 0..n {
-                target[k * n + j] = col[k];
-            }
-        }
-        col.fill(0.0);
-        if is_free(j) {
-            solve(&mut |k| if k == j { 1.0 } else { 0.0 }, &mut col);
-        } else {
-            solve(&mut |k| -mass[k * n + j], &mut col);
-            col[j] = 1.0;
-        }
-        for k in 0..n {
-            dqdd_du[k * n + j] = col[k];
-        }
-    }
-    // τ: the given efforts of the free joints; A_x,p + M_p· ∂q̈/∂x for the prescribed ones.
-    for k in 0..n {
-        for j in 0..n {
-            let coupled =
-                |d: &[f64]| (0..n).filter(|&m| is_free(m)).map(|m| mass[k * n + m] * d[m * n + j]).sum::<f64>();
-            if is_free(k) {
-                dtau_dq[k * n + j] = 0.0;
-                dtau_dqd[k * n + j] = 0.0;
-                dtau_du[k * n + j] = if k == j { 1.0 } else { 0.0 };
-            } else {
-                dtau_dq[k * n + j] += coupled(dqdd_dq);
-                dtau_dqd[k * n + j] += coupled(dqdd_dqd);
-                dtau_du[k * n + j] = coupled(dqdd_du) + if is_free(j) { 0.0 } else { mass[k * n + j] };
-            }
-        }
-    }
+    let free = FreeBlock::new(model, data.mass_matrix.clone())?;
+    free.accelerations([&*dtau_dq, &*dtau_dqd], [dqdd_dq, dqdd_dqd, dqdd_du]);
+    free.efforts([&*dqdd_dq, &*dqdd_dqd, &*dqdd_du], [dtau_dq, dtau_dqd, dtau_du]);
     data.qdd.copy_from_slice(&qdd);
     data.tau.copy_from_slice(&tau);
     Ok(())
+}
+
+/// The free (effort-controlled) degrees of freedom of a hybrid-dynamics call, the mass matrix
+/// and the Cholesky factor of its free block `M_ff`.
+struct FreeBlock {
+    n: usize,
+    free: Vec<bool>,
+    index: Vec<usize>,
+    mass: Vec<f64>,
+    factor: Vec<f64>,
+}
+
+impl FreeBlock {
+    fn new(model: &Model, mass: Vec<f64>) -> Result<Self, DynamicsError> {
+        let n = model.nv();
+        let free: Vec<bool> = (0..n).map(|k| model.joint_of_dof(k).actuation == Actuation::Effort).collect();
+        let index: Vec<usize> = (0..n).filter(|&k| free[k]).collect();
+        let mut factor: Vec<f64> =
+            index.iter().flat_map(|&a| index.iter().map(move |&b| (a, b))).map(|(a, b)| mass[a * n + b]).collect();
+        crate::cholesky_in_place(&mut factor, index.len())?;
+        Ok(Self { n, free, index, mass, factor })
+    }
+
+    /// `column[f] = M_ff⁻¹ rhs(f)` on the free dofs; the others left as they are.
+    fn solve(&self, rhs: impl Fn(usize) -> f64, column: &mut [f64]) {
+        let mut free_part: Vec<f64> = self.index.iter().map(|&k| rhs(k)).collect();
+        crate::cholesky_solve(&self.factor, self.index.len(), &mut free_part);
+        for (&k, v) in self.index.iter().zip(free_part) {
+            column[k] = v;
+        }
+    }
+
+    /// The accelerations' derivatives from `A_q`, `A_qd`: free rows `−M_ff⁻¹ A_x,f`, and in `u`
+    /// `M_ff⁻¹` (free columns) or `−M_ff⁻¹ M_fp` with 1 at the prescribed dof (prescribed ones).
+    fn accelerations(&self, [a_q, a_qd]: [&[f64]; 2], [dq, dqd, du]: [&mut [f64]; 3]) {
+        let n = self.n;
+        let mut column = vec![0.0; n];
+        for j in 0..n {
+            for (source, target) in [(a_q, &mut *dq), (a_qd, &mut *dqd)] {
+                column.fill(0.0);
+                self.solve(|k| -source[k * n + j], &mut column);
+                (0..n).for_each(|k| target[k * n + j] = column[k]);
+            }
+            column.fill(0.0);
+            if self.free[j] {
+                self.solve(|k| f64::from(u8::from(k == j)), &mut column);
+            } else {
+                self.solve(|k| -self.mass[k * n + j], &mut column);
+                column[j] = 1.0;
+            }
+            (0..n).for_each(|k| du[k * n + j] = column[k]);
+        }
+    }
+
+    /// The efforts' derivatives: the given efforts of the free joints (identity in `u`), and for
+    /// the prescribed ones `A_x,p + M_pf ∂q̈_f/∂x` (`+ M_pp` in `u_p`), `A_x` already in `dq`, `dqd`.
+    fn efforts(&self, [qdd_q, qdd_qd, qdd_u]: [&[f64]; 3], [dq, dqd, du]: [&mut [f64]; 3]) {
+        let n = self.n;
+        for k in 0..n {
+            for j in 0..n {
+                let coupled = |d: &[f64]| self.index.iter().map(|&m| self.mass[k * n + m] * d[m * n + j]).sum::<f64>();
+                if self.free[k] {
+                    dq[k * n + j] = 0.0;
+                    dqd[k * n + j] = 0.0;
+                    du[k * n + j] = f64::from(u8::from(k == j));
+                } else {
+                    dq[k * n + j] += coupled(qdd_q);
+                    dqd[k * n + j] += coupled(qdd_qd);
+                    du[k * n + j] = coupled(qdd_u) + if self.free[j] { 0.0 } else { self.mass[k * n + j] };
+                }
+            }
+        }
+    }
 }
