@@ -159,20 +159,27 @@ pub fn actuated_forward_derivatives(
     for j in 0..n {
         dqdd_deffort[j * n + j] = 1.0;
     }
-    let mut column = [0.0; MAX_BODIES];
     for (target, sign) in [(dqdd_dq, -1.0), (dqdd_dqd, -1.0), (dqdd_deffort, 1.0)] {
-        for j in 0..n {
-            for k in 0..n {
-                column[k] = sign * target[k * n + j];
-            }
-            crate::cholesky_solve(&data.mass_matrix, n, &mut column[..n]);
-            for k in 0..n {
-                target[k * n + j] = column[k];
-            }
-        }
+        solve_columns(&data.mass_matrix, n, target, sign);
     }
     data.qdd.copy_from_slice(&qdd[..n]);
     Ok(())
+}
+
+/// Replaces every column `x` of `target` (row-major, `n` rows) with `M⁻¹·(sign·x)`, `factor`
+/// the Cholesky factor of `M` (`n × n`).
+fn solve_columns(factor: &[f64], n: usize, target: &mut [f64], sign: f64) {
+    let width = target.len() / n.max(1);
+    let mut column = [0.0; MAX_BODIES];
+    for j in 0..width {
+        for k in 0..n {
+            column[k] = sign * target[k * width + j];
+        }
+        crate::cholesky_solve(factor, n, &mut column[..n]);
+        for k in 0..n {
+            target[k * width + j] = column[k];
+        }
+    }
 }
 
 /// The derivatives of [`actuated_inverse`] at `(q, qd, qdd)` with respect to the standard
@@ -214,18 +221,8 @@ pub fn actuated_forward_parameter_derivatives(
     actuated_inverse_parameter_derivatives(model, data, (q, qd, &qdd[..n]), dqdd_dparameters, dqdd_ddamping)?;
     crate::crba(model, data, q)?;
     crate::cholesky_in_place(&mut data.mass_matrix, n)?;
-    let mut column = [0.0; MAX_BODIES];
     for target in [dqdd_dparameters, dqdd_ddamping] {
-        let width = target.len() / n.max(1);
-        for j in 0..width {
-            for k in 0..n {
-                column[k] = -target[k * width + j];
-            }
-            crate::cholesky_solve(&data.mass_matrix, n, &mut column[..n]);
-            for k in 0..n {
-                target[k * width + j] = column[k];
-            }
-        }
+        solve_columns(&data.mass_matrix, n, target, -1.0);
     }
     data.qdd.copy_from_slice(&qdd[..n]);
     Ok(())
@@ -285,9 +282,13 @@ impl FreeBlock {
 
     /// `column[f] = M_ff⁻¹ rhs(f)` on the free dofs; the others left as they are.
     fn solve(&self, rhs: impl Fn(usize) -> f64, column: &mut [f64]) {
-        let mut free_part: Vec<f64> = self.index.iter().map(|&k| rhs(k)).collect();
-        crate::cholesky_solve(&self.factor, self.index.len(), &mut free_part);
-        for (&k, v) in self.index.iter().zip(free_part) {
+        let mut free_part = [0.0; MAX_BODIES];
+        let free_part = &mut free_part[..self.index.len()];
+        for (x, &k) in free_part.iter_mut().zip(&self.index) {
+            *x = rhs(k);
+        }
+        crate::cholesky_solve(&self.factor, self.index.len(), free_part);
+        for (&k, &v) in self.index.iter().zip(free_part.iter()) {
             column[k] = v;
         }
     }

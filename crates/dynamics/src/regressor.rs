@@ -57,12 +57,14 @@ pub fn regressor<'a>(
     placements(model, data, q);
     let a0 = base_acceleration_with_gravity(model, data);
     motion_pass(model, data, qd, qdd, a0);
-    fill_regressor(model, data);
+    regressor_from_motion(model, data);
     Ok(&data.regressor)
 }
 
-/// Body force per unit parameter, projected on every joint between the body and the base.
-fn fill_regressor(model: &Model, data: &mut Data) {
+/// The regressor into `data.regressor` from the placements, velocities and accelerations
+/// already in `data` (as [`crate::rnea`] leaves them, gravity in the accelerations): body force
+/// per unit parameter, projected on every joint between the body and the base.
+pub(crate) fn regressor_from_motion(model: &Model, data: &mut Data) {
     let cols = PARAMS_PER_BODY * model.n_bodies();
     // Sized at the first call (most work spaces never hold a regressor), reused after.
     data.regressor.resize(model.nv() * cols, 0.0);

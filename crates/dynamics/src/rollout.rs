@@ -76,20 +76,12 @@ pub fn rollout_until(
     opts: &StepOptions,
     stop: &AtomicBool,
 ) -> Result<Trajectory, DynamicsError> {
+    let rows = check_rollout(model, (q0, qd0), effort, per_step, steps)?;
     let n = model.nv();
-    check_len("q0", q0, n)?;
-    check_len("qd0", qd0, n)?;
-    let rows = steps.checked_add(1).ok_or(DynamicsError::BadOption("steps: too many"))?;
-    if per_step && steps == 0 {
-        return Err(DynamicsError::BadOption("tau: per-step efforts need steps >= 1"));
-    }
-    check_len("tau", effort, if per_step { steps.saturating_mul(n) } else { n })?;
     let mut traj = Trajectory::with_rows(rows, n)?;
     let mut data = Data::new(model);
-    let mut state = State { t: 0.0, q: q0.to_vec(), qd: qd0.to_vec() };
-    let effort_of = |k: usize| if per_step { &effort[k * n..(k + 1) * n] } else { effort };
-    set_effort(model, &mut data, effort_of(0))?;
-    evaluate_state(model, &mut data, &mut state, &NoDrive)?;
+    let effort_of = |k: usize| held_effort(effort, per_step, n, k);
+    let mut state = start(model, &mut data, (q0, qd0), effort_of(0))?;
     traj.record(&state, &data);
     let check_every = (STOP_CHECK_STEPS / opts.substeps.max(1)).max(1);
     for k in 0..steps {
@@ -100,4 +92,43 @@ pub fn rollout_until(
         traj.record(&state, &data);
     }
     Ok(traj)
+}
+
+/// Checks the arguments of a rollout of `steps` steps from `(q0, qd0)` under `effort` (one row,
+/// or one per step with `per_step`); returns the rows it records (`steps + 1`).
+pub(crate) fn check_rollout(
+    model: &Model,
+    (q0, qd0): (&[f64], &[f64]),
+    effort: &[f64],
+    per_step: bool,
+    steps: usize,
+) -> Result<usize, DynamicsError> {
+    let n = model.nv();
+    check_len("q0", q0, n)?;
+    check_len("qd0", qd0, n)?;
+    let rows = steps.checked_add(1).ok_or(DynamicsError::BadOption("steps: too many"))?;
+    if per_step && steps == 0 {
+        return Err(DynamicsError::BadOption("tau: per-step efforts need steps >= 1"));
+    }
+    check_len("tau", effort, if per_step { steps.saturating_mul(n) } else { n })?;
+    Ok(rows)
+}
+
+/// The efforts held during step `k` of a rollout (`n` per row).
+pub(crate) fn held_effort(effort: &[f64], per_step: bool, n: usize, k: usize) -> &[f64] {
+    if per_step { &effort[k * n..(k + 1) * n] } else { effort }
+}
+
+/// The state a rollout starts from, at `t = 0`, evaluated under its first efforts `effort`
+/// (accelerations and efforts in `data`, as the first recorded row has them).
+pub(crate) fn start(
+    model: &Model,
+    data: &mut Data,
+    (q0, qd0): (&[f64], &[f64]),
+    effort: &[f64],
+) -> Result<State, DynamicsError> {
+    let mut state = State { t: 0.0, q: q0.to_vec(), qd: qd0.to_vec() };
+    set_effort(model, data, effort)?;
+    evaluate_state(model, data, &mut state, &NoDrive)?;
+    Ok(state)
 }

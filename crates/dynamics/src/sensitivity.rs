@@ -21,10 +21,11 @@ use crate::aba::{Armature, Sweep, sweep_unchecked};
 use crate::data::{BaseMotion, Data};
 use crate::error::{DynamicsError, check_len};
 use crate::integrate::{Integrator, StepOptions, end_step, finish_substep, prepare_advance, stage_input};
-use crate::integrate::{NoDrive, State, evaluate_state, set_effort};
+use crate::integrate::{NoDrive, State, evaluate_state};
 use crate::model::{Actuation, JointKind, Model};
-use crate::rollout::Trajectory;
-use crate::{cholesky_in_place, cholesky_solve, regressor, rnea_derivatives};
+use crate::regressor::regressor_from_motion;
+use crate::rollout::{Trajectory, check_rollout, held_effort, start};
+use crate::{cholesky_in_place, cholesky_solve, rnea_derivatives};
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -302,8 +303,9 @@ fn stage_tangents(
             work.dr_dqd[k * n + k] += j.damping;
         }
     }
-    // rnea_derivatives left the mass matrix in data.mass_matrix; the regressor does not touch it.
-    regressor(model, data, &work.q, &work.qd, &work.qdd)?;
+    // rnea_derivatives left rnea's velocities and accelerations of this stage in data (the
+    // regressor's columns come from them) and the mass matrix in data.mass_matrix.
+    regressor_from_motion(model, data);
     for k in 0..n {
         data.mass_matrix[k * n + k] += work.armature[k];
     }
@@ -326,16 +328,21 @@ fn armature_values(model: &Model, data: &Data, armature: Armature, out: &mut [f6
 /// `work.slope[:, c] = −(M + diag(a))⁻¹ (∂r/∂q·stage.q[:, c] + ∂r/∂q̇·stage.qd[:, c] + ∂r/∂x_c)` for
 /// every column `c`, the factor of `M + diag(a)` in `data.mass_matrix`.
 fn solve_columns(model: &Model, data: &Data, effort: &[f64], armature: Armature, work: &mut SensitivityWork) {
-    let (n, columns) = (model.nv(), work.columns);
-    let m = columns.len();
-    for c in 0..m {
-        for k in 0..n {
+    let (n, m) = (model.nv(), work.columns.len());
+    for k in 0..n {
+        for c in 0..m {
             let mut r = 0.0;
             for j in 0..n {
                 r +=
                     work.dr_dq[k * n + j] * work.stage.q[j * m + c] + work.dr_dqd[k * n + j] * work.stage.qd[j * m + c];
             }
-            work.column[k] = r + direct(model, data, effort, armature, work, k, c);
+            work.slope[k * m + c] = r;
+        }
+    }
+    add_direct_terms(model, data, effort, armature, work);
+    for c in 0..m {
+        for k in 0..n {
+            work.column[k] = work.slope[k * m + c];
         }
         cholesky_solve(&data.mass_matrix, n, &mut work.column);
         for k in 0..n {
@@ -344,41 +351,35 @@ fn solve_columns(model: &Model, data: &Data, effort: &[f64], armature: Armature,
     }
 }
 
-/// `∂r_k/∂x_c` at fixed state: −1 for the effort of `k` inside its limit, the regressor for a
-/// parameter, `q̇_k + (∂a_k/∂b_k)·q̈_k` for the damping of `k`.
-fn direct(
-    model: &Model,
-    data: &Data,
-    effort: &[f64],
-    armature: Armature,
-    work: &SensitivityWork,
-    k: usize,
-    c: usize,
-) -> f64 {
-    let columns = work.columns;
-    if columns.effort().contains(&c) {
-        let limit = model.joint_of_dof(k).effort_limit;
-        return if c - columns.effort().start == k && effort[k].abs() < limit { -1.0 } else { 0.0 };
-    }
-    if columns.parameters().contains(&c) {
-        return data.regressor[k * columns.parameters + c - columns.parameters().start];
-    }
-    if columns.damping().contains(&c) && c - columns.damping().start == k {
+/// Adds `∂r/∂x` at fixed state to `work.slope`, block by block: −1 for the effort of a dof
+/// inside its limit, the regressor for the parameters, `q̇_k + (∂a_k/∂b_k)·q̈_k` for the damping
+/// of dof `k`.
+fn add_direct_terms(model: &Model, data: &Data, effort: &[f64], armature: Armature, work: &mut SensitivityWork) {
+    let (n, columns) = (model.nv(), work.columns);
+    let (m, p) = (columns.len(), columns.parameters);
+    for k in 0..n {
+        let row = &mut work.slope[k * m..(k + 1) * m];
+        if columns.effort && effort[k].abs() < model.joint_of_dof(k).effort_limit {
+            row[columns.effort().start + k] += -1.0;
+        }
+        for (x, y) in row[columns.parameters()].iter_mut().zip(&data.regressor[k * p..(k + 1) * p]) {
+            *x += y;
+        }
         let rate = match armature {
             Armature::ImplicitDamping(h) => h,
             Armature::StiffDamping(h) if work.armature[k] > 0.0 => h / crate::aba::RK4_DAMPING_LIMIT,
             _ => 0.0,
         };
-        return work.qd[k] + rate * work.qdd[k];
+        row[columns.damping().start + k] += work.qd[k] + rate * work.qdd[k];
     }
-    0.0
 }
 
 /// The Jacobian of one control step (`opts.substeps` physics steps under the efforts `effort`
 /// held, fixed base) at `state`, which it advances as [`crate::advance`] does: `jacobian` is
 /// row-major `2·nv × columns` (rows: the positions then the velocities after the step; columns:
 /// [`Columns::new`]`(model, true)`). Returns true when an impulse phase acted (see
-/// [`advance_with_tangents`]).
+/// [`advance_with_tangents`]). Allocates its tangents and work space; a caller taking many steps
+/// keeps a [`SensitivityWork`] and calls [`advance_with_tangents`].
 pub fn step_jacobian(
     model: &Model,
     data: &mut Data,
@@ -427,15 +428,9 @@ pub fn rollout_sensitivities(
     opts: &StepOptions,
     stop: &AtomicBool,
 ) -> Result<Sensitivities, DynamicsError> {
-    let n = model.nv();
-    check_len("q0", q0, n)?;
-    check_len("qd0", qd0, n)?;
+    let rows = check_rollout(model, (q0, qd0), effort, per_step, steps)?;
     check_differentiable(model, opts)?;
-    let rows = steps.checked_add(1).ok_or(DynamicsError::BadOption("steps: too many"))?;
-    if per_step && steps == 0 {
-        return Err(DynamicsError::BadOption("tau: per-step efforts need steps >= 1"));
-    }
-    check_len("tau", effort, if per_step { steps.saturating_mul(n) } else { n })?;
+    let n = model.nv();
     let columns = Columns::new(model, false);
     let size = rows.checked_mul(n * columns.len()).ok_or(DynamicsError::BadOption("steps: too many"))?;
     let mut out = Sensitivities {
@@ -451,10 +446,8 @@ pub fn rollout_sensitivities(
     }
     let (mut data, mut work) = (Data::new(model), SensitivityWork::new(model, columns));
     let mut tangents = Tangents::identity(columns);
-    let mut state = State { t: 0.0, q: q0.to_vec(), qd: qd0.to_vec() };
-    let effort_of = |k: usize| if per_step { &effort[k * n..(k + 1) * n] } else { effort };
-    set_effort(model, &mut data, effort_of(0))?;
-    evaluate_state(model, &mut data, &mut state, &NoDrive)?;
+    let effort_of = |k: usize| held_effort(effort, per_step, n, k);
+    let mut state = start(model, &mut data, (q0, qd0), effort_of(0))?;
     out.record(&state, &data, &tangents, false);
     for k in 0..steps {
         if stop.load(Ordering::Relaxed) {

@@ -360,9 +360,10 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyDict>> {
         let opts = crate::stepping::step_options(dt, substeps, &integrator)?;
         let [q, qd, tau] = inputs(py, self.model.nv(), [(q, "q"), (qd, "qd"), (tau, "tau")])?;
-        let row = crate::stepping::jacobian_row(&self.model);
-        let all = self.run(py, &[&q, &qd, &tau], &[row], crate::stepping::jacobian_kernel(opts))?;
-        crate::stepping::jacobian_dict(py, &self.model, &all, q.batch)
+        let named = crate::stepping::jacobian_blocks(&self.model);
+        let blocks: Vec<(&str, &[usize])> = named.iter().map(|(name, shape)| (*name, &shape[..])).collect();
+        let dict = self.run_blocks(py, &[&q, &qd, &tau], &blocks, crate::stepping::jacobian_kernel(opts))?;
+        crate::stepping::jacobian_dict(py, &self.model, dict, q.batch)
     }
 
     /// Sensor mounts on every link with a rod: `placement="fractions"` puts them at `values` of the

@@ -60,30 +60,44 @@ pub(crate) fn simulate<'py>(
     steps: usize,
     opts: StepOptions,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let n = model.nv();
-    let [q0, qd0, tau] = simulation_inputs(py, n, x, steps)?;
+    // On its own thread when long, so that Ctrl-C stops it (it looks every 256 substeps).
+    let traj = run_simulation(py, model, x, (steps, opts), INLINE_STEPS, |q0, qd0, tau, per_step, stop| {
+        aaria_dynamics::rollout_until(model, q0, qd0, tau, per_step, steps, &opts, stop)
+    })?;
+    trajectory_dict(py, traj, model.nv())
+}
+
+/// Converts a simulation's arguments and runs `run(q0, qd0, tau, per_step, stop)` in place, or
+/// on a thread of its own that Ctrl-C can stop when it takes `inline_steps` substeps or more.
+fn run_simulation<'py, T: Send>(
+    py: Python<'py>,
+    model: &Model,
+    x: (&Bound<'py, PyAny>, &Bound<'py, PyAny>, &Bound<'py, PyAny>),
+    (steps, opts): (usize, StepOptions),
+    inline_steps: usize,
+    run: impl FnOnce(&[f64], &[f64], &[f64], bool, &AtomicBool) -> Result<T, DynamicsError> + Send,
+) -> PyResult<T> {
+    let [q0, qd0, tau] = simulation_inputs(py, model.nv(), x, steps)?;
     let per_step = tau.batch.is_some();
     let (q0, qd0, tau) = (q0.values(), qd0.values(), tau.values());
-    // On its own thread when long, so that Ctrl-C stops it (it looks every 256 substeps).
-    let run = |stop: &AtomicBool| aaria_dynamics::rollout_until(model, q0, qd0, tau, per_step, steps, &opts, stop);
-    let traj = interruptible_if(py, steps.saturating_mul(opts.substeps) >= INLINE_STEPS, run)?.map_err(py_err)?;
-    trajectory_dict(py, traj, n)
+    let long = steps.saturating_mul(opts.substeps) >= inline_steps;
+    interruptible_if(py, long, |stop| run(q0, qd0, tau, per_step, stop))?.map_err(py_err)
 }
 
-/// The blocks of a sensitivity's columns, under their Python names.
-fn blocks(columns: &Columns, initial: bool) -> [(&'static str, Range<usize>); 5] {
+/// The blocks of a sensitivity's columns, under their Python names: those of the initial state
+/// (`initial`: a simulation's, no efforts' block) or of the state before a step.
+fn blocks(columns: &Columns, initial: bool) -> Vec<(&'static str, Range<usize>)> {
     let (q, qd) = if initial { ("dq0", "dqd0") } else { ("dq", "dqd") };
-    [
-        (q, columns.q()),
-        (qd, columns.qd()),
-        ("dtau", columns.effort()),
-        ("dparameters", columns.parameters()),
-        ("ddamping", columns.damping()),
-    ]
+    let efforts = (!initial).then(|| ("dtau", columns.effort()));
+    [(q, columns.q()), (qd, columns.qd())]
+        .into_iter()
+        .chain(efforts)
+        .chain([("dparameters", columns.parameters()), ("ddamping", columns.damping())])
+        .collect()
 }
 
-/// Sets each non-empty block of columns of `matrices` (`count` matrices of `2n × m`, row-major)
-/// in `dict` as an array `(batch..., 2n, block)`.
+/// Sets each block of columns of `matrices` (`count` matrices of `2n × m`, row-major) in `dict`
+/// as an array `(batch..., 2n, block)`.
 fn set_blocks<'py>(
     py: Python<'py>,
     dict: &Bound<'py, PyDict>,
@@ -94,11 +108,8 @@ fn set_blocks<'py>(
 ) -> PyResult<()> {
     let m = columns.len();
     for (name, range) in blocks(columns, initial) {
-        if range.is_empty() && name == "dtau" {
-            continue;
-        }
         let mut v = Vec::with_capacity(count * 2 * n * range.len());
-        for matrix in matrices.chunks_exact(2 * n * m).take(count) {
+        for matrix in matrices.chunks_exact((2 * n * m).max(1)).take(count) {
             for row in matrix.chunks_exact(m) {
                 v.extend_from_slice(&row[range.clone()]);
             }
@@ -121,12 +132,10 @@ pub(crate) fn simulate_sensitivities<'py>(
     opts: StepOptions,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = model.nv();
-    let [q0, qd0, tau] = simulation_inputs(py, n, x, steps)?;
-    let per_step = tau.batch.is_some();
-    let (q0, qd0, tau) = (q0.values(), qd0.values(), tau.values());
-    let run =
-        |stop: &AtomicBool| aaria_dynamics::rollout_sensitivities(model, q0, qd0, tau, per_step, steps, &opts, stop);
-    let out = interruptible_if(py, steps.saturating_mul(opts.substeps) >= INLINE_STEPS / 100, run)?.map_err(py_err)?;
+    // About a hundred times a plain step's work per step: on its own thread from 1 000 substeps.
+    let out = run_simulation(py, model, x, (steps, opts), INLINE_STEPS / 100, |q0, qd0, tau, per_step, stop| {
+        aaria_dynamics::rollout_sensitivities(model, q0, qd0, tau, per_step, steps, &opts, stop)
+    })?;
     let rows = out.events.len();
     let m = out.columns.len();
     // Row r's matrix: its position rows, then its velocity rows.
@@ -141,15 +150,15 @@ pub(crate) fn simulate_sensitivities<'py>(
     Ok(dict)
 }
 
-/// Values per row of `Robot.step_jacobian`'s kernel: the state after the step (2n), the
-/// Jacobian (2n × columns), the event flag.
-pub(crate) fn jacobian_row(model: &Model) -> usize {
+/// The blocks `Robot.step_jacobian`'s kernel writes per row: the state after the step, the
+/// Jacobian (`2n × columns`), the event flag (1 or 0).
+pub(crate) fn jacobian_blocks(model: &Model) -> [(&'static str, Vec<usize>); 4] {
     let n = model.nv();
-    2 * n + 2 * n * Columns::new(model, true).len() + 1
+    [("q", vec![n]), ("qd", vec![n]), ("jacobian", vec![2 * n, Columns::new(model, true).len()]), ("event", vec![])]
 }
 
 /// `Robot.step_jacobian`'s per-row kernel: one control step from `(q, qd)` under `tau` and its
-/// Jacobian, laid out as [`jacobian_row`] says.
+/// Jacobian, laid out as [`jacobian_blocks`] says.
 pub(crate) fn jacobian_kernel(
     opts: StepOptions,
 ) -> impl Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> Result<(), DynamicsError> + Sync {
@@ -166,32 +175,20 @@ pub(crate) fn jacobian_kernel(
     }
 }
 
-/// `Robot.step_jacobian`'s dict from its kernel's rows `all` (`(batch..., jacobian_row)`).
+/// `Robot.step_jacobian`'s dict from its kernel's blocks (`dict`, as
+/// [`jacobian_blocks`] names them): the Jacobian split into its blocks of columns, the event
+/// flag a bool (an array of them with a batch axis).
 pub(crate) fn jacobian_dict<'py>(
     py: Python<'py>,
     model: &Model,
-    all: &Bound<'py, PyArrayDyn<f64>>,
+    dict: Bound<'py, PyDict>,
     batch: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let n = model.nv();
+    let jacobian = dict.get_item("jacobian")?.expect("the kernel's block").cast_into::<PyArrayDyn<f64>>()?;
+    dict.del_item("jacobian")?;
     let columns = Columns::new(model, true);
-    let per_row = jacobian_row(model);
-    let all = all.readonly();
-    let values = all.as_slice()?;
-    let dict = PyDict::new(py);
-    let (mut q, mut qd, mut jacobians, mut events) = (vec![], vec![], vec![], vec![]);
-    for row in values.chunks_exact(per_row) {
-        q.extend_from_slice(&row[..n]);
-        qd.extend_from_slice(&row[n..2 * n]);
-        jacobians.extend_from_slice(&row[2 * n..per_row - 1]);
-        events.push(row[per_row - 1] != 0.0);
-    }
-    dict.set_item("q", output(py, q, batch, &[n]))?;
-    dict.set_item("qd", output(py, qd, batch, &[n]))?;
-    set_blocks(py, &dict, (&jacobians, batch.unwrap_or(1), batch), n, &columns, false)?;
-    match batch {
-        Some(rows) => dict.set_item("event", bools(py, events, &[rows]))?,
-        None => dict.set_item("event", events[0])?,
-    }
+    set_blocks(py, &dict, (jacobian.readonly().as_slice()?, batch.unwrap_or(1), batch), model.nv(), &columns, false)?;
+    let event = dict.get_item("event")?.expect("the kernel's block").call_method1("astype", ("bool",))?;
+    dict.set_item("event", if batch.is_some() { event } else { event.call_method0("item")? })?;
     Ok(dict)
 }
